@@ -1,0 +1,68 @@
+// brdf.glsl — the paper's Cook-Torrance BRDF, metalness workflow, one function per term.
+// Mirrored line for line in src/brdf.rs, which the tests compare against the GPU's output.
+// Names follow Filament: D_ (distribution), G_ (geometry), F_ (Fresnel), Fd_ (diffuse);
+// NoV = dot(N, V), NoL = dot(N, L), NoH = dot(N, H), VoH = dot(V, H).
+
+const float PI = 3.14159265358979;
+
+// Roughness below this makes D_GGX 0/0 at NoH = 1 (a perfect mirror has no finite lobe).
+const float MIN_ROUGHNESS = 0.03;
+
+// Trowbridge-Reitz / GGX normal distribution [Walter et al. 2007], with the common
+// perceptual remapping alpha = roughness^2.
+float D_GGX(float NoH, float roughness) {
+    float a = roughness * roughness;
+    float a2 = a * a;
+    float d = NoH * NoH * (a2 - 1.0) + 1.0;
+    return a2 / (PI * d * d);
+}
+
+// Schlick's approximation of Smith's masking for GGX [Schlick 1994], k = (r + 1)^2 / 8
+// (the "direct lighting" remapping of Karis 2013). X is V or L.
+float G_SchlickGGX(float NoX, float roughness) {
+    float k = (roughness + 1.0) * (roughness + 1.0) / 8.0;
+    return NoX / (NoX * (1.0 - k) + k);
+}
+
+// Smith's separable geometry term: masking (view) times shadowing (light).
+float G_Smith(float NoV, float NoL, float roughness) {
+    return G_SchlickGGX(NoV, roughness) * G_SchlickGGX(NoL, roughness);
+}
+
+// Schlick's Fresnel approximation [Schlick 1994]: reflectance rises to 1 at grazing angles.
+vec3 F_Schlick(float VoH, vec3 F0) {
+    return F0 + (1.0 - F0) * pow(1.0 - VoH, 5.0);
+}
+
+// Lambertian diffuse: scattered light leaves evenly in all directions.
+vec3 Fd_Lambert(vec3 albedo) {
+    return albedo / PI;
+}
+
+// Outgoing radiance per unit incoming radiance, f(l, v) * NoL, for one light direction.
+// N, V, L are unit vectors; V and L point away from the surface.
+vec3 surface_shading(vec3 N, vec3 V, vec3 L, vec3 albedo, float metalness, float roughness) {
+    roughness = clamp(roughness, MIN_ROUGHNESS, 1.0);
+    vec3 H = normalize(V + L);
+    float NoV = max(dot(N, V), 0.0);
+    float NoL = max(dot(N, L), 0.0);
+    float NoH = max(dot(N, H), 0.0);
+    float VoH = max(dot(V, H), 0.0);
+
+    // Dielectrics reflect about 4% at normal incidence, whatever their colour;
+    // metals reflect their albedo.
+    vec3 F0 = mix(vec3(0.04), albedo, metalness);
+
+    float D = D_GGX(NoH, roughness);
+    float G = G_Smith(NoV, NoL, roughness);
+    vec3 F = F_Schlick(VoH, F0);
+
+    // kS is equal to Fresnel: what is reflected is not scattered. Metals scatter nothing.
+    vec3 kS = F;
+    vec3 kD = (vec3(1.0) - kS) * (1.0 - metalness);
+
+    // The 0.001 keeps the denominator finite at grazing angles (the original program's value).
+    vec3 specular = D * G * F / (4.0 * NoV * NoL + 0.001);
+
+    return (kD * Fd_Lambert(albedo) + specular) * NoL;
+}

@@ -1,0 +1,29 @@
+#version 330 core
+// gbuffer.frag — the G-buffer pass: world position, normal (with the normal map applied), uv.
+//   layer a = (position.xyz, normal.x)
+//   layer b = (normal.y, normal.z, uv.x, uv.y)
+// Applying the normal map here spares the lighting passes the tangent frame (paper, §5).
+
+in vec3 v_position;
+in vec3 v_normal;
+in vec4 v_tangent;
+in vec2 v_uv;
+
+uniform sampler2D u_normal_map; // tangent space, OpenGL convention (+Y = towards growing v)
+
+layout(location = 0) out vec4 o_layer_a;
+layout(location = 1) out vec4 o_layer_b;
+
+void main() {
+    vec3 N = normalize(v_normal);
+    // Seen from behind (open or double-sided meshes), shade the side that faces the camera.
+    if (!gl_FrontFacing) N = -N;
+    // Re-orthogonalise the interpolated tangent (Gram-Schmidt) and rebuild the bitangent.
+    vec3 T = normalize(v_tangent.xyz - N * dot(N, v_tangent.xyz));
+    vec3 B = cross(N, T) * v_tangent.w;
+    vec3 m = texture(u_normal_map, v_uv).xyz * 2.0 - 1.0;
+    vec3 n = normalize(mat3(T, B, N) * m);
+    if (any(isnan(n))) n = N; // a degenerate tangent frame: fall back to the surface normal
+    o_layer_a = vec4(v_position, n.x);
+    o_layer_b = vec4(n.y, n.z, v_uv);
+}

@@ -1,0 +1,11 @@
+#version 330 core
+// shadow.vert — the shadow pass: the scene seen from the light, depth only.
+
+layout(location = 0) in vec3 a_position;
+
+uniform mat4 u_model;
+uniform mat4 u_light_view_projection;
+
+void main() {
+    gl_Position = u_light_view_projection * u_model * vec4(a_position, 1.0);
+}

@@ -1,0 +1,208 @@
+//! The CPU mirror of `shaders/brdf.glsl`: the same functions, names and argument order, in f64.
+//! Tests render on the GPU and compare every pixel against these (see `tests/`); a change to one
+//! side without the other fails them.
+
+use glam::DVec3;
+use std::f64::consts::PI;
+
+/// As `MIN_ROUGHNESS` in brdf.glsl.
+pub const MIN_ROUGHNESS: f64 = 0.03;
+
+/// GGX / Trowbridge-Reitz normal distribution, α = roughness².
+pub fn d_ggx(no_h: f64, roughness: f64) -> f64 {
+    let a = roughness * roughness;
+    let a2 = a * a;
+    let d = no_h * no_h * (a2 - 1.0) + 1.0;
+    a2 / (PI * d * d)
+}
+
+/// Schlick-GGX masking for one direction, k = (r + 1)² / 8.
+pub fn g_schlick_ggx(no_x: f64, roughness: f64) -> f64 {
+    let k = (roughness + 1.0) * (roughness + 1.0) / 8.0;
+    no_x / (no_x * (1.0 - k) + k)
+}
+
+/// Smith's separable geometry term.
+pub fn g_smith(no_v: f64, no_l: f64, roughness: f64) -> f64 {
+    g_schlick_ggx(no_v, roughness) * g_schlick_ggx(no_l, roughness)
+}
+
+/// Schlick's Fresnel.
+pub fn f_schlick(vo_h: f64, f0: DVec3) -> DVec3 {
+    f0 + (DVec3::ONE - f0) * (1.0 - vo_h).powi(5)
+}
+
+/// Lambertian diffuse.
+pub fn fd_lambert(albedo: DVec3) -> DVec3 {
+    albedo / PI
+}
+
+/// `f(l, v) · NoL` for unit `n`, `v`, `l` (pointing away from the surface), as
+/// `surface_shading` in brdf.glsl.
+pub fn surface_shading(
+    n: DVec3,
+    v: DVec3,
+    l: DVec3,
+    albedo: DVec3,
+    metalness: f64,
+    roughness: f64,
+) -> DVec3 {
+    let (diffuse, specular) = surface_shading_lobes(n, v, l, albedo, metalness, roughness);
+    diffuse + specular
+}
+
+/// The two terms of [`surface_shading`] apart: (diffuse, specular), each already × NoL.
+pub fn surface_shading_lobes(
+    n: DVec3,
+    v: DVec3,
+    l: DVec3,
+    albedo: DVec3,
+    metalness: f64,
+    roughness: f64,
+) -> (DVec3, DVec3) {
+    let roughness = roughness.clamp(MIN_ROUGHNESS, 1.0);
+    let h = (v + l).normalize();
+    let no_v = n.dot(v).max(0.0);
+    let no_l = n.dot(l).max(0.0);
+    let no_h = n.dot(h).max(0.0);
+    let vo_h = v.dot(h).max(0.0);
+    let f0 = DVec3::splat(0.04).lerp(albedo, metalness);
+    let d = d_ggx(no_h, roughness);
+    let g = g_smith(no_v, no_l, roughness);
+    let f = f_schlick(vo_h, f0);
+    let k_s = f;
+    let k_d = (DVec3::ONE - k_s) * (1.0 - metalness);
+    let specular = d * g * f / (4.0 * no_v * no_l + 0.001);
+    (k_d * fd_lambert(albedo) * no_l, specular * no_l)
+}
+
+/// Radiance leaving `p` towards `eye` from one point light (the lighting pass, unshadowed):
+/// `surface_shading · color · intensity / distance²`.
+pub fn point_light(
+    p: DVec3,
+    n: DVec3,
+    eye: DVec3,
+    light_position: DVec3,
+    light_color: DVec3,
+    albedo: DVec3,
+    metalness: f64,
+    roughness: f64,
+) -> DVec3 {
+    let v = (eye - p).normalize();
+    let to_light = light_position - p;
+    let l = to_light.normalize();
+    surface_shading(n.normalize(), v, l, albedo, metalness, roughness) * light_color
+        / to_light.length_squared()
+}
+
+/// The directional albedo of the BRDF for view direction `v` (unit, with `n = +Z`): the
+/// fraction of light arriving from all directions that leaves towards `v`,
+/// ∫ f(l, v) · NoL dω_l. Each lobe is integrated with its own stratified `samples`² grid:
+/// the diffuse lobe over cosine-distributed directions, the specular lobe over GGX-distributed
+/// half vectors (so that even roughness 0.05, a lobe a few degrees wide, is resolved).
+pub fn directional_albedo(
+    v: DVec3,
+    albedo: DVec3,
+    metalness: f64,
+    roughness: f64,
+    samples: u32,
+) -> DVec3 {
+    let n = DVec3::Z;
+    let r = roughness.clamp(MIN_ROUGHNESS, 1.0);
+    let a2 = (r * r) * (r * r);
+    let count = (samples * samples) as f64;
+    let mut diffuse = DVec3::ZERO;
+    let mut specular = DVec3::ZERO;
+    for i in 0..samples {
+        for j in 0..samples {
+            let u1 = (i as f64 + 0.5) / samples as f64;
+            let u2 = (j as f64 + 0.5) / samples as f64;
+            let phi = 2.0 * PI * u2;
+            // Diffuse: cosine-weighted l, pdf = NoL / π.
+            let (sin_l, cos_l) = (u1.sqrt(), (1.0 - u1).sqrt());
+            let l = DVec3::new(sin_l * phi.cos(), sin_l * phi.sin(), cos_l);
+            let (d, _) = surface_shading_lobes(n, v, l, albedo, metalness, roughness);
+            diffuse += d / (cos_l / PI);
+            // Specular: GGX-distributed h, pdf(h) = D·NoH, pdf(l) = D·NoH / (4·VoH).
+            let cos_h = ((1.0 - u1) / (1.0 + (a2 - 1.0) * u1)).sqrt();
+            let sin_h = (1.0 - cos_h * cos_h).max(0.0).sqrt();
+            let h = DVec3::new(sin_h * phi.cos(), sin_h * phi.sin(), cos_h);
+            let vo_h = v.dot(h);
+            if vo_h <= 0.0 {
+                continue;
+            }
+            let l = 2.0 * vo_h * h - v;
+            if l.z <= 0.0 {
+                continue;
+            }
+            let pdf_l = d_ggx(cos_h, r) * cos_h / (4.0 * vo_h);
+            let (_, s) = surface_shading_lobes(n, v, l, albedo, metalness, roughness);
+            specular += s / pdf_l;
+        }
+    }
+    (diffuse + specular) / count
+}
+
+/// The exact sRGB decoding curve (IEC 61966-2-1), byte value / 255 → linear.
+pub fn srgb_to_linear(c: f64) -> f64 {
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+/// The exact sRGB encoding curve, linear → encoded, both in 0..=1.
+pub fn linear_to_srgb(c: f64) -> f64 {
+    if c <= 0.0031308 {
+        c * 12.92
+    } else {
+        1.055 * c.powf(1.0 / 2.4) - 0.055
+    }
+}
+
+/// The final pass for one channel, as tonemap.frag with an RGBA8 target: the output byte for
+/// luminance `l`. `gamma = None` is the sRGB curve.
+pub fn tonemap_byte(l: f64, exposure: f64, gamma: Option<f64>) -> u8 {
+    let c = 1.0 - (-l * exposure).exp();
+    let e = match gamma {
+        Some(g) => c.powf(1.0 / g),
+        None => linear_to_srgb(c),
+    };
+    (255.0 * e.clamp(0.0, 1.0)).round() as u8
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn terms_have_their_textbook_values() {
+        // D integrates to 1 over projected solid angle: at NoH = 1 with roughness 1 it is 1/π.
+        assert!((d_ggx(1.0, 1.0) - 1.0 / PI).abs() < 1e-12);
+        // G is 1 head-on whatever k.
+        assert!((g_smith(1.0, 1.0, 0.5) - 1.0).abs() < 1e-12);
+        // Fresnel: F0 head-on, 1 at grazing.
+        assert_eq!(f_schlick(1.0, DVec3::splat(0.04)), DVec3::splat(0.04));
+        assert_eq!(f_schlick(0.0, DVec3::splat(0.04)), DVec3::ONE);
+        // Metals have no diffuse term; dielectrics have one.
+        let n = DVec3::Z;
+        let l = DVec3::new(0.6, 0.0, 0.8);
+        let v = DVec3::new(-0.6, 0.0, 0.8);
+        let (d, s) = surface_shading_lobes(n, v, l, DVec3::ONE, 1.0, 0.5);
+        assert_eq!(d, DVec3::ZERO);
+        assert!(s.x > 0.0);
+        let (d, _) = surface_shading_lobes(n, v, l, DVec3::ONE, 0.0, 0.5);
+        assert!(d.x > 0.0);
+    }
+
+    #[test]
+    fn srgb_curves_invert_each_other() {
+        for i in 0..=255 {
+            let c = i as f64 / 255.0;
+            assert!((linear_to_srgb(srgb_to_linear(c)) - c).abs() < 1e-12);
+        }
+        assert_eq!(tonemap_byte(0.0, 0.1, Some(2.2)), 0);
+        assert_eq!(tonemap_byte(1e9, 0.1, None), 255);
+    }
+}

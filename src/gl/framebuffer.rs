@@ -1,0 +1,120 @@
+use super::{Gl, Texture};
+use crate::error::{Error, Result};
+use glow::HasContext;
+
+/// An owned framebuffer object. It does not own its attachments: the pass that made it owns both,
+/// and keeps the textures alive as long as the framebuffer.
+pub struct Framebuffer {
+    gl: Gl,
+    raw: glow::Framebuffer,
+    width: u32,
+    height: u32,
+}
+
+impl Framebuffer {
+    /// Makes a framebuffer with `colors` on `COLOR_ATTACHMENT0..n` (all drawn to) and an optional
+    /// depth (or depth-stencil) texture attached at `depth_attachment`, e.g.
+    /// `glow::DEPTH_STENCIL_ATTACHMENT`. Fails unless the result is complete.
+    pub fn new(gl: &Gl, colors: &[&Texture], depth: Option<(&Texture, u32)>) -> Result<Self> {
+        let size = colors
+            .first()
+            .map(|t| (t.width(), t.height()))
+            .or(depth.map(|(t, _)| (t.width(), t.height())))
+            .ok_or_else(|| Error::Gl("a framebuffer needs at least one attachment".into()))?;
+        // SAFETY: object creation and attachment of textures that outlive this call.
+        unsafe {
+            let raw = gl.create_framebuffer().map_err(Error::Gl)?;
+            let fb = Framebuffer {
+                gl: gl.clone(),
+                raw,
+                width: size.0,
+                height: size.1,
+            };
+            gl.bind_framebuffer(glow::FRAMEBUFFER, Some(raw));
+            let mut draw_buffers = Vec::with_capacity(colors.len());
+            for (i, tex) in colors.iter().enumerate() {
+                let attachment = glow::COLOR_ATTACHMENT0 + i as u32;
+                gl.framebuffer_texture_2d(
+                    glow::FRAMEBUFFER,
+                    attachment,
+                    glow::TEXTURE_2D,
+                    Some(tex.raw()),
+                    0,
+                );
+                draw_buffers.push(attachment);
+            }
+            if let Some((tex, attachment)) = depth {
+                gl.framebuffer_texture_2d(
+                    glow::FRAMEBUFFER,
+                    attachment,
+                    glow::TEXTURE_2D,
+                    Some(tex.raw()),
+                    0,
+                );
+            }
+            if draw_buffers.is_empty() {
+                gl.draw_buffer(glow::NONE);
+                gl.read_buffer(glow::NONE);
+            } else {
+                gl.draw_buffers(&draw_buffers);
+            }
+            let status = gl.check_framebuffer_status(glow::FRAMEBUFFER);
+            gl.bind_framebuffer(glow::FRAMEBUFFER, None);
+            if status != glow::FRAMEBUFFER_COMPLETE {
+                return Err(Error::Gl(format!(
+                    "framebuffer incomplete (status 0x{status:04x}); the device may not support these render target formats"
+                )));
+            }
+            Ok(fb)
+        }
+    }
+
+    /// Binds this framebuffer for drawing and sets the viewport to its size.
+    pub fn bind(&self) {
+        // SAFETY: binding an object we own.
+        unsafe {
+            self.gl.bind_framebuffer(glow::FRAMEBUFFER, Some(self.raw));
+            self.gl
+                .viewport(0, 0, self.width as i32, self.height as i32);
+        }
+    }
+
+    /// Reads colour attachment `index` back as tightly packed rows, bottom row first.
+    /// `format`/`ty` as for `glReadPixels` (e.g. `RGBA`/`FLOAT`); `out` must be large enough.
+    pub fn read(&self, index: u32, format: u32, ty: u32, out: &mut [u8]) {
+        // SAFETY: reading into a slice the caller sized for width*height pixels of the format.
+        unsafe {
+            self.gl
+                .bind_framebuffer(glow::READ_FRAMEBUFFER, Some(self.raw));
+            self.gl.read_buffer(glow::COLOR_ATTACHMENT0 + index);
+            self.gl.pixel_store_i32(glow::PACK_ALIGNMENT, 1);
+            self.gl.read_pixels(
+                0,
+                0,
+                self.width as i32,
+                self.height as i32,
+                format,
+                ty,
+                glow::PixelPackData::Slice(Some(out)),
+            );
+            self.gl.bind_framebuffer(glow::READ_FRAMEBUFFER, None);
+        }
+    }
+
+    /// Width in pixels.
+    pub fn width(&self) -> u32 {
+        self.width
+    }
+
+    /// Height in pixels.
+    pub fn height(&self) -> u32 {
+        self.height
+    }
+}
+
+impl Drop for Framebuffer {
+    fn drop(&mut self) {
+        // SAFETY: deleting the object we own, once.
+        unsafe { self.gl.delete_framebuffer(self.raw) }
+    }
+}

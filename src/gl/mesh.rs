@@ -1,0 +1,128 @@
+use super::Gl;
+use crate::error::{Error, Result};
+use crate::scene::MeshData;
+use glow::HasContext;
+
+/// A mesh on the GPU: one interleaved vertex buffer (position, normal, uv, tangent+sign),
+/// one u32 index buffer, and the vertex array that describes them.
+pub struct GpuMesh {
+    gl: Gl,
+    vao: glow::VertexArray,
+    vbo: glow::Buffer,
+    ebo: glow::Buffer,
+    index_count: i32,
+}
+
+/// Floats per vertex: position 3, normal 3, uv 2, tangent 4 (xyz + handedness).
+const FLOATS_PER_VERTEX: usize = 12;
+
+impl GpuMesh {
+    /// Uploads a mesh. Attribute locations: 0 position, 1 normal, 2 uv, 3 tangent.
+    pub fn new(gl: &Gl, mesh: &MeshData) -> Result<Self> {
+        let n = mesh.positions.len();
+        let mut data: Vec<f32> = Vec::new();
+        data.try_reserve_exact(n * FLOATS_PER_VERTEX)
+            .map_err(|_| Error::mesh(&mesh.name, "too large to upload: out of memory"))?;
+        for i in 0..n {
+            data.extend_from_slice(&mesh.positions[i]);
+            data.extend_from_slice(&mesh.normals[i]);
+            data.extend_from_slice(&mesh.uvs[i]);
+            data.extend_from_slice(&mesh.tangents[i]);
+        }
+        // SAFETY: buffer creation and upload of slices that outlive the calls; the attribute
+        // layout matches `data`.
+        unsafe {
+            let vao = gl.create_vertex_array().map_err(Error::Gl)?;
+            let vbo = gl.create_buffer().map_err(Error::Gl)?;
+            let ebo = gl.create_buffer().map_err(Error::Gl)?;
+            let gpu = GpuMesh {
+                gl: gl.clone(),
+                vao,
+                vbo,
+                ebo,
+                index_count: mesh.indices.len() as i32,
+            };
+            gl.bind_vertex_array(Some(vao));
+            gl.bind_buffer(glow::ARRAY_BUFFER, Some(vbo));
+            gl.buffer_data_u8_slice(
+                glow::ARRAY_BUFFER,
+                bytemuck::cast_slice(&data),
+                glow::STATIC_DRAW,
+            );
+            gl.bind_buffer(glow::ELEMENT_ARRAY_BUFFER, Some(ebo));
+            gl.buffer_data_u8_slice(
+                glow::ELEMENT_ARRAY_BUFFER,
+                bytemuck::cast_slice(&mesh.indices),
+                glow::STATIC_DRAW,
+            );
+            let stride = (FLOATS_PER_VERTEX * 4) as i32;
+            let mut offset = 0;
+            for (loc, size) in [(0u32, 3i32), (1, 3), (2, 2), (3, 4)] {
+                gl.enable_vertex_attrib_array(loc);
+                gl.vertex_attrib_pointer_f32(loc, size, glow::FLOAT, false, stride, offset);
+                offset += size * 4;
+            }
+            gl.bind_vertex_array(None);
+            super::check_error(gl, &format!("uploading mesh {}", mesh.name.display()))?;
+            Ok(gpu)
+        }
+    }
+
+    /// Draws all triangles with the bound program and state.
+    pub fn draw(&self) {
+        // SAFETY: drawing from buffers we own with the layout set up in `new`.
+        unsafe {
+            self.gl.bind_vertex_array(Some(self.vao));
+            self.gl
+                .draw_elements(glow::TRIANGLES, self.index_count, glow::UNSIGNED_INT, 0);
+            self.gl.bind_vertex_array(None);
+        }
+    }
+}
+
+impl Drop for GpuMesh {
+    fn drop(&mut self) {
+        // SAFETY: deleting objects we own, once.
+        unsafe {
+            self.gl.delete_vertex_array(self.vao);
+            self.gl.delete_buffer(self.vbo);
+            self.gl.delete_buffer(self.ebo);
+        }
+    }
+}
+
+/// A triangle that covers the viewport, generated from `gl_VertexID` in `fullscreen.vert`
+/// (core profile needs a bound vertex array even with no attributes).
+pub struct FullscreenTriangle {
+    gl: Gl,
+    vao: glow::VertexArray,
+}
+
+impl FullscreenTriangle {
+    /// Makes the empty vertex array.
+    pub fn new(gl: &Gl) -> Result<Self> {
+        // SAFETY: object creation.
+        let vao = unsafe { gl.create_vertex_array() }.map_err(Error::Gl)?;
+        Ok(FullscreenTriangle {
+            gl: gl.clone(),
+            vao,
+        })
+    }
+
+    /// Draws the triangle with the bound program and state.
+    pub fn draw(&self) {
+        // SAFETY: a 3-vertex draw with no attributes.
+        unsafe {
+            self.gl.bind_vertex_array(Some(self.vao));
+            self.gl.draw_arrays(glow::TRIANGLES, 0, 3);
+            self.gl.bind_vertex_array(None);
+        }
+    }
+}
+
+impl Drop for FullscreenTriangle {
+    fn drop(&mut self) {
+        // SAFETY: deleting the object we own, once.
+        unsafe { self.gl.delete_vertex_array(self.vao) }
+    }
+}

@@ -1,0 +1,66 @@
+//! Thin, safe RAII wrappers over the OpenGL objects the passes use.
+//!
+//! Each wrapper holds a clone of the shared [`Gl`] handle and deletes its object in `Drop`, so a
+//! pass that owns its program and targets frees them when it goes. The `unsafe` of glow stays in
+//! this module: the passes above it call safe methods only.
+
+mod framebuffer;
+mod mesh;
+mod program;
+mod state;
+mod texture;
+
+pub use framebuffer::Framebuffer;
+pub use mesh::{FullscreenTriangle, GpuMesh};
+pub use program::{Program, ShaderSource};
+pub use state::{Blend, DrawState, StencilTest};
+pub use texture::{Texture, TextureDesc};
+
+use crate::error::{Error, Result};
+use std::rc::Rc;
+
+/// The shared OpenGL function table. One per context; everything made from it must be dropped
+/// while that context is current.
+pub type Gl = Rc<glow::Context>;
+
+/// Turns the first pending `glGetError` into an [`Error::Gl`] naming `what` was being done.
+pub fn check_error(gl: &glow::Context, what: &str) -> Result<()> {
+    use glow::HasContext;
+    // SAFETY: glGetError has no preconditions on a current context.
+    let code = unsafe { gl.get_error() };
+    if code == glow::NO_ERROR {
+        return Ok(());
+    }
+    let name = match code {
+        glow::INVALID_ENUM => "GL_INVALID_ENUM",
+        glow::INVALID_VALUE => "GL_INVALID_VALUE",
+        glow::INVALID_OPERATION => "GL_INVALID_OPERATION",
+        glow::INVALID_FRAMEBUFFER_OPERATION => "GL_INVALID_FRAMEBUFFER_OPERATION",
+        glow::OUT_OF_MEMORY => {
+            "GL_OUT_OF_MEMORY (the render size or the textures are too large for this device)"
+        }
+        _ => "unknown GL error",
+    };
+    // Drain the rest so the next check starts clean.
+    // SAFETY: as above.
+    while unsafe { gl.get_error() } != glow::NO_ERROR {}
+    Err(Error::Gl(format!("{name} (0x{code:04x}) while {what}")))
+}
+
+/// Describes the current context: `GL_VERSION` and `GL_RENDERER`.
+pub fn describe(gl: &glow::Context) -> (String, String) {
+    use glow::HasContext;
+    // SAFETY: glGetString with valid enums.
+    unsafe {
+        (
+            gl.get_parameter_string(glow::VERSION),
+            gl.get_parameter_string(glow::RENDERER),
+        )
+    }
+}
+
+/// Rows reversed. Image files and `image` buffers store the top row first; GL textures and
+/// `glReadPixels` start at the bottom (t = 0, which is where OBJ's v = 0 is).
+pub(crate) fn flip_rows<T: Copy>(data: &[T], row: usize) -> Vec<T> {
+    data.chunks_exact(row).rev().flatten().copied().collect()
+}

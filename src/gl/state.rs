@@ -1,0 +1,98 @@
+use glow::HasContext;
+
+/// Additive or no blending.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Blend {
+    /// Overwrite the target.
+    Replace,
+    /// `dst = src * ONE + dst * ONE`: how each light's pass adds into the luminance buffer.
+    Additive,
+}
+
+/// What the stencil test does in a draw.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StencilTest {
+    /// No stencil test, stencil untouched.
+    Off,
+    /// Always pass, and write `ref` where the depth test passes (the G-buffer pass tags each
+    /// pixel with its object's index).
+    Write(u8),
+    /// Pass only where the stencil equals `ref`; the stencil is not changed. Fragments that fail
+    /// are rejected before the fragment shader runs.
+    Equal(u8),
+}
+
+/// All the fixed-function state a draw depends on, as a plain value: each draw says what it
+/// needs instead of relying on what the previous draw left behind.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct DrawState {
+    /// Depth test function (`glow::LEQUAL`, ...), or `None` for no depth test.
+    pub depth_test: Option<u32>,
+    /// Whether depth is written.
+    pub depth_write: bool,
+    /// Face to cull (`glow::BACK`, `glow::FRONT`), or `None`.
+    pub cull: Option<u32>,
+    /// Blending.
+    pub blend: Blend,
+    /// Stencil.
+    pub stencil: StencilTest,
+}
+
+impl Default for DrawState {
+    fn default() -> Self {
+        DrawState {
+            depth_test: None,
+            depth_write: false,
+            cull: None,
+            blend: Blend::Replace,
+            stencil: StencilTest::Off,
+        }
+    }
+}
+
+impl DrawState {
+    /// Sets the GL state to this value.
+    pub fn apply(&self, gl: &glow::Context) {
+        // SAFETY: fixed-function state setters with valid enums.
+        unsafe {
+            match self.depth_test {
+                Some(func) => {
+                    gl.enable(glow::DEPTH_TEST);
+                    gl.depth_func(func);
+                }
+                None => gl.disable(glow::DEPTH_TEST),
+            }
+            gl.depth_mask(self.depth_write);
+            match self.cull {
+                Some(face) => {
+                    gl.enable(glow::CULL_FACE);
+                    gl.cull_face(face);
+                }
+                None => gl.disable(glow::CULL_FACE),
+            }
+            match self.blend {
+                Blend::Replace => gl.disable(glow::BLEND),
+                Blend::Additive => {
+                    gl.enable(glow::BLEND);
+                    gl.blend_equation(glow::FUNC_ADD);
+                    gl.blend_func(glow::ONE, glow::ONE);
+                }
+            }
+            match self.stencil {
+                StencilTest::Off => gl.disable(glow::STENCIL_TEST),
+                StencilTest::Write(r) => {
+                    gl.enable(glow::STENCIL_TEST);
+                    gl.stencil_func(glow::ALWAYS, r as i32, 0xff);
+                    gl.stencil_op(glow::KEEP, glow::KEEP, glow::REPLACE);
+                    gl.stencil_mask(0xff);
+                }
+                StencilTest::Equal(r) => {
+                    gl.enable(glow::STENCIL_TEST);
+                    gl.stencil_func(glow::EQUAL, r as i32, 0xff);
+                    gl.stencil_op(glow::KEEP, glow::KEEP, glow::KEEP);
+                    gl.stencil_mask(0x00);
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,182 @@
+use super::Gl;
+use crate::error::{Error, Result};
+use glow::HasContext;
+
+/// How to allocate a 2D texture.
+#[derive(Clone, Copy, Debug)]
+pub struct TextureDesc {
+    /// Sized internal format, e.g. `glow::RGBA32F`.
+    pub internal_format: u32,
+    /// Width in texels.
+    pub width: u32,
+    /// Height in texels.
+    pub height: u32,
+    /// Pixel transfer format of the upload data, e.g. `glow::RGBA`.
+    pub format: u32,
+    /// Pixel transfer type of the upload data, e.g. `glow::FLOAT`.
+    pub ty: u32,
+    /// Allocate and fill a full mip chain, sampled trilinearly.
+    pub mipmaps: bool,
+    /// Filter for magnification and (without mipmaps) minification: `glow::LINEAR` or `glow::NEAREST`.
+    pub filter: u32,
+    /// Wrap mode for both axes.
+    pub wrap: u32,
+}
+
+impl TextureDesc {
+    /// A render target: no mipmaps, nearest filtering, clamped.
+    pub fn target(internal_format: u32, format: u32, ty: u32, width: u32, height: u32) -> Self {
+        TextureDesc {
+            internal_format,
+            width,
+            height,
+            format,
+            ty,
+            mipmaps: false,
+            filter: glow::NEAREST,
+            wrap: glow::CLAMP_TO_EDGE,
+        }
+    }
+}
+
+/// An owned `GL_TEXTURE_2D`.
+pub struct Texture {
+    gl: Gl,
+    raw: glow::Texture,
+    desc: TextureDesc,
+}
+
+impl Texture {
+    /// Allocates a texture, optionally filled with `data` (rows bottom-up, tightly packed).
+    pub fn new(gl: &Gl, desc: TextureDesc, data: Option<&[u8]>) -> Result<Self> {
+        let max = unsafe { gl.get_parameter_i32(glow::MAX_TEXTURE_SIZE) } as u32;
+        if desc.width == 0 || desc.height == 0 || desc.width > max || desc.height > max {
+            return Err(Error::Gl(format!(
+                "texture of {}x{} is outside this device's range 1..={max}",
+                desc.width, desc.height
+            )));
+        }
+        // SAFETY: plain object creation and upload on the current context; `data` outlives the call
+        // and its length was checked by the caller against the format.
+        unsafe {
+            let raw = gl.create_texture().map_err(Error::Gl)?;
+            gl.bind_texture(glow::TEXTURE_2D, Some(raw));
+            gl.pixel_store_i32(glow::UNPACK_ALIGNMENT, 1);
+            gl.tex_image_2d(
+                glow::TEXTURE_2D,
+                0,
+                desc.internal_format as i32,
+                desc.width as i32,
+                desc.height as i32,
+                0,
+                desc.format,
+                desc.ty,
+                glow::PixelUnpackData::Slice(data),
+            );
+            let min = if desc.mipmaps {
+                glow::LINEAR_MIPMAP_LINEAR
+            } else {
+                desc.filter
+            };
+            gl.tex_parameter_i32(glow::TEXTURE_2D, glow::TEXTURE_MIN_FILTER, min as i32);
+            gl.tex_parameter_i32(
+                glow::TEXTURE_2D,
+                glow::TEXTURE_MAG_FILTER,
+                desc.filter as i32,
+            );
+            gl.tex_parameter_i32(glow::TEXTURE_2D, glow::TEXTURE_WRAP_S, desc.wrap as i32);
+            gl.tex_parameter_i32(glow::TEXTURE_2D, glow::TEXTURE_WRAP_T, desc.wrap as i32);
+            if desc.mipmaps {
+                gl.generate_mipmap(glow::TEXTURE_2D);
+            } else {
+                gl.tex_parameter_i32(glow::TEXTURE_2D, glow::TEXTURE_MAX_LEVEL, 0);
+            }
+            gl.bind_texture(glow::TEXTURE_2D, None);
+            let texture = Texture {
+                gl: gl.clone(),
+                raw,
+                desc,
+            };
+            super::check_error(gl, "creating a texture")?;
+            Ok(texture)
+        }
+    }
+
+    /// Makes this a depth texture sampled with hardware comparison (`sampler2DShadow`):
+    /// `LEQUAL`, bilinear (2x2 PCF on most drivers), and a border of depth 1 so that points
+    /// outside the map read as lit.
+    pub fn set_depth_compare(&self) {
+        // SAFETY: parameter calls on an object we own.
+        unsafe {
+            let gl = &self.gl;
+            gl.bind_texture(glow::TEXTURE_2D, Some(self.raw));
+            gl.tex_parameter_i32(
+                glow::TEXTURE_2D,
+                glow::TEXTURE_COMPARE_MODE,
+                glow::COMPARE_REF_TO_TEXTURE as i32,
+            );
+            gl.tex_parameter_i32(
+                glow::TEXTURE_2D,
+                glow::TEXTURE_COMPARE_FUNC,
+                glow::LEQUAL as i32,
+            );
+            gl.tex_parameter_i32(
+                glow::TEXTURE_2D,
+                glow::TEXTURE_MIN_FILTER,
+                glow::LINEAR as i32,
+            );
+            gl.tex_parameter_i32(
+                glow::TEXTURE_2D,
+                glow::TEXTURE_MAG_FILTER,
+                glow::LINEAR as i32,
+            );
+            gl.tex_parameter_i32(
+                glow::TEXTURE_2D,
+                glow::TEXTURE_WRAP_S,
+                glow::CLAMP_TO_BORDER as i32,
+            );
+            gl.tex_parameter_i32(
+                glow::TEXTURE_2D,
+                glow::TEXTURE_WRAP_T,
+                glow::CLAMP_TO_BORDER as i32,
+            );
+            gl.tex_parameter_f32_slice(
+                glow::TEXTURE_2D,
+                glow::TEXTURE_BORDER_COLOR,
+                &[1.0, 1.0, 1.0, 1.0],
+            );
+            gl.bind_texture(glow::TEXTURE_2D, None);
+        }
+    }
+
+    /// Binds this texture to texture unit `unit`.
+    pub fn bind(&self, unit: u32) {
+        // SAFETY: binding an object we own.
+        unsafe {
+            self.gl.active_texture(glow::TEXTURE0 + unit);
+            self.gl.bind_texture(glow::TEXTURE_2D, Some(self.raw));
+        }
+    }
+
+    /// The raw GL name, for framebuffer attachment.
+    pub fn raw(&self) -> glow::Texture {
+        self.raw
+    }
+
+    /// Width in texels.
+    pub fn width(&self) -> u32 {
+        self.desc.width
+    }
+
+    /// Height in texels.
+    pub fn height(&self) -> u32 {
+        self.desc.height
+    }
+}
+
+impl Drop for Texture {
+    fn drop(&mut self) {
+        // SAFETY: deleting the object we own, once.
+        unsafe { self.gl.delete_texture(self.raw) }
+    }
+}

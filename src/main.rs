@@ -1,0 +1,171 @@
+//! `pbr-gl`: render a scene headless to PNG, or regenerate the default scene's assets.
+
+use anyhow::{bail, Context, Result};
+use clap::{Parser, Subcommand};
+use pbr_gl::scene::OrbitRig;
+use pbr_gl::{DeviceChoice, Gamma, HeadlessRenderer, Scene};
+use std::path::{Path, PathBuf};
+
+#[derive(Parser)]
+#[command(
+    name = "pbr-gl",
+    version,
+    about = "The physically based renderer of Jameson & Sartor (2017), on OpenGL 3.3 core",
+    long_about = "The physically based renderer of Jameson & Sartor, \"Physically Based Rendering\" (2017): \
+                  a deferred G-buffer, per-light shadow and Cook-Torrance passes added into an HDR \
+                  luminance buffer, then tone mapping and gamma. Renders headless through EGL \
+                  (no window, no X server). Set RUST_LOG=debug for more detail."
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Render a scene to a PNG, headless.
+    Render(RenderArgs),
+    /// Rewrite the default scene's files (meshes, textures, scene.toml) from the generator.
+    GenerateAssets {
+        /// Folder to write into.
+        #[arg(long, default_value = "assets/default")]
+        out: PathBuf,
+    },
+}
+
+#[derive(clap::Args)]
+struct RenderArgs {
+    /// Scene file (TOML, see docs/scene-format.md). Without one: the built-in default scene.
+    scene: Option<PathBuf>,
+    /// Output PNG (8-bit sRGB-ish RGBA, after tone mapping and gamma). Written atomically.
+    #[arg(short, long)]
+    output: PathBuf,
+    /// Image width in pixels (default: the scene's, 1024).
+    #[arg(long)]
+    width: Option<u32>,
+    /// Image height in pixels (default: the scene's, 1024).
+    #[arg(long)]
+    height: Option<u32>,
+    /// Also write the luminance buffer before tone mapping (linear RGBA floats) as OpenEXR.
+    #[arg(long, value_name = "OUT.exr")]
+    hdr: Option<PathBuf>,
+    /// Number of lights in the original's orbiting rig (adds the rig if the scene has none;
+    /// 0 removes it).
+    #[arg(long)]
+    lights: Option<u32>,
+    /// Time in seconds: where the orbiting lights are.
+    #[arg(long, default_value_t = 0.0)]
+    time: f32,
+    /// Exposure for tone mapping, 1 − exp(−L·exposure) (default: the scene's, 0.1).
+    #[arg(long)]
+    exposure: Option<f32>,
+    /// Gamma: a number (pow(c, 1/gamma)) or "srgb" for the exact sRGB curve (default: the scene's, 2.2).
+    #[arg(long, value_parser = parse_gamma)]
+    gamma: Option<Gamma>,
+    /// EGL device: software (Mesa llvmpipe, reproducible), hardware (a GPU), or auto.
+    #[arg(long, value_enum, default_value_t = DeviceChoice::Software)]
+    device: DeviceChoice,
+}
+
+fn parse_gamma(s: &str) -> Result<Gamma, String> {
+    if s.eq_ignore_ascii_case("srgb") {
+        return Ok(Gamma::Srgb);
+    }
+    match s.parse::<f32>() {
+        Ok(g) if g > 0.0 && g.is_finite() => Ok(Gamma::Power(g)),
+        _ => Err(format!(
+            "{s:?} is not a gamma: give a number > 0 such as 2.2, or \"srgb\""
+        )),
+    }
+}
+
+fn check_extension(path: &Path, ext: &str, flag: &str) -> Result<()> {
+    let ok = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case(ext));
+    if !ok {
+        bail!(
+            "{flag} {}: the file name must end in .{ext}",
+            path.display()
+        );
+    }
+    Ok(())
+}
+
+fn render(args: RenderArgs) -> Result<()> {
+    check_extension(&args.output, "png", "--output")?;
+    if let Some(h) = &args.hdr {
+        check_extension(h, "exr", "--hdr")?;
+    }
+    let mut scene = match &args.scene {
+        Some(path) => Scene::load(path)?,
+        None => Scene::default_scene().context("loading the built-in default scene")?,
+    };
+    if let Some(w) = args.width {
+        scene.render.width = w;
+    }
+    if let Some(h) = args.height {
+        scene.render.height = h;
+    }
+    for (name, v) in [
+        ("--width", scene.render.width),
+        ("--height", scene.render.height),
+    ] {
+        if !(1..=16384).contains(&v) {
+            bail!("{name} {v}: give a size in 1..=16384 pixels");
+        }
+    }
+    if let Some(e) = args.exposure {
+        if !(e > 0.0 && e.is_finite()) {
+            bail!("--exposure {e}: give a number > 0");
+        }
+        scene.render.exposure = e;
+    }
+    if let Some(g) = args.gamma {
+        scene.render.gamma = g;
+    }
+    if let Some(n) = args.lights {
+        match (&mut scene.orbit, n) {
+            (_, 0) => scene.orbit = None,
+            (Some(rig), n) => rig.count = n,
+            (None, n) => {
+                scene.orbit = Some(OrbitRig {
+                    count: n,
+                    ..OrbitRig::default()
+                })
+            }
+        }
+    }
+    let mut renderer = HeadlessRenderer::new(args.device)?;
+    let frame = renderer.render(&scene, args.time)?;
+    pbr_gl::output::write_png(&args.output, &frame.image)?;
+    log::info!(
+        "wrote {} ({}x{})",
+        args.output.display(),
+        scene.render.width,
+        scene.render.height
+    );
+    if let Some(h) = &args.hdr {
+        pbr_gl::output::write_exr(h, &frame.luminance)?;
+        log::info!("wrote {}", h.display());
+    }
+    Ok(())
+}
+
+fn main() {
+    env_logger::Builder::from_env(
+        env_logger::Env::default().default_filter_or("pbr_gl=info,pbr-gl=info"),
+    )
+    .format_timestamp(None)
+    .init();
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Render(args) => render(args),
+        Command::GenerateAssets { out } => pbr_gl::assets::write_default_scene(&out)
+            .with_context(|| format!("writing the default scene into {}", out.display())),
+    };
+    if let Err(e) = result {
+        eprintln!("error: {e:#}");
+        std::process::exit(1);
+    }
+}

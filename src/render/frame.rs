@@ -1,0 +1,162 @@
+//! One frame, start to end. This is the only place that knows the order of the passes.
+
+use super::gbuffer::GBufferPass;
+use super::lighting::LightingPass;
+use super::shadow::{light_view_projection, ShadowPass};
+use super::tonemap::TonemapPass;
+use super::GpuScene;
+use crate::error::{Error, Result};
+use crate::gl::{self, FullscreenTriangle, Gl};
+use crate::scene::{Camera, PointLight, RenderSettings, Scene};
+use glow::HasContext;
+
+/// What to render a [`GpuScene`] with: camera, settings and the lights of this frame.
+#[derive(Clone, Debug)]
+pub struct View {
+    /// The camera.
+    pub camera: Camera,
+    /// Size, exposure, gamma, ambient, shadow map size.
+    pub settings: RenderSettings,
+    /// This frame's lights.
+    pub lights: Vec<PointLight>,
+}
+
+impl View {
+    /// The scene's own camera and settings, with its lights at time `t` seconds.
+    pub fn of(scene: &Scene, t: f32) -> Self {
+        View {
+            camera: scene.camera,
+            settings: scene.render,
+            lights: scene.lights_at(t),
+        }
+    }
+}
+
+/// A rendered frame read back from the GPU, rows top-down.
+pub struct Frame {
+    /// The final 8-bit image.
+    pub image: image::RgbaImage,
+    /// The luminance buffer before tone mapping: linear radiance, alpha 1.
+    pub luminance: image::Rgba32FImage,
+}
+
+/// The renderer: every pass, sharing one GL context.
+pub struct Renderer {
+    gl: Gl,
+    quad: FullscreenTriangle,
+    gbuffer: GBufferPass,
+    shadow: ShadowPass,
+    lighting: LightingPass,
+    tonemap: TonemapPass,
+}
+
+impl Renderer {
+    /// Compiles every pass's program. The context must be current and GL 3.3 core or later.
+    pub fn new(gl: Gl) -> Result<Self> {
+        let defaults = RenderSettings::default();
+        let gbuffer = GBufferPass::new(&gl, 1, 1)?;
+        let lighting = LightingPass::new(&gl, &gbuffer.targets)?;
+        let renderer = Renderer {
+            quad: FullscreenTriangle::new(&gl)?,
+            shadow: ShadowPass::new(&gl, defaults.shadow_map_size)?,
+            tonemap: TonemapPass::new(&gl)?,
+            gbuffer,
+            lighting,
+            gl,
+        };
+        gl::check_error(&renderer.gl, "creating the renderer")?;
+        Ok(renderer)
+    }
+
+    /// The GL handle.
+    pub fn gl(&self) -> &Gl {
+        &self.gl
+    }
+
+    /// Uploads a scene's meshes and maps.
+    pub fn upload(&self, scene: &Scene) -> Result<GpuScene> {
+        GpuScene::new(&self.gl, scene)
+    }
+
+    /// Renders one frame into the renderer's targets (nothing is read back).
+    pub fn draw(&mut self, scene: &GpuScene, view: &View) -> Result<()> {
+        let s = &view.settings;
+        if s.width == 0 || s.height == 0 {
+            return Err(Error::Invalid {
+                what: "size",
+                message: format!(
+                    "{}x{}: width and height must be at least 1",
+                    s.width, s.height
+                ),
+            });
+        }
+        self.gbuffer.resize(s.width, s.height)?;
+        self.lighting.resize(&self.gbuffer.targets)?;
+        self.shadow.resize(s.shadow_map_size)?;
+
+        // 1. G-buffer.
+        let aspect = s.width as f32 / s.height as f32;
+        let view_projection = view.camera.projection(aspect) * view.camera.view();
+        self.gbuffer.draw(scene, &view_projection);
+
+        // 2. Ambient once, then per light: shadow pass, lighting pass (added).
+        let g = &self.gbuffer.targets;
+        self.lighting.draw_ambient(scene, g, s.ambient, &self.quad);
+        for light in &view.lights {
+            let light_vp = light_view_projection(light.position, scene.center, scene.radius);
+            self.shadow.draw(scene, &light_vp);
+            self.lighting.draw_light(
+                scene,
+                g,
+                &self.shadow.depth,
+                light,
+                &light_vp,
+                view.camera.eye(),
+                &self.quad,
+            );
+        }
+        gl::check_error(&self.gl, "drawing the frame")
+    }
+
+    /// Renders one frame and reads back the 8-bit image and the luminance buffer.
+    pub fn render(&mut self, scene: &GpuScene, view: &View) -> Result<Frame> {
+        self.draw(scene, view)?;
+        let s = &view.settings;
+        let (w, h) = (s.width, s.height);
+        let mut luminance = vec![0f32; (w * h * 4) as usize];
+        self.lighting.framebuffer().read(
+            0,
+            glow::RGBA,
+            glow::FLOAT,
+            bytemuck::cast_slice_mut(&mut luminance),
+        );
+        // 3. Tone map.
+        let fb = self
+            .tonemap
+            .draw(&self.lighting.luminance, s.exposure, s.gamma, &self.quad)?;
+        let mut pixels = vec![0u8; (w * h * 4) as usize];
+        fb.read(0, glow::RGBA, glow::UNSIGNED_BYTE, &mut pixels);
+        // SAFETY: waits for nothing new; makes errors of the read-back visible now.
+        unsafe { self.gl.finish() };
+        gl::check_error(&self.gl, "reading the frame back")?;
+        let image = image::RgbaImage::from_raw(w, h, crate::gl::flip_rows(&pixels, w as usize * 4))
+            .expect("sized above");
+        let luminance =
+            image::Rgba32FImage::from_raw(w, h, crate::gl::flip_rows(&luminance, w as usize * 4))
+                .expect("sized above");
+        Ok(Frame { image, luminance })
+    }
+
+    /// Reads back the G-buffer's two layers (rows top-down), for tests and teaching views.
+    pub fn read_gbuffer(&self) -> (image::Rgba32FImage, image::Rgba32FImage) {
+        let fb = self.gbuffer.targets.framebuffer();
+        let (w, h) = (fb.width(), fb.height());
+        let read = |i| {
+            let mut v = vec![0f32; (w * h * 4) as usize];
+            fb.read(i, glow::RGBA, glow::FLOAT, bytemuck::cast_slice_mut(&mut v));
+            image::Rgba32FImage::from_raw(w, h, crate::gl::flip_rows(&v, w as usize * 4))
+                .expect("sized")
+        };
+        (read(0), read(1))
+    }
+}

@@ -1,0 +1,170 @@
+//! A scene's meshes and maps uploaded to the GPU, ready to draw.
+
+use crate::error::{Error, Result};
+use crate::gl::{Gl, GpuMesh, Texture, TextureDesc};
+use crate::scene::{ColorMap, ImageData, Pixels, ScalarMap, Scene};
+use glam::{Mat3, Mat4, Vec3};
+use std::collections::HashMap;
+use std::rc::Rc;
+use std::sync::Arc;
+
+/// One object on the GPU.
+pub struct GpuObject {
+    /// Its mesh (shared with other objects using the same mesh).
+    pub mesh: Rc<GpuMesh>,
+    /// Albedo: SRGB8 (decoded by the GPU when sampled), or linear float for constants and 16-bit files.
+    pub albedo: Texture,
+    /// Tangent-space normal map (flat for none).
+    pub normal: Texture,
+    /// Metalness, first channel.
+    pub metalness: Texture,
+    /// Roughness, first channel.
+    pub roughness: Texture,
+    /// Model matrix.
+    pub model: Mat4,
+    /// Inverse transpose of the model matrix's upper 3x3, for normals.
+    pub normal_matrix: Mat3,
+}
+
+/// Everything of a scene that lives on the GPU, plus its bounding sphere.
+pub struct GpuScene {
+    /// The objects, in scene order (stencil tag = index + 1).
+    pub objects: Vec<GpuObject>,
+    /// Centre of the scene's bounding sphere (world space).
+    pub center: Vec3,
+    /// Radius of the scene's bounding sphere.
+    pub radius: f32,
+}
+
+impl GpuScene {
+    /// Uploads every object of `scene`.
+    pub fn new(gl: &Gl, scene: &Scene) -> Result<Self> {
+        if scene.objects.len() > super::MAX_OBJECTS {
+            return Err(Error::Invalid {
+                what: "scene",
+                message: format!(
+                    "{} objects; at most {} fit in the 8-bit stencil",
+                    scene.objects.len(),
+                    super::MAX_OBJECTS
+                ),
+            });
+        }
+        let mut meshes: HashMap<*const crate::scene::MeshData, Rc<GpuMesh>> = HashMap::new();
+        let mut objects = Vec::with_capacity(scene.objects.len());
+        for o in &scene.objects {
+            let key = Arc::as_ptr(&o.mesh);
+            let mesh = match meshes.get(&key) {
+                Some(m) => m.clone(),
+                None => {
+                    let m = Rc::new(GpuMesh::new(gl, &o.mesh)?);
+                    meshes.insert(key, m.clone());
+                    m
+                }
+            };
+            let model = o.transform.matrix();
+            if !model.is_finite() || model.determinant().abs() < 1e-20 {
+                return Err(Error::Invalid {
+                    what: "transform",
+                    message: format!("object {:?} has a zero or non-finite scale", o.name),
+                });
+            }
+            let m = &o.material;
+            objects.push(GpuObject {
+                mesh,
+                albedo: match &m.albedo {
+                    ColorMap::Constant(c) => {
+                        constant(gl, glow::RGBA32F, glow::RGBA, &[c[0], c[1], c[2], 1.0])?
+                    }
+                    ColorMap::Image(img) => upload(gl, img, true)?,
+                },
+                normal: match &m.normal {
+                    None => constant(gl, glow::RGBA32F, glow::RGBA, &[0.5, 0.5, 1.0, 1.0])?,
+                    Some(img) => upload(gl, img, false)?,
+                },
+                metalness: scalar(gl, &m.metalness)?,
+                roughness: scalar(gl, &m.roughness)?,
+                model,
+                normal_matrix: Mat3::from_mat4(model).inverse().transpose(),
+            });
+        }
+        let (lo, hi) = scene.bounds();
+        let center = (lo + hi) / 2.0;
+        let radius = ((hi - lo).length() / 2.0).max(1e-3);
+        Ok(GpuScene {
+            objects,
+            center,
+            radius,
+        })
+    }
+}
+
+/// A 1x1 float texture holding a constant: exact, unfiltered values in the shader.
+fn constant(gl: &Gl, internal: u32, format: u32, value: &[f32]) -> Result<Texture> {
+    let mut desc = TextureDesc::target(internal, format, glow::FLOAT, 1, 1);
+    desc.wrap = glow::REPEAT;
+    Texture::new(gl, desc, Some(bytemuck::cast_slice(value)))
+}
+
+fn scalar(gl: &Gl, map: &ScalarMap) -> Result<Texture> {
+    match map {
+        ScalarMap::Constant(v) => constant(gl, glow::R32F, glow::RED, &[*v]),
+        ScalarMap::Image(img) => upload(gl, img, false),
+    }
+}
+
+/// Uploads an image with mipmaps and trilinear filtering, repeating. `srgb`: the data is
+/// sRGB-encoded colour (albedo).
+fn upload(gl: &Gl, img: &ImageData, srgb: bool) -> Result<Texture> {
+    let (w, h) = (img.width, img.height);
+    let desc = |internal, format, ty| TextureDesc {
+        internal_format: internal,
+        width: w,
+        height: h,
+        format,
+        ty,
+        mipmaps: true,
+        filter: glow::LINEAR,
+        wrap: glow::REPEAT,
+    };
+    let w = w as usize;
+    let tex = match (&img.pixels, srgb) {
+        (Pixels::Rgb8(p), true) => Texture::new(
+            gl,
+            desc(glow::SRGB8, glow::RGB, glow::UNSIGNED_BYTE),
+            Some(&crate::gl::flip_rows(p, w * 3)),
+        ),
+        (Pixels::Rgb16(p), true) => {
+            // No 16-bit sRGB format exists: decode on the CPU, exactly, to linear floats.
+            let lin: Vec<f32> = crate::gl::flip_rows(p, w * 3)
+                .iter()
+                .map(|&v| crate::brdf::srgb_to_linear(v as f64 / 65535.0) as f32)
+                .collect();
+            Texture::new(
+                gl,
+                desc(glow::RGB32F, glow::RGB, glow::FLOAT),
+                Some(bytemuck::cast_slice(&lin)),
+            )
+        }
+        (Pixels::Rgb8(p), false) => Texture::new(
+            gl,
+            desc(glow::RGB8, glow::RGB, glow::UNSIGNED_BYTE),
+            Some(&crate::gl::flip_rows(p, w * 3)),
+        ),
+        (Pixels::Rgb16(p), false) => Texture::new(
+            gl,
+            desc(glow::RGB16, glow::RGB, glow::UNSIGNED_SHORT),
+            Some(bytemuck::cast_slice(&crate::gl::flip_rows(p, w * 3))),
+        ),
+        (Pixels::R8(p), _) => Texture::new(
+            gl,
+            desc(glow::R8, glow::RED, glow::UNSIGNED_BYTE),
+            Some(&crate::gl::flip_rows(p, w)),
+        ),
+        (Pixels::R16(p), _) => Texture::new(
+            gl,
+            desc(glow::R16, glow::RED, glow::UNSIGNED_SHORT),
+            Some(bytemuck::cast_slice(&crate::gl::flip_rows(p, w))),
+        ),
+    };
+    tex.map_err(|e| Error::image(&img.name, format!("cannot be uploaded: {e}")))
+}

@@ -1,0 +1,176 @@
+//! Pass 2: lighting, into the RGBA32F luminance buffer.
+//!
+//! The buffer is cleared to the ambient colour (the background), then the ambient term
+//! `ambient · albedo` is written once per covered pixel, then each light adds its Cook-Torrance
+//! contribution with additive blending (ONE, ONE). Both are fullscreen passes drawn once per
+//! object with a stencil test against the object's tag from the G-buffer pass: the hardware
+//! rejects the other pixels before the fragment shader runs, and each draw binds that object's
+//! maps — so several objects, each with its own four maps, share the paper's two-layer G-buffer.
+
+use super::gbuffer::GBuffer;
+use super::shaders;
+use super::{GpuObject, GpuScene};
+use crate::error::Result;
+use crate::gl::{
+    Blend, DrawState, Framebuffer, FullscreenTriangle, Gl, Program, StencilTest, Texture,
+    TextureDesc,
+};
+use crate::scene::PointLight;
+use glam::{Mat4, Vec3};
+use glow::HasContext;
+
+/// Texture units, fixed for the whole pass.
+mod unit {
+    pub const LAYER_A: u32 = 0;
+    pub const LAYER_B: u32 = 1;
+    pub const ALBEDO: u32 = 2;
+    pub const METALNESS: u32 = 3;
+    pub const ROUGHNESS: u32 = 4;
+    pub const SHADOW: u32 = 5;
+}
+
+/// The lighting pass: the ambient and per-light programs and the luminance buffer.
+pub struct LightingPass {
+    gl: Gl,
+    ambient: Program,
+    light: Program,
+    /// RGBA32F: linear radiance per pixel, the sum of ambient and every light.
+    pub luminance: Texture,
+    framebuffer: Framebuffer,
+}
+
+impl LightingPass {
+    /// Compiles the programs and allocates a luminance buffer the size of `gbuffer`, sharing its
+    /// depth-stencil attachment.
+    pub fn new(gl: &Gl, gbuffer: &GBuffer) -> Result<Self> {
+        let ambient = Program::new(
+            gl,
+            shaders::FULLSCREEN_VERT,
+            shaders::AMBIENT_FRAG,
+            shaders::LIBRARY,
+        )?;
+        ambient.bind();
+        ambient.set_i32("u_layer_b", unit::LAYER_B as i32);
+        ambient.set_i32("u_albedo", unit::ALBEDO as i32);
+        let light = Program::new(
+            gl,
+            shaders::FULLSCREEN_VERT,
+            shaders::LIGHTING_FRAG,
+            shaders::LIBRARY,
+        )?;
+        light.bind();
+        light.set_i32("u_layer_a", unit::LAYER_A as i32);
+        light.set_i32("u_layer_b", unit::LAYER_B as i32);
+        light.set_i32("u_albedo", unit::ALBEDO as i32);
+        light.set_i32("u_metalness", unit::METALNESS as i32);
+        light.set_i32("u_roughness", unit::ROUGHNESS as i32);
+        light.set_i32("u_shadow_map", unit::SHADOW as i32);
+        let (luminance, framebuffer) = Self::targets(gl, gbuffer)?;
+        Ok(LightingPass {
+            gl: gl.clone(),
+            ambient,
+            light,
+            luminance,
+            framebuffer,
+        })
+    }
+
+    fn targets(gl: &Gl, gbuffer: &GBuffer) -> Result<(Texture, Framebuffer)> {
+        let (w, h) = (gbuffer.layer_a.width(), gbuffer.layer_a.height());
+        let luminance = Texture::new(
+            gl,
+            TextureDesc::target(glow::RGBA32F, glow::RGBA, glow::FLOAT, w, h),
+            None,
+        )?;
+        let framebuffer = Framebuffer::new(
+            gl,
+            &[&luminance],
+            Some((&gbuffer.depth_stencil, glow::DEPTH_STENCIL_ATTACHMENT)),
+        )?;
+        Ok((luminance, framebuffer))
+    }
+
+    /// Follows a resized G-buffer.
+    pub fn resize(&mut self, gbuffer: &GBuffer) -> Result<()> {
+        if (self.luminance.width(), self.luminance.height())
+            != (gbuffer.layer_a.width(), gbuffer.layer_a.height())
+        {
+            (self.luminance, self.framebuffer) = Self::targets(&self.gl, gbuffer)?;
+        }
+        Ok(())
+    }
+
+    /// The luminance framebuffer, for reading back.
+    pub fn framebuffer(&self) -> &Framebuffer {
+        &self.framebuffer
+    }
+
+    /// Clears the buffer to `ambient` and writes `ambient · albedo` on every object's pixels.
+    pub fn draw_ambient(
+        &self,
+        scene: &GpuScene,
+        gbuffer: &GBuffer,
+        ambient: Vec3,
+        quad: &FullscreenTriangle,
+    ) {
+        self.framebuffer.bind();
+        // SAFETY: clearing the bound colour attachment.
+        unsafe {
+            self.gl
+                .clear_buffer_f32_slice(glow::COLOR, 0, &[ambient.x, ambient.y, ambient.z, 1.0]);
+        }
+        gbuffer.layer_b.bind(unit::LAYER_B);
+        self.ambient.bind();
+        self.ambient.set_vec3("u_ambient", ambient);
+        for (i, object) in scene.objects.iter().enumerate() {
+            DrawState {
+                stencil: StencilTest::Equal(i as u8 + 1),
+                ..Default::default()
+            }
+            .apply(&self.gl);
+            object.albedo.bind(unit::ALBEDO);
+            quad.draw();
+        }
+    }
+
+    /// Adds one light's contribution on every object's pixels. `shadow_map` holds the depth
+    /// seen through `light_view_projection`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn draw_light(
+        &self,
+        scene: &GpuScene,
+        gbuffer: &GBuffer,
+        shadow_map: &Texture,
+        light: &PointLight,
+        light_view_projection: &Mat4,
+        camera_position: Vec3,
+        quad: &FullscreenTriangle,
+    ) {
+        self.framebuffer.bind();
+        gbuffer.layer_a.bind(unit::LAYER_A);
+        gbuffer.layer_b.bind(unit::LAYER_B);
+        shadow_map.bind(unit::SHADOW);
+        let p = &self.light;
+        p.bind();
+        p.set_vec3("u_camera_position", camera_position);
+        p.set_vec3("u_light_position", light.position);
+        p.set_vec3("u_light_color", light.color * light.intensity);
+        p.set_mat4("u_light_view_projection", light_view_projection);
+        for (i, object) in scene.objects.iter().enumerate() {
+            DrawState {
+                blend: Blend::Additive,
+                stencil: StencilTest::Equal(i as u8 + 1),
+                ..Default::default()
+            }
+            .apply(&self.gl);
+            bind_maps(object);
+            quad.draw();
+        }
+    }
+}
+
+fn bind_maps(object: &GpuObject) {
+    object.albedo.bind(unit::ALBEDO);
+    object.metalness.bind(unit::METALNESS);
+    object.roughness.bind(unit::ROUGHNESS);
+}

@@ -1,0 +1,675 @@
+//! The TOML scene file: parsing with exact error positions, then loading what it names.
+//! The format is documented in `docs/scene-format.md`.
+
+use super::{
+    hex_color, Camera, Channels, ColorMap, Gamma, ImageData, Material, MeshData, Object, OrbitRig,
+    PointLight, ScalarMap, Scene, Transform,
+};
+use crate::error::{Error, Result};
+use glam::Vec3;
+use serde::de::{self, Deserializer, SeqAccess, Visitor};
+use serde::Deserialize;
+use std::collections::HashMap;
+use std::fmt;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use toml::Spanned;
+
+/// Where a scene's files come from: a folder on disk, or files compiled into the binary.
+pub(crate) trait Source {
+    /// Reads the file at `rel` (relative to the scene file).
+    fn read(&self, rel: &str) -> std::io::Result<Vec<u8>>;
+    /// The path to show in messages.
+    fn show(&self, rel: &str) -> PathBuf;
+}
+
+pub(crate) struct DirSource(pub PathBuf);
+
+impl Source for DirSource {
+    fn read(&self, rel: &str) -> std::io::Result<Vec<u8>> {
+        std::fs::read(self.0.join(rel))
+    }
+    fn show(&self, rel: &str) -> PathBuf {
+        self.0.join(rel)
+    }
+}
+
+struct EmbeddedSource(&'static [(&'static str, &'static [u8])]);
+
+impl Source for EmbeddedSource {
+    fn read(&self, rel: &str) -> std::io::Result<Vec<u8>> {
+        self.0
+            .iter()
+            .find(|(name, _)| *name == rel)
+            .map(|(_, bytes)| bytes.to_vec())
+            .ok_or_else(|| std::io::Error::new(std::io::ErrorKind::NotFound, "not built in"))
+    }
+    fn show(&self, rel: &str) -> PathBuf {
+        PathBuf::from(format!("<built-in>/{rel}"))
+    }
+}
+
+pub(crate) fn load_path(path: &Path) -> Result<Scene> {
+    let bytes = std::fs::read(path).map_err(|source| Error::Read {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let text = String::from_utf8(bytes).map_err(|e| Error::Scene {
+        path: path.to_path_buf(),
+        line: 0,
+        column: 0,
+        message: format!("is not UTF-8 text ({e}); save it as UTF-8"),
+    })?;
+    let base = path.parent().unwrap_or(Path::new("")).to_path_buf();
+    load_text(&text, path, &DirSource(base))
+}
+
+pub(crate) fn load_embedded(files: &'static [(&'static str, &'static [u8])]) -> Result<Scene> {
+    let src = EmbeddedSource(files);
+    let bytes = src.read("scene.toml").map_err(|source| Error::Read {
+        path: src.show("scene.toml"),
+        source,
+    })?;
+    let text = String::from_utf8(bytes).expect("the built-in scene is UTF-8");
+    load_text(&text, &src.show("scene.toml"), &src)
+}
+
+// ---------------------------------------------------------------------------------------------
+// The file's shape. `deny_unknown_fields` everywhere: a typo is an error, never silently ignored.
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SceneFile {
+    camera: Option<CameraFile>,
+    render: Option<RenderFile>,
+    #[serde(default)]
+    object: Vec<ObjectFile>,
+    #[serde(default)]
+    light: Vec<LightFile>,
+    lights: Option<LightsFile>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CameraFile {
+    orbit: Option<OrbitFile>,
+    eye: Option<[f32; 3]>,
+    target: Option<[f32; 3]>,
+    fov_y: Option<Positive>,
+    near: Option<Positive>,
+    far: Option<Positive>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct OrbitFile {
+    theta: Option<f32>,
+    phi: Option<f32>,
+    distance: Option<Positive>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RenderFile {
+    width: Option<Size>,
+    height: Option<Size>,
+    exposure: Option<Positive>,
+    gamma: Option<GammaValue>,
+    ambient: Option<Color>,
+    shadow_map_size: Option<Size>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ObjectFile {
+    name: Option<String>,
+    mesh: Spanned<String>,
+    albedo: Option<Spanned<MapValue>>,
+    normal: Option<Spanned<String>>,
+    metalness: Option<Spanned<MapValue>>,
+    roughness: Option<Spanned<MapValue>>,
+    translate: Option<[f32; 3]>,
+    rotate: Option<[f32; 3]>,
+    scale: Option<ScaleValue>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LightFile {
+    kind: Option<Spanned<String>>,
+    position: [f32; 3],
+    color: Option<Color>,
+    intensity: Option<f32>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LightsFile {
+    orbit: Option<OrbitRigFile>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct OrbitRigFile {
+    count: Option<u32>,
+    radius: Option<Positive>,
+    center: Option<[f32; 3]>,
+    color: Option<Color>,
+    intensity: Option<f32>,
+    elevation: Option<f32>,
+    swing: Option<f32>,
+}
+
+// ---------------------------------------------------------------------------------------------
+// Values with their own rules. Each checks itself while deserializing, so toml reports the
+// exact position of a bad value.
+
+/// A linear colour: `[r, g, b]` floats or a hex string `"rrggbb"` read as bytes/255.
+struct Color(Vec3);
+
+impl<'de> Deserialize<'de> for Color {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = Color;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a colour: [r, g, b] linear floats, or a hex string like \"e0bd91\"")
+            }
+            fn visit_str<E: de::Error>(self, s: &str) -> Result<Color, E> {
+                hex_color(s).map(Color).ok_or_else(|| {
+                    E::custom(format!(
+                        "{s:?} is not a hex colour: write six hex digits like \"e0bd91\", or [r, g, b]"
+                    ))
+                })
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, seq: A) -> Result<Color, A::Error> {
+                let c = rgb_from_seq(seq)?;
+                if c.iter().any(|v| *v < 0.0 || !v.is_finite()) {
+                    return Err(de::Error::custom(
+                        "colour components must be finite and ≥ 0",
+                    ));
+                }
+                Ok(Color(Vec3::from_array(c)))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+fn rgb_from_seq<'de, A: SeqAccess<'de>>(mut seq: A) -> Result<[f32; 3], A::Error> {
+    let mut c = [0.0f32; 3];
+    for (i, slot) in c.iter_mut().enumerate() {
+        *slot = seq
+            .next_element::<f64>()?
+            .ok_or_else(|| de::Error::invalid_length(i, &"three numbers [r, g, b]"))?
+            as f32;
+    }
+    if seq.next_element::<f64>()?.is_some() {
+        return Err(de::Error::invalid_length(4, &"three numbers [r, g, b]"));
+    }
+    Ok(c)
+}
+
+/// A map in the scene file: a path (string), a number, or `[r, g, b]`.
+enum MapValue {
+    Path(String),
+    Number(f32),
+    Rgb([f32; 3]),
+}
+
+impl<'de> Deserialize<'de> for MapValue {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = MapValue;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a path to a PNG file, a number, or [r, g, b]")
+            }
+            fn visit_str<E: de::Error>(self, s: &str) -> Result<MapValue, E> {
+                Ok(MapValue::Path(s.to_string()))
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<MapValue, E> {
+                Ok(MapValue::Number(v as f32))
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<MapValue, E> {
+                Ok(MapValue::Number(v as f32))
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, seq: A) -> Result<MapValue, A::Error> {
+                rgb_from_seq(seq).map(MapValue::Rgb)
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// `gamma`: a number > 0 (power curve) or `"srgb"`.
+struct GammaValue(Gamma);
+
+impl<'de> Deserialize<'de> for GammaValue {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = GammaValue;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a number > 0 (e.g. 2.2) or \"srgb\"")
+            }
+            fn visit_str<E: de::Error>(self, s: &str) -> Result<GammaValue, E> {
+                if s.eq_ignore_ascii_case("srgb") {
+                    Ok(GammaValue(Gamma::Srgb))
+                } else {
+                    Err(E::custom(format!(
+                        "unknown gamma {s:?}: use a number like 2.2, or \"srgb\""
+                    )))
+                }
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<GammaValue, E> {
+                if v > 0.0 && v.is_finite() {
+                    Ok(GammaValue(Gamma::Power(v as f32)))
+                } else {
+                    Err(E::custom(format!("gamma must be > 0, not {v}")))
+                }
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<GammaValue, E> {
+                self.visit_f64(v as f64)
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// A number > 0.
+struct Positive(f32);
+
+impl<'de> Deserialize<'de> for Positive {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let v = f64::deserialize(d)?;
+        if v > 0.0 && v.is_finite() {
+            Ok(Positive(v as f32))
+        } else {
+            Err(de::Error::custom(format!("must be a number > 0, not {v}")))
+        }
+    }
+}
+
+/// A size in pixels, 1..=16384.
+struct Size(u32);
+
+impl<'de> Deserialize<'de> for Size {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let v = i64::deserialize(d)?;
+        if (1..=16384).contains(&v) {
+            Ok(Size(v as u32))
+        } else {
+            Err(de::Error::custom(format!(
+                "must be a whole number of pixels in 1..=16384, not {v}"
+            )))
+        }
+    }
+}
+
+/// `scale`: one number, or `[x, y, z]`.
+struct ScaleValue(Vec3);
+
+impl<'de> Deserialize<'de> for ScaleValue {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = ScaleValue;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a number or [x, y, z]")
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<ScaleValue, E> {
+                Ok(ScaleValue(Vec3::splat(v as f32)))
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<ScaleValue, E> {
+                self.visit_f64(v as f64)
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, seq: A) -> Result<ScaleValue, A::Error> {
+                rgb_from_seq(seq).map(|c| ScaleValue(Vec3::from_array(c)))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+
+/// 1-based (line, column) of byte offset `at` in `text`.
+fn line_col(text: &str, at: usize) -> (usize, usize) {
+    let at = at.min(text.len());
+    let before = &text[..at];
+    let line = before.matches('\n').count() + 1;
+    let column = before.rfind('\n').map_or(at, |nl| at - nl - 1) + 1;
+    (line, column)
+}
+
+struct Ctx<'a> {
+    text: &'a str,
+    name: &'a Path,
+    src: &'a dyn Source,
+    meshes: HashMap<String, Arc<MeshData>>,
+    images: HashMap<(String, bool), ImageData>,
+}
+
+impl Ctx<'_> {
+    fn err_at(&self, span: std::ops::Range<usize>, message: impl Into<String>) -> Error {
+        let (line, column) = line_col(self.text, span.start);
+        Error::Scene {
+            path: self.name.to_path_buf(),
+            line,
+            column,
+            message: message.into(),
+        }
+    }
+
+    fn read(&self, rel: &Spanned<String>) -> Result<Vec<u8>> {
+        self.src.read(rel.get_ref()).map_err(|e| {
+            self.err_at(
+                rel.span(),
+                format!(
+                    "cannot read {}: {e}. Paths are relative to the scene file.",
+                    self.src.show(rel.get_ref()).display()
+                ),
+            )
+        })
+    }
+
+    fn mesh(&mut self, rel: &Spanned<String>) -> Result<Arc<MeshData>> {
+        if let Some(m) = self.meshes.get(rel.get_ref()) {
+            return Ok(m.clone());
+        }
+        let bytes = self.read(rel)?;
+        let mesh = MeshData::from_obj_bytes(self.src.show(rel.get_ref()), &bytes)
+            .map_err(|e| self.err_at(rel.span(), e.to_string()))?;
+        let mesh = Arc::new(mesh);
+        self.meshes.insert(rel.get_ref().clone(), mesh.clone());
+        Ok(mesh)
+    }
+
+    fn image(&mut self, rel: &Spanned<String>, channels: Channels) -> Result<ImageData> {
+        let key = (rel.get_ref().clone(), channels == Channels::Rgb);
+        if let Some(img) = self.images.get(&key) {
+            return Ok(img.clone());
+        }
+        let bytes = self.read(rel)?;
+        let img = ImageData::decode(self.src.show(rel.get_ref()), &bytes, channels)
+            .map_err(|e| self.err_at(rel.span(), e.to_string()))?;
+        self.images.insert(key, img.clone());
+        Ok(img)
+    }
+
+    fn scalar(&mut self, v: &Spanned<MapValue>, what: &str) -> Result<ScalarMap> {
+        match v.get_ref() {
+            MapValue::Number(x) if (0.0..=1.0).contains(x) => Ok(ScalarMap::Constant(*x)),
+            MapValue::Number(x) => {
+                Err(self.err_at(v.span(), format!("{what} must be in 0..=1, not {x}")))
+            }
+            MapValue::Path(p) => {
+                let p = Spanned::new(v.span(), p.clone());
+                Ok(ScalarMap::Image(self.image(&p, Channels::First)?))
+            }
+            MapValue::Rgb(_) => Err(self.err_at(
+                v.span(),
+                format!("{what} is one number in 0..=1 or a path to a PNG, not [r, g, b]"),
+            )),
+        }
+    }
+}
+
+pub(crate) fn load_text(text: &str, name: &Path, src: &dyn Source) -> Result<Scene> {
+    let file: SceneFile = toml::from_str(text).map_err(|e| {
+        let (line, column) = e.span().map_or((0, 0), |s| line_col(text, s.start));
+        Error::Scene {
+            path: name.to_path_buf(),
+            line,
+            column,
+            message: e.message().trim().to_string(),
+        }
+    })?;
+    let mut ctx = Ctx {
+        text,
+        name,
+        src,
+        meshes: HashMap::new(),
+        images: HashMap::new(),
+    };
+    let mut scene = Scene::default();
+
+    if let Some(r) = file.render {
+        let s = &mut scene.render;
+        if let Some(v) = r.width {
+            s.width = v.0;
+        }
+        if let Some(v) = r.height {
+            s.height = v.0;
+        }
+        if let Some(v) = r.exposure {
+            s.exposure = v.0;
+        }
+        if let Some(v) = r.gamma {
+            s.gamma = v.0;
+        }
+        if let Some(v) = r.ambient {
+            s.ambient = v.0;
+        }
+        if let Some(v) = r.shadow_map_size {
+            s.shadow_map_size = v.0;
+        }
+    }
+
+    if file.object.len() > crate::render::MAX_OBJECTS {
+        return Err(Error::Scene {
+            path: name.to_path_buf(),
+            line: 0,
+            column: 0,
+            message: format!(
+                "has {} objects; at most {} fit in the stencil buffer: merge some meshes",
+                file.object.len(),
+                crate::render::MAX_OBJECTS
+            ),
+        });
+    }
+    for (i, o) in file.object.iter().enumerate() {
+        let mesh = ctx.mesh(&o.mesh)?;
+        let mut material = Material::default();
+        if let Some(a) = &o.albedo {
+            material.albedo = match a.get_ref() {
+                MapValue::Rgb(c) => ColorMap::Constant(*c),
+                MapValue::Path(p) => {
+                    ColorMap::Image(ctx.image(&Spanned::new(a.span(), p.clone()), Channels::Rgb)?)
+                }
+                MapValue::Number(_) => {
+                    return Err(
+                        ctx.err_at(a.span(), "albedo is [r, g, b] (linear) or a path to a PNG")
+                    )
+                }
+            };
+        }
+        if let Some(n) = &o.normal {
+            material.normal = Some(ctx.image(n, Channels::Rgb)?);
+        }
+        if let Some(m) = &o.metalness {
+            material.metalness = ctx.scalar(m, "metalness")?;
+        }
+        if let Some(r) = &o.roughness {
+            material.roughness = ctx.scalar(r, "roughness")?;
+        }
+        if material.uses_images() && !mesh.has_uvs {
+            return Err(ctx.err_at(
+                o.mesh.span(),
+                format!(
+                    "{} has no texture coordinates (`vt`), so texture maps cannot be applied: \
+                     give the mesh UVs or use constant values for this object's maps",
+                    src.show(o.mesh.get_ref()).display()
+                ),
+            ));
+        }
+        scene.objects.push(Object {
+            name: o.name.clone().unwrap_or_else(|| {
+                Path::new(o.mesh.get_ref())
+                    .file_stem()
+                    .map(|s| s.to_string_lossy().into_owned())
+                    .unwrap_or_else(|| format!("object {i}"))
+            }),
+            mesh,
+            material,
+            transform: Transform {
+                translate: o.translate.map_or(Vec3::ZERO, Vec3::from_array),
+                rotate_deg: o.rotate.map_or(Vec3::ZERO, Vec3::from_array),
+                scale: o.scale.as_ref().map_or(Vec3::ONE, |s| s.0),
+            },
+        });
+    }
+
+    for l in &file.light {
+        if let Some(k) = &l.kind {
+            if k.get_ref() != "point" {
+                return Err(ctx.err_at(
+                    k.span(),
+                    format!(
+                        "unknown light kind {:?}: this version has \"point\" lights",
+                        k.get_ref()
+                    ),
+                ));
+            }
+        }
+        scene.lights.push(PointLight {
+            position: Vec3::from_array(l.position),
+            color: l.color.as_ref().map_or(Vec3::ONE, |c| c.0),
+            intensity: l.intensity.unwrap_or(50.0),
+        });
+    }
+    if let Some(LightsFile { orbit: Some(o) }) = file.lights {
+        let d = OrbitRig::default();
+        scene.orbit = Some(OrbitRig {
+            count: o.count.unwrap_or(d.count),
+            radius: o.radius.map_or(d.radius, |r| r.0),
+            center: o.center.map_or(d.center, Vec3::from_array),
+            color: o.color.map_or(d.color, |c| c.0),
+            intensity: o.intensity.unwrap_or(d.intensity),
+            elevation_deg: o.elevation.unwrap_or(d.elevation_deg),
+            swing_deg: o.swing.unwrap_or(d.swing_deg),
+        });
+    }
+
+    let mut camera = Camera::default();
+    let mut fit = true;
+    if let Some(c) = file.camera {
+        if let Some(v) = c.target {
+            camera.target = Vec3::from_array(v);
+        }
+        if let Some(v) = c.fov_y {
+            camera.fov_y_deg = v.0.min(179.0);
+        }
+        if let Some(v) = c.near {
+            camera.near = v.0;
+        }
+        if let Some(v) = c.far {
+            camera.far = v.0;
+        }
+        if let Some(o) = c.orbit {
+            camera.theta_deg = o.theta.unwrap_or(camera.theta_deg);
+            camera.phi_deg = o.phi.unwrap_or(camera.phi_deg).clamp(-90.0, 90.0);
+            if let Some(d) = o.distance {
+                camera.distance = d.0;
+                fit = false;
+            }
+        }
+        if let Some(e) = c.eye {
+            camera.set_eye(Vec3::from_array(e));
+            fit = false;
+        }
+    }
+    scene.camera = camera;
+    if fit && !scene.objects.is_empty() {
+        // No distance given: frame the whole scene from the target.
+        let (lo, hi) = scene.bounds();
+        let t = scene.camera.target;
+        let radius = [lo, hi]
+            .iter()
+            .flat_map(|a| [lo, hi].map(move |b| (a, b)))
+            .flat_map(|(a, b)| [lo, hi].map(move |c| Vec3::new(a.x, b.y, c.z)))
+            .map(|corner| (corner - t).length())
+            .fold(0.0f32, f32::max);
+        let aspect = scene.render.width as f32 / scene.render.height as f32;
+        scene.camera.distance = scene.camera.framing_distance(radius, aspect);
+        scene.camera.far = scene.camera.far.max(scene.camera.distance + 2.0 * radius);
+        scene.camera.near = scene.camera.near.min(scene.camera.distance * 0.05);
+    }
+    Ok(scene)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::RenderSettings;
+
+    fn parse(text: &str) -> Result<Scene> {
+        load_text(text, Path::new("test.toml"), &DirSource(PathBuf::from(".")))
+    }
+
+    fn scene_error(text: &str) -> (usize, usize, String) {
+        match parse(text) {
+            Err(Error::Scene {
+                line,
+                column,
+                message,
+                ..
+            }) => (line, column, message),
+            Err(e) => panic!("not a scene error: {e}"),
+            Ok(_) => panic!("parsed"),
+        }
+    }
+
+    #[test]
+    fn empty_file_gives_the_original_defaults() {
+        let s = parse("").unwrap();
+        assert_eq!(s.render, RenderSettings::default());
+        assert_eq!(s.camera, Camera::default());
+        assert!(s.objects.is_empty() && s.lights.is_empty() && s.orbit.is_none());
+    }
+
+    #[test]
+    fn unknown_keys_and_bad_values_point_at_line_and_column() {
+        let (l, c, m) = scene_error("[render]\nwidth = 64\nexposur = 0.1\n");
+        assert_eq!((l, c), (3, 1), "{m}");
+        assert!(m.contains("exposur"), "{m}");
+        let (l, _, m) = scene_error("[render]\ngamma = \"srbg\"\n");
+        assert_eq!(l, 2);
+        assert!(m.contains("srbg"), "{m}");
+        let (l, _, m) = scene_error("[render]\nambient = \"4d479\"\n");
+        assert_eq!(l, 2);
+        assert!(m.contains("hex"), "{m}");
+        let (l, _, _) = scene_error("[render]\nwidth = 0\n");
+        assert_eq!(l, 2);
+        let (l, _, _) = scene_error("[render]\nexposure = \"high\"\n");
+        assert_eq!(l, 2);
+    }
+
+    #[test]
+    fn missing_mesh_names_the_file_and_the_line() {
+        let (l, c, m) = scene_error("\n[[object]]\nmesh = \"nope/missing.obj\"\n");
+        assert_eq!((l, c), (3, 8));
+        assert!(m.contains("missing.obj"), "{m}");
+    }
+
+    #[test]
+    fn lights_and_colours_parse() {
+        let s = parse(
+            "[render]\ngamma = \"srgb\"\nambient = [0.1, 0.2, 0.3]\n\
+             [[light]]\nposition = [1, 2, 3]\ncolor = \"ff0000\"\nintensity = 10\n\
+             [lights]\norbit = { count = 3, radius = 5.0 }\n",
+        )
+        .unwrap();
+        assert_eq!(s.render.gamma, Gamma::Srgb);
+        assert_eq!(s.render.ambient, Vec3::new(0.1, 0.2, 0.3));
+        assert_eq!(s.lights[0].color, Vec3::X);
+        assert_eq!(s.lights_at(0.0).len(), 4);
+    }
+
+    #[test]
+    fn line_col_counts_from_one() {
+        assert_eq!(line_col("ab\ncd", 0), (1, 1));
+        assert_eq!(line_col("ab\ncd", 4), (2, 2));
+    }
+}

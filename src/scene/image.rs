@@ -1,0 +1,163 @@
+//! Texture maps on the CPU: PNG decoding (8- and 16-bit, grey/RGB/RGBA) with memory limits,
+//! and constant values that stand in for a map.
+
+use crate::error::{Error, Result};
+use std::path::{Path, PathBuf};
+
+/// Largest accepted image side, in pixels.
+pub const MAX_IMAGE_SIDE: u32 = 16384;
+/// Largest allocation the decoder may make for one image, in bytes.
+pub const MAX_IMAGE_BYTES: u64 = 1 << 30;
+
+/// Decoded pixels, rows top-down as stored in the file, tightly packed.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Pixels {
+    /// 8-bit, one channel.
+    R8(Vec<u8>),
+    /// 16-bit, one channel.
+    R16(Vec<u16>),
+    /// 8-bit RGB.
+    Rgb8(Vec<u8>),
+    /// 16-bit RGB.
+    Rgb16(Vec<u16>),
+}
+
+/// A decoded image map.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ImageData {
+    /// The file it came from, for messages.
+    pub name: PathBuf,
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// The pixels.
+    pub pixels: Pixels,
+}
+
+/// Which channels of a file a map uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Channels {
+    /// Red, green and blue (albedo, normal); alpha is ignored, grey is expanded.
+    Rgb,
+    /// The first channel only (metalness, roughness).
+    First,
+}
+
+impl ImageData {
+    /// Decodes PNG (or any format the `image` crate was built with) bytes, keeping 8 or 16 bits.
+    pub fn decode(name: impl Into<PathBuf>, bytes: &[u8], channels: Channels) -> Result<Self> {
+        let name = name.into();
+        let mut reader = image::ImageReader::new(std::io::Cursor::new(bytes))
+            .with_guessed_format()
+            .map_err(|e| Error::image(&name, e.to_string()))?;
+        if reader.format().is_none() {
+            return Err(Error::image(
+                &name,
+                "is not a PNG image (unrecognised contents); re-export it as PNG",
+            ));
+        }
+        let mut limits = image::Limits::default();
+        limits.max_image_width = Some(MAX_IMAGE_SIDE);
+        limits.max_image_height = Some(MAX_IMAGE_SIDE);
+        limits.max_alloc = Some(MAX_IMAGE_BYTES);
+        reader.limits(limits);
+        let img = reader.decode().map_err(|e| {
+            let hint = match e {
+                image::ImageError::Limits(_) => format!(
+                    "is too large to load ({e}); the limit is {MAX_IMAGE_SIDE}x{MAX_IMAGE_SIDE} and {} MiB: scale it down",
+                    MAX_IMAGE_BYTES >> 20
+                ),
+                _ => format!("cannot be decoded: {e}. The file is corrupt or truncated; re-export it"),
+            };
+            Error::image(&name, hint)
+        })?;
+        let (width, height) = (img.width(), img.height());
+        let sixteen = matches!(
+            img.color(),
+            image::ColorType::L16
+                | image::ColorType::La16
+                | image::ColorType::Rgb16
+                | image::ColorType::Rgba16
+        );
+        let first_only = |v: Vec<u16>, stride: usize| -> Vec<u16> {
+            v.chunks_exact(stride).map(|c| c[0]).collect()
+        };
+        let pixels = match (channels, sixteen) {
+            (Channels::Rgb, false) => Pixels::Rgb8(img.into_rgb8().into_raw()),
+            (Channels::Rgb, true) => Pixels::Rgb16(img.into_rgb16().into_raw()),
+            (Channels::First, false) => {
+                let rgba = img.into_rgba8().into_raw();
+                Pixels::R8(rgba.chunks_exact(4).map(|c| c[0]).collect())
+            }
+            (Channels::First, true) => Pixels::R16(first_only(img.into_rgba16().into_raw(), 4)),
+        };
+        Ok(ImageData {
+            name,
+            width,
+            height,
+            pixels,
+        })
+    }
+
+    /// Reads and decodes a file.
+    pub fn load(path: &Path, channels: Channels) -> Result<Self> {
+        let bytes = std::fs::read(path).map_err(|source| Error::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::decode(path, &bytes, channels)
+    }
+}
+
+/// An RGB map: an image, or one linear colour everywhere.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ColorMap {
+    /// A linear RGB value.
+    Constant([f32; 3]),
+    /// An image (albedo: sRGB-encoded; normal: linear, OpenGL +Y convention).
+    Image(ImageData),
+}
+
+/// A one-channel map: an image, or one value everywhere.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ScalarMap {
+    /// A value in 0..=1.
+    Constant(f32),
+    /// An image; its first channel is used.
+    Image(ImageData),
+}
+
+/// An object's four maps, as the metalness workflow of the paper defines them.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Material {
+    /// Base colour: the diffuse colour of a dielectric, the specular colour of a metal.
+    pub albedo: ColorMap,
+    /// Tangent-space normal map; `None` is flat.
+    pub normal: Option<ImageData>,
+    /// 0 dielectric … 1 metal.
+    pub metalness: ScalarMap,
+    /// Perceptual roughness 0 (mirror) … 1.
+    pub roughness: ScalarMap,
+}
+
+impl Default for Material {
+    fn default() -> Self {
+        Material {
+            albedo: ColorMap::Constant([0.5, 0.5, 0.5]),
+            normal: None,
+            metalness: ScalarMap::Constant(0.0),
+            roughness: ScalarMap::Constant(0.5),
+        }
+    }
+}
+
+impl Material {
+    /// Whether any map is an image (and so needs texture coordinates on the mesh).
+    pub fn uses_images(&self) -> bool {
+        matches!(self.albedo, ColorMap::Image(_))
+            || self.normal.is_some()
+            || matches!(self.metalness, ScalarMap::Image(_))
+            || matches!(self.roughness, ScalarMap::Image(_))
+    }
+}

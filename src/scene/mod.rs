@@ -1,0 +1,382 @@
+//! What is rendered: objects (mesh + four maps + placement), lights, the camera and the render
+//! settings. A [`Scene`] is built in code or loaded from a TOML scene file (`docs/scene-format.md`).
+
+mod builtin;
+mod file;
+mod image;
+mod mesh;
+
+pub use self::image::{Channels, ColorMap, ImageData, Material, Pixels, ScalarMap};
+pub use builtin::DEFAULT_SCENE_FILES;
+pub use mesh::{smooth_normals, tangent_frames, MeshData, MAX_OBJ_BYTES};
+
+use crate::error::Result;
+use glam::{EulerRot, Mat4, Quat, Vec3};
+use std::path::Path;
+use std::sync::Arc;
+
+/// Where an object is: scale, then rotation (degrees about X, then Y, then Z), then translation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Transform {
+    /// Translation.
+    pub translate: Vec3,
+    /// Rotation in degrees about X, then Y, then Z (world axes).
+    pub rotate_deg: Vec3,
+    /// Per-axis scale.
+    pub scale: Vec3,
+}
+
+impl Default for Transform {
+    fn default() -> Self {
+        Transform {
+            translate: Vec3::ZERO,
+            rotate_deg: Vec3::ZERO,
+            scale: Vec3::ONE,
+        }
+    }
+}
+
+impl Transform {
+    /// The model matrix: `T * Rz * Ry * Rx * S`.
+    pub fn matrix(&self) -> Mat4 {
+        let r = self.rotate_deg * (std::f32::consts::PI / 180.0);
+        let q = Quat::from_euler(EulerRot::ZYX, r.z, r.y, r.x);
+        Mat4::from_scale_rotation_translation(self.scale, q, self.translate)
+    }
+}
+
+/// One object: a mesh, its material and where it stands.
+#[derive(Clone, Debug)]
+pub struct Object {
+    /// A name for logs and views.
+    pub name: String,
+    /// The mesh (shared between objects that use the same file).
+    pub mesh: Arc<MeshData>,
+    /// Its four maps.
+    pub material: Material,
+    /// Its placement.
+    pub transform: Transform,
+}
+
+/// An arc-ball camera: a target, two angles and a distance. θ is the azimuth from +X towards
+/// +Z, φ the elevation; θ = 45°, φ = 35.264° looks along (−1, −1, −1).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Camera {
+    /// The point looked at and orbited.
+    pub target: Vec3,
+    /// Azimuth in degrees.
+    pub theta_deg: f32,
+    /// Elevation in degrees, within ±90.
+    pub phi_deg: f32,
+    /// Distance from the target.
+    pub distance: f32,
+    /// Vertical field of view in degrees.
+    pub fov_y_deg: f32,
+    /// Near plane distance.
+    pub near: f32,
+    /// Far plane distance.
+    pub far: f32,
+}
+
+impl Default for Camera {
+    /// The original program's camera.
+    fn default() -> Self {
+        Camera {
+            target: Vec3::ZERO,
+            theta_deg: 45.0,
+            phi_deg: 35.264,
+            distance: 4.0,
+            fov_y_deg: 35.0,
+            near: 0.1,
+            far: 100.0,
+        }
+    }
+}
+
+/// The unit vector at azimuth θ (from +X towards +Z) and elevation φ, in degrees.
+pub fn direction(theta_deg: f32, phi_deg: f32) -> Vec3 {
+    let (t, p) = (theta_deg.to_radians(), phi_deg.to_radians());
+    Vec3::new(p.cos() * t.cos(), p.sin(), p.cos() * t.sin())
+}
+
+impl Camera {
+    /// The eye position.
+    pub fn eye(&self) -> Vec3 {
+        self.target + self.distance * direction(self.theta_deg, self.phi_deg)
+    }
+
+    /// Sets the angles and distance so that the eye is at `eye`.
+    pub fn set_eye(&mut self, eye: Vec3) {
+        let d = eye - self.target;
+        self.distance = d.length();
+        if self.distance > 0.0 {
+            self.phi_deg = (d.y / self.distance).clamp(-1.0, 1.0).asin().to_degrees();
+            self.theta_deg = d.z.atan2(d.x).to_degrees();
+        }
+    }
+
+    /// World → view matrix (right-handed, Y up).
+    pub fn view(&self) -> Mat4 {
+        let dir = direction(self.theta_deg, self.phi_deg);
+        let up = if dir.y.abs() > 0.9999 {
+            Vec3::Z
+        } else {
+            Vec3::Y
+        };
+        glam::camera::rh::view::look_at_mat4(self.eye(), self.target, up)
+    }
+
+    /// View → clip matrix (OpenGL depth range).
+    pub fn projection(&self, aspect: f32) -> Mat4 {
+        glam::camera::rh::proj::opengl::perspective(
+            self.fov_y_deg.to_radians(),
+            aspect,
+            self.near,
+            self.far,
+        )
+    }
+
+    /// The distance at which a sphere of `radius` around the target fills the view vertically.
+    pub fn framing_distance(&self, radius: f32, aspect: f32) -> f32 {
+        let half_y = self.fov_y_deg.to_radians() / 2.0;
+        let half_x = (half_y.tan() * aspect).atan();
+        radius / half_y.min(half_x).sin()
+    }
+}
+
+/// A point light: radiance at distance d is `color * intensity / d²` (pure inverse square, as the
+/// paper's program did).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PointLight {
+    /// Position.
+    pub position: Vec3,
+    /// Linear RGB colour.
+    pub color: Vec3,
+    /// Intensity multiplier.
+    pub intensity: f32,
+}
+
+/// The original program's rig: `count` lights on a sphere of `radius` around `center`, evenly
+/// spaced in azimuth, θᵢ = 360°·i/count + 30°·t, φᵢ = elevation + swing·sin(θᵢ + 13°·t)
+/// (t in seconds; the original had elevation 0 and swing 45°), sharing `intensity` equally.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OrbitRig {
+    /// Number of lights.
+    pub count: u32,
+    /// Sphere radius.
+    pub radius: f32,
+    /// Sphere centre.
+    pub center: Vec3,
+    /// Linear RGB colour of every light.
+    pub color: Vec3,
+    /// Total intensity, split equally over the lights.
+    pub intensity: f32,
+    /// Mean elevation φ in degrees.
+    pub elevation_deg: f32,
+    /// Amplitude of φ's swing in degrees.
+    pub swing_deg: f32,
+}
+
+impl Default for OrbitRig {
+    /// The original program's defaults: 5 lights, radius 7, `e0bd91`, 250 in all.
+    fn default() -> Self {
+        OrbitRig {
+            count: 5,
+            radius: 7.0,
+            center: Vec3::ZERO,
+            color: hex_color("e0bd91").expect("valid hex"),
+            intensity: 250.0,
+            elevation_deg: 0.0,
+            swing_deg: 45.0,
+        }
+    }
+}
+
+impl OrbitRig {
+    /// The rig's lights at time `t` seconds.
+    pub fn lights(&self, t: f32) -> Vec<PointLight> {
+        (0..self.count)
+            .map(|i| {
+                let theta = 360.0 * i as f32 / self.count as f32 + 30.0 * t;
+                let phi =
+                    self.elevation_deg + self.swing_deg * (theta + 13.0 * t).to_radians().sin();
+                PointLight {
+                    position: self.center + self.radius * direction(theta, phi),
+                    color: self.color,
+                    intensity: self.intensity / self.count as f32,
+                }
+            })
+            .collect()
+    }
+}
+
+/// How the final pass encodes tone-mapped values for 8-bit output.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Gamma {
+    /// `pow(c, 1/gamma)`, as the paper's program did.
+    Power(f32),
+    /// The exact sRGB transfer curve, applied by an sRGB render target (`GL_FRAMEBUFFER_SRGB`).
+    Srgb,
+}
+
+/// Image size and the final pass's parameters.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RenderSettings {
+    /// Output width in pixels.
+    pub width: u32,
+    /// Output height in pixels.
+    pub height: u32,
+    /// Tone mapping: `1 − exp(−L · exposure)`.
+    pub exposure: f32,
+    /// Output encoding.
+    pub gamma: Gamma,
+    /// Ambient light (linear RGB): adds `ambient · albedo` to every covered pixel; the background.
+    pub ambient: Vec3,
+    /// Side of the shadow depth map in texels.
+    pub shadow_map_size: u32,
+}
+
+impl Default for RenderSettings {
+    /// The original program's defaults.
+    fn default() -> Self {
+        RenderSettings {
+            width: 1024,
+            height: 1024,
+            exposure: 0.1,
+            gamma: Gamma::Power(2.2),
+            ambient: hex_color("4d479b").expect("valid hex"),
+            shadow_map_size: 512,
+        }
+    }
+}
+
+/// Everything needed to render a frame.
+#[derive(Clone, Debug, Default)]
+pub struct Scene {
+    /// The camera.
+    pub camera: Camera,
+    /// Size and final-pass settings.
+    pub render: RenderSettings,
+    /// The objects, drawn in order (at most 255: each gets a stencil value).
+    pub objects: Vec<Object>,
+    /// Fixed point lights.
+    pub lights: Vec<PointLight>,
+    /// The original's orbiting rig, if any.
+    pub orbit: Option<OrbitRig>,
+}
+
+impl Scene {
+    /// Loads a scene file; paths in it are relative to its folder.
+    pub fn load(path: impl AsRef<Path>) -> Result<Self> {
+        file::load_path(path.as_ref())
+    }
+
+    /// Parses scene-file text; `base` is the folder its paths are relative to and `name` the
+    /// name used in error messages.
+    pub fn from_toml(text: &str, name: impl AsRef<Path>, base: impl AsRef<Path>) -> Result<Self> {
+        file::load_text(
+            text,
+            name.as_ref(),
+            &file::DirSource(base.as_ref().to_path_buf()),
+        )
+    }
+
+    /// The built-in default scene (its files are compiled into the library).
+    pub fn default_scene() -> Result<Self> {
+        file::load_embedded(DEFAULT_SCENE_FILES)
+    }
+
+    /// All lights at time `t`: the fixed ones, then the rig's.
+    pub fn lights_at(&self, t: f32) -> Vec<PointLight> {
+        let mut lights = self.lights.clone();
+        if let Some(rig) = &self.orbit {
+            lights.extend(rig.lights(t));
+        }
+        lights
+    }
+
+    /// World-space bounds (min, max) of all objects; a unit box at the origin when empty.
+    pub fn bounds(&self) -> (Vec3, Vec3) {
+        let mut lo = Vec3::splat(f32::INFINITY);
+        let mut hi = Vec3::splat(f32::NEG_INFINITY);
+        for o in &self.objects {
+            let m = o.transform.matrix();
+            for p in &o.mesh.positions {
+                let w = m.transform_point3(Vec3::from_array(*p));
+                lo = lo.min(w);
+                hi = hi.max(w);
+            }
+        }
+        if lo.x > hi.x {
+            (Vec3::splat(-0.5), Vec3::splat(0.5))
+        } else {
+            (lo, hi)
+        }
+    }
+}
+
+/// Parses `rrggbb` (optionally with a leading `#`) as bytes/255, the original program's way.
+pub fn hex_color(s: &str) -> Option<Vec3> {
+    let s = s.strip_prefix('#').unwrap_or(s);
+    if s.len() != 6 || !s.chars().all(|c| c.is_ascii_hexdigit()) {
+        return None;
+    }
+    let byte = |i: usize| {
+        u8::from_str_radix(&s[i..i + 2], 16)
+            .ok()
+            .map(|b| b as f32 / 255.0)
+    };
+    Some(Vec3::new(byte(0)?, byte(2)?, byte(4)?))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_camera_looks_along_minus_one_minus_one_minus_one() {
+        let c = Camera::default();
+        let d = c.eye().normalize();
+        assert!((d - Vec3::ONE.normalize()).length() < 1e-4, "{d}");
+        let mut c2 = c;
+        c2.set_eye(c.eye());
+        assert!((c2.theta_deg - 45.0).abs() < 1e-3 && (c2.phi_deg - 35.264).abs() < 1e-3);
+    }
+
+    #[test]
+    fn orbit_rig_matches_the_original() {
+        let rig = OrbitRig::default();
+        let l = rig.lights(0.0);
+        assert_eq!(l.len(), 5);
+        assert!((l[0].intensity - 50.0).abs() < 1e-6);
+        for x in &l {
+            assert!((x.position.length() - 7.0).abs() < 1e-4);
+        }
+        // Light 1 at t = 0: θ = 72°, φ = 45°·sin 72°.
+        let phi = 45.0f32 * 72f32.to_radians().sin();
+        assert!((l[1].position - 7.0 * direction(72.0, phi)).length() < 1e-4);
+    }
+
+    #[test]
+    fn hex_colours_are_bytes_over_255() {
+        assert_eq!(
+            hex_color("ff0080"),
+            Some(Vec3::new(1.0, 0.0, 128.0 / 255.0))
+        );
+        assert_eq!(hex_color("#000000"), Some(Vec3::ZERO));
+        assert_eq!(hex_color("ff00"), None);
+        assert_eq!(hex_color("gg0000"), None);
+    }
+
+    #[test]
+    fn transform_applies_scale_then_x_y_z_rotations_then_translation() {
+        let t = Transform {
+            translate: Vec3::new(1.0, 0.0, 0.0),
+            rotate_deg: Vec3::new(90.0, 90.0, 0.0),
+            scale: Vec3::splat(2.0),
+        };
+        // +Y → scale → (0,2,0) → Rx 90° → (0,0,2) → Ry 90° → (2,0,0) → +T → (3,0,0).
+        let p = t.matrix().transform_point3(Vec3::Y);
+        assert!((p - Vec3::new(3.0, 0.0, 0.0)).length() < 1e-5, "{p}");
+    }
+}
