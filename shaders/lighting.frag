@@ -5,7 +5,7 @@
 
 uniform sampler2D u_layer_a;
 uniform sampler2D u_layer_b;
-uniform sampler2D u_albedo;    // sRGB texture: the GPU decodes it to linear when sampled
+uniform sampler2D u_albedo;    // linear (decoded from sRGB when loaded)
 uniform sampler2D u_metalness; // first channel
 uniform sampler2D u_roughness; // first channel
 uniform sampler2DShadow u_shadow_map;

@@ -206,3 +206,69 @@ mod tests {
         assert_eq!(tonemap_byte(1e9, 0.1, None), 255);
     }
 }
+
+#[cfg(test)]
+mod energy {
+    use super::*;
+
+    const ROUGHNESS: [f64; 9] = [0.05, 0.075, 0.1, 0.2, 0.3, 0.5, 0.7, 0.85, 1.0];
+    const COS_V: [f64; 9] = [1.0, 0.9, 0.7, 0.5, 0.35, 0.25, 0.19, 0.1, 0.02];
+
+    fn worst(albedo: f64, metalness: f64) -> (f64, f64, f64) {
+        let mut worst = (0.0, 0.0, 0.0);
+        for &roughness in &ROUGHNESS {
+            for &cos_v in &COS_V {
+                let v = DVec3::new((1.0f64 - cos_v * cos_v).sqrt(), 0.0, cos_v);
+                let e = directional_albedo(v, DVec3::splat(albedo), metalness, roughness, 256);
+                if e.max_element() > worst.0 {
+                    worst = (e.max_element(), roughness, cos_v);
+                }
+            }
+        }
+        worst
+    }
+
+    /// Energy conservation: whatever the view angle and roughness (0.05..1), the BRDF reflects
+    /// at most what arrives — for metals of any albedo, and for dielectrics of any real albedo
+    /// (the brightest, fresh snow, is about 0.9).
+    #[test]
+    fn directional_albedo_never_exceeds_one() {
+        let (metal, r, c) = worst(1.0, 1.0);
+        assert!(
+            metal <= 1.0,
+            "white metal reflects {metal} at roughness {r}, NoV {c}"
+        );
+        assert!(
+            metal > 0.9,
+            "a white metal reflects nearly everything ({metal})"
+        );
+        let (dielectric, r, c) = worst(0.9, 0.0);
+        assert!(
+            dielectric <= 1.0,
+            "dielectric reflects {dielectric} at roughness {r}, NoV {c}"
+        );
+    }
+
+    /// What the paper's model does beyond that: kD = 1 − F(VoH) does not account for all the
+    /// light the specular lobe takes at grazing angles, so a dielectric of albedo 1 (which no
+    /// real material has) reflects up to ~9% more than it receives, at roughness 0.05 and
+    /// NoV ≈ 0.19. Pinned here so that a change of the BRDF shows up; see docs/frame.md.
+    #[test]
+    fn a_white_dielectric_overshoots_as_documented() {
+        let (e, r, c) = worst(1.0, 0.0);
+        assert!((1.08..1.10).contains(&e), "{e} at roughness {r}, NoV {c}");
+        assert_eq!((r, c), (0.05, 0.19));
+    }
+
+    /// The integrator is right on a case with a known answer: a black dielectric reflects only
+    /// its Fresnel part, which head-on is close to F0 = 0.04.
+    #[test]
+    fn the_integrator_gives_known_values() {
+        let e = directional_albedo(DVec3::Z, DVec3::ZERO, 0.0, 0.05, 256);
+        assert!((e.x - 0.04).abs() < 0.01, "{e}");
+        // More samples change nothing: it has converged.
+        let e2 = directional_albedo(DVec3::new(0.6, 0.0, 0.8), DVec3::ONE, 0.0, 0.3, 128);
+        let e4 = directional_albedo(DVec3::new(0.6, 0.0, 0.8), DVec3::ONE, 0.0, 0.3, 512);
+        assert!((e2 - e4).abs().max_element() < 1e-3, "{e2} vs {e4}");
+    }
+}

@@ -12,7 +12,7 @@ use std::sync::Arc;
 pub struct GpuObject {
     /// Its mesh (shared with other objects using the same mesh).
     pub mesh: Rc<GpuMesh>,
-    /// Albedo: SRGB8 (decoded by the GPU when sampled), or linear float for constants and 16-bit files.
+    /// Albedo, linear: decoded from sRGB on the CPU into a float texture.
     pub albedo: Texture,
     /// Tangent-space normal map (flat for none).
     pub normal: Texture,
@@ -128,11 +128,24 @@ fn upload(gl: &Gl, img: &ImageData, srgb: bool) -> Result<Texture> {
     };
     let w = w as usize;
     let tex = match (&img.pixels, srgb) {
-        (Pixels::Rgb8(p), true) => Texture::new(
-            gl,
-            desc(glow::SRGB8, glow::RGB, glow::UNSIGNED_BYTE),
-            Some(&crate::gl::flip_rows(p, w * 3)),
-        ),
+        (Pixels::Rgb8(p), true) => {
+            // Decoded on the CPU by the exact curve into half floats (relative error ≤ 2⁻¹¹),
+            // not uploaded as SRGB8: llvmpipe samples SRGB8 through an approximation of the
+            // curve that is off by up to 2.5% in the darks (measured by the colour test; see
+            // docs/frame.md). Filtering and mipmaps then work on linear values, as they should.
+            let lut: Vec<f32> = (0..=255)
+                .map(|b| crate::brdf::srgb_to_linear(b as f64 / 255.0) as f32)
+                .collect();
+            let lin: Vec<f32> = crate::gl::flip_rows(p, w * 3)
+                .iter()
+                .map(|&b| lut[b as usize])
+                .collect();
+            Texture::new(
+                gl,
+                desc(glow::RGB16F, glow::RGB, glow::FLOAT),
+                Some(bytemuck::cast_slice(&lin)),
+            )
+        }
         (Pixels::Rgb16(p), true) => {
             // No 16-bit sRGB format exists: decode on the CPU, exactly, to linear floats.
             let lin: Vec<f32> = crate::gl::flip_rows(p, w * 3)

@@ -1,0 +1,162 @@
+//! Helpers shared by the integration tests: scenes built in code, a CPU ray caster that is
+//! independent of the GPU's rasterization, and the location of the shared third-party assets.
+#![allow(dead_code)]
+
+use glam::{DMat4, DVec3, DVec4, Vec3};
+use pbr_gl::scene::{ColorMap, Material, MeshData, Object, ScalarMap, Transform};
+use pbr_gl::{Camera, HeadlessRenderer, RenderSettings, Scene};
+use std::path::PathBuf;
+use std::sync::Arc;
+
+/// A renderer on Mesa's software device (each test makes its own: contexts are per thread).
+pub fn renderer() -> HeadlessRenderer {
+    HeadlessRenderer::new(pbr_gl::DeviceChoice::Software).expect("a headless EGL context on Mesa")
+}
+
+/// An object with constant maps.
+pub fn constant_object(
+    name: &str,
+    mesh: MeshData,
+    albedo: [f32; 3],
+    metalness: f32,
+    roughness: f32,
+    transform: Transform,
+) -> Object {
+    Object {
+        name: name.into(),
+        mesh: Arc::new(mesh),
+        material: Material {
+            albedo: ColorMap::Constant(albedo),
+            normal: None,
+            metalness: ScalarMap::Constant(metalness),
+            roughness: ScalarMap::Constant(roughness),
+        },
+        transform,
+    }
+}
+
+/// A scene with no objects and no lights, black ambient, at `size`².
+pub fn empty_scene(size: u32) -> Scene {
+    Scene {
+        render: RenderSettings {
+            width: size,
+            height: size,
+            ambient: Vec3::ZERO,
+            shadow_map_size: 1024,
+            ..Default::default()
+        },
+        camera: Camera::default(),
+        ..Default::default()
+    }
+}
+
+/// A ray through the centre of pixel (x, y) (x right, y down, as in the read-back image).
+pub fn pixel_ray(scene: &Scene, x: u32, y: u32) -> (DVec3, DVec3) {
+    let (w, h) = (scene.render.width as f64, scene.render.height as f64);
+    let c = &scene.camera;
+    let vp = (c.projection((w / h) as f32) * c.view()).as_dmat4();
+    let inv = vp.inverse();
+    let ndc_x = (x as f64 + 0.5) / w * 2.0 - 1.0;
+    let ndc_y = 1.0 - (y as f64 + 0.5) / h * 2.0;
+    let unproject = |z: f64| {
+        let p = inv * DVec4::new(ndc_x, ndc_y, z, 1.0);
+        p.truncate() / p.w
+    };
+    let origin = c.eye().as_dvec3();
+    let dir = (unproject(1.0) - unproject(-1.0)).normalize();
+    (origin, dir)
+}
+
+/// A hit: distance along the ray, point, geometric unit normal (facing the ray), object index.
+pub struct Hit {
+    pub t: f64,
+    pub p: DVec3,
+    pub n: DVec3,
+    pub object: usize,
+}
+
+/// Möller–Trumbore against every triangle of every object, in f64.
+pub fn raycast(scene: &Scene, origin: DVec3, dir: DVec3, t_max: f64) -> Option<Hit> {
+    let mut best: Option<Hit> = None;
+    for (oi, o) in scene.objects.iter().enumerate() {
+        let m: DMat4 = o.transform.matrix().as_dmat4();
+        let world: Vec<DVec3> = o
+            .mesh
+            .positions
+            .iter()
+            .map(|p| m.transform_point3(DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64)))
+            .collect();
+        for f in o.mesh.indices.chunks_exact(3) {
+            let (a, b, c) = (
+                world[f[0] as usize],
+                world[f[1] as usize],
+                world[f[2] as usize],
+            );
+            let (e1, e2) = (b - a, c - a);
+            let pv = dir.cross(e2);
+            let det = e1.dot(pv);
+            if det.abs() < 1e-14 {
+                continue;
+            }
+            let tv = origin - a;
+            let u = tv.dot(pv) / det;
+            if !(0.0..=1.0).contains(&u) {
+                continue;
+            }
+            let qv = tv.cross(e1);
+            let v = dir.dot(qv) / det;
+            if v < 0.0 || u + v > 1.0 {
+                continue;
+            }
+            let t = e2.dot(qv) / det;
+            if t <= 1e-9 || t >= t_max || best.as_ref().is_some_and(|h| h.t <= t) {
+                continue;
+            }
+            let mut n = e1.cross(e2).normalize();
+            if n.dot(dir) > 0.0 {
+                n = -n;
+            }
+            best = Some(Hit {
+                t,
+                p: origin + dir * t,
+                n,
+                object: oi,
+            });
+        }
+    }
+    best
+}
+
+/// The folder of the shared third-party assets, if present. Absent (a user's clone): `None`,
+/// after saying so; but when `PBR_GL_REQUIRE_SHARED_ASSETS=1` (set by `.ci/run`) absence fails.
+pub fn shared_assets(test: &str) -> Option<PathBuf> {
+    let dir = std::env::var_os("PBR_GL_SHARED_ASSETS")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/assets"));
+    if dir.is_dir() {
+        return Some(dir);
+    }
+    if std::env::var("PBR_GL_REQUIRE_SHARED_ASSETS").as_deref() == Ok("1") {
+        panic!(
+            "{test}: the shared assets are required (PBR_GL_REQUIRE_SHARED_ASSETS=1) but {} does not exist",
+            dir.display()
+        );
+    }
+    eprintln!(
+        "{test}: SKIPPED — the third-party test assets are not at {} (set PBR_GL_SHARED_ASSETS to their folder)",
+        dir.display()
+    );
+    None
+}
+
+/// Asserts a luminance buffer holds only finite, non-negative values.
+pub fn assert_finite(name: &str, lum: &image::Rgba32FImage) {
+    let bad = lum
+        .pixels()
+        .filter(|p| p.0.iter().any(|c| !c.is_finite() || *c < 0.0))
+        .count();
+    assert_eq!(
+        bad, 0,
+        "{name}: {bad} pixels hold NaN, Inf or negative luminance"
+    );
+}

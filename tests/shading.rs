@@ -1,0 +1,414 @@
+//! GPU luminance against independent CPU computation: the Cook-Torrance mirror (src/brdf.rs)
+//! evaluated at points found by a CPU ray caster, additivity of lights, shadows, and colour.
+
+mod common;
+
+use common::*;
+use glam::{DVec3, Vec3};
+use pbr_gl::brdf;
+use pbr_gl::scene::{MeshData, OrbitRig, Transform};
+use pbr_gl::{Gamma, PointLight, Scene};
+
+/// A floor (dielectric) and a back wall (metal), flat and of constant material.
+fn floor_and_wall(size: u32) -> Scene {
+    let mut s = empty_scene(size);
+    s.objects.push(constant_object(
+        "floor",
+        MeshData::plane(4.0, 4.0, 1.0),
+        [0.8, 0.5, 0.3],
+        0.0,
+        0.45,
+        Transform::default(),
+    ));
+    s.objects.push(constant_object(
+        "wall",
+        MeshData::plane(4.0, 2.0, 1.0),
+        [0.9, 0.64, 0.54],
+        1.0,
+        0.3,
+        Transform {
+            translate: Vec3::new(0.0, 1.0, -1.0),
+            rotate_deg: Vec3::new(90.0, 0.0, 0.0),
+            ..Default::default()
+        },
+    ));
+    s.camera.distance = 5.0;
+    s.camera.target = Vec3::new(0.0, 0.5, 0.0);
+    s.camera.theta_deg = 70.0;
+    s.camera.phi_deg = 25.0;
+    s.render.ambient = Vec3::new(0.05, 0.04, 0.1);
+    s
+}
+
+fn albedo_metal_rough(scene: &Scene, i: usize) -> (DVec3, f64, f64) {
+    use pbr_gl::scene::{ColorMap, ScalarMap};
+    let m = &scene.objects[i].material;
+    let ColorMap::Constant(a) = m.albedo else {
+        panic!("constant albedo")
+    };
+    let ScalarMap::Constant(met) = m.metalness else {
+        panic!()
+    };
+    let ScalarMap::Constant(r) = m.roughness else {
+        panic!()
+    };
+    (Vec3::from_array(a).as_dvec3(), met as f64, r as f64)
+}
+
+/// Renders and compares every pixel whose CPU hit and GPU G-buffer position agree.
+fn check_against_cpu(scene: &Scene) {
+    let mut r = renderer();
+    let frame = r.render(scene, 0.0).unwrap();
+    let (layer_a, _) = r.renderer().read_gbuffer();
+    let lights = scene.lights_at(0.0);
+    let eye = scene.camera.eye().as_dvec3();
+    let ambient = scene.render.ambient.as_dvec3();
+    let (mut compared, mut covered, mut worst) = (0, 0, 0.0f64);
+    for y in 0..scene.render.height {
+        for x in 0..scene.render.width {
+            let (o, d) = pixel_ray(scene, x, y);
+            let gpu = frame.luminance.get_pixel(x, y).0;
+            let gpu = DVec3::new(gpu[0] as f64, gpu[1] as f64, gpu[2] as f64);
+            let Some(hit) = raycast(scene, o, d, 1e9) else {
+                // Background: exactly the ambient colour.
+                let g = layer_a.get_pixel(x, y).0;
+                if g == [0.0; 4] {
+                    assert!(
+                        (gpu - ambient).abs().max_element() < 1e-6,
+                        "background at {x},{y}: {gpu}"
+                    );
+                }
+                continue;
+            };
+            covered += 1;
+            // Skip silhouette pixels, where rasterization and the ray disagree on the surface.
+            let g = layer_a.get_pixel(x, y).0;
+            let gp = DVec3::new(g[0] as f64, g[1] as f64, g[2] as f64);
+            if (gp - hit.p).length() > 1e-3 {
+                continue;
+            }
+            let (albedo, metal, rough) = albedo_metal_rough(scene, hit.object);
+            let mut cpu = ambient * albedo;
+            for l in &lights {
+                cpu += brdf::point_light(
+                    hit.p,
+                    hit.n,
+                    eye,
+                    l.position.as_dvec3(),
+                    (l.color * l.intensity).as_dvec3(),
+                    albedo,
+                    metal,
+                    rough,
+                );
+            }
+            let err = (gpu - cpu).abs();
+            let tol = cpu.abs() * 1e-3 + DVec3::splat(1e-5);
+            assert!(
+                err.cmple(tol).all(),
+                "pixel {x},{y} (object {}): GPU {gpu} vs CPU {cpu}",
+                scene.objects[hit.object].name
+            );
+            worst = worst.max((err / cpu.abs().max(DVec3::splat(1e-3))).max_element());
+            compared += 1;
+        }
+    }
+    eprintln!("compared {compared} of {covered} covered pixels; worst relative error {worst:.2e}");
+    assert!(
+        covered > 0 && compared as f64 > 0.9 * covered as f64,
+        "{compared} of {covered}"
+    );
+}
+
+#[test]
+fn one_light_matches_the_cpu_mirror_at_every_covered_pixel() {
+    let mut s = floor_and_wall(96);
+    s.lights.push(PointLight {
+        position: Vec3::new(1.0, 2.5, 1.5),
+        color: Vec3::new(1.0, 0.9, 0.8),
+        intensity: 20.0,
+    });
+    check_against_cpu(&s);
+}
+
+#[test]
+fn several_lights_match_the_cpu_mirror_at_every_covered_pixel() {
+    let mut s = floor_and_wall(96);
+    s.lights.push(PointLight {
+        position: Vec3::new(-1.5, 1.2, 0.5),
+        color: Vec3::new(1.0, 0.2, 0.1),
+        intensity: 8.0,
+    });
+    s.orbit = Some(OrbitRig {
+        count: 3,
+        radius: 2.0,
+        center: Vec3::new(0.0, 0.0, 1.5),
+        elevation_deg: 40.0,
+        swing_deg: 10.0,
+        intensity: 60.0,
+        ..Default::default()
+    });
+    // Keep every light in front of the wall and above the floor (so nothing is shadowed).
+    for l in s.lights_at(0.0) {
+        assert!(l.position.z > -1.0 && l.position.y > 0.0, "{l:?}");
+    }
+    check_against_cpu(&s);
+}
+
+#[test]
+fn lights_add_exactly() {
+    let mut r = renderer();
+    let mut scene = Scene::default_scene().unwrap();
+    scene.render.width = 128;
+    scene.render.height = 128;
+    scene.render.ambient = Vec3::ZERO;
+    let all = scene.lights_at(0.0);
+    assert!(all.len() >= 2);
+    let gpu = r.renderer().upload(&scene).unwrap();
+    let mut render = |lights: Vec<PointLight>| {
+        let view = pbr_gl::View {
+            camera: scene.camera,
+            settings: scene.render,
+            lights,
+        };
+        r.renderer().render(&gpu, &view).unwrap().luminance
+    };
+    let a = render(vec![all[0]]);
+    let b = render(vec![all[1]]);
+    let ab = render(vec![all[0], all[1]]);
+    let mut nonzero = 0;
+    for ((pa, pb), pab) in a.pixels().zip(b.pixels()).zip(ab.pixels()) {
+        for c in 0..3 {
+            let sum = pa[c] + pb[c];
+            assert!(
+                (pab[c] - sum).abs() <= 1e-6 * sum.abs() + 1e-12,
+                "{} vs {sum}",
+                pab[c]
+            );
+            if pa[c] > 0.0 && pb[c] > 0.0 {
+                nonzero += 1;
+            }
+        }
+    }
+    assert!(
+        nonzero > 1000,
+        "the two lights should overlap on many pixels ({nonzero})"
+    );
+}
+
+/// A floor and a floating slab, with two lights on opposite sides.
+fn shadow_scene() -> (Scene, [PointLight; 2]) {
+    let mut s = empty_scene(128);
+    s.objects.push(constant_object(
+        "floor",
+        MeshData::plane(8.0, 8.0, 1.0),
+        [0.5, 0.5, 0.5],
+        0.0,
+        0.8,
+        Transform::default(),
+    ));
+    s.objects.push(constant_object(
+        "slab",
+        MeshData::cuboid(Vec3::new(1.0, 0.2, 1.0)),
+        [0.5, 0.5, 0.5],
+        0.0,
+        0.8,
+        Transform {
+            translate: Vec3::new(0.0, 1.5, 0.0),
+            ..Default::default()
+        },
+    ));
+    s.camera.theta_deg = 90.0;
+    s.camera.phi_deg = 80.0;
+    s.camera.distance = 10.0;
+    let lights = [
+        PointLight {
+            position: Vec3::new(2.5, 5.0, 0.5),
+            color: Vec3::ONE,
+            intensity: 30.0,
+        },
+        PointLight {
+            position: Vec3::new(-2.5, 5.0, -0.5),
+            color: Vec3::ONE,
+            intensity: 30.0,
+        },
+    ];
+    (s, lights)
+}
+
+/// Whether the segment p → light passes through the slab scaled by `k` about its centre.
+fn blocked(p: DVec3, light: DVec3, k: f64) -> bool {
+    let (lo, hi) = (DVec3::new(-0.5, 1.4, -0.5), DVec3::new(0.5, 1.6, 0.5));
+    let c = (lo + hi) / 2.0;
+    let (lo, hi) = (c + (lo - c) * k, c + (hi - c) * k);
+    let d = light - p;
+    let (mut t0, mut t1) = (0.0f64, 1.0f64);
+    for i in 0..3 {
+        if d[i].abs() < 1e-12 {
+            if p[i] < lo[i] || p[i] > hi[i] {
+                return false;
+            }
+            continue;
+        }
+        let (a, b) = ((lo[i] - p[i]) / d[i], (hi[i] - p[i]) / d[i]);
+        t0 = t0.max(a.min(b));
+        t1 = t1.min(a.max(b));
+    }
+    t0 <= t1
+}
+
+#[test]
+fn an_occluder_shadows_the_floor_where_each_light_says() {
+    let (mut scene, lights) = shadow_scene();
+    let mut r = renderer();
+    let mut render = |l: Vec<PointLight>| {
+        scene.lights = l;
+        r.render(&scene, 0.0).unwrap().luminance
+    };
+    let la = render(vec![lights[0]]);
+    let lb = render(vec![lights[1]]);
+    let lab = render(lights.to_vec());
+    let (mut umbra, mut lit, mut umbra_a_lit_b) = ([0; 2], [0; 2], 0);
+    let eye = scene.camera.eye().as_dvec3();
+    for y in 0..scene.render.height {
+        for x in 0..scene.render.width {
+            let (o, d) = pixel_ray(&scene, x, y);
+            let Some(hit) = raycast(&scene, o, d, 1e9) else {
+                continue;
+            };
+            if hit.object != 0 {
+                continue; // only floor pixels
+            }
+            for (k, (l, lum)) in lights.iter().zip([&la, &lb]).enumerate() {
+                let lp = l.position.as_dvec3();
+                let g = lum.get_pixel(x, y)[0] as f64;
+                if blocked(hit.p, lp, 0.75) {
+                    assert_eq!(
+                        g, 0.0,
+                        "light {k}: floor pixel {x},{y} is in the umbra but lit ({g})"
+                    );
+                    umbra[k] += 1;
+                } else if !blocked(hit.p, lp, 1.4) {
+                    let cpu = brdf::point_light(
+                        hit.p,
+                        hit.n,
+                        eye,
+                        lp,
+                        DVec3::splat(30.0),
+                        DVec3::splat(0.5),
+                        0.0,
+                        0.8,
+                    );
+                    assert!(
+                        (g - cpu.x).abs() <= 1e-3 * cpu.x + 1e-5,
+                        "light {k}: {x},{y} lit: GPU {g} vs CPU {}",
+                        cpu.x
+                    );
+                    lit[k] += 1;
+                }
+            }
+            // With both lights: in A's umbra and B's full light, only B arrives.
+            let (pa, pb) = (lights[0].position.as_dvec3(), lights[1].position.as_dvec3());
+            if blocked(hit.p, pa, 0.75) && !blocked(hit.p, pb, 1.4) {
+                let both = lab.get_pixel(x, y)[0];
+                let only_b = lb.get_pixel(x, y)[0];
+                assert!(
+                    only_b > 0.0 && (both - only_b).abs() <= 1e-6 * only_b,
+                    "{x},{y}: {both} vs {only_b}"
+                );
+                umbra_a_lit_b += 1;
+            }
+        }
+    }
+    eprintln!("umbra pixels {umbra:?}, lit pixels {lit:?}, A-umbra lit by B {umbra_a_lit_b}");
+    assert!(umbra.iter().all(|&n| n >= 50), "{umbra:?}");
+    assert!(lit.iter().all(|&n| n >= 1000), "{lit:?}");
+    assert!(umbra_a_lit_b >= 50);
+}
+
+#[test]
+fn srgb_albedo_bytes_decode_by_the_exact_curve() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut r = renderer();
+    for byte in [
+        0u8, 1, 2, 5, 10, 11, 20, 50, 64, 100, 128, 150, 187, 200, 230, 254, 255,
+    ] {
+        // Three channels with three different bytes.
+        let px = [byte, 255 - byte, byte / 2];
+        let path = dir.path().join(format!("albedo{byte}.png"));
+        image::RgbImage::from_pixel(4, 4, image::Rgb(px))
+            .save(&path)
+            .unwrap();
+        std::fs::write(
+            dir.path().join("plane.obj"),
+            MeshData::plane(20.0, 20.0, 1.0).to_obj(""),
+        )
+        .unwrap();
+        let toml = format!(
+            "[render]\nwidth = 8\nheight = 8\nambient = [1.0, 1.0, 1.0]\n\
+             [camera]\norbit = {{ theta = 0.0, phi = 89.0, distance = 3.0 }}\n\
+             [[object]]\nmesh = \"plane.obj\"\nalbedo = \"albedo{byte}.png\"\n"
+        );
+        let scene = Scene::from_toml(&toml, "colour.toml", dir.path()).unwrap();
+        let frame = r.render(&scene, 0.0).unwrap();
+        for p in frame.luminance.pixels() {
+            for c in 0..3 {
+                let want = brdf::srgb_to_linear(px[c] as f64 / 255.0);
+                let got = p[c] as f64;
+                assert!(
+                    (got - want).abs() <= 1e-3 * want + 1e-7,
+                    "byte {}: {got} vs {want}",
+                    px[c]
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn known_luminance_tone_maps_to_the_expected_byte() {
+    let mut r = renderer();
+    // No objects: every pixel is the background, whose luminance is the ambient colour.
+    let (mut off_by_one, mut checked) = (0, 0);
+    let values = [
+        0.0f32, 0.5, 1.0, 2.0, 3.7, 5.0, 8.0, 12.0, 20.0, 40.0, 80.0, 1000.0,
+    ];
+    for gamma in [Gamma::Power(2.2), Gamma::Srgb, Gamma::Power(1.0)] {
+        for exposure in [0.1f32, 0.37] {
+            for chunk in values.chunks(3) {
+                let l = Vec3::new(
+                    chunk[0],
+                    *chunk.get(1).unwrap_or(&0.0),
+                    *chunk.get(2).unwrap_or(&0.0),
+                );
+                let mut s = empty_scene(4);
+                s.render.ambient = l;
+                s.render.exposure = exposure;
+                s.render.gamma = gamma;
+                let frame = r.render(&s, 0.0).unwrap();
+                let g = match gamma {
+                    Gamma::Power(g) => Some(g as f64),
+                    Gamma::Srgb => None,
+                };
+                let p = frame.image.get_pixel(2, 2).0;
+                for c in 0..3 {
+                    let want = brdf::tonemap_byte(l[c] as f64, exposure as f64, g);
+                    // The power curve is computed in the shader and rounded by the UNORM8
+                    // conversion: exact. The sRGB curve is the render target's: GL lets its
+                    // encoder differ from the exact curve, and llvmpipe's does by one step.
+                    let slack = if g.is_some() { 0 } else { 1 };
+                    assert!(
+                        (p[c] as i32 - want as i32).abs() <= slack,
+                        "L {} exposure {exposure} {gamma:?}: byte {} vs {want}",
+                        l[c],
+                        p[c]
+                    );
+                    off_by_one += (p[c] != want) as u32;
+                    checked += 1;
+                }
+                assert_eq!(p[3], 255);
+            }
+        }
+    }
+    eprintln!("{checked} channels checked, {off_by_one} one step from the exact sRGB byte");
+    assert!(checked >= 70);
+}
