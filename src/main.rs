@@ -57,7 +57,7 @@ struct RenderArgs {
     #[arg(long, default_value_t = 0.0)]
     time: f32,
     /// Exposure for tone mapping, 1 − exp(−L·exposure) (default: the scene's, 0.1).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     exposure: Option<f32>,
     /// Gamma: a number (pow(c, 1/gamma)) or "srgb" for the exact sRGB curve (default: the scene's, 2.2).
     #[arg(long, value_parser = parse_gamma)]
@@ -158,7 +158,22 @@ fn main() {
     )
     .format_timestamp(None)
     .init();
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) if !e.use_stderr() => e.exit(), // --help, --version
+        Err(e) => {
+            // One paragraph, like every other error of this program.
+            let text = e.render().to_string();
+            let text = text.trim_start_matches("error: ");
+            let joined: Vec<&str> = text
+                .lines()
+                .map(str::trim)
+                .filter(|l| !l.is_empty())
+                .collect();
+            eprintln!("error: {}", joined.join(" "));
+            std::process::exit(2);
+        }
+    };
     let result = match cli.command {
         Command::Render(args) => render(args),
         Command::GenerateAssets { out } => pbr_gl::assets::write_default_scene(&out)

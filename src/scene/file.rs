@@ -554,9 +554,11 @@ pub(crate) fn load_text(text: &str, name: &Path, src: &dyn Source) -> Result<Sce
 
     let mut camera = Camera::default();
     let mut fit = true;
+    let mut fit_target = true;
     if let Some(c) = file.camera {
         if let Some(v) = c.target {
             camera.target = Vec3::from_array(v);
+            fit_target = false;
         }
         if let Some(v) = c.fov_y {
             camera.fov_y_deg = v.0.min(179.0);
@@ -582,8 +584,11 @@ pub(crate) fn load_text(text: &str, name: &Path, src: &dyn Source) -> Result<Sce
     }
     scene.camera = camera;
     if fit && !scene.objects.is_empty() {
-        // No distance given: frame the whole scene from the target.
+        // No distance given: frame the whole scene, looking at its centre unless a target is given.
         let (lo, hi) = scene.bounds();
+        if fit_target {
+            scene.camera.target = (lo + hi) / 2.0;
+        }
         let t = scene.camera.target;
         let radius = [lo, hi]
             .iter()

@@ -138,6 +138,8 @@ impl MeshData {
             single_index: true,
             ..Default::default()
         };
+        let text = sanitize_obj(bytes);
+        let bytes = text.as_bytes();
         // tobj is not expected to panic, but a malformed file must never take the program down.
         let parsed = std::panic::catch_unwind(|| {
             let mut reader = std::io::BufReader::new(bytes);
@@ -393,6 +395,36 @@ impl MeshData {
         Self::from_triangles(name, positions, Some(normals), Some(uvs), indices)
             .expect("a surface of revolution is a valid mesh")
     }
+}
+
+/// Prepares OBJ text for the parser, keeping every line where it was (so that error line
+/// numbers stay true). Materials come from the scene file, so `mtllib` and `usemtl` lines are
+/// blanked (their names are often in Latin-1, or empty); per-vertex colours (`v x y z r g b`) are
+/// dropped, since files that give them for some vertices only are common; bytes that are not
+/// UTF-8 (names in legacy encodings) become U+FFFD — inside a number they still fail to parse.
+fn sanitize_obj(bytes: &[u8]) -> String {
+    let text = String::from_utf8_lossy(bytes);
+    let mut out = String::with_capacity(text.len());
+    for line in text.split_inclusive('\n') {
+        let body = line.trim_end_matches(['\n', '\r']);
+        let ending = &line[body.len()..];
+        let mut words = body.split_whitespace();
+        match words.next() {
+            Some("mtllib") | Some("usemtl") => {}
+            Some("v") => {
+                let fields: Vec<&str> = words.collect();
+                if fields.len() >= 6 {
+                    out.push_str("v ");
+                    out.push_str(&fields[..3].join(" "));
+                } else {
+                    out.push_str(body);
+                }
+            }
+            _ => out.push_str(body),
+        }
+        out.push_str(ending);
+    }
+    out
 }
 
 /// Formats a float for OBJ output: shortest text that round-trips, `-0` written as `0`.
@@ -661,11 +693,11 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("bad.obj") && e.contains("line 3"), "{e}");
-        let obj = b"v 0 0 0\nv 1 0 0\nv 1 1 0\nf 1 2 7\n";
+        let obj = b"mtllib x.mtl\nv 0 0 0 1 0 0\nv 1 0 0\nv 1 1 0\nf 1 2 7\n";
         let e = MeshData::from_obj_bytes("oob.obj", obj)
             .unwrap_err()
             .to_string();
-        assert!(e.contains("oob.obj") && e.contains("line 4"), "{e}");
+        assert!(e.contains("oob.obj") && e.contains("line 5"), "{e}");
         let e = MeshData::from_obj_bytes("lines.obj", b"v 0 0 0\nv 1 0 0\nl 1 2\n")
             .unwrap_err()
             .to_string();

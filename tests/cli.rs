@@ -1,0 +1,200 @@
+//! The binary on bad input: a non-zero exit, a one-paragraph error that names the file (and the
+//! line where known), and no output file — an existing one is left as it was.
+
+use std::path::Path;
+use std::process::Command;
+
+fn pbr_gl() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_pbr-gl"))
+}
+
+/// Runs `render` with `args`, expects failure, returns stderr; checks no output was written.
+fn fails(dir: &Path, args: &[&str], expect: &[&str]) -> String {
+    let out = dir.join("out.png");
+    std::fs::write(&out, b"previous").unwrap();
+    let o = pbr_gl()
+        .arg("render")
+        .args(args)
+        .arg("-o")
+        .arg(&out)
+        .env("RUST_LOG", "off")
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert!(!o.status.success(), "{args:?} succeeded: {stderr}");
+    assert!(stderr.starts_with("error: "), "{stderr}");
+    assert!(
+        !stderr.trim_end().contains("\n\n"),
+        "not one paragraph: {stderr}"
+    );
+    for e in expect {
+        assert!(stderr.contains(e), "{args:?}: {e:?} not in: {stderr}");
+    }
+    assert_eq!(
+        std::fs::read(&out).unwrap(),
+        b"previous",
+        "the old output was clobbered"
+    );
+    let leftovers: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().ends_with(".tmp"))
+        .collect();
+    assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
+    stderr
+}
+
+fn scene_dir() -> tempfile::TempDir {
+    let dir = tempfile::tempdir().unwrap();
+    let plane = pbr_gl::MeshData::plane(2.0, 2.0, 1.0).to_obj("");
+    std::fs::write(dir.path().join("plane.obj"), plane).unwrap();
+    image::RgbImage::from_pixel(4, 4, image::Rgb([200, 100, 50]))
+        .save(dir.path().join("good.png"))
+        .unwrap();
+    dir
+}
+
+#[test]
+fn missing_scene_file() {
+    let dir = scene_dir();
+    let missing = dir.path().join("nope.toml");
+    fails(
+        dir.path(),
+        &[missing.to_str().unwrap()],
+        &["nope.toml", "cannot read"],
+    );
+}
+
+#[test]
+fn bad_toml_names_line_and_column() {
+    let dir = scene_dir();
+    let scene = dir.path().join("bad.toml");
+    std::fs::write(&scene, "[render]\nwidth = 64\nexposure = = 0.1\n").unwrap();
+    fails(dir.path(), &[scene.to_str().unwrap()], &["bad.toml:3:"]);
+    std::fs::write(&scene, "[render]\nwdth = 64\n").unwrap();
+    fails(
+        dir.path(),
+        &[scene.to_str().unwrap()],
+        &["bad.toml:2:1", "wdth"],
+    );
+}
+
+#[test]
+fn missing_texture_names_the_texture_and_the_line() {
+    let dir = scene_dir();
+    let scene = dir.path().join("s.toml");
+    std::fs::write(
+        &scene,
+        "[[object]]\nmesh = \"plane.obj\"\nalbedo = \"textures/missing.png\"\n",
+    )
+    .unwrap();
+    fails(
+        dir.path(),
+        &[scene.to_str().unwrap()],
+        &["s.toml:3:10", "missing.png"],
+    );
+}
+
+#[test]
+fn corrupt_png_is_refused() {
+    let dir = scene_dir();
+    let good = std::fs::read(dir.path().join("good.png")).unwrap();
+    // Truncated in the middle of the image data.
+    std::fs::write(dir.path().join("cut.png"), &good[..good.len() / 2]).unwrap();
+    std::fs::write(dir.path().join("junk.png"), b"this is not an image").unwrap();
+    let scene = dir.path().join("s.toml");
+    for name in ["cut.png", "junk.png"] {
+        std::fs::write(
+            &scene,
+            format!("[[object]]\nmesh = \"plane.obj\"\nroughness = \"{name}\"\n"),
+        )
+        .unwrap();
+        fails(dir.path(), &[scene.to_str().unwrap()], &["s.toml:3:", name]);
+    }
+}
+
+#[test]
+fn bad_arguments_are_refused() {
+    let dir = scene_dir();
+    fails(dir.path(), &["--gamma", "abc"], &["gamma"]);
+    fails(dir.path(), &["--width", "0"], &["--width"]);
+    fails(dir.path(), &["--exposure", "-1"], &["--exposure"]);
+    fails(dir.path(), &["--hdr", "x.png"], &[".exr"]);
+}
+
+#[test]
+fn the_default_scene_renders_to_png_and_exr() {
+    let dir = tempfile::tempdir().unwrap();
+    let png = dir.path().join("x.png");
+    let exr = dir.path().join("x.exr");
+    let o = pbr_gl()
+        .args([
+            "render", "--width", "64", "--height", "48", "--lights", "3", "--time", "1.5",
+        ])
+        .arg("-o")
+        .arg(&png)
+        .arg("--hdr")
+        .arg(&exr)
+        .current_dir(dir.path()) // works from any folder: nothing is read from the checkout
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("GL_RENDERER"),
+        "the device and renderer are logged: {stderr}"
+    );
+    let img = image::open(&png).unwrap();
+    assert_eq!((img.width(), img.height()), (64, 48));
+    let hdr = image::open(&exr).unwrap().into_rgba32f();
+    assert_eq!(hdr.dimensions(), (64, 48));
+    assert!(hdr.pixels().all(|p| p.0.iter().all(|c| c.is_finite())));
+    // HDR: some luminance values are above 1 (highlights), which an 8-bit image cannot hold.
+    assert!(
+        hdr.pixels().any(|p| p[0] > 1.0),
+        "no value above 1 in the HDR output"
+    );
+}
+
+#[test]
+fn help_explains_every_option() {
+    let o = pbr_gl().args(["render", "--help"]).output().unwrap();
+    let help = String::from_utf8_lossy(&o.stdout);
+    for flag in [
+        "--output",
+        "--width",
+        "--height",
+        "--hdr",
+        "--lights",
+        "--time",
+        "--exposure",
+        "--gamma",
+        "--device",
+    ] {
+        assert!(help.contains(flag), "{flag} missing from --help");
+    }
+}
+
+#[test]
+fn no_gl_driver_says_what_to_install() {
+    let dir = scene_dir();
+    // libglvnd with no vendor library: what a machine without Mesa's EGL looks like.
+    let out = dir.path().join("out.png");
+    let o = pbr_gl()
+        .args(["render", "--width", "8", "--height", "8", "-o"])
+        .arg(&out)
+        .env(
+            "__EGL_VENDOR_LIBRARY_FILENAMES",
+            dir.path().join("none.json"),
+        )
+        .env("RUST_LOG", "off")
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(
+        stderr.contains("apt-get install libegl1 libegl-mesa0 libgl1-mesa-dri"),
+        "{stderr}"
+    );
+    assert!(!out.exists());
+}

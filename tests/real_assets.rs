@@ -1,0 +1,189 @@
+//! Third-party assets from `../shared/assets/`: each renders with finite luminance, the
+//! malformed OBJ files render or fail with a clear error (never a panic), and one real-asset
+//! scene is compared with its golden image.
+
+mod common;
+
+use common::*;
+use pbr_gl::Scene;
+use std::path::Path;
+
+/// A scene file for one asset folder: its mesh, its maps (where present), the original's light
+/// rig scaled to the object, and the camera framing it from `theta`.
+pub fn asset_scene(dir: &Path, mesh: &str, maps: &[(&str, &str)], size: f32, theta: f32) -> String {
+    let mut object = format!(
+        "[[object]]\nmesh = {:?}\n",
+        dir.join(mesh).display().to_string()
+    );
+    for (key, file) in maps {
+        object += &format!("{key} = {:?}\n", dir.join(file).display().to_string());
+    }
+    // Lights at 7 object sizes, as the original's rig was for its ~1-unit objects.
+    let radius = 7.0 * size;
+    let intensity = 250.0 * size * size;
+    format!(
+        "[camera]\norbit = {{ theta = {theta}, phi = 20.0 }}\n\
+         [render]\nwidth = 128\nheight = 128\n\
+         [lights]\norbit = {{ count = 5, radius = {radius}, intensity = {intensity}, elevation = 30.0, swing = 20.0 }}\n\
+         {object}"
+    )
+}
+
+fn load(toml: &str) -> Scene {
+    Scene::from_toml(toml, "asset.toml", ".").unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// The four real assets, as scene-file texts.
+pub fn all(shared: &Path) -> Vec<(&'static str, String)> {
+    let monkey = shared.join("filament-monkey");
+    let avocado = shared.join("khronos-avocado");
+    let board = shared.join("khronos-normal-tangent-test");
+    let spot = shared.join("keenan-spot");
+    let pbr = [
+        ("albedo", "albedo.png"),
+        ("normal", "normal.png"),
+        ("metalness", "metallic.png"),
+        ("roughness", "roughness.png"),
+    ];
+    vec![
+        (
+            "filament-monkey",
+            asset_scene(&monkey, "monkey.obj", &pbr, 1.0, 80.0),
+        ),
+        (
+            "khronos-avocado",
+            asset_scene(&avocado, "avocado.obj", &pbr, 0.06, 60.0),
+        ),
+        (
+            "khronos-normal-tangent-test",
+            asset_scene(&board, "normal_tangent_test.obj", &pbr, 1.0, 90.0),
+        ),
+        (
+            "keenan-spot",
+            asset_scene(
+                &spot,
+                "spot_triangulated.obj",
+                &[("albedo", "spot_texture.png")],
+                1.0,
+                60.0,
+            ),
+        ),
+        (
+            "keenan-spot-quads",
+            asset_scene(
+                &spot,
+                "spot_quadrangulated.obj",
+                &[("albedo", "spot_texture.png")],
+                1.0,
+                60.0,
+            ),
+        ),
+    ]
+}
+
+#[test]
+fn real_assets_render_with_finite_luminance() {
+    let Some(shared) = shared_assets("real_assets_render_with_finite_luminance") else {
+        return;
+    };
+    let mut r = renderer();
+    for (name, toml) in all(&shared) {
+        let scene = load(&toml);
+        let frame = r.render(&scene, 0.0).unwrap();
+        assert_finite(name, &frame.luminance);
+        // The object is in view: a good share of the pixels are not background.
+        let ambient = scene.render.ambient;
+        let covered = frame
+            .luminance
+            .pixels()
+            .filter(|p| {
+                (p[0] - ambient.x).abs() + (p[1] - ambient.y).abs() + (p[2] - ambient.z).abs()
+                    > 1e-4
+            })
+            .count();
+        assert!(
+            covered > 128 * 128 / 20,
+            "{name}: only {covered} pixels show the object"
+        );
+        if std::env::var_os("PBR_GL_TEST_OUT").is_some() {
+            let out = Path::new(&std::env::var_os("PBR_GL_TEST_OUT").unwrap())
+                .join(format!("{name}.png"));
+            pbr_gl::output::write_png(&out, &frame.image).unwrap();
+        }
+    }
+}
+
+#[test]
+fn the_monkey_matches_its_golden_image() {
+    let Some(shared) = shared_assets("the_monkey_matches_its_golden_image") else {
+        return;
+    };
+    let (_, toml) = all(&shared).remove(0);
+    let mut scene = load(&toml);
+    scene.render.width = 256;
+    scene.render.height = 256;
+    let frame = renderer().render(&scene, 0.0).unwrap();
+    let golden = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden/filament-monkey-256.png");
+    let stats = pbr_gl::compare::compare_with_golden(
+        &frame.image,
+        &golden,
+        pbr_gl::compare::DEFAULT_THRESHOLDS,
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    eprintln!("filament-monkey: {stats}");
+}
+
+#[test]
+fn every_malformed_obj_renders_or_fails_clearly() {
+    let Some(shared) = shared_assets("every_malformed_obj_renders_or_fails_clearly") else {
+        return;
+    };
+    let mut r = renderer();
+    let (mut rendered, mut refused) = (Vec::new(), Vec::new());
+    for sub in ["tobj", "assimp"] {
+        let mut files: Vec<_> = std::fs::read_dir(shared.join("obj-robustness").join(sub))
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.extension().is_some_and(|e| e == "obj"))
+            .collect();
+        files.sort();
+        for path in files {
+            let name = path.file_name().unwrap().to_string_lossy().into_owned();
+            let toml = format!(
+                "[render]\nwidth = 32\nheight = 32\n[[object]]\nmesh = {:?}\n",
+                path.display().to_string()
+            );
+            let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                Scene::from_toml(&toml, "robustness.toml", ".").map(|s| r.render(&s, 0.0))
+            }));
+            match outcome {
+                Err(_) => panic!("{name}: panicked"),
+                Ok(Ok(Ok(frame))) => {
+                    assert_finite(&name, &frame.luminance);
+                    rendered.push(name);
+                }
+                Ok(Ok(Err(e))) => panic!("{name}: loaded but failed to render: {e}"),
+                Ok(Err(e)) => {
+                    let msg = e.to_string();
+                    assert!(
+                        msg.contains(&name),
+                        "{name}: the error does not name the file: {msg}"
+                    );
+                    assert!(
+                        msg.contains("robustness.toml:"),
+                        "{name}: no scene position: {msg}"
+                    );
+                    assert!(!msg.contains('\n'), "{name}: not one paragraph: {msg}");
+                    eprintln!("refused {msg}");
+                    refused.push(name);
+                }
+            }
+        }
+    }
+    eprintln!("rendered {} files: {rendered:?}", rendered.len());
+    eprintln!("refused {} files: {refused:?}", refused.len());
+    assert!(
+        rendered.len() >= 15 && !refused.is_empty(),
+        "{rendered:?} / {refused:?}"
+    );
+}
