@@ -76,22 +76,28 @@ pub fn surface_shading_lobes(
     (k_d * fd_lambert(albedo) * no_l, specular * no_l)
 }
 
-/// Radiance leaving `p` towards `eye` from one point light (the lighting pass, unshadowed):
-/// `surface_shading · color · intensity / distance²`.
-pub fn point_light(
-    p: DVec3,
-    n: DVec3,
-    eye: DVec3,
-    light_position: DVec3,
-    light_color: DVec3,
-    albedo: DVec3,
-    metalness: f64,
-    roughness: f64,
-) -> DVec3 {
-    let v = (eye - p).normalize();
-    let to_light = light_position - p;
+/// A surface point as the lighting pass sees it: position, normal and the three material values.
+#[derive(Clone, Copy, Debug)]
+pub struct Surface {
+    /// World position.
+    pub p: DVec3,
+    /// Normal (normalised here).
+    pub n: DVec3,
+    /// Linear albedo.
+    pub albedo: DVec3,
+    /// Metalness, 0..=1.
+    pub metalness: f64,
+    /// Roughness, 0..=1.
+    pub roughness: f64,
+}
+
+/// Radiance leaving `s` towards `eye` from one point light (the lighting pass, unshadowed):
+/// `surface_shading · light_color / distance²`, where `light_color` is colour × intensity.
+pub fn point_light(s: &Surface, eye: DVec3, light_position: DVec3, light_color: DVec3) -> DVec3 {
+    let v = (eye - s.p).normalize();
+    let to_light = light_position - s.p;
     let l = to_light.normalize();
-    surface_shading(n.normalize(), v, l, albedo, metalness, roughness) * light_color
+    surface_shading(s.n.normalize(), v, l, s.albedo, s.metalness, s.roughness) * light_color
         / to_light.length_squared()
 }
 

@@ -5,22 +5,35 @@
 //! into an HDR luminance buffer, then tone mapping and gamma. It renders headless through EGL
 //! (Mesa's llvmpipe needs no GPU and no X server), so it can take screenshots in CI.
 //!
-//! ```no_run
-//! use pbr_gl::{compare, HeadlessRenderer, Scene};
+//! ```
+//! use pbr_gl::{compare, DeviceChoice, HeadlessRenderer, Scene};
 //!
 //! # fn main() -> pbr_gl::Result<()> {
-//! let mut renderer = HeadlessRenderer::new(pbr_gl::DeviceChoice::Software)?;
+//! // A headless renderer on Mesa's software device: no window, no X server.
+//! let mut renderer = HeadlessRenderer::new(DeviceChoice::Software)?;
+//!
+//! // A scene: the built-in default, a file (`Scene::load("scene.toml")`), or built in code.
 //! let mut scene = Scene::default_scene()?;
-//! scene.render.width = 256;
-//! scene.render.height = 256;
+//! scene.render.width = 64;
+//! scene.render.height = 64;
+//!
+//! // Render: the 8-bit image, and the HDR luminance before tone mapping.
 //! let frame = renderer.render(&scene, 0.0)?;
-//! // frame.image is an image::RgbaImage, frame.luminance the HDR floats before tone mapping.
-//! compare::compare_with_golden(&frame.image, "tests/golden/default.png".as_ref(), compare::DEFAULT_THRESHOLDS)?;
+//! assert_eq!(frame.image.dimensions(), (64, 64));
+//! assert!(frame.luminance.pixels().all(|p| p.0.iter().all(|c| c.is_finite())));
+//!
+//! // Compare with a golden image by FLIP; on failure a heat map is written beside it.
+//! # let dir = tempfile::tempdir().unwrap();
+//! # let golden = dir.path().join("default-64.png");
+//! # pbr_gl::output::write_png(&golden, &frame.image)?; // stands for a committed golden
+//! let stats = compare::compare_with_golden(&frame.image, &golden, compare::DEFAULT_THRESHOLDS)?;
+//! assert!(stats.mean < 0.01);
 //! # Ok(()) }
 //! ```
 #![warn(missing_docs)]
 
 pub mod assets;
+pub mod bench;
 pub mod brdf;
 pub mod compare;
 mod error;

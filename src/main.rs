@@ -25,6 +25,8 @@ struct Cli {
 enum Command {
     /// Render a scene to a PNG, headless.
     Render(RenderArgs),
+    /// Time frames and passes headless (glFinish + wall clock), and print a table.
+    Bench(BenchArgs),
     /// Rewrite the default scene's files (meshes, textures, scene.toml) from the generator.
     GenerateAssets {
         /// Folder to write into.
@@ -65,6 +67,94 @@ struct RenderArgs {
     /// EGL device: software (Mesa llvmpipe, reproducible), hardware (a GPU), or auto.
     #[arg(long, value_enum, default_value_t = DeviceChoice::Software)]
     device: DeviceChoice,
+}
+
+#[derive(clap::Args)]
+struct BenchArgs {
+    /// Scene file. Without one: the built-in default scene.
+    scene: Option<PathBuf>,
+    /// Light counts to measure (the original's orbiting rig), comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "1,5,10")]
+    lights: Vec<u32>,
+    /// Square image sizes to measure, comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "512,1024")]
+    size: Vec<u32>,
+    /// Frames per configuration (after one warm-up frame).
+    #[arg(long, default_value_t = 11)]
+    frames: u32,
+    /// Also measure the cost of drawing objects separately (stencil-tested lighting draws):
+    /// the same pixels as 1 object and as 36, and a full-screen pass for reference.
+    #[arg(long)]
+    objects: bool,
+    /// EGL device: software (Mesa llvmpipe), hardware (a GPU), or auto.
+    #[arg(long, value_enum, default_value_t = DeviceChoice::Software)]
+    device: DeviceChoice,
+}
+
+fn bench(args: BenchArgs) -> Result<()> {
+    use pbr_gl::bench;
+    let scene = match &args.scene {
+        Some(path) => Scene::load(path)?,
+        None => Scene::default_scene()?,
+    };
+    if args.frames == 0 {
+        bail!("--frames 0: give at least 1");
+    }
+    let mut hr = HeadlessRenderer::new(args.device)?;
+    let ctx = format!("{} ({})", hr.context().renderer, hr.context().device);
+    let cores = std::thread::available_parallelism().map_or(0, |n| n.get());
+    println!("# pbr-gl bench: {ctx}, {cores} CPU threads, {} frames each, times in ms (median [min-max])", args.frames);
+    let gpu = hr.renderer().upload(&scene)?;
+    println!("| size | lights | frame | G-buffer | ambient | shadow | lighting | tone map | lighting per light |");
+    println!("|---|---|---|---|---|---|---|---|---|");
+    let f = |s: bench::Stat| format!("{:.2} [{:.2}-{:.2}]", s.median, s.min, s.max);
+    for &size in &args.size {
+        for &lights in &args.lights {
+            let view = bench::view_with(&scene, size, lights);
+            let row = bench::measure(hr.renderer(), &gpu, &view, args.frames)?;
+            println!(
+                "| {size} | {lights} | {} | {} | {} | {} | {} | {} | {:.2} |",
+                f(row.frame),
+                f(row.gbuffer),
+                f(row.ambient),
+                f(row.shadow),
+                f(row.lighting),
+                f(row.tonemap),
+                row.lighting.median / lights.max(1) as f64
+            );
+        }
+    }
+    if args.objects {
+        let size = args.size[0];
+        let lights = 5;
+        let mut per_light = |scene: &Scene| -> Result<f64> {
+            let gpu = hr.renderer().upload(scene)?;
+            let view = bench::view_with(scene, size, lights);
+            Ok(bench::measure(hr.renderer(), &gpu, &view, args.frames)?
+                .lighting
+                .median
+                / lights as f64)
+        };
+        let full = per_light(&bench::tiles_scene(1, 1.0, false))?;
+        let one = per_light(&bench::tiles_scene(6, 0.4, false))?;
+        let many = per_light(&bench::tiles_scene(6, 0.4, true))?;
+        println!();
+        println!("# objects at {size}², lighting ms per light (median):");
+        println!("| scene | ms | vs one object |");
+        println!("|---|---|---|");
+        println!("| full screen, 1 object | {full:.2} | |");
+        println!("| 40% covered, 1 object of 36 tiles | {one:.2} | 1.00 |");
+        println!(
+            "| 40% covered, 36 objects (36 stencil-tested draws) | {many:.2} | {:.2} |",
+            many / one
+        );
+        println!(
+            "| 40% covered, 36 objects, each drawn over the full screen (no stencil: estimated 36 x full) | {:.2} | {:.2} |",
+            36.0 * full,
+            36.0 * full / one
+        );
+    }
+    Ok(())
 }
 
 fn parse_gamma(s: &str) -> Result<Gamma, String> {
@@ -176,6 +266,7 @@ fn main() {
     };
     let result = match cli.command {
         Command::Render(args) => render(args),
+        Command::Bench(args) => bench(args),
         Command::GenerateAssets { out } => pbr_gl::assets::write_default_scene(&out)
             .with_context(|| format!("writing the default scene into {}", out.display())),
     };

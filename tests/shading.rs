@@ -90,15 +90,18 @@ fn check_against_cpu(scene: &Scene) {
             let (albedo, metal, rough) = albedo_metal_rough(scene, hit.object);
             let mut cpu = ambient * albedo;
             for l in &lights {
+                let surface = brdf::Surface {
+                    p: hit.p,
+                    n: hit.n,
+                    albedo,
+                    metalness: metal,
+                    roughness: rough,
+                };
                 cpu += brdf::point_light(
-                    hit.p,
-                    hit.n,
+                    &surface,
                     eye,
                     l.position.as_dvec3(),
                     (l.color * l.intensity).as_dvec3(),
-                    albedo,
-                    metal,
-                    rough,
                 );
             }
             let err = (gpu - cpu).abs();
@@ -288,16 +291,14 @@ fn an_occluder_shadows_the_floor_where_each_light_says() {
                     );
                     umbra[k] += 1;
                 } else if !blocked(hit.p, lp, 1.4) {
-                    let cpu = brdf::point_light(
-                        hit.p,
-                        hit.n,
-                        eye,
-                        lp,
-                        DVec3::splat(30.0),
-                        DVec3::splat(0.5),
-                        0.0,
-                        0.8,
-                    );
+                    let surface = brdf::Surface {
+                        p: hit.p,
+                        n: hit.n,
+                        albedo: DVec3::splat(0.5),
+                        metalness: 0.0,
+                        roughness: 0.8,
+                    };
+                    let cpu = brdf::point_light(&surface, eye, lp, DVec3::splat(30.0));
                     assert!(
                         (g - cpu.x).abs() <= 1e-3 * cpu.x + 1e-5,
                         "light {k}: {x},{y} lit: GPU {g} vs CPU {}",
@@ -411,4 +412,28 @@ fn known_luminance_tone_maps_to_the_expected_byte() {
     }
     eprintln!("{checked} channels checked, {off_by_one} one step from the exact sRGB byte");
     assert!(checked >= 70);
+}
+
+#[test]
+fn frames_do_not_leak_state_into_each_other() {
+    // One renderer: another scene at another size first, then the default scene; a fresh
+    // renderer: the default scene alone. The luminance must be identical, bit for bit.
+    let mut scene = Scene::default_scene().unwrap();
+    scene.render.width = 96;
+    scene.render.height = 64;
+    let fresh = renderer().render(&scene, 0.0).unwrap().luminance;
+    let mut r = renderer();
+    let mut other = floor_and_wall(50);
+    other.lights.push(PointLight {
+        position: Vec3::new(1.0, 2.0, 1.0),
+        color: Vec3::ONE,
+        intensity: 5.0,
+    });
+    r.render(&other, 0.0).unwrap();
+    r.render(&scene, 0.7).unwrap();
+    let again = r.render(&scene, 0.0).unwrap().luminance;
+    assert!(
+        fresh == again,
+        "a frame depends on what was rendered before it"
+    );
 }

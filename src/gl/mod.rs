@@ -13,7 +13,7 @@ mod texture;
 pub use framebuffer::Framebuffer;
 pub use mesh::{FullscreenTriangle, GpuMesh};
 pub use program::{Program, ShaderSource};
-pub use state::{Blend, DrawState, StencilTest};
+pub use state::{prepare_clear, Blend, DrawState, StencilTest};
 pub use texture::{Texture, TextureDesc};
 
 use crate::error::{Error, Result};

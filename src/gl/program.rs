@@ -115,11 +115,10 @@ impl Program {
 
     fn location(&self, name: &'static str) -> Option<glow::UniformLocation> {
         let mut cache = self.locations.borrow_mut();
-        cache
+        // SAFETY: a query on a linked program we own.
+        *cache
             .entry(name)
-            // SAFETY: a query on a linked program we own.
             .or_insert_with(|| unsafe { self.gl.get_uniform_location(self.raw, name) })
-            .clone()
     }
 
     /// Sets an `int` or sampler uniform of the bound program (absent uniforms are ignored, as GL does).

@@ -36,6 +36,8 @@ pub struct DrawState {
     pub blend: Blend,
     /// Stencil.
     pub stencil: StencilTest,
+    /// Scissor rectangle `[x, y, width, height]`, or `None` for the whole target.
+    pub scissor: Option<[i32; 4]>,
 }
 
 impl Default for DrawState {
@@ -46,6 +48,7 @@ impl Default for DrawState {
             cull: None,
             blend: Blend::Replace,
             stencil: StencilTest::Off,
+            scissor: None,
         }
     }
 }
@@ -78,6 +81,13 @@ impl DrawState {
                     gl.blend_func(glow::ONE, glow::ONE);
                 }
             }
+            match self.scissor {
+                Some([x, y, w, h]) => {
+                    gl.enable(glow::SCISSOR_TEST);
+                    gl.scissor(x, y, w, h);
+                }
+                None => gl.disable(glow::SCISSOR_TEST),
+            }
             match self.stencil {
                 StencilTest::Off => gl.disable(glow::STENCIL_TEST),
                 StencilTest::Write(r) => {
@@ -94,5 +104,18 @@ impl DrawState {
                 }
             }
         }
+    }
+}
+
+/// Makes the next clear reach every pixel and every buffer, whatever the previous draw left:
+/// no scissor, all colour, depth and stencil bits writable. (glClear obeys the scissor and
+/// the write masks.)
+pub fn prepare_clear(gl: &glow::Context) {
+    // SAFETY: fixed-function state setters with valid enums.
+    unsafe {
+        gl.disable(glow::SCISSOR_TEST);
+        gl.color_mask(true, true, true, true);
+        gl.depth_mask(true);
+        gl.stencil_mask(0xff);
     }
 }

@@ -40,6 +40,30 @@ pub struct Frame {
     pub luminance: image::Rgba32FImage,
 }
 
+/// Wall-clock seconds spent in each pass of a frame (see [`Renderer::draw_timed`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PassTimes {
+    /// Resizing targets, if the size changed.
+    pub setup: f64,
+    /// The G-buffer pass.
+    pub gbuffer: f64,
+    /// Clearing the luminance buffer and the ambient term.
+    pub ambient: f64,
+    /// All shadow passes.
+    pub shadow: f64,
+    /// All lighting passes.
+    pub lighting: f64,
+    /// The tone-mapping pass.
+    pub tonemap: f64,
+}
+
+impl PassTimes {
+    /// The whole frame.
+    pub fn total(&self) -> f64 {
+        self.setup + self.gbuffer + self.ambient + self.shadow + self.lighting + self.tonemap
+    }
+}
+
 /// The renderer: every pass, sharing one GL context.
 pub struct Renderer {
     gl: Gl,
@@ -78,8 +102,19 @@ impl Renderer {
         GpuScene::new(&self.gl, scene)
     }
 
-    /// Renders one frame into the renderer's targets (nothing is read back).
+    /// Renders one frame into the renderer's targets (nothing is read back, nothing tone-mapped).
     pub fn draw(&mut self, scene: &GpuScene, view: &View) -> Result<()> {
+        self.draw_timed(scene, view, None)
+    }
+
+    /// As [`Renderer::draw`], and with `times`, waits for the GPU (`glFinish`) after each pass
+    /// and adds its wall-clock duration there. Timer queries are not used: llvmpipe's are wrong.
+    pub fn draw_timed(
+        &mut self,
+        scene: &GpuScene,
+        view: &View,
+        mut times: Option<&mut PassTimes>,
+    ) -> Result<()> {
         let s = &view.settings;
         if s.width == 0 || s.height == 0 {
             return Err(Error::Invalid {
@@ -93,18 +128,34 @@ impl Renderer {
         self.gbuffer.resize(s.width, s.height)?;
         self.lighting.resize(&self.gbuffer.targets)?;
         self.shadow.resize(s.shadow_map_size)?;
+        let gl = self.gl.clone();
+        let mut clock = std::time::Instant::now();
+        let mut lap = |slot: fn(&mut PassTimes) -> &mut f64, times: &mut Option<&mut PassTimes>| {
+            if let Some(t) = times.as_deref_mut() {
+                // SAFETY: glFinish has no preconditions.
+                unsafe { gl.finish() };
+                let now = std::time::Instant::now();
+                *slot(t) += (now - clock).as_secs_f64();
+                clock = now;
+            }
+        };
+        lap(|t| &mut t.setup, &mut times);
 
         // 1. G-buffer.
         let aspect = s.width as f32 / s.height as f32;
         let view_projection = view.camera.projection(aspect) * view.camera.view();
         self.gbuffer.draw(scene, &view_projection);
+        lap(|t| &mut t.gbuffer, &mut times);
 
         // 2. Ambient once, then per light: shadow pass, lighting pass (added).
         let g = &self.gbuffer.targets;
-        self.lighting.draw_ambient(scene, g, s.ambient, &self.quad);
+        self.lighting
+            .draw_ambient(scene, g, s.ambient, &view_projection, &self.quad);
+        lap(|t| &mut t.ambient, &mut times);
         for light in &view.lights {
             let light_vp = light_view_projection(light.position, scene.center, scene.radius);
             self.shadow.draw(scene, &light_vp);
+            lap(|t| &mut t.shadow, &mut times);
             self.lighting.draw_light(
                 scene,
                 g,
@@ -112,10 +163,23 @@ impl Renderer {
                 light,
                 &light_vp,
                 view.camera.eye(),
+                &view_projection,
                 &self.quad,
             );
+            lap(|t| &mut t.lighting, &mut times);
         }
         gl::check_error(&self.gl, "drawing the frame")
+    }
+
+    /// The final pass alone, into its 8-bit target (for timing; `render` also reads back).
+    pub fn tonemap(&mut self, settings: &RenderSettings) -> Result<()> {
+        self.tonemap.draw(
+            &self.lighting.luminance,
+            settings.exposure,
+            settings.gamma,
+            &self.quad,
+        )?;
+        Ok(())
     }
 
     /// Renders one frame and reads back the 8-bit image and the luminance buffer.

@@ -99,10 +99,9 @@ impl GBufferPass {
     pub fn draw(&self, scene: &GpuScene, view_projection: &Mat4) {
         let gl = &self.gl;
         self.targets.framebuffer.bind();
-        // SAFETY: clearing the bound framebuffer; the masks must allow the clears.
+        crate::gl::prepare_clear(gl);
+        // SAFETY: clearing the bound framebuffer.
         unsafe {
-            gl.depth_mask(true);
-            gl.stencil_mask(0xff);
             gl.clear_buffer_f32_slice(glow::COLOR, 0, &[0.0; 4]);
             gl.clear_buffer_f32_slice(glow::COLOR, 1, &[0.0; 4]);
             gl.clear_buffer_depth_stencil(glow::DEPTH_STENCIL, 0, 1.0, 0);

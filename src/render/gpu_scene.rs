@@ -24,6 +24,43 @@ pub struct GpuObject {
     pub model: Mat4,
     /// Inverse transpose of the model matrix's upper 3x3, for normals.
     pub normal_matrix: Mat3,
+    /// World-space bounds (min, max).
+    pub bounds: (Vec3, Vec3),
+}
+
+impl GpuObject {
+    /// The pixel rectangle `[x, y, width, height]` (GL's bottom-left origin) that holds the
+    /// object's projected bounds in a `width` x `height` view, or `None` when the bounds reach
+    /// behind the camera (then the whole view may be covered).
+    pub fn screen_rect(&self, view_projection: &Mat4, width: u32, height: u32) -> Option<[i32; 4]> {
+        let (lo, hi) = self.bounds;
+        let (mut min, mut max) = (
+            glam::Vec2::splat(f32::INFINITY),
+            glam::Vec2::splat(f32::NEG_INFINITY),
+        );
+        for i in 0..8 {
+            let corner = Vec3::new(
+                if i & 1 == 0 { lo.x } else { hi.x },
+                if i & 2 == 0 { lo.y } else { hi.y },
+                if i & 4 == 0 { lo.z } else { hi.z },
+            );
+            let clip = *view_projection * corner.extend(1.0);
+            if clip.w <= 1e-6 {
+                return None;
+            }
+            let ndc = clip.truncate().truncate() / clip.w;
+            min = min.min(ndc);
+            max = max.max(ndc);
+        }
+        let size = glam::Vec2::new(width as f32, height as f32);
+        // NDC → pixels, widened by a pixel for rasterization's rounding, clamped to the view.
+        let lo = ((min * 0.5 + 0.5) * size - 1.0)
+            .floor()
+            .max(glam::Vec2::ZERO);
+        let hi = ((max * 0.5 + 0.5) * size + 1.0).ceil().min(size);
+        let extent = (hi - lo).max(glam::Vec2::ZERO);
+        Some([lo.x as i32, lo.y as i32, extent.x as i32, extent.y as i32])
+    }
 }
 
 /// Everything of a scene that lives on the GPU, plus its bounding sphere.
@@ -62,6 +99,17 @@ impl GpuScene {
                 }
             };
             let model = o.transform.matrix();
+            let (mlo, mhi) = o.mesh.bounds();
+            let mut bounds = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+            for i in 0..8 {
+                let c = Vec3::new(
+                    if i & 1 == 0 { mlo.x } else { mhi.x },
+                    if i & 2 == 0 { mlo.y } else { mhi.y },
+                    if i & 4 == 0 { mlo.z } else { mhi.z },
+                );
+                let w = model.transform_point3(c);
+                bounds = (bounds.0.min(w), bounds.1.max(w));
+            }
             if !model.is_finite() || model.determinant().abs() < 1e-20 {
                 return Err(Error::Invalid {
                     what: "transform",
@@ -85,6 +133,7 @@ impl GpuScene {
                 roughness: scalar(gl, &m.roughness)?,
                 model,
                 normal_matrix: Mat3::from_mat4(model).inverse().transpose(),
+                bounds,
             });
         }
         let (lo, hi) = scene.bounds();

@@ -111,9 +111,11 @@ impl LightingPass {
         scene: &GpuScene,
         gbuffer: &GBuffer,
         ambient: Vec3,
+        view_projection: &Mat4,
         quad: &FullscreenTriangle,
     ) {
         self.framebuffer.bind();
+        crate::gl::prepare_clear(&self.gl);
         // SAFETY: clearing the bound colour attachment.
         unsafe {
             self.gl
@@ -125,6 +127,7 @@ impl LightingPass {
         for (i, object) in scene.objects.iter().enumerate() {
             DrawState {
                 stencil: StencilTest::Equal(i as u8 + 1),
+                scissor: self.scissor(object, view_projection),
                 ..Default::default()
             }
             .apply(&self.gl);
@@ -144,6 +147,7 @@ impl LightingPass {
         light: &PointLight,
         light_view_projection: &Mat4,
         camera_position: Vec3,
+        view_projection: &Mat4,
         quad: &FullscreenTriangle,
     ) {
         self.framebuffer.bind();
@@ -160,12 +164,26 @@ impl LightingPass {
             DrawState {
                 blend: Blend::Additive,
                 stencil: StencilTest::Equal(i as u8 + 1),
+                scissor: self.scissor(object, view_projection),
                 ..Default::default()
             }
             .apply(&self.gl);
             bind_maps(object);
             quad.draw();
         }
+    }
+}
+
+impl LightingPass {
+    /// Limits an object's fullscreen draw to the screen rectangle of its bounds: the stencil
+    /// test alone still makes the rasterizer visit every pixel of the view for every object
+    /// (measured: ~0.25 ms per draw at 512² on llvmpipe, see docs/frame.md).
+    fn scissor(&self, object: &GpuObject, view_projection: &Mat4) -> Option<[i32; 4]> {
+        object.screen_rect(
+            view_projection,
+            self.luminance.width(),
+            self.luminance.height(),
+        )
     }
 }
 

@@ -14,7 +14,7 @@ pub mod lighting;
 pub mod shadow;
 pub mod tonemap;
 
-pub use frame::{Frame, Renderer, View};
+pub use frame::{Frame, PassTimes, Renderer, View};
 pub use gpu_scene::{GpuObject, GpuScene};
 
 use crate::gl::ShaderSource;

@@ -99,11 +99,9 @@ impl ShadowPass {
     pub fn draw(&self, scene: &GpuScene, light_view_projection: &Mat4) {
         let gl = &self.gl;
         self.framebuffer.bind();
+        crate::gl::prepare_clear(gl);
         // SAFETY: clearing the bound depth-only framebuffer.
-        unsafe {
-            gl.depth_mask(true);
-            gl.clear_buffer_f32_slice(glow::DEPTH, 0, &[1.0]);
-        }
+        unsafe { gl.clear_buffer_f32_slice(glow::DEPTH, 0, &[1.0]) };
         DrawState {
             depth_test: Some(glow::LESS),
             depth_write: true,

@@ -514,17 +514,6 @@ pub fn tangent_frames(
 fn locate_obj_error(bytes: &[u8], error: &tobj::LoadError) -> Option<usize> {
     use tobj::LoadError as E;
     let text = String::from_utf8_lossy(bytes);
-    if matches!(error, E::ReadError) {
-        // Invalid UTF-8: the first line that does not decode.
-        let mut line = 1;
-        for chunk in bytes.split(|&b| b == b'\n') {
-            if std::str::from_utf8(chunk).is_err() {
-                return Some(line);
-            }
-            line += 1;
-        }
-        return None;
-    }
     let (prefix, fields): (&str, std::ops::RangeInclusive<usize>) = match error {
         E::PositionParseError => ("v", 3..=4),
         E::NormalParseError => ("vn", 3..=3),

@@ -1,0 +1,165 @@
+//! Benchmarks: frame and per-pass times, measured with `glFinish` and wall clock (timer queries
+//! are wrong on llvmpipe). Figures are medians of repeated frames; compare within one run.
+
+use crate::error::Result;
+use crate::render::{PassTimes, Renderer, View};
+use crate::scene::{ColorMap, Material, MeshData, Object, OrbitRig, ScalarMap, Scene, Transform};
+use glam::Vec3;
+use std::sync::Arc;
+
+/// Median, minimum and maximum of a set of samples, in milliseconds.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Stat {
+    /// Median.
+    pub median: f64,
+    /// Minimum.
+    pub min: f64,
+    /// Maximum.
+    pub max: f64,
+}
+
+impl Stat {
+    fn of(samples: &mut [f64]) -> Stat {
+        samples.sort_by(|a, b| a.total_cmp(b));
+        let n = samples.len();
+        let median = if n % 2 == 1 {
+            samples[n / 2]
+        } else {
+            (samples[n / 2 - 1] + samples[n / 2]) / 2.0
+        };
+        Stat {
+            median: median * 1e3,
+            min: samples[0] * 1e3,
+            max: samples[n - 1] * 1e3,
+        }
+    }
+}
+
+/// One configuration's figures.
+#[derive(Clone, Debug)]
+pub struct Row {
+    /// Image side.
+    pub size: u32,
+    /// Number of lights.
+    pub lights: usize,
+    /// Whole frame (G-buffer, ambient, shadows, lighting, tone map).
+    pub frame: Stat,
+    /// G-buffer pass.
+    pub gbuffer: Stat,
+    /// Ambient pass.
+    pub ambient: Stat,
+    /// All shadow passes.
+    pub shadow: Stat,
+    /// All lighting passes.
+    pub lighting: Stat,
+    /// Tone map.
+    pub tonemap: Stat,
+}
+
+/// Renders `view` `frames` times (after one warm-up frame) and returns the pass statistics.
+pub fn measure(
+    renderer: &mut Renderer,
+    scene: &crate::GpuScene,
+    view: &View,
+    frames: u32,
+) -> Result<Row> {
+    let mut all: Vec<PassTimes> = Vec::new();
+    for i in 0..=frames {
+        let mut t = PassTimes::default();
+        renderer.draw_timed(scene, view, Some(&mut t))?;
+        let start = std::time::Instant::now();
+        renderer.tonemap(&view.settings)?;
+        // SAFETY: glFinish has no preconditions.
+        unsafe { glow::HasContext::finish(&**renderer.gl()) };
+        t.tonemap = start.elapsed().as_secs_f64();
+        if i > 0 {
+            all.push(t);
+        }
+    }
+    let stat = |f: fn(&PassTimes) -> f64| Stat::of(&mut all.iter().map(f).collect::<Vec<_>>());
+    Ok(Row {
+        size: view.settings.width,
+        lights: view.lights.len(),
+        frame: stat(|t| t.total()),
+        gbuffer: stat(|t| t.gbuffer),
+        ambient: stat(|t| t.ambient),
+        shadow: stat(|t| t.shadow),
+        lighting: stat(|t| t.lighting),
+        tonemap: stat(|t| t.tonemap),
+    })
+}
+
+/// The view of `scene` at `size`² with `lights` lights of the original's rig (the scene's own
+/// rig if it has one, re-counted).
+pub fn view_with(scene: &Scene, size: u32, lights: u32) -> View {
+    let mut s = scene.clone();
+    s.render.width = size;
+    s.render.height = size;
+    let rig = s.orbit.unwrap_or_default();
+    s.orbit = Some(OrbitRig {
+        count: lights,
+        ..rig
+    });
+    s.lights.clear();
+    View::of(&s, 0.0)
+}
+
+/// A floor of `n` x `n` square tiles covering `coverage` of a square view seen from straight
+/// above, as one object, or as one object per tile: the same pixels either way.
+pub fn tiles_scene(n: u32, coverage: f32, split: bool) -> Scene {
+    let mut scene = Scene::default();
+    scene.camera.theta_deg = 90.0;
+    scene.camera.phi_deg = 90.0;
+    scene.camera.distance = 10.0;
+    // Half the view's width at the target: tan(fov/2) * distance.
+    let half = (scene.camera.fov_y_deg.to_radians() / 2.0).tan() * scene.camera.distance;
+    let side = 2.0 * half * coverage.sqrt();
+    let tile = side / n as f32;
+    let material = Material {
+        albedo: ColorMap::Constant([0.6, 0.5, 0.4]),
+        normal: None,
+        metalness: ScalarMap::Constant(0.0),
+        roughness: ScalarMap::Constant(0.5),
+    };
+    let mut positions = Vec::new();
+    let mut indices = Vec::new();
+    let mut objects = Vec::new();
+    for j in 0..n {
+        for i in 0..n {
+            let c = Vec3::new(
+                -side / 2.0 + (i as f32 + 0.5) * tile,
+                0.0,
+                -side / 2.0 + (j as f32 + 0.5) * tile,
+            );
+            if split {
+                objects.push(Object {
+                    name: format!("tile {i},{j}"),
+                    mesh: Arc::new(MeshData::plane(tile, tile, 1.0)),
+                    material: material.clone(),
+                    transform: Transform {
+                        translate: c,
+                        ..Transform::default()
+                    },
+                });
+            } else {
+                let base = positions.len() as u32;
+                for (dx, dz) in [(-1.0, 1.0), (1.0, 1.0), (1.0, -1.0), (-1.0, -1.0)] {
+                    positions.push([c.x + dx * tile / 2.0, 0.0, c.z + dz * tile / 2.0]);
+                }
+                indices.extend([base, base + 1, base + 2, base, base + 2, base + 3]);
+            }
+        }
+    }
+    if !split {
+        let mesh = MeshData::from_triangles("tiles", positions, None, None, indices)
+            .expect("tiles are a valid mesh");
+        objects.push(Object {
+            name: "tiles".into(),
+            mesh: Arc::new(mesh),
+            material,
+            transform: Transform::default(),
+        });
+    }
+    scene.objects = objects;
+    scene
+}
