@@ -138,6 +138,17 @@ fn bench(args: BenchArgs) -> Result<()> {
         let full = per_light(&bench::tiles_scene(1, 1.0, false))?;
         let one = per_light(&bench::tiles_scene(6, 0.4, false))?;
         let many = per_light(&bench::tiles_scene(6, 0.4, true))?;
+        hr.renderer().set_object_scissor(false);
+        let unscissored = {
+            let scene = bench::tiles_scene(6, 0.4, true);
+            let gpu = hr.renderer().upload(&scene)?;
+            let view = bench::view_with(&scene, size, lights);
+            bench::measure(hr.renderer(), &gpu, &view, args.frames)?
+                .lighting
+                .median
+                / lights as f64
+        };
+        hr.renderer().set_object_scissor(true);
         println!();
         println!("# objects at {size}², lighting ms per light (median):");
         println!("| scene | ms | vs one object |");
@@ -145,8 +156,12 @@ fn bench(args: BenchArgs) -> Result<()> {
         println!("| full screen, 1 object | {full:.2} | |");
         println!("| 40% covered, 1 object of 36 tiles | {one:.2} | 1.00 |");
         println!(
-            "| 40% covered, 36 objects (36 stencil-tested draws) | {many:.2} | {:.2} |",
+            "| 40% covered, 36 objects, stencil + scissor (the default) | {many:.2} | {:.2} |",
             many / one
+        );
+        println!(
+            "| 40% covered, 36 objects, stencil only (no scissor) | {unscissored:.2} | {:.2} |",
+            unscissored / one
         );
         println!(
             "| 40% covered, 36 objects, each drawn over the full screen (no stencil: estimated 36 x full) | {:.2} | {:.2} |",

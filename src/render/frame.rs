@@ -92,6 +92,12 @@ impl Renderer {
         Ok(renderer)
     }
 
+    /// Turns the per-object scissor of the lighting passes on or off (on by default; the
+    /// output is the same either way, only the time differs — `pbr-gl bench --objects`).
+    pub fn set_object_scissor(&mut self, on: bool) {
+        self.lighting.scissor = on;
+    }
+
     /// The GL handle.
     pub fn gl(&self) -> &Gl {
         &self.gl

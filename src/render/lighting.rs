@@ -37,6 +37,8 @@ pub struct LightingPass {
     /// RGBA32F: linear radiance per pixel, the sum of ambient and every light.
     pub luminance: Texture,
     framebuffer: Framebuffer,
+    /// Scissor each object's draw to its screen rectangle (on by default; off only to measure).
+    pub scissor: bool,
 }
 
 impl LightingPass {
@@ -72,6 +74,7 @@ impl LightingPass {
             light,
             luminance,
             framebuffer,
+            scissor: true,
         })
     }
 
@@ -127,7 +130,7 @@ impl LightingPass {
         for (i, object) in scene.objects.iter().enumerate() {
             DrawState {
                 stencil: StencilTest::Equal(i as u8 + 1),
-                scissor: self.scissor(object, view_projection),
+                scissor: self.scissor_rect(object, view_projection),
                 ..Default::default()
             }
             .apply(&self.gl);
@@ -164,7 +167,7 @@ impl LightingPass {
             DrawState {
                 blend: Blend::Additive,
                 stencil: StencilTest::Equal(i as u8 + 1),
-                scissor: self.scissor(object, view_projection),
+                scissor: self.scissor_rect(object, view_projection),
                 ..Default::default()
             }
             .apply(&self.gl);
@@ -178,7 +181,10 @@ impl LightingPass {
     /// Limits an object's fullscreen draw to the screen rectangle of its bounds: the stencil
     /// test alone still makes the rasterizer visit every pixel of the view for every object
     /// (measured: ~0.25 ms per draw at 512² on llvmpipe, see docs/frame.md).
-    fn scissor(&self, object: &GpuObject, view_projection: &Mat4) -> Option<[i32; 4]> {
+    fn scissor_rect(&self, object: &GpuObject, view_projection: &Mat4) -> Option<[i32; 4]> {
+        if !self.scissor {
+            return None;
+        }
         object.screen_rect(
             view_projection,
             self.luminance.width(),
