@@ -67,18 +67,16 @@ impl HeadlessContext {
             })?,
             DeviceChoice::Auto => hardware.or(software).expect("the list is not empty"),
         };
-        let device_name = format!(
-            "{} ({})",
-            device
-                .name()
-                .or(device.vendor())
-                .unwrap_or("unnamed EGL device"),
-            if is_software(device) {
-                "software"
-            } else {
-                "hardware"
+        let device_name = match (device.name().or(device.vendor()), is_software(device)) {
+            (Some(name), soft) => {
+                format!("{name} ({})", if soft { "software" } else { "hardware" })
             }
-        );
+            (None, true) => "Mesa software device (EGL_MESA_device_software)".to_string(),
+            (None, false) => match device.drm_render_device_node_path() {
+                Some(node) => format!("hardware device {}", node.display()),
+                None => "unnamed hardware device".to_string(),
+            },
+        };
         // SAFETY: the device comes from EGL's own enumeration; no native display is involved.
         let display = unsafe { Display::with_device(device, None) }.map_err(|e| {
             Error::Platform(format!("cannot open EGL display on {device_name}: {e}"))

@@ -673,6 +673,39 @@ mod tests {
     }
 
     #[test]
+    fn a_texture_on_a_mesh_without_uvs_is_refused_by_name() {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(
+            dir.path().join("nouv.obj"),
+            "v 0 0 0\nv 1 0 0\nv 0 0 -1\nf 1 2 3\n",
+        )
+        .unwrap();
+        image::GrayImage::from_pixel(2, 2, image::Luma([100]))
+            .save(dir.path().join("r.png"))
+            .unwrap();
+        let text = "[[object]]\nmesh = \"nouv.obj\"\nroughness = \"r.png\"\n";
+        let e = load_text(
+            text,
+            Path::new("s.toml"),
+            &DirSource(dir.path().to_path_buf()),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("s.toml:2:8") && e.contains("nouv.obj") && e.contains("texture coordinates"),
+            "{e}"
+        );
+        // Constant maps are fine without UVs.
+        let text = "[[object]]\nmesh = \"nouv.obj\"\nroughness = 0.3\n";
+        assert!(load_text(
+            text,
+            Path::new("s.toml"),
+            &DirSource(dir.path().to_path_buf())
+        )
+        .is_ok());
+    }
+
+    #[test]
     fn line_col_counts_from_one() {
         assert_eq!(line_col("ab\ncd", 0), (1, 1));
         assert_eq!(line_col("ab\ncd", 4), (2, 2));

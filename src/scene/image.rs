@@ -161,3 +161,83 @@ impl Material {
             || matches!(self.roughness, ScalarMap::Image(_))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn png(img: image::DynamicImage) -> Vec<u8> {
+        let mut bytes = Vec::new();
+        img.write_to(
+            &mut std::io::Cursor::new(&mut bytes),
+            image::ImageFormat::Png,
+        )
+        .unwrap();
+        bytes
+    }
+
+    #[test]
+    fn sixteen_bit_maps_keep_sixteen_bits_and_the_first_channel() {
+        let grey = png(image::DynamicImage::ImageLuma16(
+            image::ImageBuffer::from_pixel(2, 2, image::Luma([40000u16])),
+        ));
+        let d = ImageData::decode("g16.png", &grey, Channels::First).unwrap();
+        assert_eq!(d.pixels, Pixels::R16(vec![40000; 4]));
+        let rgba = png(image::DynamicImage::ImageRgba16(
+            image::ImageBuffer::from_pixel(1, 1, image::Rgba([1u16, 2, 3, 0])),
+        ));
+        assert_eq!(
+            ImageData::decode("c.png", &rgba, Channels::First)
+                .unwrap()
+                .pixels,
+            Pixels::R16(vec![1])
+        );
+        assert_eq!(
+            ImageData::decode("c.png", &rgba, Channels::Rgb)
+                .unwrap()
+                .pixels,
+            Pixels::Rgb16(vec![1, 2, 3])
+        );
+        // 8-bit RGBA: the first channel, alpha ignored.
+        let rgba8 = png(image::DynamicImage::ImageRgba8(
+            image::RgbaImage::from_pixel(1, 1, image::Rgba([9, 8, 7, 0])),
+        ));
+        assert_eq!(
+            ImageData::decode("c8.png", &rgba8, Channels::First)
+                .unwrap()
+                .pixels,
+            Pixels::R8(vec![9])
+        );
+        assert_eq!(
+            ImageData::decode("c8.png", &rgba8, Channels::Rgb)
+                .unwrap()
+                .pixels,
+            Pixels::Rgb8(vec![9, 8, 7])
+        );
+    }
+
+    #[test]
+    fn corrupt_and_oversized_images_are_errors() {
+        let good = png(image::DynamicImage::ImageRgb8(image::RgbImage::from_pixel(
+            8,
+            8,
+            image::Rgb([1, 2, 3]),
+        )));
+        let e = ImageData::decode("cut.png", &good[..good.len() - 20], Channels::Rgb).unwrap_err();
+        assert!(
+            e.to_string().starts_with("cut.png: cannot be decoded"),
+            "{e}"
+        );
+        let e = ImageData::decode("x.png", b"hello", Channels::Rgb).unwrap_err();
+        assert!(e.to_string().contains("not a PNG"), "{e}");
+        // Wider than the limit: refused by the decoder's limits, before allocating.
+        let huge = png(image::DynamicImage::ImageLuma8(image::GrayImage::new(
+            MAX_IMAGE_SIDE + 1,
+            1,
+        )));
+        let e = ImageData::decode("huge.png", &huge, Channels::Rgb)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("huge.png") && e.contains("too large"), "{e}");
+    }
+}
