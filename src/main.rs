@@ -2,8 +2,9 @@
 
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
+use pbr_gl::render::Inspect;
 use pbr_gl::scene::OrbitRig;
-use pbr_gl::{DeviceChoice, Gamma, HeadlessRenderer, Scene};
+use pbr_gl::{DeviceChoice, Gamma, HeadlessRenderer, Scene, View};
 use std::path::{Path, PathBuf};
 
 #[derive(Parser)]
@@ -67,6 +68,14 @@ struct RenderArgs {
     /// EGL device: software (Mesa llvmpipe, reproducible), hardware (a GPU), or auto.
     #[arg(long, value_enum, default_value_t = DeviceChoice::Software)]
     device: DeviceChoice,
+    /// What to show: final, or one pass's buffer — position, normal, uv (G-buffer), albedo,
+    /// metalness, roughness (as sampled), shadow and light (of light --light K), luminance
+    /// (false colour, log scale, with a legend).
+    #[arg(long, default_value = "final", value_parser = clap::builder::PossibleValuesParser::new(Inspect::NAMES))]
+    view: String,
+    /// The light K (from 0) for --view shadow and --view light.
+    #[arg(long, default_value_t = 0)]
+    light: usize,
 }
 
 #[derive(clap::Args)]
@@ -241,9 +250,18 @@ fn render(args: RenderArgs) -> Result<()> {
             }
         }
     }
+    let what = Inspect::from_name(&args.view, args.light).expect("clap checked the name");
     let mut renderer = HeadlessRenderer::new(args.device)?;
-    let frame = renderer.render(&scene, args.time)?;
-    pbr_gl::output::write_png(&args.output, &frame.image)?;
+    let gpu = renderer.renderer().upload(&scene)?;
+    let view = View::of(&scene, args.time);
+    let frame = renderer.renderer().render(&gpu, &view)?;
+    if what == Inspect::Final {
+        pbr_gl::output::write_png(&args.output, &frame.image)?;
+    } else {
+        let shown = renderer.renderer().inspect(&gpu, &view, what)?;
+        log::info!("{}", shown.caption);
+        pbr_gl::output::write_png(&args.output, &shown.image)?;
+    }
     log::info!(
         "wrote {} ({}x{})",
         args.output.display(),

@@ -133,6 +133,15 @@ impl Program {
         unsafe { self.gl.uniform_1_f32(self.location(name).as_ref(), v) }
     }
 
+    /// Sets a `vec2` uniform of the bound program.
+    pub fn set_vec2(&self, name: &'static str, v: glam::Vec2) {
+        // SAFETY: as set_i32.
+        unsafe {
+            self.gl
+                .uniform_2_f32(self.location(name).as_ref(), v.x, v.y)
+        }
+    }
+
     /// Sets a `vec3` uniform of the bound program.
     pub fn set_vec3(&self, name: &'static str, v: glam::Vec3) {
         // SAFETY: as set_i32.

@@ -149,6 +149,22 @@ impl Texture {
         }
     }
 
+    /// Turns hardware depth comparison on (for `sampler2DShadow`) or off (to read raw depth).
+    pub fn set_compare(&self, on: bool) {
+        let mode = if on {
+            glow::COMPARE_REF_TO_TEXTURE
+        } else {
+            glow::NONE
+        };
+        // SAFETY: a parameter call on an object we own.
+        unsafe {
+            self.gl.bind_texture(glow::TEXTURE_2D, Some(self.raw));
+            self.gl
+                .tex_parameter_i32(glow::TEXTURE_2D, glow::TEXTURE_COMPARE_MODE, mode as i32);
+            self.gl.bind_texture(glow::TEXTURE_2D, None);
+        }
+    }
+
     /// Binds this texture to texture unit `unit`.
     pub fn bind(&self, unit: u32) {
         // SAFETY: binding an object we own.

@@ -1,8 +1,9 @@
 //! One frame, start to end. This is the only place that knows the order of the passes.
 
 use super::gbuffer::GBufferPass;
+use super::inspect::{Inputs, Inspect, InspectPass};
 use super::lighting::LightingPass;
-use super::shadow::{light_view_projection, ShadowPass};
+use super::shadow::{light_frustum, light_view_projection, ShadowPass};
 use super::tonemap::TonemapPass;
 use super::GpuScene;
 use crate::error::{Error, Result};
@@ -72,6 +73,15 @@ pub struct Renderer {
     shadow: ShadowPass,
     lighting: LightingPass,
     tonemap: TonemapPass,
+    inspect: InspectPass,
+}
+
+/// A teaching view, rendered: the picture and a one-line caption (e.g. the false colour's range).
+pub struct Inspected {
+    /// The picture, rows top-down.
+    pub image: image::RgbaImage,
+    /// What it shows.
+    pub caption: String,
 }
 
 impl Renderer {
@@ -84,6 +94,7 @@ impl Renderer {
             quad: FullscreenTriangle::new(&gl)?,
             shadow: ShadowPass::new(&gl, defaults.shadow_map_size)?,
             tonemap: TonemapPass::new(&gl)?,
+            inspect: InspectPass::new(&gl)?,
             gbuffer,
             lighting,
             gl,
@@ -217,6 +228,101 @@ impl Renderer {
         Ok(Frame { image, luminance })
     }
 
+    /// Renders one of the teaching views ([`Inspect`]) of `view` and reads it back.
+    pub fn inspect(&mut self, scene: &GpuScene, view: &View, what: Inspect) -> Result<Inspected> {
+        let (w, h) = (view.settings.width, view.settings.height);
+        let light = |k: usize| {
+            view.lights.get(k).copied().ok_or_else(|| Error::Invalid {
+                what: "light",
+                message: format!(
+                    "light {k} does not exist: this view has {} light(s), numbered from 0",
+                    view.lights.len()
+                ),
+            })
+        };
+        let bare = View {
+            lights: Vec::new(),
+            ..view.clone()
+        };
+        match what {
+            Inspect::Final => Ok(Inspected {
+                image: self.render(scene, view)?.image,
+                caption: format!("final image, {} light(s)", view.lights.len()),
+            }),
+            Inspect::Light(k) => {
+                let mut alone = View {
+                    lights: vec![light(k)?],
+                    ..view.clone()
+                };
+                alone.settings.ambient = glam::Vec3::ZERO;
+                Ok(Inspected {
+                    image: self.render(scene, &alone)?.image,
+                    caption: format!("light {k} alone (no ambient), tone-mapped"),
+                })
+            }
+            Inspect::Luminance => {
+                let frame = self.render(scene, view)?;
+                let range = luminance_range(&frame.luminance);
+                let fb = self.draw_inspect(scene, &bare, what, None, range)?;
+                let mut image = read_rgba8(fb, w, h);
+                super::legend::label(&mut image, range);
+                Ok(Inspected {
+                    image,
+                    caption: format!(
+                        "luminance (Rec. 709 Y), log colour scale from {:.3e} (blue) to {:.3e} (red)",
+                        10f32.powf(range.x),
+                        10f32.powf(range.y)
+                    ),
+                })
+            }
+            Inspect::Shadow(k) => {
+                let l = light(k)?;
+                self.draw(scene, &bare)?;
+                let (vp, near, far) = light_frustum(l.position, scene.center, scene.radius);
+                self.shadow.draw(scene, &vp);
+                let fb = self.draw_inspect(
+                    scene,
+                    &bare,
+                    what,
+                    Some(glam::Vec2::new(near, far)),
+                    glam::Vec2::ZERO,
+                )?;
+                Ok(Inspected {
+                    image: read_rgba8(fb, w, h),
+                    caption: format!("shadow map of light {k}: distance from the light, near {near:.2} = white, far {far:.2} = black"),
+                })
+            }
+            _ => {
+                self.draw(scene, &bare)?;
+                let fb = self.draw_inspect(scene, &bare, what, None, glam::Vec2::ZERO)?;
+                Ok(Inspected {
+                    image: read_rgba8(fb, w, h),
+                    caption: format!("{} (G-buffer / materials as sampled)", what.name()),
+                })
+            }
+        }
+    }
+
+    fn draw_inspect(
+        &mut self,
+        scene: &GpuScene,
+        view: &View,
+        what: Inspect,
+        near_far: Option<glam::Vec2>,
+        range: glam::Vec2,
+    ) -> Result<&crate::gl::Framebuffer> {
+        let s = &view.settings;
+        let vp = view.camera.projection(s.width as f32 / s.height as f32) * view.camera.view();
+        let inputs = Inputs {
+            gbuffer: &self.gbuffer.targets,
+            luminance: &self.lighting.luminance,
+            shadow: &self.shadow.depth,
+            shadow_near_far: near_far.unwrap_or(glam::Vec2::new(0.1, 100.0)),
+            range,
+        };
+        self.inspect.draw(what, scene, &inputs, &vp, &self.quad)
+    }
+
     /// Reads back the G-buffer's two layers (rows top-down), for tests and teaching views.
     pub fn read_gbuffer(&self) -> (image::Rgba32FImage, image::Rgba32FImage) {
         let fb = self.gbuffer.targets.framebuffer();
@@ -229,4 +335,28 @@ impl Renderer {
         };
         (read(0), read(1))
     }
+}
+
+fn read_rgba8(fb: &crate::gl::Framebuffer, w: u32, h: u32) -> image::RgbaImage {
+    let mut pixels = vec![0u8; (w * h * 4) as usize];
+    fb.read(0, glow::RGBA, glow::UNSIGNED_BYTE, &mut pixels);
+    image::RgbaImage::from_raw(w, h, crate::gl::flip_rows(&pixels, w as usize * 4)).expect("sized")
+}
+
+/// The log10 range of the Rec. 709 luminance over the pixels that have any: the 1st and 99th
+/// percentiles, so a few extreme pixels do not wash out the scale.
+pub fn luminance_range(lum: &image::Rgba32FImage) -> glam::Vec2 {
+    let mut logs: Vec<f32> = lum
+        .pixels()
+        .map(|p| 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2])
+        .filter(|y| *y > 0.0 && y.is_finite())
+        .map(f32::log10)
+        .collect();
+    if logs.is_empty() {
+        return glam::Vec2::new(-1.0, 0.0);
+    }
+    logs.sort_by(f32::total_cmp);
+    let at = |q: f32| logs[((logs.len() - 1) as f32 * q).round() as usize];
+    let (lo, hi) = (at(0.01), at(0.99));
+    glam::Vec2::new(lo, if hi > lo { hi } else { lo + 1.0 })
 }

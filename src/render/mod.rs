@@ -10,12 +10,15 @@
 mod frame;
 pub mod gbuffer;
 mod gpu_scene;
+pub mod inspect;
+mod legend;
 pub mod lighting;
 pub mod shadow;
 pub mod tonemap;
 
-pub use frame::{Frame, PassTimes, Renderer, View};
+pub use frame::{luminance_range, Frame, Inspected, PassTimes, Renderer, View};
 pub use gpu_scene::{GpuObject, GpuScene};
+pub use inspect::Inspect;
 
 use crate::gl::ShaderSource;
 
@@ -52,6 +55,8 @@ pub mod shaders {
     pub const AMBIENT_FRAG: ShaderSource = shader!("ambient.frag");
     /// Per-light Cook-Torrance pass.
     pub const LIGHTING_FRAG: ShaderSource = shader!("lighting.frag");
+    /// Teaching views.
+    pub const INSPECT_FRAG: ShaderSource = shader!("inspect.frag");
     /// Final pass.
     pub const TONEMAP_FRAG: ShaderSource = shader!("tonemap.frag");
     /// Files that may be `#include`d.

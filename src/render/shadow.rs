@@ -20,6 +20,11 @@ pub const INSIDE_FOV_DEG: f32 = 150.0;
 
 /// The light's view-projection, fitted to a bounding sphere (`center`, `radius`).
 pub fn light_view_projection(light: Vec3, center: Vec3, radius: f32) -> Mat4 {
+    light_frustum(light, center, radius).0
+}
+
+/// As [`light_view_projection`], with the frustum's near and far distances.
+pub fn light_frustum(light: Vec3, center: Vec3, radius: f32) -> (Mat4, f32, f32) {
     let to_center = center - light;
     let d = to_center.length();
     let dir = if d > 1e-6 { to_center / d } else { Vec3::NEG_Y };
@@ -27,19 +32,14 @@ pub fn light_view_projection(light: Vec3, center: Vec3, radius: f32) -> Mat4 {
     let view = glam::camera::rh::view::look_at_mat4(light, light + dir, up);
     // A small margin so the sphere's silhouette is not clipped by rasterization.
     let r = radius * 1.01;
-    let proj = if d > r * 1.001 {
-        let half = (r / d).asin();
-        let near = (d - r).max(d * 1e-3);
-        glam::camera::rh::proj::opengl::perspective(2.0 * half, 1.0, near, d + r)
+    let (fov, near) = if d > r * 1.001 {
+        (2.0 * (r / d).asin(), (d - r).max(d * 1e-3))
     } else {
-        glam::camera::rh::proj::opengl::perspective(
-            INSIDE_FOV_DEG.to_radians(),
-            1.0,
-            r * 1e-3,
-            d + r,
-        )
+        (INSIDE_FOV_DEG.to_radians(), r * 1e-3)
     };
-    proj * view
+    let far = d + r;
+    let proj = glam::camera::rh::proj::opengl::perspective(fov, 1.0, near, far);
+    (proj * view, near, far)
 }
 
 /// The shadow pass: its program and the one depth map.

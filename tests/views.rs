@@ -1,0 +1,104 @@
+//! The teaching views: each renders, each differs from the others, and several show what they
+//! must (the floor's normal is +Y, the copper is metal, the legend is there).
+
+mod common;
+
+use pbr_gl::render::Inspect;
+use pbr_gl::{Scene, View};
+
+fn mean_abs_diff(a: &image::RgbaImage, b: &image::RgbaImage) -> f64 {
+    let sum: u64 = a
+        .as_raw()
+        .iter()
+        .zip(b.as_raw())
+        .map(|(x, y)| (*x as i64 - *y as i64).unsigned_abs())
+        .sum();
+    sum as f64 / a.as_raw().len() as f64
+}
+
+#[test]
+fn every_view_renders_and_differs_from_the_others() {
+    let mut scene = Scene::default_scene().unwrap();
+    scene.render.width = 96;
+    scene.render.height = 96;
+    let mut r = common::renderer();
+    let gpu = r.renderer().upload(&scene).unwrap();
+    let view = View::of(&scene, 0.0);
+    let views = [
+        Inspect::Final,
+        Inspect::Position,
+        Inspect::Normal,
+        Inspect::Uv,
+        Inspect::Albedo,
+        Inspect::Metalness,
+        Inspect::Roughness,
+        Inspect::Shadow(0),
+        Inspect::Shadow(1),
+        Inspect::Light(0),
+        Inspect::Light(1),
+        Inspect::Luminance,
+    ];
+    let images: Vec<_> = views
+        .iter()
+        .map(|v| r.renderer().inspect(&gpu, &view, *v).unwrap().image)
+        .collect();
+    for i in 0..views.len() {
+        for j in i + 1..views.len() {
+            let d = mean_abs_diff(&images[i], &images[j]);
+            assert!(
+                d > 2.0,
+                "{:?} and {:?} look the same (mean difference {d:.2})",
+                views[i],
+                views[j]
+            );
+        }
+    }
+    // The floor, at the bottom centre: its normal is +Y → (128, 255, 128) give or take the map.
+    let n = images[2].get_pixel(48, 90).0;
+    assert!(
+        n[1] > 240 && (n[0] as i32 - 128).abs() < 30 && (n[2] as i32 - 128).abs() < 30,
+        "{n:?}"
+    );
+    // Metalness: the floor is dielectric (black), the copper sphere metal (white).
+    assert_eq!(images[5].get_pixel(48, 90).0[0], 0);
+    let copper = scene
+        .objects
+        .iter()
+        .position(|o| o.name == "copper")
+        .unwrap();
+    let c = scene.objects[copper].transform.translate;
+    let aspect = 1.0;
+    let clip = scene.camera.projection(aspect) * scene.camera.view() * c.extend(1.0);
+    let ndc = clip.truncate() / clip.w;
+    let (px, py) = (
+        ((ndc.x * 0.5 + 0.5) * 96.0) as u32,
+        ((0.5 - ndc.y * 0.5) * 96.0) as u32,
+    );
+    assert_eq!(images[5].get_pixel(px, py).0[0], 255, "copper at {px},{py}");
+    // Background of the G-buffer views is black.
+    assert_eq!(images[1].get_pixel(2, 2).0, [0, 0, 0, 255]);
+    // The false-colour view has its legend: the bottom rows run from blue-ish to red-ish.
+    let left = images[11].get_pixel(1, 95).0;
+    let right = images[11].get_pixel(94, 95).0;
+    assert!(
+        left[2] > left[0] && right[0] > right[2],
+        "{left:?} {right:?}"
+    );
+}
+
+#[test]
+fn a_missing_light_is_an_error() {
+    let mut scene = Scene::default_scene().unwrap();
+    scene.render.width = 16;
+    scene.render.height = 16;
+    let mut r = common::renderer();
+    let gpu = r.renderer().upload(&scene).unwrap();
+    let view = View::of(&scene, 0.0);
+    let e = r
+        .renderer()
+        .inspect(&gpu, &view, Inspect::Shadow(7))
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(e.contains("light 7 does not exist"), "{e}");
+}
