@@ -42,6 +42,7 @@ pub mod output;
 pub mod platform;
 pub mod render;
 pub mod scene;
+pub mod viewer;
 
 pub use error::{Error, Result};
 pub use platform::{DeviceChoice, HeadlessContext};

@@ -26,6 +26,8 @@ struct Cli {
 enum Command {
     /// Render a scene to a PNG, headless.
     Render(RenderArgs),
+    /// Show a scene in a window, with the original's controls and every pass on a key.
+    View(ViewArgs),
     /// Time frames and passes headless (glFinish + wall clock), and print a table.
     Bench(BenchArgs),
     /// Rewrite the default scene's files (meshes, textures, scene.toml) from the generator.
@@ -36,38 +38,80 @@ enum Command {
     },
 }
 
+/// The scene and what may be changed of it from the command line.
 #[derive(clap::Args)]
-struct RenderArgs {
+struct SceneArgs {
     /// Scene file (TOML, see docs/scene-format.md). Without one: the built-in default scene.
     scene: Option<PathBuf>,
-    /// Output PNG (8-bit sRGB-ish RGBA, after tone mapping and gamma). Written atomically.
-    #[arg(short, long)]
-    output: PathBuf,
     /// Image width in pixels (default: the scene's, 1024).
     #[arg(long)]
     width: Option<u32>,
     /// Image height in pixels (default: the scene's, 1024).
     #[arg(long)]
     height: Option<u32>,
-    /// Also write the luminance buffer before tone mapping (linear RGBA floats) as OpenEXR.
-    #[arg(long, value_name = "OUT.exr")]
-    hdr: Option<PathBuf>,
     /// Number of lights in the original's orbiting rig (adds the rig if the scene has none;
     /// 0 removes it).
     #[arg(long)]
     lights: Option<u32>,
-    /// Time in seconds: where the orbiting lights are.
-    #[arg(long, default_value_t = 0.0)]
-    time: f32,
+    /// Time in seconds: where the orbiting lights are (render: default 0; view: freezes time).
+    #[arg(long)]
+    time: Option<f32>,
     /// Exposure for tone mapping, 1 − exp(−L·exposure) (default: the scene's, 0.1).
     #[arg(long, allow_negative_numbers = true)]
     exposure: Option<f32>,
     /// Gamma: a number (pow(c, 1/gamma)) or "srgb" for the exact sRGB curve (default: the scene's, 2.2).
     #[arg(long, value_parser = parse_gamma)]
     gamma: Option<Gamma>,
-    /// EGL device: software (Mesa llvmpipe, reproducible), hardware (a GPU), or auto.
-    #[arg(long, value_enum, default_value_t = DeviceChoice::Software)]
-    device: DeviceChoice,
+}
+
+impl SceneArgs {
+    fn load(&self) -> Result<Scene> {
+        let mut scene = match &self.scene {
+            Some(path) => Scene::load(path)?,
+            None => Scene::default_scene().context("loading the built-in default scene")?,
+        };
+        if let Some(w) = self.width {
+            scene.render.width = w;
+        }
+        if let Some(h) = self.height {
+            scene.render.height = h;
+        }
+        for (name, v) in [
+            ("--width", scene.render.width),
+            ("--height", scene.render.height),
+        ] {
+            if !(1..=16384).contains(&v) {
+                bail!("{name} {v}: give a size in 1..=16384 pixels");
+            }
+        }
+        if let Some(e) = self.exposure {
+            if !(e > 0.0 && e.is_finite()) {
+                bail!("--exposure {e}: give a number > 0");
+            }
+            scene.render.exposure = e;
+        }
+        if let Some(g) = self.gamma {
+            scene.render.gamma = g;
+        }
+        if let Some(n) = self.lights {
+            match (&mut scene.orbit, n) {
+                (_, 0) => scene.orbit = None,
+                (Some(rig), n) => rig.count = n,
+                (None, n) => {
+                    scene.orbit = Some(OrbitRig {
+                        count: n,
+                        ..OrbitRig::default()
+                    })
+                }
+            }
+        }
+        Ok(scene)
+    }
+}
+
+/// The teaching view to show.
+#[derive(clap::Args)]
+struct ViewChoice {
     /// What to show: final, or one pass's buffer — position, normal, uv (G-buffer), albedo,
     /// metalness, roughness (as sampled), shadow and light (of light --light K), luminance
     /// (false colour, log scale, with a legend).
@@ -76,6 +120,74 @@ struct RenderArgs {
     /// The light K (from 0) for --view shadow and --view light.
     #[arg(long, default_value_t = 0)]
     light: usize,
+}
+
+impl ViewChoice {
+    fn get(&self) -> Inspect {
+        Inspect::from_name(&self.view, self.light).expect("clap checked the name")
+    }
+}
+
+#[derive(clap::Args)]
+struct RenderArgs {
+    #[command(flatten)]
+    scene: SceneArgs,
+    /// Output PNG (8-bit RGBA, after tone mapping and gamma). Written atomically.
+    #[arg(short, long)]
+    output: PathBuf,
+    /// Also write the luminance buffer before tone mapping (linear RGBA floats) as OpenEXR.
+    #[arg(long, value_name = "OUT.exr")]
+    hdr: Option<PathBuf>,
+    /// EGL device: software (Mesa llvmpipe, reproducible), hardware (a GPU), or auto.
+    #[arg(long, value_enum, default_value_t = DeviceChoice::Software)]
+    device: DeviceChoice,
+    #[command(flatten)]
+    view: ViewChoice,
+}
+
+#[derive(clap::Args)]
+struct ViewArgs {
+    #[command(flatten)]
+    scene: SceneArgs,
+    #[command(flatten)]
+    view: ViewChoice,
+    /// Stop after this many frames (with --screenshot: save the final image first).
+    #[arg(long)]
+    frames: Option<u32>,
+    /// Save the final image here when the viewer stops (PNG, window size).
+    #[arg(long, value_name = "OUT.png")]
+    screenshot: Option<PathBuf>,
+    /// Ask for a new window size at a frame, as WIDTHxHEIGHT@FRAME (e.g. 640x480@10).
+    #[arg(long, value_parser = parse_resize)]
+    resize: Option<(u32, u32, u32)>,
+}
+
+fn parse_resize(s: &str) -> Result<(u32, u32, u32), String> {
+    let bad = || format!("{s:?}: write WIDTHxHEIGHT@FRAME, e.g. 640x480@10");
+    let (size, frame) = s.split_once('@').ok_or_else(bad)?;
+    let (w, h) = size.split_once('x').ok_or_else(bad)?;
+    let n = |v: &str| v.trim().parse::<u32>().map_err(|_| bad());
+    let (w, h, f) = (n(w)?, n(h)?, n(frame)?);
+    if w == 0 || h == 0 || w > 16384 || h > 16384 {
+        return Err(bad());
+    }
+    Ok((f, w, h))
+}
+
+fn view(args: ViewArgs) -> Result<()> {
+    if let Some(p) = &args.screenshot {
+        check_extension(p, "png", "--screenshot")?;
+    }
+    let scene = args.scene.load()?;
+    let options = pbr_gl::viewer::ViewerOptions {
+        frames: args.frames,
+        time: args.scene.time,
+        screenshot: args.screenshot,
+        resize: args.resize,
+        view: Some(args.view.get()),
+    };
+    pbr_gl::viewer::run(scene, options)?;
+    Ok(())
 }
 
 #[derive(clap::Args)]
@@ -211,49 +323,11 @@ fn render(args: RenderArgs) -> Result<()> {
     if let Some(h) = &args.hdr {
         check_extension(h, "exr", "--hdr")?;
     }
-    let mut scene = match &args.scene {
-        Some(path) => Scene::load(path)?,
-        None => Scene::default_scene().context("loading the built-in default scene")?,
-    };
-    if let Some(w) = args.width {
-        scene.render.width = w;
-    }
-    if let Some(h) = args.height {
-        scene.render.height = h;
-    }
-    for (name, v) in [
-        ("--width", scene.render.width),
-        ("--height", scene.render.height),
-    ] {
-        if !(1..=16384).contains(&v) {
-            bail!("{name} {v}: give a size in 1..=16384 pixels");
-        }
-    }
-    if let Some(e) = args.exposure {
-        if !(e > 0.0 && e.is_finite()) {
-            bail!("--exposure {e}: give a number > 0");
-        }
-        scene.render.exposure = e;
-    }
-    if let Some(g) = args.gamma {
-        scene.render.gamma = g;
-    }
-    if let Some(n) = args.lights {
-        match (&mut scene.orbit, n) {
-            (_, 0) => scene.orbit = None,
-            (Some(rig), n) => rig.count = n,
-            (None, n) => {
-                scene.orbit = Some(OrbitRig {
-                    count: n,
-                    ..OrbitRig::default()
-                })
-            }
-        }
-    }
-    let what = Inspect::from_name(&args.view, args.light).expect("clap checked the name");
+    let scene = args.scene.load()?;
+    let what = args.view.get();
     let mut renderer = HeadlessRenderer::new(args.device)?;
     let gpu = renderer.renderer().upload(&scene)?;
-    let view = View::of(&scene, args.time);
+    let view = View::of(&scene, args.scene.time.unwrap_or(0.0));
     let frame = renderer.renderer().render(&gpu, &view)?;
     if what == Inspect::Final {
         pbr_gl::output::write_png(&args.output, &frame.image)?;
@@ -300,6 +374,7 @@ fn main() {
     let result = match cli.command {
         Command::Render(args) => render(args),
         Command::Bench(args) => bench(args),
+        Command::View(args) => view(args),
         Command::GenerateAssets { out } => pbr_gl::assets::write_default_scene(&out)
             .with_context(|| format!("writing the default scene into {}", out.display())),
     };

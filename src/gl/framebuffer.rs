@@ -101,6 +101,32 @@ impl Framebuffer {
         }
     }
 
+    /// Copies colour attachment 0 onto the default framebuffer (a window), scaled to
+    /// `width` x `height` (nearest).
+    pub fn blit_to_default(&self, width: u32, height: u32) {
+        // SAFETY: framebuffer blit between our object and the default framebuffer.
+        unsafe {
+            self.gl
+                .bind_framebuffer(glow::READ_FRAMEBUFFER, Some(self.raw));
+            self.gl.read_buffer(glow::COLOR_ATTACHMENT0);
+            self.gl.bind_framebuffer(glow::DRAW_FRAMEBUFFER, None);
+            self.gl.disable(glow::SCISSOR_TEST);
+            self.gl.blit_framebuffer(
+                0,
+                0,
+                self.width as i32,
+                self.height as i32,
+                0,
+                0,
+                width as i32,
+                height as i32,
+                glow::COLOR_BUFFER_BIT,
+                glow::NEAREST,
+            );
+            self.gl.bind_framebuffer(glow::READ_FRAMEBUFFER, None);
+        }
+    }
+
     /// Width in pixels.
     pub fn width(&self) -> u32 {
         self.width

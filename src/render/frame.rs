@@ -231,6 +231,31 @@ impl Renderer {
     /// Renders one of the teaching views ([`Inspect`]) of `view` and reads it back.
     pub fn inspect(&mut self, scene: &GpuScene, view: &View, what: Inspect) -> Result<Inspected> {
         let (w, h) = (view.settings.width, view.settings.height);
+        let (caption, range) = {
+            let (_, caption, range) = self.present(scene, view, what)?;
+            (caption, range)
+        };
+        let fb = match what {
+            Inspect::Final | Inspect::Light(_) => self.tonemap.framebuffer(),
+            _ => self.inspect.framebuffer(),
+        }
+        .expect("present drew into it");
+        let mut image = read_rgba8(fb, w, h);
+        if let Some(range) = range {
+            super::legend::label(&mut image, range);
+        }
+        Ok(Inspected { image, caption })
+    }
+
+    /// Renders the teaching view `what` (or the final image) into a framebuffer of the view's
+    /// size, for a window to show or a caller to read back. Returns it, a caption, and for the
+    /// false-colour view its log10 range.
+    pub fn present(
+        &mut self,
+        scene: &GpuScene,
+        view: &View,
+        what: Inspect,
+    ) -> Result<(&crate::gl::Framebuffer, String, Option<glam::Vec2>)> {
         let light = |k: usize| {
             view.lights.get(k).copied().ok_or_else(|| Error::Invalid {
                 what: "light",
@@ -244,63 +269,79 @@ impl Renderer {
             lights: Vec::new(),
             ..view.clone()
         };
-        match what {
-            Inspect::Final => Ok(Inspected {
-                image: self.render(scene, view)?.image,
-                caption: format!("final image, {} light(s)", view.lights.len()),
-            }),
+        let s = view.settings;
+        Ok(match what {
+            Inspect::Final => {
+                self.draw(scene, view)?;
+                let caption = format!("final image, {} light(s)", view.lights.len());
+                (self.tonemap_fb(&s)?, caption, None)
+            }
             Inspect::Light(k) => {
                 let mut alone = View {
                     lights: vec![light(k)?],
                     ..view.clone()
                 };
                 alone.settings.ambient = glam::Vec3::ZERO;
-                Ok(Inspected {
-                    image: self.render(scene, &alone)?.image,
-                    caption: format!("light {k} alone (no ambient), tone-mapped"),
-                })
+                self.draw(scene, &alone)?;
+                let caption = format!("light {k} alone (no ambient), tone-mapped");
+                (self.tonemap_fb(&s)?, caption, None)
             }
             Inspect::Luminance => {
-                let frame = self.render(scene, view)?;
-                let range = luminance_range(&frame.luminance);
-                let fb = self.draw_inspect(scene, &bare, what, None, range)?;
-                let mut image = read_rgba8(fb, w, h);
-                super::legend::label(&mut image, range);
-                Ok(Inspected {
-                    image,
-                    caption: format!(
-                        "luminance (Rec. 709 Y), log colour scale from {:.3e} (blue) to {:.3e} (red)",
-                        10f32.powf(range.x),
-                        10f32.powf(range.y)
-                    ),
-                })
+                self.draw(scene, view)?;
+                let range = luminance_range(&self.read_luminance(s.width, s.height));
+                let caption = format!(
+                    "luminance (Rec. 709 Y), log colour scale from {:.3e} (blue) to {:.3e} (red)",
+                    10f32.powf(range.x),
+                    10f32.powf(range.y)
+                );
+                (
+                    self.draw_inspect(scene, &bare, what, None, range)?,
+                    caption,
+                    Some(range),
+                )
             }
             Inspect::Shadow(k) => {
                 let l = light(k)?;
                 self.draw(scene, &bare)?;
                 let (vp, near, far) = light_frustum(l.position, scene.center, scene.radius);
                 self.shadow.draw(scene, &vp);
-                let fb = self.draw_inspect(
-                    scene,
-                    &bare,
-                    what,
-                    Some(glam::Vec2::new(near, far)),
-                    glam::Vec2::ZERO,
-                )?;
-                Ok(Inspected {
-                    image: read_rgba8(fb, w, h),
-                    caption: format!("shadow map of light {k}: distance from the light, near {near:.2} = white, far {far:.2} = black"),
-                })
+                let caption = format!(
+                    "shadow map of light {k}: distance from the light, near {near:.2} = white, far {far:.2} = black"
+                );
+                let nf = Some(glam::Vec2::new(near, far));
+                (
+                    self.draw_inspect(scene, &bare, what, nf, glam::Vec2::ZERO)?,
+                    caption,
+                    None,
+                )
             }
             _ => {
                 self.draw(scene, &bare)?;
-                let fb = self.draw_inspect(scene, &bare, what, None, glam::Vec2::ZERO)?;
-                Ok(Inspected {
-                    image: read_rgba8(fb, w, h),
-                    caption: format!("{} (G-buffer / materials as sampled)", what.name()),
-                })
+                let caption = format!("{} (G-buffer / materials as sampled)", what.name());
+                (
+                    self.draw_inspect(scene, &bare, what, None, glam::Vec2::ZERO)?,
+                    caption,
+                    None,
+                )
             }
-        }
+        })
+    }
+
+    fn tonemap_fb(&mut self, s: &RenderSettings) -> Result<&crate::gl::Framebuffer> {
+        self.tonemap
+            .draw(&self.lighting.luminance, s.exposure, s.gamma, &self.quad)
+    }
+
+    fn read_luminance(&self, w: u32, h: u32) -> image::Rgba32FImage {
+        let mut luminance = vec![0f32; (w * h * 4) as usize];
+        self.lighting.framebuffer().read(
+            0,
+            glow::RGBA,
+            glow::FLOAT,
+            bytemuck::cast_slice_mut(&mut luminance),
+        );
+        image::Rgba32FImage::from_raw(w, h, crate::gl::flip_rows(&luminance, w as usize * 4))
+            .expect("sized")
     }
 
     fn draw_inspect(

@@ -148,6 +148,11 @@ impl InspectPass {
         })
     }
 
+    /// The target of the last draw, if any.
+    pub fn framebuffer(&self) -> Option<&Framebuffer> {
+        self.target.as_ref().map(|(_, fb)| fb)
+    }
+
     /// Draws `what` into the pass's target (the size of the G-buffer) and returns it.
     pub fn draw(
         &mut self,

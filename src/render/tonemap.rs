@@ -39,6 +39,11 @@ impl TonemapPass {
         })
     }
 
+    /// The target of the last draw, if any.
+    pub fn framebuffer(&self) -> Option<&Framebuffer> {
+        self.target.as_ref().map(|t| &t.framebuffer)
+    }
+
     /// Tone-maps `luminance` into the 8-bit target and returns its framebuffer (for read-back).
     pub fn draw(
         &mut self,

@@ -1,0 +1,530 @@
+//! `pbr-gl view`: the same renderer in a window (winit + glutin, X11 or Wayland), with the
+//! original program's controls and every teaching view on a key.
+//!
+//! | input | does |
+//! |---|---|
+//! | drag (left button) | orbit, 0.2°/pixel, φ clamped to ±89° |
+//! | scroll | zoom, `distance *= exp(−0.1 · lines)` |
+//! | Esc | quit |
+//! | `c` | toggle random light colours |
+//! | Up / Down | exposure × 1.1 / × 0.9 |
+//! | Right / Left | gamma × 1.05 / × 0.95 |
+//! | `m` | show the next object alone, then all together |
+//! | Space | pause / resume time |
+//! | `+` / `-` | add / remove a light of the orbiting rig |
+//! | 1 … 9, 0 | view: final, position, normal, uv, albedo, metalness, roughness, shadow k, light k, luminance |
+//! | Tab | next light k (for the shadow and light views) |
+//! | `h` | list the controls and views in the log |
+//! | F12 or `p` | save a screenshot of the final image (PNG, window size) |
+
+use crate::error::{Error, Result};
+use crate::render::{GpuScene, Inspect, Renderer, View};
+use crate::scene::{Gamma, OrbitRig, Scene};
+use glam::Vec3;
+use glutin::config::ConfigTemplateBuilder;
+use glutin::context::{
+    ContextApi, ContextAttributesBuilder, GlProfile, PossiblyCurrentContext, Version,
+};
+use glutin::display::GetGlDisplay;
+use glutin::prelude::*;
+use glutin::surface::{Surface, SwapInterval, WindowSurface};
+use glutin_winit::{DisplayBuilder, GlWindow};
+use std::num::NonZeroU32;
+use std::path::PathBuf;
+use std::rc::Rc;
+use std::time::Instant;
+use winit::application::ApplicationHandler;
+use winit::dpi::PhysicalSize;
+use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
+use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
+use winit::keyboard::{Key, NamedKey};
+use winit::window::{Window, WindowId};
+
+/// How to run the viewer.
+#[derive(Clone, Debug, Default)]
+pub struct ViewerOptions {
+    /// Stop after rendering this many frames (for scripted runs and tests).
+    pub frames: Option<u32>,
+    /// Freeze time at this value (seconds) instead of running the clock.
+    pub time: Option<f32>,
+    /// Save the final image here when the viewer stops.
+    pub screenshot: Option<PathBuf>,
+    /// Ask for a new window size (width, height) when frame `.0` is reached.
+    pub resize: Option<(u32, u32, u32)>,
+    /// The first teaching view.
+    pub view: Option<Inspect>,
+}
+
+/// Opens a window on `scene` and runs until it is closed (or `options.frames` are done).
+pub fn run(scene: Scene, options: ViewerOptions) -> Result<()> {
+    let event_loop = EventLoop::new().map_err(|e| {
+        Error::Platform(format!(
+            "cannot open a window ({e}); is there a display (X11 DISPLAY or WAYLAND_DISPLAY)? \
+             Headless machines can use `pbr-gl render`, or run the viewer under `xvfb-run -a`"
+        ))
+    })?;
+    let mut app = App::new(scene, options);
+    event_loop
+        .run_app(&mut app)
+        .map_err(|e| Error::Platform(format!("the window's event loop failed: {e}")))?;
+    match app.error.take() {
+        Some(e) => Err(e),
+        None => Ok(()),
+    }
+}
+
+/// The GL side of the window. Field order is drop order: GL objects before the context.
+struct Gl {
+    gpu: GpuScene,
+    renderer: Renderer,
+    surface: Surface<WindowSurface>,
+    context: PossiblyCurrentContext,
+    window: Window,
+}
+
+struct App {
+    scene: Scene,
+    options: ViewerOptions,
+    gl: Option<Gl>,
+    error: Option<Error>,
+    // What is shown and how.
+    camera: crate::scene::Camera,
+    exposure: f32,
+    gamma: Gamma,
+    view: Inspect,
+    light_k: usize,
+    alone: Option<usize>,
+    random_colours: bool,
+    light_count: Option<u32>,
+    // Time and input.
+    time: f32,
+    paused: bool,
+    last: Option<Instant>,
+    drag: Option<(f64, f64)>,
+    cursor: (f64, f64),
+    minimised: bool,
+    frames: u32,
+    frame_ms: f32,
+    title_at: Option<Instant>,
+}
+
+impl App {
+    fn new(scene: Scene, options: ViewerOptions) -> Self {
+        App {
+            camera: scene.camera,
+            exposure: scene.render.exposure,
+            gamma: scene.render.gamma,
+            view: options.view.unwrap_or(Inspect::Final),
+            light_k: 0,
+            alone: None,
+            random_colours: false,
+            light_count: None,
+            time: options.time.unwrap_or(0.0),
+            paused: options.time.is_some(),
+            last: None,
+            drag: None,
+            cursor: (0.0, 0.0),
+            minimised: false,
+            frames: 0,
+            frame_ms: 0.0,
+            title_at: None,
+            gl: None,
+            error: None,
+            scene,
+            options,
+        }
+    }
+
+    fn fail(&mut self, event_loop: &ActiveEventLoop, e: Error) {
+        self.error = Some(e);
+        event_loop.exit();
+    }
+
+    /// The scene as currently shown (one object alone, or all).
+    fn shown_scene(&self) -> Scene {
+        let mut s = self.scene.clone();
+        if let Some(i) = self.alone {
+            s.objects = vec![s.objects[i].clone()];
+        }
+        s
+    }
+
+    fn create_gl(&mut self, event_loop: &ActiveEventLoop) -> Result<Gl> {
+        let size = PhysicalSize::new(self.scene.render.width, self.scene.render.height);
+        let attributes = Window::default_attributes()
+            .with_title("pbr-gl")
+            .with_inner_size(size);
+        let template = ConfigTemplateBuilder::new().with_alpha_size(8);
+        let (window, config) = DisplayBuilder::new()
+            .with_window_attributes(Some(attributes))
+            .build(event_loop, template, |configs| {
+                configs
+                    .reduce(|a, b| {
+                        if b.num_samples() < a.num_samples() {
+                            b
+                        } else {
+                            a
+                        }
+                    })
+                    .expect("at least one GL config")
+            })
+            .map_err(|e| Error::Platform(format!("no OpenGL config for a window: {e}")))?;
+        let window =
+            window.ok_or_else(|| Error::Platform("the window could not be created".into()))?;
+        let display = config.display();
+        let handle = winit::raw_window_handle::HasWindowHandle::window_handle(&window)
+            .map_err(|e| Error::Platform(format!("no window handle: {e}")))?
+            .as_raw();
+        let attributes = ContextAttributesBuilder::new()
+            .with_profile(GlProfile::Core)
+            .with_context_api(ContextApi::OpenGl(Some(Version::new(3, 3))))
+            .build(Some(handle));
+        // SAFETY: the config and the window handle come from the same display.
+        let context = unsafe { display.create_context(&config, &attributes) }.map_err(|e| {
+            Error::Platform(format!("cannot create an OpenGL 3.3 core context: {e}"))
+        })?;
+        let surface_attributes = window
+            .build_surface_attributes(Default::default())
+            .map_err(|e| Error::Platform(format!("no window surface: {e}")))?;
+        // SAFETY: as above.
+        let surface = unsafe { display.create_window_surface(&config, &surface_attributes) }
+            .map_err(|e| Error::Platform(format!("cannot create the window surface: {e}")))?;
+        let context = context
+            .make_current(&surface)
+            .map_err(|e| Error::Platform(format!("cannot make the context current: {e}")))?;
+        // Frame pacing is measured, not throttled: don't wait for vertical sync.
+        let _ = surface.set_swap_interval(&context, SwapInterval::DontWait);
+        // SAFETY: the context is current; function pointers come from its display.
+        let glow =
+            unsafe { glow::Context::from_loader_function_cstr(|s| display.get_proc_address(s)) };
+        let (version, renderer_name) = crate::gl::describe(&glow);
+        log::info!("window: GL_RENDERER {renderer_name}; GL_VERSION {version}");
+        let renderer = Renderer::new(Rc::new(glow))?;
+        let gpu = renderer.upload(&self.shown_scene())?;
+        log::info!("press h for the controls");
+        Ok(Gl {
+            gpu,
+            renderer,
+            surface,
+            context,
+            window,
+        })
+    }
+
+    fn frame_view(&self, size: PhysicalSize<u32>) -> View {
+        let mut scene = self.scene.clone();
+        if let Some(n) = self.light_count {
+            let rig = scene.orbit.unwrap_or_default();
+            scene.orbit = Some(OrbitRig { count: n, ..rig });
+        }
+        let mut settings = scene.render;
+        settings.width = size.width;
+        settings.height = size.height;
+        settings.exposure = self.exposure;
+        settings.gamma = self.gamma;
+        let mut lights = scene.lights_at(self.time);
+        if self.random_colours {
+            // The original's `c`: random normalised colours, 350/N each, ambient 0.02 in all.
+            let n = lights.len().max(1) as f32;
+            for (i, l) in lights.iter_mut().enumerate() {
+                let h = |k: u32| {
+                    let x = (i as u32).wrapping_mul(0x9e37_79b9) ^ k.wrapping_mul(0x85eb_ca6b);
+                    let x = (x ^ (x >> 15)).wrapping_mul(0x2c1b_3c6d);
+                    ((x ^ (x >> 12)) & 0xffff) as f32 / 65535.0
+                };
+                l.color = Vec3::new(h(1), h(2), h(3)).normalize_or(Vec3::ONE);
+                l.intensity = 350.0 / n;
+            }
+            settings.ambient = Vec3::splat(0.02);
+        }
+        View {
+            camera: self.camera,
+            settings,
+            lights,
+        }
+    }
+
+    fn redraw(&mut self, event_loop: &ActiveEventLoop) {
+        let now = Instant::now();
+        let dt = self.last.map_or(0.0, |l| (now - l).as_secs_f32());
+        self.last = Some(now);
+        if !self.paused {
+            self.time += dt;
+        }
+        let Some(gl) = self.gl.as_ref() else { return };
+        let size = gl.window.inner_size();
+        if size.width == 0 || size.height == 0 {
+            return;
+        }
+        let view = self.frame_view(size);
+        let what = self.view;
+        let start = Instant::now();
+        let gl = self.gl.as_mut().expect("checked");
+        let caption = match gl.renderer.present(&gl.gpu, &view, what) {
+            Ok((fb, caption, _)) => {
+                fb.blit_to_default(size.width, size.height);
+                caption
+            }
+            Err(e) => {
+                // A view that cannot be drawn (no light k): say so, fall back to the final image.
+                log::warn!("{e}");
+                self.view = Inspect::Final;
+                return;
+            }
+        };
+        if let Err(e) = gl.surface.swap_buffers(&gl.context) {
+            let e = Error::Platform(format!("swap_buffers failed: {e}"));
+            return self.fail(event_loop, e);
+        }
+        if let Err(e) = crate::gl::check_error(gl.renderer.gl(), "presenting a frame") {
+            return self.fail(event_loop, e);
+        }
+        let ms = start.elapsed().as_secs_f32() * 1e3;
+        self.frame_ms = if self.frames == 0 {
+            ms
+        } else {
+            0.9 * self.frame_ms + 0.1 * ms
+        };
+        self.frames += 1;
+        if self
+            .title_at
+            .is_none_or(|t| t.elapsed().as_secs_f32() > 0.25)
+        {
+            self.title_at = Some(Instant::now());
+            let gamma = match self.gamma {
+                Gamma::Power(g) => format!("{g:.3}"),
+                Gamma::Srgb => "sRGB".into(),
+            };
+            let title = format!(
+                "pbr-gl — {:.1} ms — {} lights — exposure {:.3} — gamma {gamma} — {}{}{}",
+                self.frame_ms,
+                view.lights.len(),
+                self.exposure,
+                what.name(),
+                match what {
+                    Inspect::Shadow(k) | Inspect::Light(k) => format!(" {k}"),
+                    _ => String::new(),
+                },
+                match self.alone {
+                    Some(i) => format!(" — {} alone", self.scene.objects[i].name),
+                    None => String::new(),
+                }
+            );
+            gl.window.set_title(&title);
+            log::debug!("{title}; {caption}");
+        }
+        if let Some((at, w, h)) = self.options.resize {
+            if self.frames == at {
+                log::info!("resizing to {w}x{h}");
+                let _ = gl.window.request_inner_size(PhysicalSize::new(w, h));
+            }
+        }
+        if self.options.frames.is_some_and(|n| self.frames >= n) {
+            if let Some(path) = self.options.screenshot.clone() {
+                if let Err(e) = self.screenshot(&path) {
+                    return self.fail(event_loop, e);
+                }
+            }
+            event_loop.exit();
+        }
+    }
+
+    /// Saves the final image (whatever view is shown) at window size.
+    fn screenshot(&mut self, path: &std::path::Path) -> Result<()> {
+        let Some(gl) = self.gl.as_ref() else {
+            return Ok(());
+        };
+        let size = gl.window.inner_size();
+        let view = self.frame_view(size);
+        let gl = self.gl.as_mut().expect("checked");
+        let frame = gl.renderer.render(&gl.gpu, &view)?;
+        crate::output::write_png(path, &frame.image)?;
+        log::info!(
+            "screenshot: {} ({}x{})",
+            path.display(),
+            size.width,
+            size.height
+        );
+        Ok(())
+    }
+
+    fn key(&mut self, event_loop: &ActiveEventLoop, key: Key) {
+        let views = [
+            Inspect::Final,
+            Inspect::Position,
+            Inspect::Normal,
+            Inspect::Uv,
+            Inspect::Albedo,
+            Inspect::Metalness,
+            Inspect::Roughness,
+            Inspect::Shadow(0),
+            Inspect::Light(0),
+            Inspect::Luminance,
+        ];
+        match key {
+            Key::Named(NamedKey::Escape) => event_loop.exit(),
+            Key::Named(NamedKey::ArrowUp) => self.exposure *= 1.1,
+            Key::Named(NamedKey::ArrowDown) => self.exposure *= 0.9,
+            Key::Named(NamedKey::ArrowRight) | Key::Named(NamedKey::ArrowLeft) => {
+                let g = match self.gamma {
+                    Gamma::Power(g) => g,
+                    Gamma::Srgb => 2.2,
+                };
+                let f = if key == Key::Named(NamedKey::ArrowRight) {
+                    1.05
+                } else {
+                    0.95
+                };
+                self.gamma = Gamma::Power(g * f);
+            }
+            Key::Named(NamedKey::Space) => self.paused = !self.paused,
+            Key::Named(NamedKey::Tab) => {
+                let n = self.frame_view(PhysicalSize::new(1, 1)).lights.len().max(1);
+                self.light_k = (self.light_k + 1) % n;
+                self.view = match self.view {
+                    Inspect::Shadow(_) => Inspect::Shadow(self.light_k),
+                    Inspect::Light(_) => Inspect::Light(self.light_k),
+                    v => v,
+                };
+                log::info!("light k = {}", self.light_k);
+            }
+            Key::Named(NamedKey::F12) => self.save_screenshot(event_loop),
+            Key::Character(c) => match c.as_str() {
+                "c" => self.random_colours = !self.random_colours,
+                "p" => self.save_screenshot(event_loop),
+                "h" => log_help(),
+                "m" => {
+                    let n = self.scene.objects.len();
+                    self.alone = match self.alone {
+                        None if n > 0 => Some(0),
+                        Some(i) if i + 1 < n => Some(i + 1),
+                        _ => None,
+                    };
+                    let scene = self.shown_scene();
+                    if let Some(gl) = self.gl.as_mut() {
+                        match gl.renderer.upload(&scene) {
+                            Ok(g) => gl.gpu = g,
+                            Err(e) => self.fail(event_loop, e),
+                        }
+                    }
+                }
+                "+" | "=" => {
+                    let n = self.frame_view(PhysicalSize::new(1, 1)).lights.len() as u32;
+                    let fixed = self.scene.lights.len() as u32;
+                    self.light_count = Some(n - fixed + 1);
+                    log::info!("{} lights", n + 1);
+                }
+                "-" => {
+                    let n = self.frame_view(PhysicalSize::new(1, 1)).lights.len() as u32;
+                    let fixed = self.scene.lights.len() as u32;
+                    self.light_count = Some((n - fixed).saturating_sub(1));
+                    log::info!("{} lights", (n.saturating_sub(1)).max(fixed));
+                }
+                d if d.len() == 1 && d.as_bytes()[0].is_ascii_digit() => {
+                    let i = (d.as_bytes()[0] - b'0') as usize;
+                    let v = views[if i == 0 { 9 } else { i - 1 }];
+                    self.view = match v {
+                        Inspect::Shadow(_) => Inspect::Shadow(self.light_k),
+                        Inspect::Light(_) => Inspect::Light(self.light_k),
+                        v => v,
+                    };
+                    log::info!("view: {}", self.view.name());
+                }
+                _ => {}
+            },
+            _ => {}
+        }
+    }
+
+    fn save_screenshot(&mut self, event_loop: &ActiveEventLoop) {
+        let stamp = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0, |d| d.as_millis());
+        let path = PathBuf::from(format!("pbr-gl-{stamp}.png"));
+        if let Err(e) = self.screenshot(&path) {
+            self.fail(event_loop, e);
+        }
+    }
+}
+
+fn log_help() {
+    log::info!(
+        "controls: drag orbit, scroll zoom, Esc quit, c random light colours, Up/Down exposure, \
+         Right/Left gamma, m one object alone / all, Space pause, +/- lights, Tab light k, \
+         F12 or p screenshot"
+    );
+    log::info!(
+        "views: 1 final, 2 position, 3 normal, 4 uv, 5 albedo, 6 metalness, 7 roughness, \
+         8 shadow map of light k, 9 light k alone, 0 luminance (false colour)"
+    );
+}
+
+impl ApplicationHandler for App {
+    fn resumed(&mut self, event_loop: &ActiveEventLoop) {
+        if self.gl.is_some() {
+            return;
+        }
+        match self.create_gl(event_loop) {
+            Ok(gl) => self.gl = Some(gl),
+            Err(e) => self.fail(event_loop, e),
+        }
+    }
+
+    fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
+        match event {
+            WindowEvent::CloseRequested => event_loop.exit(),
+            WindowEvent::Resized(size) => {
+                self.minimised = size.width == 0 || size.height == 0;
+                if let (Some(gl), Some(w), Some(h)) = (
+                    self.gl.as_ref(),
+                    NonZeroU32::new(size.width),
+                    NonZeroU32::new(size.height),
+                ) {
+                    gl.surface.resize(&gl.context, w, h);
+                    log::debug!("resized to {}x{}", size.width, size.height);
+                }
+            }
+            WindowEvent::KeyboardInput { event, .. } if event.state == ElementState::Pressed => {
+                self.key(event_loop, event.logical_key)
+            }
+            WindowEvent::MouseInput {
+                state,
+                button: MouseButton::Left,
+                ..
+            } => {
+                self.drag = (state == ElementState::Pressed).then_some(self.cursor);
+            }
+            WindowEvent::CursorMoved { position, .. } => {
+                self.cursor = (position.x, position.y);
+                if let Some((x0, y0)) = self.drag {
+                    let (dx, dy) = (position.x - x0, position.y - y0);
+                    self.camera.theta_deg += 0.2 * dx as f32;
+                    self.camera.phi_deg =
+                        (self.camera.phi_deg + 0.2 * dy as f32).clamp(-89.0, 89.0);
+                    self.drag = Some(self.cursor);
+                }
+            }
+            WindowEvent::MouseWheel { delta, .. } => {
+                let lines = match delta {
+                    MouseScrollDelta::LineDelta(_, y) => y,
+                    MouseScrollDelta::PixelDelta(p) => (p.y / 20.0) as f32,
+                };
+                self.camera.distance *= (-0.1 * lines).exp();
+            }
+            WindowEvent::RedrawRequested => self.redraw(event_loop),
+            _ => {}
+        }
+    }
+
+    fn about_to_wait(&mut self, event_loop: &ActiveEventLoop) {
+        if self.minimised {
+            // Nothing to draw: sleep until an event (such as the window coming back).
+            event_loop.set_control_flow(ControlFlow::Wait);
+        } else {
+            event_loop.set_control_flow(ControlFlow::Poll);
+            if let Some(gl) = &self.gl {
+                gl.window.request_redraw();
+            }
+        }
+    }
+}

@@ -1,0 +1,129 @@
+//! The viewer in a real window under Xvfb (`xvfb-run -a`): scripted frames, a screenshot that
+//! matches the headless render, a scripted resize, and every view on screen.
+//! Without xvfb-run these tests say they are skipped — unless `PBR_GL_REQUIRE_XVFB=1` (set by
+//! `.ci/run`), which makes its absence a failure.
+
+use std::path::Path;
+use std::process::Command;
+
+fn xvfb() -> bool {
+    let found = Command::new("sh")
+        .args(["-c", "command -v xvfb-run"])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if !found {
+        if std::env::var("PBR_GL_REQUIRE_XVFB").as_deref() == Ok("1") {
+            panic!("xvfb-run is required (PBR_GL_REQUIRE_XVFB=1) but not installed: apt-get install xvfb xauth");
+        }
+        eprintln!("SKIPPED: xvfb-run is not installed (apt-get install xvfb xauth)");
+    }
+    found
+}
+
+fn view(args: &[&str]) -> std::process::Output {
+    Command::new("xvfb-run")
+        .args(["-a", "-s", "-screen 0 1280x1024x24"])
+        .arg(env!("CARGO_BIN_EXE_pbr-gl"))
+        .arg("view")
+        .args(args)
+        .env("RUST_LOG", "pbr_gl=info")
+        .output()
+        .unwrap()
+}
+
+fn headless(dir: &Path, w: u32, h: u32) -> image::RgbaImage {
+    let out = dir.join(format!("headless-{w}x{h}.png"));
+    let o = Command::new(env!("CARGO_BIN_EXE_pbr-gl"))
+        .args([
+            "render",
+            "--time",
+            "0",
+            "--width",
+            &w.to_string(),
+            "--height",
+            &h.to_string(),
+            "-o",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    image::open(out).unwrap().into_rgba8()
+}
+
+fn matches(a: &image::RgbaImage, b: &image::RgbaImage) {
+    let (stats, _, mut p) = pbr_gl::compare::flip(a, b).unwrap();
+    eprintln!("window vs headless: {stats}");
+    assert!(stats.mean <= 0.01 && p(0.99) <= 0.1, "{stats}");
+}
+
+#[test]
+fn thirty_frames_then_a_screenshot_that_matches_the_headless_render() {
+    if !xvfb() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let shot = dir.path().join("shot.png");
+    let o = view(&[
+        "--width",
+        "160",
+        "--height",
+        "128",
+        "--frames",
+        "30",
+        "--time",
+        "0",
+        "--screenshot",
+        shot.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{stderr}");
+    assert!(stderr.contains("GL_RENDERER"), "{stderr}");
+    let shot = image::open(&shot).unwrap().into_rgba8();
+    assert_eq!(shot.dimensions(), (160, 128));
+    matches(&shot, &headless(dir.path(), 160, 128));
+}
+
+#[test]
+fn a_scripted_resize_gives_a_screenshot_at_the_new_size() {
+    if !xvfb() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let shot = dir.path().join("resized.png");
+    let o = view(&[
+        "--width",
+        "128",
+        "--height",
+        "128",
+        "--frames",
+        "20",
+        "--time",
+        "0",
+        "--resize",
+        "200x120@5",
+        "--screenshot",
+        shot.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let shot = image::open(&shot).unwrap().into_rgba8();
+    assert_eq!(shot.dimensions(), (200, 120));
+    matches(&shot, &headless(dir.path(), 200, 120));
+}
+
+#[test]
+fn every_view_runs_in_the_window() {
+    if !xvfb() {
+        return;
+    }
+    for name in pbr_gl::render::Inspect::NAMES {
+        let o = view(&[
+            "--width", "64", "--height", "64", "--frames", "3", "--time", "0", "--view", name,
+        ]);
+        assert!(
+            o.status.success(),
+            "--view {name}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    }
+}
