@@ -160,6 +160,11 @@ struct ViewArgs {
     /// Ask for a new window size at a frame, as WIDTHxHEIGHT@FRAME (e.g. 640x480@10).
     #[arg(long, value_parser = parse_resize)]
     resize: Option<(u32, u32, u32)>,
+    /// Read the shaders from DIR (default: shaders/ of the current folder) and reload them
+    /// whenever a file changes; a compile error is logged with its file and line, and the
+    /// last good shaders keep running.
+    #[arg(long, value_name = "DIR", num_args = 0..=1, default_missing_value = "shaders")]
+    watch_shaders: Option<PathBuf>,
 }
 
 fn parse_resize(s: &str) -> Result<(u32, u32, u32), String> {
@@ -185,6 +190,7 @@ fn view(args: ViewArgs) -> Result<()> {
         screenshot: args.screenshot,
         resize: args.resize,
         view: Some(args.view.get()),
+        watch_shaders: args.watch_shaders,
     };
     pbr_gl::viewer::run(scene, options)?;
     Ok(())

@@ -53,6 +53,50 @@ pub struct ViewerOptions {
     pub resize: Option<(u32, u32, u32)>,
     /// The first teaching view.
     pub view: Option<Inspect>,
+    /// Read the shaders from this folder and reload them when a file changes.
+    pub watch_shaders: Option<PathBuf>,
+}
+
+/// Watches a folder of shader files by their modification times.
+struct ShaderWatch {
+    dir: PathBuf,
+    stamps: Vec<Option<std::time::SystemTime>>,
+    checked: Instant,
+}
+
+impl ShaderWatch {
+    fn new(dir: PathBuf) -> Self {
+        let mut w = ShaderWatch {
+            dir,
+            stamps: Vec::new(),
+            checked: Instant::now(),
+        };
+        w.stamps = w.read_stamps();
+        w
+    }
+
+    fn read_stamps(&self) -> Vec<Option<std::time::SystemTime>> {
+        crate::render::Shaders::builtin()
+            .names()
+            .map(|n| {
+                std::fs::metadata(self.dir.join(n))
+                    .and_then(|m| m.modified())
+                    .ok()
+            })
+            .collect()
+    }
+
+    /// Whether a file changed since the last call (checked at most twice a second).
+    fn changed(&mut self) -> bool {
+        if self.checked.elapsed().as_secs_f32() < 0.5 {
+            return false;
+        }
+        self.checked = Instant::now();
+        let now = self.read_stamps();
+        let changed = now != self.stamps;
+        self.stamps = now;
+        changed
+    }
 }
 
 /// Opens a window on `scene` and runs until it is closed (or `options.frames` are done).
@@ -106,6 +150,7 @@ struct App {
     frames: u32,
     frame_ms: f32,
     title_at: Option<Instant>,
+    watch: Option<ShaderWatch>,
 }
 
 impl App {
@@ -128,6 +173,7 @@ impl App {
             frames: 0,
             frame_ms: 0.0,
             title_at: None,
+            watch: options.watch_shaders.clone().map(ShaderWatch::new),
             gl: None,
             error: None,
             scene,
@@ -199,7 +245,14 @@ impl App {
             unsafe { glow::Context::from_loader_function_cstr(|s| display.get_proc_address(s)) };
         let (version, renderer_name) = crate::gl::describe(&glow);
         log::info!("window: GL_RENDERER {renderer_name}; GL_VERSION {version}");
-        let renderer = Renderer::new(Rc::new(glow))?;
+        let renderer = match &self.options.watch_shaders {
+            Some(dir) => {
+                let shaders = crate::render::Shaders::load_dir(dir)?;
+                log::info!("watching {} for shader changes", dir.display());
+                Renderer::with_shaders(Rc::new(glow), &shaders)?
+            }
+            None => Renderer::new(Rc::new(glow))?,
+        };
         let gpu = renderer.upload(&self.shown_scene())?;
         log::info!("press h for the controls");
         Ok(Gl {
@@ -250,6 +303,17 @@ impl App {
         self.last = Some(now);
         if !self.paused {
             self.time += dt;
+        }
+        if let (Some(watch), Some(gl)) = (self.watch.as_mut(), self.gl.as_mut()) {
+            if watch.changed() {
+                // A compile error is logged; the last good programs keep running.
+                match crate::render::Shaders::load_dir(&watch.dir)
+                    .and_then(|s| gl.renderer.reload_shaders(&s))
+                {
+                    Ok(()) => log::info!("shaders reloaded from {}", watch.dir.display()),
+                    Err(e) => log::error!("{e}"),
+                }
+            }
         }
         let Some(gl) = self.gl.as_ref() else { return };
         let size = gl.window.inner_size();

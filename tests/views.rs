@@ -102,3 +102,51 @@ fn a_missing_light_is_an_error() {
         .to_string();
     assert!(e.contains("light 7 does not exist"), "{e}");
 }
+
+#[test]
+fn shaders_reload_and_a_broken_one_keeps_the_last_good() {
+    use pbr_gl::render::Shaders;
+    let dir = tempfile::tempdir().unwrap();
+    let src = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("shaders");
+    for name in Shaders::builtin().names() {
+        std::fs::copy(src.join(name), dir.path().join(name)).unwrap();
+    }
+    // The files on disk are the ones built in.
+    assert!(Shaders::load_dir(dir.path()).unwrap() == Shaders::builtin());
+    let mut scene = Scene::default_scene().unwrap();
+    scene.render.width = 16;
+    scene.render.height = 16;
+    let mut r = common::renderer();
+    let gpu = r.renderer().upload(&scene).unwrap();
+    let view = View::of(&scene, 0.0);
+    // A tone mapper that paints everything pure red.
+    let path = dir.path().join("tonemap.frag");
+    let original = std::fs::read_to_string(&path).unwrap();
+    let red = original.replace(
+        "o_color = vec4(pow(c, vec3(u_inv_gamma)), 1.0);",
+        "o_color = vec4(1.0, 0.0, 0.0, 1.0);",
+    );
+    assert_ne!(red, original);
+    std::fs::write(&path, &red).unwrap();
+    r.renderer()
+        .reload_shaders(&Shaders::load_dir(dir.path()).unwrap())
+        .unwrap();
+    let img = r.renderer().render(&gpu, &view).unwrap().image;
+    assert!(img.pixels().all(|p| p.0 == [255, 0, 0, 255]));
+    // A syntax error: reported with the file and its line, and the red program stays.
+    let broken = red.replace("void main() {", "void main() {\n    this is not GLSL;");
+    std::fs::write(&path, broken).unwrap();
+    let e = r
+        .renderer()
+        .reload_shaders(&Shaders::load_dir(dir.path()).unwrap())
+        .unwrap_err()
+        .to_string();
+    let line = red
+        .lines()
+        .position(|l| l.starts_with("void main()"))
+        .unwrap()
+        + 2;
+    assert!(e.contains(&format!("tonemap.frag:{line}:")), "{e}");
+    let img = r.renderer().render(&gpu, &view).unwrap().image;
+    assert!(img.pixels().all(|p| p.0 == [255, 0, 0, 255]));
+}

@@ -5,12 +5,49 @@ use std::cell::RefCell;
 use std::collections::HashMap;
 
 /// One GLSL file: its name (for error messages) and its text.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct ShaderSource {
     /// File name under `shaders/`, e.g. `lighting.frag`.
     pub name: &'static str,
     /// The GLSL text.
-    pub text: &'static str,
+    pub text: std::borrow::Cow<'static, str>,
+}
+
+/// Rewrites a driver log's `S:L(C)` positions (Mesa's form: source string S, line L) into
+/// `file:L:C`, using the `#line` numbering of [`resolve_includes`].
+fn name_positions(log: &str, main: &str, library: &[ShaderSource]) -> String {
+    log.lines()
+        .map(|line| {
+            let rest = line.trim_start();
+            let digits = |s: &str| s.chars().take_while(|c| c.is_ascii_digit()).count();
+            let a = digits(rest);
+            if a == 0 || !rest[a..].starts_with(':') {
+                return line.to_string();
+            }
+            let after = &rest[a + 1..];
+            let b = digits(after);
+            if b == 0 || !after[b..].starts_with('(') {
+                return line.to_string();
+            }
+            let close = match after[b..].find(')') {
+                Some(c) => b + c,
+                None => return line.to_string(),
+            };
+            let source: usize = rest[..a].parse().unwrap_or(0);
+            let file = if source == 0 {
+                main
+            } else {
+                library.get(source - 1).map_or(main, |s| s.name)
+            };
+            format!(
+                "{file}:{}:{}{}",
+                &after[..b],
+                &after[b + 1..close],
+                &after[close + 1..]
+            )
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
 }
 
 /// An owned, linked shader program with a cache of uniform locations.
@@ -39,7 +76,7 @@ fn resolve_includes(src: &ShaderSource, library: &[ShaderSource]) -> Result<Stri
                     log: format!("line {}: #include of unknown file {file:?}", n + 1),
                 })?;
             out.push_str(&format!("#line 1 {}\n", index + 1));
-            out.push_str(inc.text);
+            out.push_str(&inc.text);
             out.push_str(&format!("\n#line {} 0\n", n + 2));
         } else {
             out.push_str(line);
@@ -54,8 +91,8 @@ impl Program {
     /// `#include`. Errors carry the file name and the driver's log.
     pub fn new(
         gl: &Gl,
-        vertex: ShaderSource,
-        fragment: ShaderSource,
+        vertex: &ShaderSource,
+        fragment: &ShaderSource,
         library: &[ShaderSource],
     ) -> Result<Self> {
         // SAFETY: shader/program object creation and queries on the current context.
@@ -72,12 +109,12 @@ impl Program {
                 (glow::VERTEX_SHADER, vertex),
                 (glow::FRAGMENT_SHADER, fragment),
             ] {
-                let text = resolve_includes(&src, library)?;
+                let text = resolve_includes(src, library)?;
                 let shader = gl.create_shader(stage).map_err(Error::Gl)?;
                 gl.shader_source(shader, &text);
                 gl.compile_shader(shader);
                 if !gl.get_shader_compile_status(shader) {
-                    let log = gl.get_shader_info_log(shader);
+                    let log = name_positions(&gl.get_shader_info_log(shader), src.name, library);
                     gl.delete_shader(shader);
                     for s in shaders {
                         gl.delete_shader(s);
@@ -191,11 +228,11 @@ mod tests {
     fn includes_are_spliced_with_line_directives() {
         let lib = [ShaderSource {
             name: "brdf.glsl",
-            text: "float f() { return 1.0; }",
+            text: "float f() { return 1.0; }".into(),
         }];
         let src = ShaderSource {
             name: "x.frag",
-            text: "#version 330 core\n#include \"brdf.glsl\"\nvoid main() {}",
+            text: "#version 330 core\n#include \"brdf.glsl\"\nvoid main() {}".into(),
         };
         let out = resolve_includes(&src, &lib).unwrap();
         assert_eq!(
@@ -204,8 +241,21 @@ mod tests {
         );
         let bad = ShaderSource {
             name: "y.frag",
-            text: "#include \"nope.glsl\"",
+            text: "#include \"nope.glsl\"".into(),
         };
         assert!(resolve_includes(&bad, &lib).is_err());
+    }
+
+    #[test]
+    fn driver_positions_become_file_and_line() {
+        let lib = [ShaderSource {
+            name: "brdf.glsl",
+            text: "".into(),
+        }];
+        let log = "0:12(5): error: syntax error\n1:3(1): warning: unused\nplain line";
+        assert_eq!(
+            name_positions(log, "lighting.frag", &lib),
+            "lighting.frag:12:5: error: syntax error\nbrdf.glsl:3:1: warning: unused\nplain line"
+        );
     }
 }

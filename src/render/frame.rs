@@ -5,7 +5,7 @@ use super::inspect::{Inputs, Inspect, InspectPass};
 use super::lighting::LightingPass;
 use super::shadow::{light_frustum, light_view_projection, ShadowPass};
 use super::tonemap::TonemapPass;
-use super::GpuScene;
+use super::{GpuScene, Shaders};
 use crate::error::{Error, Result};
 use crate::gl::{self, FullscreenTriangle, Gl};
 use crate::scene::{Camera, PointLight, RenderSettings, Scene};
@@ -87,20 +87,41 @@ pub struct Inspected {
 impl Renderer {
     /// Compiles every pass's program. The context must be current and GL 3.3 core or later.
     pub fn new(gl: Gl) -> Result<Self> {
+        Self::with_shaders(gl, &Shaders::builtin())
+    }
+
+    /// As [`Renderer::new`], with the given shader sources.
+    pub fn with_shaders(gl: Gl, shaders: &Shaders) -> Result<Self> {
         let defaults = RenderSettings::default();
-        let gbuffer = GBufferPass::new(&gl, 1, 1)?;
-        let lighting = LightingPass::new(&gl, &gbuffer.targets)?;
+        let gbuffer = GBufferPass::new(&gl, shaders, 1, 1)?;
+        let lighting = LightingPass::new(&gl, shaders, &gbuffer.targets)?;
         let renderer = Renderer {
             quad: FullscreenTriangle::new(&gl)?,
-            shadow: ShadowPass::new(&gl, defaults.shadow_map_size)?,
-            tonemap: TonemapPass::new(&gl)?,
-            inspect: InspectPass::new(&gl)?,
+            shadow: ShadowPass::new(&gl, shaders, defaults.shadow_map_size)?,
+            tonemap: TonemapPass::new(&gl, shaders)?,
+            inspect: InspectPass::new(&gl, shaders)?,
             gbuffer,
             lighting,
             gl,
         };
         gl::check_error(&renderer.gl, "creating the renderer")?;
         Ok(renderer)
+    }
+
+    /// Recompiles every pass's programs from `shaders`. All are compiled before any is
+    /// replaced: on an error (returned, with the file and line) the last good programs stay.
+    pub fn reload_shaders(&mut self, shaders: &Shaders) -> Result<()> {
+        let gbuffer = GBufferPass::compile(&self.gl, shaders)?;
+        let shadow = ShadowPass::compile(&self.gl, shaders)?;
+        let lighting = LightingPass::compile(&self.gl, shaders)?;
+        let tonemap = TonemapPass::compile(&self.gl, shaders)?;
+        let inspect = InspectPass::compile(&self.gl, shaders)?;
+        self.gbuffer.set_program(gbuffer);
+        self.shadow.set_program(shadow);
+        self.lighting.set_programs(lighting);
+        self.tonemap.set_program(tonemap);
+        self.inspect.set_program(inspect);
+        Ok(())
     }
 
     /// Turns the per-object scissor of the lighting passes on or off (on by default; the

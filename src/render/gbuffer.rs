@@ -1,8 +1,8 @@
 //! Pass 1: the G-buffer. Every object is drawn once; each pixel keeps the nearest surface's
 //! world position, normal (normal map applied) and uv, and the stencil keeps which object it was.
 
-use super::shaders;
 use super::GpuScene;
+use super::Shaders;
 use crate::error::Result;
 use crate::gl::{DrawState, Framebuffer, Gl, Program, StencilTest, Texture, TextureDesc};
 use glam::Mat4;
@@ -71,20 +71,25 @@ pub struct GBufferPass {
 
 impl GBufferPass {
     /// Compiles the program and allocates targets of `width` x `height`.
-    pub fn new(gl: &Gl, width: u32, height: u32) -> Result<Self> {
-        let program = Program::new(
-            gl,
-            shaders::GBUFFER_VERT,
-            shaders::GBUFFER_FRAG,
-            shaders::LIBRARY,
-        )?;
-        program.bind();
-        program.set_i32("u_normal_map", 0);
+    pub fn new(gl: &Gl, shaders: &Shaders, width: u32, height: u32) -> Result<Self> {
         Ok(GBufferPass {
+            program: Self::compile(gl, shaders)?,
             gl: gl.clone(),
-            program,
             targets: GBuffer::new(gl, width, height)?,
         })
+    }
+
+    /// Compiles the pass's program.
+    pub fn compile(gl: &Gl, shaders: &Shaders) -> Result<Program> {
+        let program = shaders.program(gl, "gbuffer.vert", "gbuffer.frag")?;
+        program.bind();
+        program.set_i32("u_normal_map", 0);
+        Ok(program)
+    }
+
+    /// Replaces the program (shader reloading).
+    pub fn set_program(&mut self, program: Program) {
+        self.program = program;
     }
 
     /// Reallocates the targets if the size changed.

@@ -2,8 +2,8 @@
 //! --view NAME`). Owns its program and an RGBA8 target; `frame.rs` decides what to draw first.
 
 use super::gbuffer::GBuffer;
-use super::shaders;
 use super::GpuScene;
+use super::Shaders;
 use crate::error::{Error, Result};
 use crate::gl::{
     DrawState, Framebuffer, FullscreenTriangle, Gl, Program, StencilTest, Texture, TextureDesc,
@@ -122,13 +122,17 @@ pub struct Inputs<'a> {
 
 impl InspectPass {
     /// Compiles the program.
-    pub fn new(gl: &Gl) -> Result<Self> {
-        let program = Program::new(
-            gl,
-            shaders::FULLSCREEN_VERT,
-            shaders::INSPECT_FRAG,
-            shaders::LIBRARY,
-        )?;
+    pub fn new(gl: &Gl, shaders: &Shaders) -> Result<Self> {
+        Ok(InspectPass {
+            gl: gl.clone(),
+            program: Self::compile(gl, shaders)?,
+            target: None,
+        })
+    }
+
+    /// Compiles the pass's program.
+    pub fn compile(gl: &Gl, shaders: &Shaders) -> Result<Program> {
+        let program = shaders.program(gl, "fullscreen.vert", "inspect.frag")?;
         program.bind();
         for (name, unit) in [
             ("u_layer_a", 0),
@@ -141,11 +145,12 @@ impl InspectPass {
         ] {
             program.set_i32(name, unit);
         }
-        Ok(InspectPass {
-            gl: gl.clone(),
-            program,
-            target: None,
-        })
+        Ok(program)
+    }
+
+    /// Replaces the program (shader reloading).
+    pub fn set_program(&mut self, program: Program) {
+        self.program = program;
     }
 
     /// The target of the last draw, if any.

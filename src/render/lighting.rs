@@ -8,7 +8,7 @@
 //! maps — so several objects, each with its own four maps, share the paper's two-layer G-buffer.
 
 use super::gbuffer::GBuffer;
-use super::shaders;
+use super::Shaders;
 use super::{GpuObject, GpuScene};
 use crate::error::Result;
 use crate::gl::{
@@ -44,29 +44,8 @@ pub struct LightingPass {
 impl LightingPass {
     /// Compiles the programs and allocates a luminance buffer the size of `gbuffer`, sharing its
     /// depth-stencil attachment.
-    pub fn new(gl: &Gl, gbuffer: &GBuffer) -> Result<Self> {
-        let ambient = Program::new(
-            gl,
-            shaders::FULLSCREEN_VERT,
-            shaders::AMBIENT_FRAG,
-            shaders::LIBRARY,
-        )?;
-        ambient.bind();
-        ambient.set_i32("u_layer_b", unit::LAYER_B as i32);
-        ambient.set_i32("u_albedo", unit::ALBEDO as i32);
-        let light = Program::new(
-            gl,
-            shaders::FULLSCREEN_VERT,
-            shaders::LIGHTING_FRAG,
-            shaders::LIBRARY,
-        )?;
-        light.bind();
-        light.set_i32("u_layer_a", unit::LAYER_A as i32);
-        light.set_i32("u_layer_b", unit::LAYER_B as i32);
-        light.set_i32("u_albedo", unit::ALBEDO as i32);
-        light.set_i32("u_metalness", unit::METALNESS as i32);
-        light.set_i32("u_roughness", unit::ROUGHNESS as i32);
-        light.set_i32("u_shadow_map", unit::SHADOW as i32);
+    pub fn new(gl: &Gl, shaders: &Shaders, gbuffer: &GBuffer) -> Result<Self> {
+        let (ambient, light) = Self::compile(gl, shaders)?;
         let (luminance, framebuffer) = Self::targets(gl, gbuffer)?;
         Ok(LightingPass {
             gl: gl.clone(),
@@ -76,6 +55,29 @@ impl LightingPass {
             framebuffer,
             scissor: true,
         })
+    }
+
+    /// Compiles the pass's two programs: (ambient, per light).
+    pub fn compile(gl: &Gl, shaders: &Shaders) -> Result<(Program, Program)> {
+        let ambient = shaders.program(gl, "fullscreen.vert", "ambient.frag")?;
+        ambient.bind();
+        ambient.set_i32("u_layer_b", unit::LAYER_B as i32);
+        ambient.set_i32("u_albedo", unit::ALBEDO as i32);
+        let light = shaders.program(gl, "fullscreen.vert", "lighting.frag")?;
+        light.bind();
+        light.set_i32("u_layer_a", unit::LAYER_A as i32);
+        light.set_i32("u_layer_b", unit::LAYER_B as i32);
+        light.set_i32("u_albedo", unit::ALBEDO as i32);
+        light.set_i32("u_metalness", unit::METALNESS as i32);
+        light.set_i32("u_roughness", unit::ROUGHNESS as i32);
+        light.set_i32("u_shadow_map", unit::SHADOW as i32);
+        Ok((ambient, light))
+    }
+
+    /// Replaces the programs (shader reloading).
+    pub fn set_programs(&mut self, (ambient, light): (Program, Program)) {
+        self.ambient = ambient;
+        self.light = light;
     }
 
     fn targets(gl: &Gl, gbuffer: &GBuffer) -> Result<(Texture, Framebuffer)> {

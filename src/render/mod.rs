@@ -25,40 +25,81 @@ use crate::gl::ShaderSource;
 /// At most this many objects in a scene: each is tagged by an 8-bit stencil value (0 = background).
 pub const MAX_OBJECTS: usize = 255;
 
-macro_rules! shader {
-    ($name:literal) => {
-        ShaderSource {
+/// The GLSL sources of every pass: built into the binary (so it runs from any folder), or
+/// read from a folder (`pbr-gl view --watch-shaders` reloads them while it runs).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Shaders {
+    files: Vec<ShaderSource>,
+}
+
+macro_rules! builtin {
+    ($($name:literal),* $(,)?) => {
+        vec![$(ShaderSource {
             name: $name,
-            text: include_str!(concat!("../../shaders/", $name)),
-        }
+            text: std::borrow::Cow::Borrowed(include_str!(concat!("../../shaders/", $name))),
+        }),*]
     };
 }
 
-/// Every GLSL file, built into the binary so that it runs from any working directory.
-pub mod shaders {
-    use super::ShaderSource;
-    /// Shared Cook-Torrance BRDF.
-    pub const BRDF: ShaderSource = shader!("brdf.glsl");
-    /// Material sampling through G-buffer uvs.
-    pub const MATERIAL: ShaderSource = shader!("material.glsl");
-    /// Fullscreen triangle.
-    pub const FULLSCREEN_VERT: ShaderSource = shader!("fullscreen.vert");
-    /// G-buffer pass.
-    pub const GBUFFER_VERT: ShaderSource = shader!("gbuffer.vert");
-    /// G-buffer pass.
-    pub const GBUFFER_FRAG: ShaderSource = shader!("gbuffer.frag");
-    /// Shadow pass.
-    pub const SHADOW_VERT: ShaderSource = shader!("shadow.vert");
-    /// Shadow pass.
-    pub const SHADOW_FRAG: ShaderSource = shader!("shadow.frag");
-    /// Ambient term.
-    pub const AMBIENT_FRAG: ShaderSource = shader!("ambient.frag");
-    /// Per-light Cook-Torrance pass.
-    pub const LIGHTING_FRAG: ShaderSource = shader!("lighting.frag");
-    /// Teaching views.
-    pub const INSPECT_FRAG: ShaderSource = shader!("inspect.frag");
-    /// Final pass.
-    pub const TONEMAP_FRAG: ShaderSource = shader!("tonemap.frag");
-    /// Files that may be `#include`d.
-    pub const LIBRARY: &[ShaderSource] = &[BRDF, MATERIAL];
+impl Shaders {
+    /// Files that other files `#include`.
+    pub const LIBRARY: [&'static str; 2] = ["brdf.glsl", "material.glsl"];
+
+    /// The sources compiled into the binary.
+    pub fn builtin() -> Self {
+        Shaders {
+            files: builtin![
+                "brdf.glsl",
+                "material.glsl",
+                "fullscreen.vert",
+                "gbuffer.vert",
+                "gbuffer.frag",
+                "shadow.vert",
+                "shadow.frag",
+                "ambient.frag",
+                "lighting.frag",
+                "inspect.frag",
+                "tonemap.frag",
+            ],
+        }
+    }
+
+    /// The same files read from `dir` (e.g. the checkout's `shaders/`).
+    pub fn load_dir(dir: &std::path::Path) -> crate::Result<Self> {
+        let mut files = Vec::new();
+        for f in Self::builtin().files {
+            let path = dir.join(f.name);
+            let text = std::fs::read_to_string(&path)
+                .map_err(|source| crate::Error::Read { path, source })?;
+            files.push(ShaderSource {
+                name: f.name,
+                text: text.into(),
+            });
+        }
+        Ok(Shaders { files })
+    }
+
+    /// The file names, for watching.
+    pub fn names(&self) -> impl Iterator<Item = &'static str> + '_ {
+        self.files.iter().map(|f| f.name)
+    }
+
+    fn get(&self, name: &str) -> &ShaderSource {
+        self.files
+            .iter()
+            .find(|f| f.name == name)
+            .expect("a known shader file")
+    }
+
+    /// Compiles and links `vertex` + `fragment` (file names), with the library for `#include`.
+    pub fn program(
+        &self,
+        gl: &crate::gl::Gl,
+        vertex: &str,
+        fragment: &str,
+    ) -> crate::Result<crate::gl::Program> {
+        let library: Vec<ShaderSource> =
+            Self::LIBRARY.iter().map(|n| self.get(n).clone()).collect();
+        crate::gl::Program::new(gl, self.get(vertex), self.get(fragment), &library)
+    }
 }

@@ -8,8 +8,8 @@
 //! see the whole scene through one frustum: it gets a 150° frustum pointed at the centre, and
 //! points outside it are treated as lit (see `docs/frame.md`).
 
-use super::shaders;
 use super::GpuScene;
+use super::Shaders;
 use crate::error::Result;
 use crate::gl::{DrawState, Framebuffer, Gl, Program, Texture, TextureDesc};
 use glam::{Mat4, Vec3};
@@ -53,13 +53,8 @@ pub struct ShadowPass {
 
 impl ShadowPass {
     /// Compiles the program and allocates a `size` x `size` depth map.
-    pub fn new(gl: &Gl, size: u32) -> Result<Self> {
-        let program = Program::new(
-            gl,
-            shaders::SHADOW_VERT,
-            shaders::SHADOW_FRAG,
-            shaders::LIBRARY,
-        )?;
+    pub fn new(gl: &Gl, shaders: &Shaders, size: u32) -> Result<Self> {
+        let program = Self::compile(gl, shaders)?;
         let (depth, framebuffer) = Self::targets(gl, size)?;
         Ok(ShadowPass {
             gl: gl.clone(),
@@ -67,6 +62,16 @@ impl ShadowPass {
             depth,
             framebuffer,
         })
+    }
+
+    /// Compiles the pass's program.
+    pub fn compile(gl: &Gl, shaders: &Shaders) -> Result<Program> {
+        shaders.program(gl, "shadow.vert", "shadow.frag")
+    }
+
+    /// Replaces the program (shader reloading).
+    pub fn set_program(&mut self, program: Program) {
+        self.program = program;
     }
 
     fn targets(gl: &Gl, size: u32) -> Result<(Texture, Framebuffer)> {

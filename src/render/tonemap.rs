@@ -2,7 +2,7 @@
 //! With a power-law gamma the shader encodes and the target is RGBA8; with `Gamma::Srgb` the
 //! target is SRGB8_ALPHA8 and `GL_FRAMEBUFFER_SRGB` applies the exact sRGB curve on write.
 
-use super::shaders;
+use super::Shaders;
 use crate::error::Result;
 use crate::gl::{DrawState, Framebuffer, FullscreenTriangle, Gl, Program, Texture, TextureDesc};
 use crate::scene::Gamma;
@@ -23,20 +23,25 @@ pub struct TonemapPass {
 
 impl TonemapPass {
     /// Compiles the program; the target is made on first use.
-    pub fn new(gl: &Gl) -> Result<Self> {
-        let program = Program::new(
-            gl,
-            shaders::FULLSCREEN_VERT,
-            shaders::TONEMAP_FRAG,
-            shaders::LIBRARY,
-        )?;
-        program.bind();
-        program.set_i32("u_luminance", 0);
+    pub fn new(gl: &Gl, shaders: &Shaders) -> Result<Self> {
         Ok(TonemapPass {
             gl: gl.clone(),
-            program,
+            program: Self::compile(gl, shaders)?,
             target: None,
         })
+    }
+
+    /// Compiles the pass's program.
+    pub fn compile(gl: &Gl, shaders: &Shaders) -> Result<Program> {
+        let program = shaders.program(gl, "fullscreen.vert", "tonemap.frag")?;
+        program.bind();
+        program.set_i32("u_luminance", 0);
+        Ok(program)
+    }
+
+    /// Replaces the program (shader reloading).
+    pub fn set_program(&mut self, program: Program) {
+        self.program = program;
     }
 
     /// The target of the last draw, if any.
