@@ -8,7 +8,7 @@
 
 use glam::Vec3;
 use pbr_gl::scene::{ColorMap, Material, MeshData, Object, ScalarMap, Transform};
-use pbr_gl::{compare, DeviceChoice, HeadlessRenderer, PointLight, Scene};
+use pbr_gl::{compare, DeviceChoice, HeadlessRenderer, Light, Scene};
 use std::sync::Arc;
 
 fn main() -> anyhow::Result<()> {
@@ -44,11 +44,11 @@ fn main() -> anyhow::Result<()> {
             },
         },
     ];
-    scene.lights.push(PointLight {
-        position: Vec3::new(3.0, 4.0, 2.0),
-        color: Vec3::new(1.0, 0.9, 0.8),
-        intensity: 120.0,
-    });
+    scene.lights.push(Light::point(
+        Vec3::new(3.0, 4.0, 2.0),
+        Vec3::new(1.0, 0.9, 0.8),
+        120.0,
+    ));
 
     let mut renderer = HeadlessRenderer::new(DeviceChoice::Software)?;
     let frame = renderer.render(&scene, 0.0)?;

@@ -1,7 +1,8 @@
 #version 330 core
 // lighting.frag — one light's contribution, added (ONE, ONE) into the luminance buffer.
 // Reads the 6 textures of the paper: G-buffer layers a and b, albedo, metalness, roughness,
-// and the light's shadow map (hardware depth comparison).
+// and the light's shadow map (hardware depth comparison) — a 2D map, or a cube map for a point
+// light that needs one.
 
 uniform sampler2D u_layer_a;
 uniform sampler2D u_layer_b;
@@ -9,26 +10,79 @@ uniform sampler2D u_albedo;    // linear (decoded from sRGB when loaded)
 uniform sampler2D u_metalness; // first channel
 uniform sampler2D u_roughness; // first channel
 uniform sampler2DShadow u_shadow_map;
+uniform samplerCubeShadow u_shadow_cube;
 
 uniform vec3 u_camera_position;
+
+uniform int u_light_kind;       // 0 point, 1 spot, 2 directional
 uniform vec3 u_light_position;
+uniform vec3 u_light_direction; // spot axis / directional travel direction (unit)
+uniform vec2 u_spot_cos;        // cos(outer), cos(inner)
 uniform vec3 u_light_color;     // color * intensity
+
+uniform int u_shadow_mode;      // 0 none, 1 2D map, 2 cube map
 uniform mat4 u_light_view_projection;
+uniform float u_shadow_far;     // cube map: stored depth = distance / far
+uniform float u_cube_bias;      // cube map: depth bias in stored units
+uniform int u_filter_taps;      // 1: one hardware comparison; more: a rotated Poisson disk
+uniform float u_filter_radius;  // disk radius in shadow-map texels
+uniform float u_shadow_texel;   // 1 / map size
 
 out vec4 o_luminance;
 
 #include "brdf.glsl"
 #include "material.glsl"
 
-// 1 where the light reaches P, 0 in shadow; bilinear comparison gives a 2x2 PCF edge.
-// Points outside the light's frustum read the border (depth 1) and count as lit.
+// A Poisson disk of 16 points in the unit disk (minimum distance ~0.33).
+const vec2 POISSON[16] = vec2[](
+    vec2(-0.94201624, -0.39906216), vec2(0.94558609, -0.76890725),
+    vec2(-0.09418410, -0.92938870), vec2(0.34495938, 0.29387760),
+    vec2(-0.91588581, 0.45771432), vec2(-0.81544232, -0.87912464),
+    vec2(-0.38277543, 0.27676845), vec2(0.97484398, 0.75648379),
+    vec2(0.44323325, -0.97511554), vec2(0.53742981, -0.47373420),
+    vec2(-0.26496911, -0.41893023), vec2(0.79197514, 0.19090188),
+    vec2(-0.24188840, 0.99706507), vec2(-0.81409955, 0.91437590),
+    vec2(0.19984126, 0.78641367), vec2(0.14383161, -0.14100790));
+
+// Per-pixel rotation of the disk, so that the taps' pattern becomes noise instead of banding.
+mat2 disk_rotation() {
+    float a = 6.2831853 * fract(sin(dot(gl_FragCoord.xy, vec2(12.9898, 78.233))) * 43758.5453);
+    float c = cos(a), s = sin(a);
+    return mat2(c, s, -s, c);
+}
+
+// 1 where the light reaches P, 0 in shadow. One bilinear hardware comparison gives a 2x2 PCF
+// edge; with u_filter_taps > 1, the comparisons of a rotated Poisson disk are averaged.
+// Points outside a 2D map's frustum read its border (depth 1) and count as lit.
 float shadow_visibility(vec3 P) {
+    if (u_shadow_mode == 0) return 1.0;
+    mat2 rot = disk_rotation();
+    int taps = max(u_filter_taps, 1);
+    float sum = 0.0;
+    if (u_shadow_mode == 2) {
+        vec3 d = P - u_light_position;
+        float ref = length(d) / u_shadow_far - u_cube_bias;
+        // Offsets in the plane across d, scaled to the texel size at that distance.
+        vec3 n = normalize(d);
+        vec3 t = normalize(abs(n.y) < 0.99 ? cross(n, vec3(0, 1, 0)) : cross(n, vec3(1, 0, 0)));
+        vec3 b = cross(n, t);
+        float r = taps > 1 ? u_filter_radius * 2.0 * u_shadow_texel : 0.0;
+        for (int i = 0; i < taps; i++) {
+            vec2 o = rot * POISSON[i % 16] * r * (i < 16 ? 1.0 : 0.5);
+            sum += texture(u_shadow_cube, vec4(n + t * o.x + b * o.y, ref));
+        }
+        return sum / float(taps);
+    }
     vec4 clip = u_light_view_projection * vec4(P, 1.0);
     if (clip.w <= 0.0) return 1.0;
-    vec3 ndc = clip.xyz / clip.w;
-    vec3 tc = ndc * 0.5 + 0.5;
+    vec3 tc = clip.xyz / clip.w * 0.5 + 0.5;
     if (tc.z >= 1.0) return 1.0;
-    return texture(u_shadow_map, tc);
+    if (taps == 1) return texture(u_shadow_map, tc);
+    for (int i = 0; i < taps; i++) {
+        vec2 o = rot * POISSON[i % 16] * u_filter_radius * u_shadow_texel * (i < 16 ? 1.0 : 0.5);
+        sum += texture(u_shadow_map, vec3(tc.xy + o, tc.z));
+    }
+    return sum / float(taps);
 }
 
 void main() {
@@ -44,12 +98,23 @@ void main() {
     float roughness = sample_material(u_roughness, uv).r;
 
     vec3 V = normalize(u_camera_position - P);
-    vec3 to_light = u_light_position - P;
-    float distance2 = dot(to_light, to_light);
-    vec3 L = to_light * inversesqrt(distance2);
-
-    // A point light: radiance falls off with the inverse square of the distance.
-    vec3 radiance = u_light_color / distance2;
+    vec3 L;
+    vec3 radiance;
+    if (u_light_kind == 2) {
+        // Directional: parallel light, no falloff; the colour is an irradiance.
+        L = -u_light_direction;
+        radiance = u_light_color;
+    } else {
+        // Point and spot: radiance falls off with the inverse square of the distance.
+        vec3 to_light = u_light_position - P;
+        float distance2 = dot(to_light, to_light);
+        L = to_light * inversesqrt(distance2);
+        radiance = u_light_color / distance2;
+        if (u_light_kind == 1) {
+            // Spot: full inside the inner cone, nothing outside the outer, smooth between.
+            radiance *= smoothstep(u_spot_cos.x, u_spot_cos.y, dot(-L, u_light_direction));
+        }
+    }
 
     vec3 Lo = surface_shading(N, V, L, albedo, metalness, roughness) * radiance;
     o_luminance = vec4(Lo * shadow_visibility(P), 1.0);

@@ -47,7 +47,7 @@ pub mod viewer;
 pub use error::{Error, Result};
 pub use platform::{DeviceChoice, HeadlessContext};
 pub use render::{Frame, GpuScene, Renderer, View};
-pub use scene::{Camera, Gamma, Material, MeshData, Object, PointLight, RenderSettings, Scene};
+pub use scene::{Camera, Gamma, Light, Material, MeshData, Object, RenderSettings, Scene};
 
 /// A renderer with its own headless context: the few lines a screenshot test needs.
 /// Not `Send`: make one per thread.

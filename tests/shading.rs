@@ -7,7 +7,7 @@ use common::*;
 use glam::{DVec3, Vec3};
 use pbr_gl::brdf;
 use pbr_gl::scene::{MeshData, OrbitRig, Transform};
-use pbr_gl::{Gamma, PointLight, Scene};
+use pbr_gl::{Gamma, Light, Scene};
 
 /// A floor (dielectric) and a back wall (metal), flat and of constant material.
 fn floor_and_wall(size: u32) -> Scene {
@@ -125,22 +125,22 @@ fn check_against_cpu(scene: &Scene) {
 #[test]
 fn one_light_matches_the_cpu_mirror_at_every_covered_pixel() {
     let mut s = floor_and_wall(96);
-    s.lights.push(PointLight {
-        position: Vec3::new(1.0, 2.5, 1.5),
-        color: Vec3::new(1.0, 0.9, 0.8),
-        intensity: 20.0,
-    });
+    s.lights.push(Light::point(
+        Vec3::new(1.0, 2.5, 1.5),
+        Vec3::new(1.0, 0.9, 0.8),
+        20.0,
+    ));
     check_against_cpu(&s);
 }
 
 #[test]
 fn several_lights_match_the_cpu_mirror_at_every_covered_pixel() {
     let mut s = floor_and_wall(96);
-    s.lights.push(PointLight {
-        position: Vec3::new(-1.5, 1.2, 0.5),
-        color: Vec3::new(1.0, 0.2, 0.1),
-        intensity: 8.0,
-    });
+    s.lights.push(Light::point(
+        Vec3::new(-1.5, 1.2, 0.5),
+        Vec3::new(1.0, 0.2, 0.1),
+        8.0,
+    ));
     s.orbit = Some(OrbitRig {
         count: 3,
         radius: 2.0,
@@ -167,7 +167,7 @@ fn lights_add_exactly() {
     let all = scene.lights_at(0.0);
     assert!(all.len() >= 2);
     let gpu = r.renderer().upload(&scene).unwrap();
-    let mut render = |lights: Vec<PointLight>| {
+    let mut render = |lights: Vec<Light>| {
         let view = pbr_gl::View {
             camera: scene.camera,
             settings: scene.render,
@@ -199,7 +199,7 @@ fn lights_add_exactly() {
 }
 
 /// A floor and a floating slab, with two lights on opposite sides.
-fn shadow_scene() -> (Scene, [PointLight; 2]) {
+fn shadow_scene() -> (Scene, [Light; 2]) {
     let mut s = empty_scene(128);
     s.objects.push(constant_object(
         "floor",
@@ -224,16 +224,8 @@ fn shadow_scene() -> (Scene, [PointLight; 2]) {
     s.camera.phi_deg = 80.0;
     s.camera.distance = 10.0;
     let lights = [
-        PointLight {
-            position: Vec3::new(2.5, 5.0, 0.5),
-            color: Vec3::ONE,
-            intensity: 30.0,
-        },
-        PointLight {
-            position: Vec3::new(-2.5, 5.0, -0.5),
-            color: Vec3::ONE,
-            intensity: 30.0,
-        },
+        Light::point(Vec3::new(2.5, 5.0, 0.5), Vec3::ONE, 30.0),
+        Light::point(Vec3::new(-2.5, 5.0, -0.5), Vec3::ONE, 30.0),
     ];
     (s, lights)
 }
@@ -263,7 +255,7 @@ fn blocked(p: DVec3, light: DVec3, k: f64) -> bool {
 fn an_occluder_shadows_the_floor_where_each_light_says() {
     let (mut scene, lights) = shadow_scene();
     let mut r = renderer();
-    let mut render = |l: Vec<PointLight>| {
+    let mut render = |l: Vec<Light>| {
         scene.lights = l;
         r.render(&scene, 0.0).unwrap().luminance
     };
@@ -424,11 +416,9 @@ fn frames_do_not_leak_state_into_each_other() {
     let fresh = renderer().render(&scene, 0.0).unwrap().luminance;
     let mut r = renderer();
     let mut other = floor_and_wall(50);
-    other.lights.push(PointLight {
-        position: Vec3::new(1.0, 2.0, 1.0),
-        color: Vec3::ONE,
-        intensity: 5.0,
-    });
+    other
+        .lights
+        .push(Light::point(Vec3::new(1.0, 2.0, 1.0), Vec3::ONE, 5.0));
     r.render(&other, 0.0).unwrap();
     r.render(&scene, 0.7).unwrap();
     let again = r.render(&scene, 0.0).unwrap().luminance;

@@ -69,6 +69,38 @@ impl Framebuffer {
         }
     }
 
+    /// A depth-only framebuffer on one face (0..6: +X, −X, +Y, −Y, +Z, −Z) of a cube depth map.
+    pub fn cube_face(gl: &Gl, cube: &Texture, face: u32) -> Result<Self> {
+        // SAFETY: object creation and attachment of a texture that outlives this call.
+        unsafe {
+            let raw = gl.create_framebuffer().map_err(Error::Gl)?;
+            let fb = Framebuffer {
+                gl: gl.clone(),
+                raw,
+                width: cube.width(),
+                height: cube.height(),
+            };
+            gl.bind_framebuffer(glow::FRAMEBUFFER, Some(raw));
+            gl.framebuffer_texture_2d(
+                glow::FRAMEBUFFER,
+                glow::DEPTH_ATTACHMENT,
+                glow::TEXTURE_CUBE_MAP_POSITIVE_X + face,
+                Some(cube.raw()),
+                0,
+            );
+            gl.draw_buffer(glow::NONE);
+            gl.read_buffer(glow::NONE);
+            let status = gl.check_framebuffer_status(glow::FRAMEBUFFER);
+            gl.bind_framebuffer(glow::FRAMEBUFFER, None);
+            if status != glow::FRAMEBUFFER_COMPLETE {
+                return Err(Error::Gl(format!(
+                    "cube shadow framebuffer incomplete (0x{status:04x})"
+                )));
+            }
+            Ok(fb)
+        }
+    }
+
     /// Binds this framebuffer for drawing and sets the viewport to its size.
     pub fn bind(&self) {
         // SAFETY: binding an object we own.

@@ -39,11 +39,12 @@ impl TextureDesc {
     }
 }
 
-/// An owned `GL_TEXTURE_2D`.
+/// An owned `GL_TEXTURE_2D` (or, from [`Texture::new_cube_depth`], `GL_TEXTURE_CUBE_MAP`).
 pub struct Texture {
     gl: Gl,
     raw: glow::Texture,
     desc: TextureDesc,
+    target: u32,
 }
 
 impl Texture {
@@ -96,10 +97,71 @@ impl Texture {
                 gl: gl.clone(),
                 raw,
                 desc,
+                target: glow::TEXTURE_2D,
             };
             super::check_error(gl, "creating a texture")?;
             Ok(texture)
         }
+    }
+
+    /// A cube map of six `size`² DEPTH_COMPONENT32F faces, for omnidirectional shadows,
+    /// sampled with hardware comparison (`samplerCubeShadow`, `LEQUAL`, bilinear).
+    pub fn new_cube_depth(gl: &Gl, size: u32) -> Result<Self> {
+        // SAFETY: object creation and allocation of six faces with no data.
+        unsafe {
+            let raw = gl.create_texture().map_err(Error::Gl)?;
+            let texture = Texture {
+                gl: gl.clone(),
+                raw,
+                desc: TextureDesc::target(
+                    glow::DEPTH_COMPONENT32F,
+                    glow::DEPTH_COMPONENT,
+                    glow::FLOAT,
+                    size,
+                    size,
+                ),
+                target: glow::TEXTURE_CUBE_MAP,
+            };
+            gl.bind_texture(glow::TEXTURE_CUBE_MAP, Some(raw));
+            for face in 0..6 {
+                gl.tex_image_2d(
+                    glow::TEXTURE_CUBE_MAP_POSITIVE_X + face,
+                    0,
+                    glow::DEPTH_COMPONENT32F as i32,
+                    size as i32,
+                    size as i32,
+                    0,
+                    glow::DEPTH_COMPONENT,
+                    glow::FLOAT,
+                    glow::PixelUnpackData::Slice(None),
+                );
+            }
+            let t = glow::TEXTURE_CUBE_MAP;
+            gl.tex_parameter_i32(
+                t,
+                glow::TEXTURE_COMPARE_MODE,
+                glow::COMPARE_REF_TO_TEXTURE as i32,
+            );
+            gl.tex_parameter_i32(t, glow::TEXTURE_COMPARE_FUNC, glow::LEQUAL as i32);
+            gl.tex_parameter_i32(t, glow::TEXTURE_MIN_FILTER, glow::LINEAR as i32);
+            gl.tex_parameter_i32(t, glow::TEXTURE_MAG_FILTER, glow::LINEAR as i32);
+            for w in [
+                glow::TEXTURE_WRAP_S,
+                glow::TEXTURE_WRAP_T,
+                glow::TEXTURE_WRAP_R,
+            ] {
+                gl.tex_parameter_i32(t, w, glow::CLAMP_TO_EDGE as i32);
+            }
+            gl.tex_parameter_i32(t, glow::TEXTURE_MAX_LEVEL, 0);
+            gl.bind_texture(t, None);
+            super::check_error(gl, "creating a cube depth map")?;
+            Ok(texture)
+        }
+    }
+
+    /// The GL target: `TEXTURE_2D` or `TEXTURE_CUBE_MAP`.
+    pub fn target(&self) -> u32 {
+        self.target
     }
 
     /// Makes this a depth texture sampled with hardware comparison (`sampler2DShadow`):
@@ -158,10 +220,10 @@ impl Texture {
         };
         // SAFETY: a parameter call on an object we own.
         unsafe {
-            self.gl.bind_texture(glow::TEXTURE_2D, Some(self.raw));
+            self.gl.bind_texture(self.target, Some(self.raw));
             self.gl
-                .tex_parameter_i32(glow::TEXTURE_2D, glow::TEXTURE_COMPARE_MODE, mode as i32);
-            self.gl.bind_texture(glow::TEXTURE_2D, None);
+                .tex_parameter_i32(self.target, glow::TEXTURE_COMPARE_MODE, mode as i32);
+            self.gl.bind_texture(self.target, None);
         }
     }
 
@@ -170,7 +232,7 @@ impl Texture {
         // SAFETY: binding an object we own.
         unsafe {
             self.gl.active_texture(glow::TEXTURE0 + unit);
-            self.gl.bind_texture(glow::TEXTURE_2D, Some(self.raw));
+            self.gl.bind_texture(self.target, Some(self.raw));
         }
     }
 

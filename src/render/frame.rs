@@ -3,12 +3,13 @@
 use super::gbuffer::GBufferPass;
 use super::inspect::{Inputs, Inspect, InspectPass};
 use super::lighting::LightingPass;
-use super::shadow::{light_frustum, light_view_projection, ShadowPass};
+use super::lighting::{LightFrame, LightShadow};
+use super::shadow::{plan, ShadowPass, ShadowProjection};
 use super::tonemap::TonemapPass;
 use super::{GpuScene, Shaders};
 use crate::error::{Error, Result};
 use crate::gl::{self, FullscreenTriangle, Gl};
-use crate::scene::{Camera, PointLight, RenderSettings, Scene};
+use crate::scene::{Camera, Light, RenderSettings, Scene};
 use glow::HasContext;
 
 /// What to render a [`GpuScene`] with: camera, settings and the lights of this frame.
@@ -19,7 +20,7 @@ pub struct View {
     /// Size, exposure, gamma, ambient, shadow map size.
     pub settings: RenderSettings,
     /// This frame's lights.
-    pub lights: Vec<PointLight>,
+    pub lights: Vec<Light>,
 }
 
 impl View {
@@ -92,12 +93,11 @@ impl Renderer {
 
     /// As [`Renderer::new`], with the given shader sources.
     pub fn with_shaders(gl: Gl, shaders: &Shaders) -> Result<Self> {
-        let defaults = RenderSettings::default();
         let gbuffer = GBufferPass::new(&gl, shaders, 1, 1)?;
         let lighting = LightingPass::new(&gl, shaders, &gbuffer.targets)?;
         let renderer = Renderer {
             quad: FullscreenTriangle::new(&gl)?,
-            shadow: ShadowPass::new(&gl, shaders, defaults.shadow_map_size)?,
+            shadow: ShadowPass::new(&gl, shaders)?,
             tonemap: TonemapPass::new(&gl, shaders)?,
             inspect: InspectPass::new(&gl, shaders)?,
             gbuffer,
@@ -117,7 +117,7 @@ impl Renderer {
         let tonemap = TonemapPass::compile(&self.gl, shaders)?;
         let inspect = InspectPass::compile(&self.gl, shaders)?;
         self.gbuffer.set_program(gbuffer);
-        self.shadow.set_program(shadow);
+        self.shadow.set_programs(shadow);
         self.lighting.set_programs(lighting);
         self.tonemap.set_program(tonemap);
         self.inspect.set_program(inspect);
@@ -165,7 +165,6 @@ impl Renderer {
         }
         self.gbuffer.resize(s.width, s.height)?;
         self.lighting.resize(&self.gbuffer.targets)?;
-        self.shadow.resize(s.shadow_map_size)?;
         let gl = self.gl.clone();
         let mut clock = std::time::Instant::now();
         let mut lap = |slot: fn(&mut PassTimes) -> &mut f64, times: &mut Option<&mut PassTimes>| {
@@ -191,19 +190,29 @@ impl Renderer {
             .draw_ambient(scene, g, s.ambient, &view_projection, &self.quad);
         lap(|t| &mut t.ambient, &mut times);
         for light in &view.lights {
-            let light_vp = light_view_projection(light.position, scene.center, scene.radius);
-            self.shadow.draw(scene, &light_vp);
+            let projection = plan(light, scene.center, scene.radius);
+            let size = light.shadow_map_size.unwrap_or(s.shadow.map_size);
+            self.shadow.draw(scene, &projection, size, &s.shadow)?;
             lap(|t| &mut t.shadow, &mut times);
-            self.lighting.draw_light(
+            let shadow = LightShadow {
+                projection,
+                map: matches!(projection, ShadowProjection::Map { .. })
+                    .then(|| self.shadow.map_ref(size))
+                    .flatten(),
+                cube: matches!(projection, ShadowProjection::Cube { .. })
+                    .then(|| self.shadow.cube_ref(size))
+                    .flatten(),
+                size,
+                settings: s.shadow,
+            };
+            let frame = LightFrame {
                 scene,
-                g,
-                &self.shadow.depth,
-                light,
-                &light_vp,
-                view.camera.eye(),
-                &view_projection,
-                &self.quad,
-            );
+                gbuffer: g,
+                camera_position: view.camera.eye(),
+                view_projection,
+                quad: &self.quad,
+            };
+            self.lighting.draw_light(&frame, light, &shadow);
             lap(|t| &mut t.lighting, &mut times);
         }
         gl::check_error(&self.gl, "drawing the frame")
@@ -316,7 +325,7 @@ impl Renderer {
                     10f32.powf(range.y)
                 );
                 (
-                    self.draw_inspect(scene, &bare, what, None, range)?,
+                    self.draw_inspect(scene, &bare, what, None, range, 0)?,
                     caption,
                     Some(range),
                 )
@@ -324,14 +333,35 @@ impl Renderer {
             Inspect::Shadow(k) => {
                 let l = light(k)?;
                 self.draw(scene, &bare)?;
-                let (vp, near, far) = light_frustum(l.position, scene.center, scene.radius);
-                self.shadow.draw(scene, &vp);
+                let (near, far) =
+                    match plan(&l, scene.center, scene.radius) {
+                        ShadowProjection::Map { near, far, .. } => (near, far),
+                        ShadowProjection::None => {
+                            return Err(Error::Invalid {
+                                what: "view",
+                                message: format!("light {k} casts no shadow (shadow = false)"),
+                            })
+                        }
+                        ShadowProjection::Cube { .. } => return Err(Error::Invalid {
+                            what: "view",
+                            message: format!(
+                                "light {k} uses a cube shadow map; the shadow view shows 2D maps"
+                            ),
+                        }),
+                    };
+                let size = l.shadow_map_size.unwrap_or(s.shadow.map_size);
+                self.shadow.draw(
+                    scene,
+                    &plan(&l, scene.center, scene.radius),
+                    size,
+                    &s.shadow,
+                )?;
                 let caption = format!(
                     "shadow map of light {k}: distance from the light, near {near:.2} = white, far {far:.2} = black"
                 );
                 let nf = Some(glam::Vec2::new(near, far));
                 (
-                    self.draw_inspect(scene, &bare, what, nf, glam::Vec2::ZERO)?,
+                    self.draw_inspect(scene, &bare, what, nf, glam::Vec2::ZERO, size)?,
                     caption,
                     None,
                 )
@@ -340,7 +370,7 @@ impl Renderer {
                 self.draw(scene, &bare)?;
                 let caption = format!("{} (G-buffer / materials as sampled)", what.name());
                 (
-                    self.draw_inspect(scene, &bare, what, None, glam::Vec2::ZERO)?,
+                    self.draw_inspect(scene, &bare, what, None, glam::Vec2::ZERO, 0)?,
                     caption,
                     None,
                 )
@@ -372,13 +402,20 @@ impl Renderer {
         what: Inspect,
         near_far: Option<glam::Vec2>,
         range: glam::Vec2,
+        shadow_size: u32,
     ) -> Result<&crate::gl::Framebuffer> {
+        let size = if shadow_size == 0 {
+            view.settings.shadow.map_size
+        } else {
+            shadow_size
+        };
+        let shadow = self.shadow.map(size)?;
         let s = &view.settings;
         let vp = view.camera.projection(s.width as f32 / s.height as f32) * view.camera.view();
         let inputs = Inputs {
             gbuffer: &self.gbuffer.targets,
             luminance: &self.lighting.luminance,
-            shadow: &self.shadow.depth,
+            shadow,
             shadow_near_far: near_far.unwrap_or(glam::Vec2::new(0.1, 100.0)),
             range,
         };

@@ -8,6 +8,7 @@
 //! maps — so several objects, each with its own four maps, share the paper's two-layer G-buffer.
 
 use super::gbuffer::GBuffer;
+use super::shadow::ShadowProjection;
 use super::Shaders;
 use super::{GpuObject, GpuScene};
 use crate::error::Result;
@@ -15,8 +16,8 @@ use crate::gl::{
     Blend, DrawState, Framebuffer, FullscreenTriangle, Gl, Program, StencilTest, Texture,
     TextureDesc,
 };
-use crate::scene::PointLight;
-use glam::{Mat4, Vec3};
+use crate::scene::{Light, LightKind, ShadowFilter, ShadowSettings};
+use glam::{Mat4, Vec2, Vec3};
 use glow::HasContext;
 
 /// Texture units, fixed for the whole pass.
@@ -27,6 +28,7 @@ mod unit {
     pub const METALNESS: u32 = 3;
     pub const ROUGHNESS: u32 = 4;
     pub const SHADOW: u32 = 5;
+    pub const SHADOW_CUBE: u32 = 6;
 }
 
 /// The lighting pass: the ambient and per-light programs and the luminance buffer.
@@ -71,6 +73,7 @@ impl LightingPass {
         light.set_i32("u_metalness", unit::METALNESS as i32);
         light.set_i32("u_roughness", unit::ROUGHNESS as i32);
         light.set_i32("u_shadow_map", unit::SHADOW as i32);
+        light.set_i32("u_shadow_cube", unit::SHADOW_CUBE as i32);
         Ok((ambient, light))
     }
 
@@ -141,42 +144,106 @@ impl LightingPass {
         }
     }
 
-    /// Adds one light's contribution on every object's pixels. `shadow_map` holds the depth
-    /// seen through `light_view_projection`.
-    #[allow(clippy::too_many_arguments)]
-    pub fn draw_light(
-        &self,
-        scene: &GpuScene,
-        gbuffer: &GBuffer,
-        shadow_map: &Texture,
-        light: &PointLight,
-        light_view_projection: &Mat4,
-        camera_position: Vec3,
-        view_projection: &Mat4,
-        quad: &FullscreenTriangle,
-    ) {
+    /// Adds one light's contribution on every object's pixels, shadowed by `shadow`.
+    pub fn draw_light(&self, frame: &LightFrame, light: &Light, shadow: &LightShadow) {
         self.framebuffer.bind();
-        gbuffer.layer_a.bind(unit::LAYER_A);
-        gbuffer.layer_b.bind(unit::LAYER_B);
-        shadow_map.bind(unit::SHADOW);
+        frame.gbuffer.layer_a.bind(unit::LAYER_A);
+        frame.gbuffer.layer_b.bind(unit::LAYER_B);
         let p = &self.light;
         p.bind();
-        p.set_vec3("u_camera_position", camera_position);
+        p.set_vec3("u_camera_position", frame.camera_position);
         p.set_vec3("u_light_position", light.position);
         p.set_vec3("u_light_color", light.color * light.intensity);
-        p.set_mat4("u_light_view_projection", light_view_projection);
-        for (i, object) in scene.objects.iter().enumerate() {
+        let (kind, direction, cos) = match light.kind {
+            LightKind::Point => (0, Vec3::ZERO, Vec2::ZERO),
+            LightKind::Spot {
+                direction,
+                inner_deg,
+                outer_deg,
+            } => (
+                1,
+                direction,
+                Vec2::new(outer_deg.to_radians().cos(), inner_deg.to_radians().cos()),
+            ),
+            LightKind::Directional { direction } => (2, direction, Vec2::ZERO),
+        };
+        p.set_i32("u_light_kind", kind);
+        p.set_vec3("u_light_direction", direction);
+        p.set_vec2("u_spot_cos", cos);
+        let (taps, radius) = match shadow.settings.filter {
+            ShadowFilter::Hardware => (1, 0.0),
+            ShadowFilter::Poisson { taps, radius } => (taps as i32, radius),
+        };
+        p.set_i32("u_filter_taps", taps);
+        p.set_f32("u_filter_radius", radius);
+        p.set_f32("u_shadow_texel", 1.0 / shadow.size as f32);
+        match shadow.projection {
+            ShadowProjection::None => p.set_i32("u_shadow_mode", 0),
+            ShadowProjection::Map {
+                view_projection, ..
+            } => {
+                p.set_i32("u_shadow_mode", 1);
+                p.set_mat4("u_light_view_projection", &view_projection);
+                if let Some(m) = shadow.map {
+                    m.bind(unit::SHADOW);
+                }
+            }
+            ShadowProjection::Cube { far, .. } => {
+                p.set_i32("u_shadow_mode", 2);
+                p.set_f32("u_shadow_far", far);
+                // A constant bias of `bias_constant` depth steps of a 24-bit buffer, plus the
+                // slope factor applied to one texel's worth of depth (cube faces are 90°).
+                let s = shadow.settings;
+                let texel = 2.0 / shadow.size as f32;
+                p.set_f32(
+                    "u_cube_bias",
+                    s.bias_constant * 6e-8 + s.bias_slope * texel * 0.01,
+                );
+                if let Some(c) = shadow.cube {
+                    c.bind(unit::SHADOW_CUBE);
+                }
+            }
+        }
+        for (i, object) in frame.scene.objects.iter().enumerate() {
             DrawState {
                 blend: Blend::Additive,
                 stencil: StencilTest::Equal(i as u8 + 1),
-                scissor: self.scissor_rect(object, view_projection),
+                scissor: self.scissor_rect(object, &frame.view_projection),
                 ..Default::default()
             }
             .apply(&self.gl);
             bind_maps(object);
-            quad.draw();
+            frame.quad.draw();
         }
     }
+}
+
+/// What every light's lighting pass of a frame shares.
+pub struct LightFrame<'a> {
+    /// The scene.
+    pub scene: &'a GpuScene,
+    /// Its G-buffer.
+    pub gbuffer: &'a GBuffer,
+    /// The eye.
+    pub camera_position: Vec3,
+    /// The camera's view-projection (for per-object scissor rectangles).
+    pub view_projection: Mat4,
+    /// The fullscreen triangle.
+    pub quad: &'a FullscreenTriangle,
+}
+
+/// One light's shadow: how it was made and the map it is in.
+pub struct LightShadow<'a> {
+    /// The projection of [`crate::render::shadow::plan`].
+    pub projection: ShadowProjection,
+    /// The 2D map, for `ShadowProjection::Map`.
+    pub map: Option<&'a Texture>,
+    /// The cube map, for `ShadowProjection::Cube`.
+    pub cube: Option<&'a Texture>,
+    /// The map's side in texels.
+    pub size: u32,
+    /// Filter and bias.
+    pub settings: ShadowSettings,
 }
 
 impl LightingPass {

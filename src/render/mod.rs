@@ -56,6 +56,7 @@ impl Shaders {
                 "gbuffer.frag",
                 "shadow.vert",
                 "shadow.frag",
+                "shadow_cube.frag",
                 "ambient.frag",
                 "lighting.frag",
                 "inspect.frag",

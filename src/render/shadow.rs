@@ -1,126 +1,319 @@
-//! The shadow pass, once per light: the scene's depth seen from the light, into ONE depth map
-//! that every light reuses (its contribution is added to the luminance buffer before the next
-//! light overwrites the map).
+//! The shadow pass, once per light: the scene's depth seen from the light, into ONE map that
+//! every light reuses (its contribution is added to the luminance buffer before the next light
+//! overwrites the map) — a 2D map, or for a point light that cannot see the whole scene through
+//! one frustum, one cube map of six faces.
 //!
-//! Unlike the original's fixed 20° frustum, the frustum is fitted to the scene: a perspective
-//! projection from the light towards the centre of the scene's bounding sphere, just wide enough
-//! to contain the sphere, with near and far planes hugging it. A light inside the sphere cannot
-//! see the whole scene through one frustum: it gets a 150° frustum pointed at the centre, and
-//! points outside it are treated as lit (see `docs/frame.md`).
+//! Unlike the original's fixed 20° frustum, every projection is fitted to the scene's bounding
+//! sphere (see [`plan`] and `docs/shadows.md`).
 
 use super::GpuScene;
 use super::Shaders;
 use crate::error::Result;
 use crate::gl::{DrawState, Framebuffer, Gl, Program, Texture, TextureDesc};
+use crate::scene::{Light, LightKind, ShadowCull, ShadowSettings};
 use glam::{Mat4, Vec3};
 use glow::HasContext;
+use std::collections::HashMap;
 
-/// Field of view used for a light inside the scene's bounding sphere, in degrees.
-pub const INSIDE_FOV_DEG: f32 = 150.0;
+/// Widest field of view a point light's single 2D map may have; wider needs the cube map.
+pub const MAX_2D_FOV_DEG: f32 = 120.0;
 
-/// The light's view-projection, fitted to a bounding sphere (`center`, `radius`).
-pub fn light_view_projection(light: Vec3, center: Vec3, radius: f32) -> Mat4 {
-    light_frustum(light, center, radius).0
+/// How one light's shadows are made.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ShadowProjection {
+    /// No shadows (the light has `shadow = false`).
+    None,
+    /// One 2D map through `view_projection` (perspective or orthographic).
+    Map {
+        /// World → clip.
+        view_projection: Mat4,
+        /// Near plane distance (for showing the map).
+        near: f32,
+        /// Far plane distance.
+        far: f32,
+    },
+    /// A cube map around `position`, holding distance / `far` in every direction.
+    Cube {
+        /// The light.
+        position: Vec3,
+        /// Near plane of each face.
+        near: f32,
+        /// Distances are stored divided by this.
+        far: f32,
+    },
 }
 
-/// As [`light_view_projection`], with the frustum's near and far distances.
-pub fn light_frustum(light: Vec3, center: Vec3, radius: f32) -> (Mat4, f32, f32) {
-    let to_center = center - light;
-    let d = to_center.length();
-    let dir = if d > 1e-6 { to_center / d } else { Vec3::NEG_Y };
+fn look(from: Vec3, dir: Vec3) -> Mat4 {
     let up = if dir.y.abs() > 0.99 { Vec3::Z } else { Vec3::Y };
-    let view = glam::camera::rh::view::look_at_mat4(light, light + dir, up);
+    glam::camera::rh::view::look_at_mat4(from, from + dir, up)
+}
+
+fn perspective(fov: f32, near: f32, far: f32) -> Mat4 {
+    glam::camera::rh::proj::opengl::perspective(fov, 1.0, near, far)
+}
+
+/// Chooses the shadow projection of `light` for a scene in the sphere (`center`, `radius`):
+/// - point, outside the sphere, seeing it within [`MAX_2D_FOV_DEG`]: one 2D perspective map
+///   whose cone just contains the sphere, near and far hugging it (the paper's single map);
+/// - point, otherwise (inside or close): the cube map;
+/// - spot: a perspective map matching the outer cone, near and far fitted to the sphere;
+/// - directional: an orthographic map covering the sphere.
+pub fn plan(light: &Light, center: Vec3, radius: f32) -> ShadowProjection {
+    if !light.shadow {
+        return ShadowProjection::None;
+    }
     // A small margin so the sphere's silhouette is not clipped by rasterization.
     let r = radius * 1.01;
-    let (fov, near) = if d > r * 1.001 {
-        (2.0 * (r / d).asin(), (d - r).max(d * 1e-3))
-    } else {
-        (INSIDE_FOV_DEG.to_radians(), r * 1e-3)
-    };
-    let far = d + r;
-    let proj = glam::camera::rh::proj::opengl::perspective(fov, 1.0, near, far);
-    (proj * view, near, far)
+    let to_center = center - light.position;
+    let d = to_center.length();
+    match light.kind {
+        LightKind::Point => {
+            let fov = if d > r {
+                2.0 * (r / d).asin()
+            } else {
+                std::f32::consts::PI
+            };
+            if fov <= MAX_2D_FOV_DEG.to_radians() {
+                let (near, far) = ((d - r).max(d * 1e-3), d + r);
+                ShadowProjection::Map {
+                    view_projection: perspective(fov, near, far)
+                        * look(light.position, to_center / d),
+                    near,
+                    far,
+                }
+            } else {
+                ShadowProjection::Cube {
+                    position: light.position,
+                    near: (r * 1e-3).max((d - r).max(0.0) * 0.5),
+                    far: d + r,
+                }
+            }
+        }
+        LightKind::Spot {
+            direction,
+            outer_deg,
+            ..
+        } => {
+            let along = to_center.dot(direction);
+            let near = (along - r).max(r * 1e-3);
+            let far = (d + r).max(near * 2.0);
+            let fov = (2.0 * outer_deg * 1.02).min(170.0).to_radians();
+            ShadowProjection::Map {
+                view_projection: perspective(fov, near, far) * look(light.position, direction),
+                near,
+                far,
+            }
+        }
+        LightKind::Directional { direction } => {
+            let eye = center - direction * (2.0 * r);
+            let proj = glam::camera::rh::proj::opengl::orthographic(-r, r, -r, r, r, 3.0 * r);
+            ShadowProjection::Map {
+                view_projection: proj * look(eye, direction),
+                near: r,
+                far: 3.0 * r,
+            }
+        }
+    }
 }
 
-/// The shadow pass: its program and the one depth map.
-pub struct ShadowPass {
-    gl: Gl,
-    program: Program,
-    /// DEPTH_COMPONENT32F, sampled with hardware comparison.
-    pub depth: Texture,
+/// The light's 2D view-projection for a point light, fitted to a bounding sphere, as the paper's
+/// single map (whatever the field of view).
+pub fn light_view_projection(light: Vec3, center: Vec3, radius: f32) -> Mat4 {
+    let r = radius * 1.01;
+    let to_center = center - light;
+    let d = to_center.length().max(1e-6);
+    let fov = if d > r {
+        2.0 * (r / d).asin()
+    } else {
+        150f32.to_radians()
+    };
+    let near = (d - r).max(d * 1e-3);
+    perspective(fov, near, d + r) * look(light, to_center / d)
+}
+
+/// The six view-projections of a cube map around `p` (faces +X, −X, +Y, −Y, +Z, −Z, with
+/// OpenGL's cube-map orientation conventions).
+pub fn cube_faces(p: Vec3, near: f32, far: f32) -> [Mat4; 6] {
+    let proj = perspective(std::f32::consts::FRAC_PI_2, near, far);
+    let face = |dir: Vec3, up: Vec3| proj * glam::camera::rh::view::look_at_mat4(p, p + dir, up);
+    [
+        face(Vec3::X, Vec3::NEG_Y),
+        face(Vec3::NEG_X, Vec3::NEG_Y),
+        face(Vec3::Y, Vec3::Z),
+        face(Vec3::NEG_Y, Vec3::NEG_Z),
+        face(Vec3::Z, Vec3::NEG_Y),
+        face(Vec3::NEG_Z, Vec3::NEG_Y),
+    ]
+}
+
+struct Map2D {
+    depth: Texture,
     framebuffer: Framebuffer,
 }
 
+struct MapCube {
+    depth: Texture,
+    faces: Vec<Framebuffer>,
+}
+
+/// The shadow pass: its programs and its maps, one per size in use (made once, reused).
+pub struct ShadowPass {
+    gl: Gl,
+    program: Program,
+    cube_program: Program,
+    maps: HashMap<u32, Map2D>,
+    cubes: HashMap<u32, MapCube>,
+}
+
 impl ShadowPass {
-    /// Compiles the program and allocates a `size` x `size` depth map.
-    pub fn new(gl: &Gl, shaders: &Shaders, size: u32) -> Result<Self> {
-        let program = Self::compile(gl, shaders)?;
-        let (depth, framebuffer) = Self::targets(gl, size)?;
+    /// Compiles the programs.
+    pub fn new(gl: &Gl, shaders: &Shaders) -> Result<Self> {
+        let (program, cube_program) = Self::compile(gl, shaders)?;
         Ok(ShadowPass {
             gl: gl.clone(),
             program,
-            depth,
-            framebuffer,
+            cube_program,
+            maps: HashMap::new(),
+            cubes: HashMap::new(),
         })
     }
 
-    /// Compiles the pass's program.
-    pub fn compile(gl: &Gl, shaders: &Shaders) -> Result<Program> {
-        shaders.program(gl, "shadow.vert", "shadow.frag")
+    /// Compiles the pass's programs: (2D maps, cube maps).
+    pub fn compile(gl: &Gl, shaders: &Shaders) -> Result<(Program, Program)> {
+        Ok((
+            shaders.program(gl, "shadow.vert", "shadow.frag")?,
+            shaders.program(gl, "shadow.vert", "shadow_cube.frag")?,
+        ))
     }
 
-    /// Replaces the program (shader reloading).
-    pub fn set_program(&mut self, program: Program) {
+    /// Replaces the programs (shader reloading).
+    pub fn set_programs(&mut self, (program, cube_program): (Program, Program)) {
         self.program = program;
+        self.cube_program = cube_program;
     }
 
-    fn targets(gl: &Gl, size: u32) -> Result<(Texture, Framebuffer)> {
-        let depth = Texture::new(
-            gl,
-            TextureDesc::target(
-                glow::DEPTH_COMPONENT32F,
-                glow::DEPTH_COMPONENT,
-                glow::FLOAT,
-                size,
-                size,
-            ),
-            None,
-        )?;
-        depth.set_depth_compare();
-        let framebuffer = Framebuffer::new(gl, &[], Some((&depth, glow::DEPTH_ATTACHMENT)))?;
-        Ok((depth, framebuffer))
-    }
-
-    /// Reallocates the map if its size changed.
-    pub fn resize(&mut self, size: u32) -> Result<()> {
-        if self.depth.width() != size {
-            (self.depth, self.framebuffer) = Self::targets(&self.gl, size)?;
+    /// The 2D map of `size`, made on first use.
+    pub fn map(&mut self, size: u32) -> Result<&Texture> {
+        if !self.maps.contains_key(&size) {
+            let depth = Texture::new(
+                &self.gl,
+                TextureDesc::target(
+                    glow::DEPTH_COMPONENT32F,
+                    glow::DEPTH_COMPONENT,
+                    glow::FLOAT,
+                    size,
+                    size,
+                ),
+                None,
+            )?;
+            depth.set_depth_compare();
+            let framebuffer =
+                Framebuffer::new(&self.gl, &[], Some((&depth, glow::DEPTH_ATTACHMENT)))?;
+            self.maps.insert(size, Map2D { depth, framebuffer });
         }
-        Ok(())
+        Ok(&self.maps[&size].depth)
     }
 
-    /// Renders the depth of every object's back faces (front faces culled) as seen through
-    /// `light_view_projection`.
-    pub fn draw(&self, scene: &GpuScene, light_view_projection: &Mat4) {
-        let gl = &self.gl;
-        self.framebuffer.bind();
-        crate::gl::prepare_clear(gl);
-        // SAFETY: clearing the bound depth-only framebuffer.
-        unsafe { gl.clear_buffer_f32_slice(glow::DEPTH, 0, &[1.0]) };
+    /// The 2D map of `size`, if it was made.
+    pub fn map_ref(&self, size: u32) -> Option<&Texture> {
+        self.maps.get(&size).map(|m| &m.depth)
+    }
+
+    /// The cube map of `size`, if it was made.
+    pub fn cube_ref(&self, size: u32) -> Option<&Texture> {
+        self.cubes.get(&size).map(|m| &m.depth)
+    }
+
+    /// The cube map of `size`, made on first use.
+    pub fn cube(&mut self, size: u32) -> Result<&Texture> {
+        if !self.cubes.contains_key(&size) {
+            let depth = Texture::new_cube_depth(&self.gl, size)?;
+            let faces = (0..6)
+                .map(|f| Framebuffer::cube_face(&self.gl, &depth, f))
+                .collect::<Result<Vec<_>>>()?;
+            self.cubes.insert(size, MapCube { depth, faces });
+        }
+        Ok(&self.cubes[&size].depth)
+    }
+
+    fn state(settings: &ShadowSettings) -> DrawState {
         DrawState {
             depth_test: Some(glow::LESS),
             depth_write: true,
-            cull: Some(glow::FRONT),
+            cull: match settings.cull {
+                ShadowCull::Front => Some(glow::FRONT),
+                ShadowCull::Back => Some(glow::BACK),
+                ShadowCull::None => None,
+            },
             ..Default::default()
         }
-        .apply(gl);
-        self.program.bind();
-        self.program
-            .set_mat4("u_light_view_projection", light_view_projection);
+    }
+
+    fn draw_objects(&self, program: &Program, scene: &GpuScene, view_projection: &Mat4) {
+        program.set_mat4("u_light_view_projection", view_projection);
         for object in &scene.objects {
-            self.program.set_mat4("u_model", &object.model);
+            program.set_mat4("u_model", &object.model);
             object.mesh.draw();
         }
+    }
+
+    /// Renders the shadow map(s) of one light: depth of the faces left by `settings.cull`, with
+    /// its slope-scaled bias, through `projection`, into the map of `size`.
+    pub fn draw(
+        &mut self,
+        scene: &GpuScene,
+        projection: &ShadowProjection,
+        size: u32,
+        settings: &ShadowSettings,
+    ) -> Result<()> {
+        let gl = self.gl.clone();
+        let bias = settings.bias_constant != 0.0 || settings.bias_slope != 0.0;
+        // SAFETY: polygon offset state, reset below.
+        unsafe {
+            if bias {
+                gl.enable(glow::POLYGON_OFFSET_FILL);
+                gl.polygon_offset(settings.bias_slope, settings.bias_constant);
+            }
+        }
+        match *projection {
+            ShadowProjection::None => {}
+            ShadowProjection::Map {
+                view_projection, ..
+            } => {
+                self.map(size)?;
+                let map = &self.maps[&size];
+                map.framebuffer.bind();
+                crate::gl::prepare_clear(&gl);
+                // SAFETY: clearing the bound depth-only framebuffer.
+                unsafe { gl.clear_buffer_f32_slice(glow::DEPTH, 0, &[1.0]) };
+                Self::state(settings).apply(&gl);
+                self.program.bind();
+                self.draw_objects(&self.program, scene, &view_projection);
+            }
+            ShadowProjection::Cube {
+                position,
+                near,
+                far,
+            } => {
+                self.cube(size)?;
+                let p = &self.cube_program;
+                p.bind();
+                p.set_vec3("u_light_position", position);
+                p.set_f32("u_far", far);
+                for (face, vp) in cube_faces(position, near, far).iter().enumerate() {
+                    let fb = &self.cubes[&size].faces[face];
+                    fb.bind();
+                    crate::gl::prepare_clear(&gl);
+                    // SAFETY: clearing the bound depth-only framebuffer.
+                    unsafe { gl.clear_buffer_f32_slice(glow::DEPTH, 0, &[1.0]) };
+                    Self::state(settings).apply(&gl);
+                    self.draw_objects(p, scene, vp);
+                }
+            }
+        }
+        // SAFETY: as above.
+        unsafe { gl.disable(glow::POLYGON_OFFSET_FILL) };
+        Ok(())
     }
 }
 
@@ -128,36 +321,83 @@ impl ShadowPass {
 mod tests {
     use super::*;
 
-    #[test]
-    fn fitted_frustum_contains_the_sphere_and_its_depth_range() {
-        let center = Vec3::new(1.0, 0.5, -2.0);
-        let radius = 3.0;
-        let light = Vec3::new(8.0, 9.0, 4.0);
-        let m = light_view_projection(light, center, radius);
-        // Points on the sphere in many directions all land inside the clip volume.
-        for i in 0..200 {
+    fn on_sphere(center: Vec3, radius: f32) -> impl Iterator<Item = Vec3> {
+        (0..200).map(move |i| {
             let t = i as f32 * 0.7;
-            let p = center
+            center
                 + radius
                     * Vec3::new(
                         t.cos() * (t * 0.3).sin(),
                         (t * 0.3).cos(),
                         t.sin() * (t * 0.3).sin(),
-                    );
-            let c = m * p.extend(1.0);
-            let n = c.truncate() / c.w;
-            assert!(c.w > 0.0 && n.abs().max_element() <= 1.0, "{p} → {n}");
-        }
-        // And the frustum is tight: its half-angle is the sphere's angular radius (+1%).
-        let edge = m * (center + Vec3::new(0.0, 0.0, 0.0)).extend(1.0);
-        assert!((edge.truncate() / edge.w).x.abs() < 1e-4);
+                    )
+        })
+    }
+
+    fn inside(m: &Mat4, p: Vec3) -> bool {
+        let c = *m * p.extend(1.0);
+        c.w > 0.0 && (c.truncate() / c.w).abs().max_element() <= 1.0
     }
 
     #[test]
-    fn light_inside_the_bounds_gets_a_wide_frustum() {
-        let m = light_view_projection(Vec3::ZERO, Vec3::new(0.0, -0.5, 0.0), 2.0);
-        let p = m * Vec3::new(0.5, -1.0, 0.3).extend(1.0);
-        assert!(p.w > 0.0 && (p.truncate() / p.w).abs().max_element() <= 1.0);
-        assert!(m.is_finite());
+    fn a_distant_point_light_gets_a_2d_map_containing_the_sphere() {
+        let (center, radius) = (Vec3::new(1.0, 0.5, -2.0), 3.0);
+        let light = Light::point(Vec3::new(8.0, 9.0, 4.0), Vec3::ONE, 1.0);
+        let ShadowProjection::Map {
+            view_projection, ..
+        } = plan(&light, center, radius)
+        else {
+            panic!("expected a 2D map")
+        };
+        for p in on_sphere(center, radius) {
+            assert!(inside(&view_projection, p), "{p}");
+        }
+    }
+
+    #[test]
+    fn a_point_light_inside_the_scene_gets_the_cube_map() {
+        let light = Light::point(Vec3::new(0.0, 0.5, 0.0), Vec3::ONE, 1.0);
+        assert!(matches!(
+            plan(&light, Vec3::ZERO, 2.0),
+            ShadowProjection::Cube { .. }
+        ));
+        let mut off = light;
+        off.shadow = false;
+        assert_eq!(plan(&off, Vec3::ZERO, 2.0), ShadowProjection::None);
+    }
+
+    #[test]
+    fn cube_faces_cover_every_direction() {
+        let faces = cube_faces(Vec3::ZERO, 0.1, 10.0);
+        for p in on_sphere(Vec3::ZERO, 5.0) {
+            assert!(faces.iter().any(|f| inside(f, p)), "{p}");
+        }
+    }
+
+    #[test]
+    fn directional_and_spot_maps_contain_the_sphere() {
+        let (center, radius) = (Vec3::new(0.0, 1.0, 0.0), 2.0);
+        let sun = Light::directional(Vec3::new(-1.0, -2.0, 0.5), Vec3::ONE, 1.0);
+        let ShadowProjection::Map {
+            view_projection, ..
+        } = plan(&sun, center, radius)
+        else {
+            panic!()
+        };
+        for p in on_sphere(center, radius) {
+            assert!(inside(&view_projection, p), "{p}");
+        }
+        // A spot light aimed at the centre, with a cone wider than the sphere's angular size.
+        let pos = Vec3::new(0.0, 8.0, 0.0);
+        let spot = Light::spot(pos, center - pos, 20.0, 25.0, Vec3::ONE, 1.0);
+        let ShadowProjection::Map {
+            view_projection, ..
+        } = plan(&spot, center, radius)
+        else {
+            panic!()
+        };
+        for p in on_sphere(center, radius) {
+            assert!(inside(&view_projection, p), "{p}");
+        }
     }
 }

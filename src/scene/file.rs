@@ -2,8 +2,8 @@
 //! The format is documented in `docs/scene-format.md`.
 
 use super::{
-    hex_color, Camera, Channels, ColorMap, Gamma, ImageData, Material, MeshData, Object, OrbitRig,
-    PointLight, ScalarMap, Scene, Transform,
+    hex_color, Camera, Channels, ColorMap, Gamma, ImageData, Light, LightKind, Material, MeshData,
+    Object, OrbitRig, ScalarMap, Scene, ShadowCull, ShadowFilter, Transform,
 };
 use crate::error::{Error, Result};
 use glam::Vec3;
@@ -117,6 +117,18 @@ struct RenderFile {
     gamma: Option<GammaValue>,
     ambient: Option<Color>,
     shadow_map_size: Option<Size>,
+    shadow_cull: Option<Spanned<String>>,
+    shadow_bias: Option<BiasFile>,
+    shadow_filter: Option<Spanned<String>>,
+    shadow_taps: Option<Spanned<u32>>,
+    shadow_radius: Option<Positive>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct BiasFile {
+    constant: Option<f32>,
+    slope: Option<f32>,
 }
 
 #[derive(Deserialize)]
@@ -137,9 +149,14 @@ struct ObjectFile {
 #[serde(deny_unknown_fields)]
 struct LightFile {
     kind: Option<Spanned<String>>,
-    position: [f32; 3],
+    position: Option<[f32; 3]>,
+    direction: Option<Spanned<[f32; 3]>>,
+    inner: Option<f32>,
+    outer: Option<f32>,
     color: Option<Color>,
     intensity: Option<f32>,
+    shadow: Option<bool>,
+    shadow_map_size: Option<Size>,
 }
 
 #[derive(Deserialize)]
@@ -453,7 +470,47 @@ pub(crate) fn load_text(text: &str, name: &Path, src: &dyn Source) -> Result<Sce
             s.ambient = v.0;
         }
         if let Some(v) = r.shadow_map_size {
-            s.shadow_map_size = v.0;
+            s.shadow.map_size = v.0;
+        }
+        if let Some(c) = &r.shadow_cull {
+            s.shadow.cull = match c.get_ref().as_str() {
+                "front" => ShadowCull::Front,
+                "back" => ShadowCull::Back,
+                "none" => ShadowCull::None,
+                other => {
+                    return Err(ctx.err_at(
+                        c.span(),
+                        format!("unknown shadow_cull {other:?}: use \"front\" (the paper's), \"back\" or \"none\""),
+                    ))
+                }
+            };
+        }
+        if let Some(b) = &r.shadow_bias {
+            s.shadow.bias_constant = b.constant.unwrap_or(0.0);
+            s.shadow.bias_slope = b.slope.unwrap_or(0.0);
+        }
+        let taps = match &r.shadow_taps {
+            Some(t) if (1..=32).contains(t.get_ref()) => *t.get_ref(),
+            Some(t) => {
+                return Err(ctx.err_at(
+                    t.span(),
+                    format!("shadow_taps must be in 1..=32, not {}", t.get_ref()),
+                ))
+            }
+            None => 16,
+        };
+        let radius = r.shadow_radius.map_or(1.5, |v| v.0);
+        if let Some(f) = &r.shadow_filter {
+            s.shadow.filter = match f.get_ref().as_str() {
+                "hardware" => ShadowFilter::Hardware,
+                "poisson" => ShadowFilter::Poisson { taps, radius },
+                other => {
+                    return Err(ctx.err_at(
+                        f.span(),
+                        format!("unknown shadow_filter {other:?}: use \"hardware\" (the paper's 2x2) or \"poisson\""),
+                    ))
+                }
+            };
         }
     }
 
@@ -521,22 +578,61 @@ pub(crate) fn load_text(text: &str, name: &Path, src: &dyn Source) -> Result<Sce
         });
     }
 
-    for l in &file.light {
-        if let Some(k) = &l.kind {
-            if k.get_ref() != "point" {
+    for (i, l) in file.light.iter().enumerate() {
+        let kind = l.kind.as_ref().map_or("point", |k| k.get_ref().as_str());
+        let at = |what: &str| {
+            let span = l.kind.as_ref().map_or(0..0, |k| k.span());
+            ctx.err_at(span, format!("light {} ({kind}) needs `{what}`", i + 1))
+        };
+        let direction = match &l.direction {
+            Some(d) => {
+                let v = Vec3::from_array(*d.get_ref());
+                if !(v.length_squared() > 0.0) || !v.is_finite() {
+                    return Err(ctx.err_at(d.span(), "direction must be a non-zero vector"));
+                }
+                Some(v.normalize())
+            }
+            None => None,
+        };
+        let light_kind = match kind {
+            "point" => LightKind::Point,
+            "spot" => {
+                let outer = l.outer.unwrap_or(30.0);
+                let inner = l.inner.unwrap_or(outer * 0.8);
+                if !(0.0 < outer && outer < 89.0 && 0.0 <= inner && inner <= outer) {
+                    return Err(at("0 ≤ inner ≤ outer < 89 (degrees)"));
+                }
+                LightKind::Spot {
+                    direction: direction.ok_or_else(|| at("direction"))?,
+                    inner_deg: inner,
+                    outer_deg: outer,
+                }
+            }
+            "directional" => LightKind::Directional {
+                direction: direction.ok_or_else(|| at("direction"))?,
+            },
+            other => {
+                let span = l.kind.as_ref().map_or(0..0, |k| k.span());
                 return Err(ctx.err_at(
-                    k.span(),
+                    span,
                     format!(
-                        "unknown light kind {:?}: this version has \"point\" lights",
-                        k.get_ref()
+                        "unknown light kind {other:?}: use \"point\", \"spot\" or \"directional\""
                     ),
                 ));
             }
-        }
-        scene.lights.push(PointLight {
-            position: Vec3::from_array(l.position),
+        };
+        let position = match (l.position, kind) {
+            (Some(p), _) => Vec3::from_array(p),
+            (None, "directional") => Vec3::ZERO,
+            (None, _) => return Err(at("position")),
+        };
+        scene.lights.push(Light {
+            kind: light_kind,
+            position,
             color: l.color.as_ref().map_or(Vec3::ONE, |c| c.0),
             intensity: l.intensity.unwrap_or(50.0),
+            shadow: l.shadow.unwrap_or(true),
+            shadow_map_size: l.shadow_map_size.as_ref().map(|s| s.0),
         });
     }
     if let Some(LightsFile { orbit: Some(o) }) = file.lights {

@@ -144,16 +144,87 @@ impl Camera {
     }
 }
 
-/// A point light: radiance at distance d is `color * intensity / d²` (pure inverse square, as the
-/// paper's program did).
+/// What kind of light, and its kind's parameters.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct PointLight {
-    /// Position.
+pub enum LightKind {
+    /// Light from a point in all directions: radiance `color · intensity / d²` (pure inverse
+    /// square, as the paper's program did).
+    Point,
+    /// A point light restricted to a cone around `direction`: full inside `inner_deg` (half
+    /// angle), none outside `outer_deg`, a smooth (smoothstep of the cosine) falloff between.
+    Spot {
+        /// Unit axis of the cone.
+        direction: Vec3,
+        /// Half angle of the full-intensity cone, degrees.
+        inner_deg: f32,
+        /// Half angle beyond which nothing arrives, degrees.
+        outer_deg: f32,
+    },
+    /// Parallel light travelling along `direction`: irradiance `color · intensity`, no falloff.
+    Directional {
+        /// Unit direction the light travels in (from the light towards the scene).
+        direction: Vec3,
+    },
+}
+
+/// A light. `position` is unused by directional lights.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Light {
+    /// Point, spot or directional, with the kind's parameters.
+    pub kind: LightKind,
+    /// Position (point and spot).
     pub position: Vec3,
     /// Linear RGB colour.
     pub color: Vec3,
-    /// Intensity multiplier.
+    /// Intensity multiplier (directional: irradiance multiplier).
     pub intensity: f32,
+    /// Whether the light casts shadows.
+    pub shadow: bool,
+    /// This light's shadow map size; `None`: `[render] shadow_map_size`.
+    pub shadow_map_size: Option<u32>,
+}
+
+impl Light {
+    /// A shadow-casting point light.
+    pub fn point(position: Vec3, color: Vec3, intensity: f32) -> Self {
+        Light {
+            kind: LightKind::Point,
+            position,
+            color,
+            intensity,
+            shadow: true,
+            shadow_map_size: None,
+        }
+    }
+
+    /// A shadow-casting spot light at `position` pointing along `direction`.
+    pub fn spot(
+        position: Vec3,
+        direction: Vec3,
+        inner_deg: f32,
+        outer_deg: f32,
+        color: Vec3,
+        intensity: f32,
+    ) -> Self {
+        Light {
+            kind: LightKind::Spot {
+                direction: direction.normalize_or(Vec3::NEG_Y),
+                inner_deg,
+                outer_deg,
+            },
+            ..Self::point(position, color, intensity)
+        }
+    }
+
+    /// A shadow-casting directional light travelling along `direction`.
+    pub fn directional(direction: Vec3, color: Vec3, intensity: f32) -> Self {
+        Light {
+            kind: LightKind::Directional {
+                direction: direction.normalize_or(Vec3::NEG_Y),
+            },
+            ..Self::point(Vec3::ZERO, color, intensity)
+        }
+    }
 }
 
 /// The original program's rig: `count` lights on a sphere of `radius` around `center`, evenly
@@ -194,17 +265,17 @@ impl Default for OrbitRig {
 
 impl OrbitRig {
     /// The rig's lights at time `t` seconds.
-    pub fn lights(&self, t: f32) -> Vec<PointLight> {
+    pub fn lights(&self, t: f32) -> Vec<Light> {
         (0..self.count)
             .map(|i| {
                 let theta = 360.0 * i as f32 / self.count as f32 + 30.0 * t;
                 let phi =
                     self.elevation_deg + self.swing_deg * (theta + 13.0 * t).to_radians().sin();
-                PointLight {
-                    position: self.center + self.radius * direction(theta, phi),
-                    color: self.color,
-                    intensity: self.intensity / self.count as f32,
-                }
+                Light::point(
+                    self.center + self.radius * direction(theta, phi),
+                    self.color,
+                    self.intensity / self.count as f32,
+                )
             })
             .collect()
     }
@@ -217,6 +288,59 @@ pub enum Gamma {
     Power(f32),
     /// The exact sRGB transfer curve, applied by an sRGB render target (`GL_FRAMEBUFFER_SRGB`).
     Srgb,
+}
+
+/// Which faces the shadow pass culls.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ShadowCull {
+    /// Front faces: the map holds back faces, lit surfaces never meet themselves (the paper's).
+    Front,
+    /// Back faces: the map holds the lit surfaces themselves (acne unless biased).
+    Back,
+    /// None: both (open meshes cast shadows; needs a bias).
+    None,
+}
+
+/// How shadow maps are filtered.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ShadowFilter {
+    /// One hardware comparison, bilinear (2x2 PCF on most drivers): the paper's.
+    Hardware,
+    /// `taps` hardware comparisons over a Poisson disk of `radius` texels, rotated per pixel.
+    Poisson {
+        /// Number of taps (1..=32).
+        taps: u32,
+        /// Disk radius in shadow-map texels.
+        radius: f32,
+    },
+}
+
+/// The shadow pass's options.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ShadowSettings {
+    /// Side of the shadow maps in texels (a light may set its own).
+    pub map_size: u32,
+    /// Faces culled in the shadow pass.
+    pub cull: ShadowCull,
+    /// Constant depth bias, in units of the smallest depth step (`glPolygonOffset` units).
+    pub bias_constant: f32,
+    /// Slope-scaled depth bias (`glPolygonOffset` factor).
+    pub bias_slope: f32,
+    /// Filtering of the comparison.
+    pub filter: ShadowFilter,
+}
+
+impl Default for ShadowSettings {
+    /// The paper's: front faces culled, no bias, hardware comparison, 512².
+    fn default() -> Self {
+        ShadowSettings {
+            map_size: 512,
+            cull: ShadowCull::Front,
+            bias_constant: 0.0,
+            bias_slope: 0.0,
+            filter: ShadowFilter::Hardware,
+        }
+    }
 }
 
 /// Image size and the final pass's parameters.
@@ -232,8 +356,8 @@ pub struct RenderSettings {
     pub gamma: Gamma,
     /// Ambient light (linear RGB): adds `ambient · albedo` to every covered pixel; the background.
     pub ambient: Vec3,
-    /// Side of the shadow depth map in texels.
-    pub shadow_map_size: u32,
+    /// Shadow maps: size, culling, bias, filter.
+    pub shadow: ShadowSettings,
 }
 
 impl Default for RenderSettings {
@@ -245,7 +369,7 @@ impl Default for RenderSettings {
             exposure: 0.1,
             gamma: Gamma::Power(2.2),
             ambient: hex_color("4d479b").expect("valid hex"),
-            shadow_map_size: 512,
+            shadow: ShadowSettings::default(),
         }
     }
 }
@@ -260,7 +384,7 @@ pub struct Scene {
     /// The objects, drawn in order (at most 255: each gets a stencil value).
     pub objects: Vec<Object>,
     /// Fixed point lights.
-    pub lights: Vec<PointLight>,
+    pub lights: Vec<Light>,
     /// The original's orbiting rig, if any.
     pub orbit: Option<OrbitRig>,
 }
@@ -287,7 +411,7 @@ impl Scene {
     }
 
     /// All lights at time `t`: the fixed ones, then the rig's.
-    pub fn lights_at(&self, t: f32) -> Vec<PointLight> {
+    pub fn lights_at(&self, t: f32) -> Vec<Light> {
         let mut lights = self.lights.clone();
         if let Some(rig) = &self.orbit {
             lights.extend(rig.lights(t));

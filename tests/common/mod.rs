@@ -42,7 +42,10 @@ pub fn empty_scene(size: u32) -> Scene {
             width: size,
             height: size,
             ambient: Vec3::ZERO,
-            shadow_map_size: 1024,
+            shadow: pbr_gl::scene::ShadowSettings {
+                map_size: 1024,
+                ..Default::default()
+            },
             ..Default::default()
         },
         camera: Camera::default(),

@@ -1,0 +1,16 @@
+#version 330 core
+// shadow_cube.frag — one face of a point light's cube shadow map: instead of the projected
+// depth, store the distance to the light divided by u_far, the same in every face, so the
+// lighting pass compares with length(P - light) / far whatever the direction.
+
+in vec3 v_world;
+
+uniform vec3 u_light_position;
+uniform float u_far;
+
+void main() {
+    // (Writing gl_FragDepth bypasses glPolygonOffset: cube maps take their bias in the
+    // lighting pass instead.)
+    float d = length(v_world - u_light_position) / u_far;
+    gl_FragDepth = d;
+}
