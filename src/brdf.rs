@@ -101,6 +101,45 @@ pub fn point_light(s: &Surface, eye: DVec3, light_position: DVec3, light_color: 
         / to_light.length_squared()
 }
 
+/// GLSL's `smoothstep`.
+pub fn smoothstep(e0: f64, e1: f64, x: f64) -> f64 {
+    let t = ((x - e0) / (e1 - e0)).clamp(0.0, 1.0);
+    t * t * (3.0 - 2.0 * t)
+}
+
+/// Radiance leaving `s` towards `eye` from any light (unshadowed), as `lighting.frag`:
+/// point and spot fall off with the inverse square of the distance, a spot also with
+/// `smoothstep(cos outer, cos inner, cos angle)`; a directional light has no falloff.
+pub fn shade(s: &Surface, eye: DVec3, light: &crate::scene::Light) -> DVec3 {
+    use crate::scene::LightKind;
+    let color = (light.color * light.intensity).as_dvec3();
+    let v = (eye - s.p).normalize();
+    let n = s.n.normalize();
+    let (l, radiance) = match light.kind {
+        LightKind::Directional { direction } => (-direction.as_dvec3().normalize(), color),
+        kind => {
+            let to_light = light.position.as_dvec3() - s.p;
+            let l = to_light.normalize();
+            let mut radiance = color / to_light.length_squared();
+            if let LightKind::Spot {
+                direction,
+                inner_deg,
+                outer_deg,
+            } = kind
+            {
+                let cos = (-l).dot(direction.as_dvec3().normalize());
+                radiance *= smoothstep(
+                    (outer_deg as f64).to_radians().cos(),
+                    (inner_deg as f64).to_radians().cos(),
+                    cos,
+                );
+            }
+            (l, radiance)
+        }
+    };
+    surface_shading(n, v, l, s.albedo, s.metalness, s.roughness) * radiance
+}
+
 /// The directional albedo of the BRDF for view direction `v` (unit, with `n = +Z`): the
 /// fraction of light arriving from all directions that leaves towards `v`,
 /// ∫ f(l, v) · NoL dω_l. Each lobe is integrated with its own stratified `samples`² grid:

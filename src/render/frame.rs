@@ -333,22 +333,23 @@ impl Renderer {
             Inspect::Shadow(k) => {
                 let l = light(k)?;
                 self.draw(scene, &bare)?;
-                let (near, far) =
-                    match plan(&l, scene.center, scene.radius) {
-                        ShadowProjection::Map { near, far, .. } => (near, far),
-                        ShadowProjection::None => {
-                            return Err(Error::Invalid {
-                                what: "view",
-                                message: format!("light {k} casts no shadow (shadow = false)"),
-                            })
-                        }
-                        ShadowProjection::Cube { .. } => return Err(Error::Invalid {
+                let (near, far) = match plan(&l, scene.center, scene.radius) {
+                    ShadowProjection::Map { near, far, .. } => (near, far),
+                    ShadowProjection::None => {
+                        return Err(Error::Invalid {
+                            what: "view",
+                            message: format!("light {k} casts no shadow (shadow = false)"),
+                        })
+                    }
+                    ShadowProjection::Cube { .. } => {
+                        return Err(Error::Invalid {
                             what: "view",
                             message: format!(
                                 "light {k} uses a cube shadow map; the shadow view shows 2D maps"
                             ),
-                        }),
-                    };
+                        })
+                    }
+                };
                 let size = l.shadow_map_size.unwrap_or(s.shadow.map_size);
                 self.shadow.draw(
                     scene,

@@ -587,7 +587,7 @@ pub(crate) fn load_text(text: &str, name: &Path, src: &dyn Source) -> Result<Sce
         let direction = match &l.direction {
             Some(d) => {
                 let v = Vec3::from_array(*d.get_ref());
-                if !(v.length_squared() > 0.0) || !v.is_finite() {
+                if v.length_squared() <= 0.0 || !v.is_finite() {
                     return Err(ctx.err_at(d.span(), "direction must be a non-zero vector"));
                 }
                 Some(v.normalize())
