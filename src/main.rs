@@ -3,7 +3,7 @@
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
 use pbr_gl::render::Inspect;
-use pbr_gl::scene::OrbitRig;
+use pbr_gl::scene::{OrbitRig, ShadowCull, ShadowFilter};
 use pbr_gl::{DeviceChoice, Gamma, HeadlessRenderer, Scene, View};
 use std::path::{Path, PathBuf};
 
@@ -62,6 +62,41 @@ struct SceneArgs {
     /// Gamma: a number (pow(c, 1/gamma)) or "srgb" for the exact sRGB curve (default: the scene's, 2.2).
     #[arg(long, value_parser = parse_gamma)]
     gamma: Option<Gamma>,
+    /// Shadow map side in texels (default: the scene's, 512).
+    #[arg(long)]
+    shadow_map_size: Option<u32>,
+    /// Faces culled by the shadow pass: front (the paper's), back or none.
+    #[arg(long, value_parser = ["front", "back", "none"])]
+    shadow_cull: Option<String>,
+    /// Shadow depth bias as CONSTANT,SLOPE (glPolygonOffset units), e.g. 2,1.5.
+    #[arg(long, value_name = "CONSTANT,SLOPE", value_parser = parse_bias)]
+    shadow_bias: Option<(f32, f32)>,
+    /// Shadow filter: hardware (2x2 comparison) or poisson[:TAPS[:RADIUS]] (e.g. poisson:16:2).
+    #[arg(long, value_parser = parse_filter)]
+    shadow_filter: Option<ShadowFilter>,
+}
+
+fn parse_bias(s: &str) -> Result<(f32, f32), String> {
+    let bad = || format!("{s:?}: write CONSTANT,SLOPE, e.g. 2,1.5");
+    let (c, k) = s.split_once(',').ok_or_else(bad)?;
+    Ok((c.trim().parse().map_err(|_| bad())?, k.trim().parse().map_err(|_| bad())?))
+}
+
+fn parse_filter(s: &str) -> Result<ShadowFilter, String> {
+    let bad = || format!("{s:?}: write hardware, or poisson[:TAPS[:RADIUS]] with TAPS in 1..=32, e.g. poisson:16:2");
+    let mut parts = s.split(':');
+    match parts.next() {
+        Some("hardware") if parts.next().is_none() => Ok(ShadowFilter::Hardware),
+        Some("poisson") => {
+            let taps: u32 = parts.next().map_or(Ok(16), |t| t.parse().map_err(|_| bad()))?;
+            let radius: f32 = parts.next().map_or(Ok(1.5), |r| r.parse().map_err(|_| bad()))?;
+            if !(1..=32).contains(&taps) || !(radius > 0.0) || parts.next().is_some() {
+                return Err(bad());
+            }
+            Ok(ShadowFilter::Poisson { taps, radius })
+        }
+        _ => Err(bad()),
+    }
 }
 
 impl SceneArgs {
@@ -92,6 +127,27 @@ impl SceneArgs {
         }
         if let Some(g) = self.gamma {
             scene.render.gamma = g;
+        }
+        let shadow = &mut scene.render.shadow;
+        if let Some(n) = self.shadow_map_size {
+            if !(1..=16384).contains(&n) {
+                bail!("--shadow-map-size {n}: give a size in 1..=16384 texels");
+            }
+            shadow.map_size = n;
+        }
+        if let Some(c) = &self.shadow_cull {
+            shadow.cull = match c.as_str() {
+                "front" => ShadowCull::Front,
+                "back" => ShadowCull::Back,
+                _ => ShadowCull::None,
+            };
+        }
+        if let Some((c, k)) = self.shadow_bias {
+            shadow.bias_constant = c;
+            shadow.bias_slope = k;
+        }
+        if let Some(f) = self.shadow_filter {
+            shadow.filter = f;
         }
         if let Some(n) = self.lights {
             match (&mut scene.orbit, n) {

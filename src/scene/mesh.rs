@@ -317,7 +317,7 @@ impl MeshData {
         Self::surface_of_revolution("torus", segments, sides, |t| {
             let a = TAU * t + PI;
             let (s, c) = a.sin_cos();
-            (major + minor * c, -minor * s, Vec2::new(c, -s))
+            (major + minor * c, minor * s, Vec2::new(c, s))
         })
     }
 
@@ -589,6 +589,31 @@ mod tests {
             MeshData::capsule_cylinder(0.5, 1.0, 0.1, 16),
         ] {
             check_frames(&m);
+        }
+    }
+
+    #[test]
+    fn generated_shapes_wind_counter_clockwise_seen_from_outside() {
+        // The shadow pass culls by winding: a shape wound inside out would shadow itself.
+        for m in [
+            MeshData::plane(2.0, 2.0, 1.0),
+            MeshData::cuboid(Vec3::ONE),
+            MeshData::uv_sphere(1.0, 16, 8),
+            MeshData::torus(1.0, 0.3, 16, 8),
+            MeshData::capsule_cylinder(0.5, 1.0, 0.1, 16),
+        ] {
+            let mut checked = 0;
+            for f in m.indices.chunks_exact(3) {
+                let [a, b, c] = [f[0], f[1], f[2]].map(|i| v3(m.positions[i as usize]));
+                let face = (b - a).cross(c - a);
+                if face.length() < 1e-6 {
+                    continue;
+                }
+                let n = v3(m.normals[f[0] as usize]) + v3(m.normals[f[1] as usize]) + v3(m.normals[f[2] as usize]);
+                assert!(face.dot(n) > 0.0, "{}: face {f:?} {a} {b} {c} is wound against its normals {n}", m.name.display());
+                checked += 1;
+            }
+            assert!(checked > 0);
         }
     }
 
