@@ -163,3 +163,137 @@ pub fn tiles_scene(n: u32, coverage: f32, split: bool) -> Scene {
     scene.objects = objects;
     scene
 }
+
+/// The least-squares slope of `y` against `x` (ms per light).
+pub fn slope(points: &[(f64, f64)]) -> f64 {
+    let n = points.len() as f64;
+    if points.len() < 2 {
+        return f64::NAN;
+    }
+    let (mx, my) = (
+        points.iter().map(|p| p.0).sum::<f64>() / n,
+        points.iter().map(|p| p.1).sum::<f64>() / n,
+    );
+    let cov: f64 = points.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    let var: f64 = points.iter().map(|p| (p.0 - mx).powi(2)).sum();
+    cov / var
+}
+
+/// An SVG line plot: one line per series of (x, y) points, with axes, ticks and a legend.
+pub fn svg_plot(
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[(String, Vec<(f64, f64)>)],
+) -> String {
+    use std::fmt::Write;
+    let (w, h, left, right, top, bottom) = (640.0, 400.0, 70.0, 150.0, 40.0, 50.0);
+    let all: Vec<(f64, f64)> = series.iter().flat_map(|s| s.1.iter().copied()).collect();
+    let x_max = all.iter().map(|p| p.0).fold(1.0, f64::max);
+    let y_max = all.iter().map(|p| p.1).fold(1.0, f64::max) * 1.1;
+    let px = |x: f64| left + x / x_max * (w - left - right);
+    let py = |y: f64| h - bottom - y / y_max * (h - top - bottom);
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="sans-serif" font-size="12">"#
+    );
+    let _ = writeln!(s, r#"<rect width="{w}" height="{h}" fill="white"/>"#);
+    let _ = writeln!(
+        s,
+        r#"<text x="{}" y="22" font-size="15" text-anchor="middle">{title}</text>"#,
+        (left + w - right) / 2.0
+    );
+    let (x0, y0, x1, y1) = (px(0.0), py(0.0), px(x_max), py(y_max));
+    let _ = writeln!(
+        s,
+        r#"<path d="M{x0},{y1} L{x0},{y0} L{x1},{y0}" stroke="black" fill="none"/>"#
+    );
+    for i in 0..=5 {
+        let (xv, yv) = (x_max * i as f64 / 5.0, y_max * i as f64 / 5.0);
+        let _ = writeln!(
+            s,
+            r#"<text x="{}" y="{}" text-anchor="middle">{:.0}</text>"#,
+            px(xv),
+            y0 + 18.0,
+            xv
+        );
+        let _ = writeln!(
+            s,
+            r#"<text x="{}" y="{}" text-anchor="end">{:.0}</text>"#,
+            x0 - 6.0,
+            py(yv) + 4.0,
+            yv
+        );
+        let _ = writeln!(
+            s,
+            r##"<path d="M{x0},{} L{x1},{}" stroke="#ddd"/>"##,
+            py(yv),
+            py(yv)
+        );
+    }
+    let _ = writeln!(
+        s,
+        r#"<text x="{}" y="{}" text-anchor="middle">{x_label}</text>"#,
+        (x0 + x1) / 2.0,
+        h - 12.0
+    );
+    let _ = writeln!(
+        s,
+        r#"<text x="18" y="{}" text-anchor="middle" transform="rotate(-90 18 {})">{y_label}</text>"#,
+        (y0 + y1) / 2.0,
+        (y0 + y1) / 2.0
+    );
+    let colours = [
+        "#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b",
+    ];
+    for (k, (name, points)) in series.iter().enumerate() {
+        let c = colours[k % colours.len()];
+        let d: Vec<String> = points
+            .iter()
+            .map(|p| format!("{:.1},{:.1}", px(p.0), py(p.1)))
+            .collect();
+        let _ = writeln!(
+            s,
+            r#"<polyline points="{}" stroke="{c}" stroke-width="2" fill="none"/>"#,
+            d.join(" ")
+        );
+        for p in points {
+            let _ = writeln!(
+                s,
+                r#"<circle cx="{:.1}" cy="{:.1}" r="3" fill="{c}"/>"#,
+                px(p.0),
+                py(p.1)
+            );
+        }
+        let ly = top + 10.0 + 20.0 * k as f64;
+        let _ = writeln!(
+            s,
+            r#"<path d="M{},{ly} L{},{ly}" stroke="{c}" stroke-width="2"/><text x="{}" y="{}">{name}</text>"#,
+            w - right + 10.0,
+            w - right + 30.0,
+            w - right + 36.0,
+            ly + 4.0
+        );
+    }
+    s.push_str("</svg>\n");
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn slope_and_stats() {
+        assert!((slope(&[(1.0, 3.0), (5.0, 11.0), (10.0, 21.0)]) - 2.0).abs() < 1e-12);
+        let s = Stat::of(&mut [3.0, 1.0, 2.0]);
+        assert_eq!((s.median, s.min, s.max), (2000.0, 1000.0, 3000.0));
+        let svg = svg_plot("t", "x", "y", &[("a".into(), vec![(1.0, 2.0), (2.0, 3.0)])]);
+        assert!(
+            svg.starts_with("<svg")
+                && svg.contains("polyline")
+                && svg.trim_end().ends_with("</svg>")
+        );
+    }
+}

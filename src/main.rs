@@ -79,17 +79,26 @@ struct SceneArgs {
 fn parse_bias(s: &str) -> Result<(f32, f32), String> {
     let bad = || format!("{s:?}: write CONSTANT,SLOPE, e.g. 2,1.5");
     let (c, k) = s.split_once(',').ok_or_else(bad)?;
-    Ok((c.trim().parse().map_err(|_| bad())?, k.trim().parse().map_err(|_| bad())?))
+    Ok((
+        c.trim().parse().map_err(|_| bad())?,
+        k.trim().parse().map_err(|_| bad())?,
+    ))
 }
 
 fn parse_filter(s: &str) -> Result<ShadowFilter, String> {
-    let bad = || format!("{s:?}: write hardware, or poisson[:TAPS[:RADIUS]] with TAPS in 1..=32, e.g. poisson:16:2");
+    let bad = || {
+        format!("{s:?}: write hardware, or poisson[:TAPS[:RADIUS]] with TAPS in 1..=32, e.g. poisson:16:2")
+    };
     let mut parts = s.split(':');
     match parts.next() {
         Some("hardware") if parts.next().is_none() => Ok(ShadowFilter::Hardware),
         Some("poisson") => {
-            let taps: u32 = parts.next().map_or(Ok(16), |t| t.parse().map_err(|_| bad()))?;
-            let radius: f32 = parts.next().map_or(Ok(1.5), |r| r.parse().map_err(|_| bad()))?;
+            let taps: u32 = parts
+                .next()
+                .map_or(Ok(16), |t| t.parse().map_err(|_| bad()))?;
+            let radius: f32 = parts
+                .next()
+                .map_or(Ok(1.5), |r| r.parse().map_err(|_| bad()))?;
             if !(1..=32).contains(&taps) || !(radius > 0.0) || parts.next().is_some() {
                 return Err(bad());
             }
@@ -257,7 +266,7 @@ struct BenchArgs {
     /// Scene file. Without one: the built-in default scene.
     scene: Option<PathBuf>,
     /// Light counts to measure (the original's orbiting rig), comma-separated.
-    #[arg(long, value_delimiter = ',', default_value = "1,5,10")]
+    #[arg(long, value_delimiter = ',', default_value = "1,5,10,20,50")]
     lights: Vec<u32>,
     /// Square image sizes to measure, comma-separated.
     #[arg(long, value_delimiter = ',', default_value = "512,1024")]
@@ -272,6 +281,12 @@ struct BenchArgs {
     /// EGL device: software (Mesa llvmpipe), hardware (a GPU), or auto.
     #[arg(long, value_enum, default_value_t = DeviceChoice::Software)]
     device: DeviceChoice,
+    /// Print CSV instead of a table.
+    #[arg(long)]
+    csv: bool,
+    /// Also write an SVG plot of frame time against lights, a line per size.
+    #[arg(long, value_name = "OUT.svg")]
+    plot: Option<PathBuf>,
 }
 
 fn bench(args: BenchArgs) -> Result<()> {
@@ -280,58 +295,117 @@ fn bench(args: BenchArgs) -> Result<()> {
         Some(path) => Scene::load(path)?,
         None => Scene::default_scene()?,
     };
-    if args.frames == 0 {
-        bail!("--frames 0: give at least 1");
+    if args.frames == 0 || args.size.is_empty() || args.lights.is_empty() {
+        bail!("give at least one size, one light count and one frame");
+    }
+    if let Some(p) = &args.plot {
+        check_extension(p, "svg", "--plot")?;
     }
     let mut hr = HeadlessRenderer::new(args.device)?;
     let ctx = format!("{} ({})", hr.context().renderer, hr.context().device);
     let cores = std::thread::available_parallelism().map_or(0, |n| n.get());
-    println!("# pbr-gl bench: {ctx}, {cores} CPU threads, {} frames each, times in ms (median [min-max])", args.frames);
     let gpu = hr.renderer().upload(&scene)?;
-    println!("| size | lights | frame | G-buffer | ambient | shadow | lighting | tone map | lighting per light |");
-    println!("|---|---|---|---|---|---|---|---|---|");
-    let f = |s: bench::Stat| format!("{:.2} [{:.2}-{:.2}]", s.median, s.min, s.max);
-    for &size in &args.size {
-        for &lights in &args.lights {
-            let view = bench::view_with(&scene, size, lights);
-            let row = bench::measure(hr.renderer(), &gpu, &view, args.frames)?;
-            println!(
-                "| {size} | {lights} | {} | {} | {} | {} | {} | {} | {:.2} |",
-                f(row.frame),
-                f(row.gbuffer),
-                f(row.ambient),
-                f(row.shadow),
-                f(row.lighting),
-                f(row.tonemap),
-                row.lighting.median / lights.max(1) as f64
-            );
-        }
+    let configs: Vec<(u32, u32)> = args
+        .size
+        .iter()
+        .flat_map(|&s| args.lights.iter().map(move |&l| (s, l)))
+        .collect();
+    let progress =
+        indicatif::ProgressBar::new(configs.len() as u64 * 2 + if args.objects { 4 } else { 0 });
+    progress.set_style(
+        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} {msg}")
+            .expect("a valid template"),
+    );
+    let mut rows = Vec::new();
+    for &(size, lights) in &configs {
+        progress.set_message(format!("{size}² with {lights} lights"));
+        let view = bench::view_with(&scene, size, lights);
+        let row = bench::measure(hr.renderer(), &gpu, &view, args.frames)?;
+        progress.inc(1);
+        hr.renderer().set_floor(true);
+        let floor = bench::measure(hr.renderer(), &gpu, &view, args.frames);
+        hr.renderer().set_floor(false);
+        progress.inc(1);
+        rows.push((row, floor?));
     }
+    let mut objects = None;
     if args.objects {
         let size = args.size[0];
         let lights = 5;
-        let mut per_light = |scene: &Scene| -> Result<f64> {
+        let mut per_light = |scene: &Scene, scissor: bool| -> Result<f64> {
+            hr.renderer().set_object_scissor(scissor);
             let gpu = hr.renderer().upload(scene)?;
             let view = bench::view_with(scene, size, lights);
-            Ok(bench::measure(hr.renderer(), &gpu, &view, args.frames)?
+            let ms = bench::measure(hr.renderer(), &gpu, &view, args.frames)?
                 .lighting
                 .median
-                / lights as f64)
+                / lights as f64;
+            progress.inc(1);
+            Ok(ms)
         };
-        let full = per_light(&bench::tiles_scene(1, 1.0, false))?;
-        let one = per_light(&bench::tiles_scene(6, 0.4, false))?;
-        let many = per_light(&bench::tiles_scene(6, 0.4, true))?;
-        hr.renderer().set_object_scissor(false);
-        let unscissored = {
-            let scene = bench::tiles_scene(6, 0.4, true);
-            let gpu = hr.renderer().upload(&scene)?;
-            let view = bench::view_with(&scene, size, lights);
-            bench::measure(hr.renderer(), &gpu, &view, args.frames)?
-                .lighting
-                .median
-                / lights as f64
-        };
+        let full = per_light(&bench::tiles_scene(1, 1.0, false), true)?;
+        let one = per_light(&bench::tiles_scene(6, 0.4, false), true)?;
+        let many = per_light(&bench::tiles_scene(6, 0.4, true), true)?;
+        let unscissored = per_light(&bench::tiles_scene(6, 0.4, true), false);
         hr.renderer().set_object_scissor(true);
+        objects = Some((size, full, one, many, unscissored?));
+    }
+    progress.finish_and_clear();
+
+    if args.csv {
+        println!("size,lights,frame_ms,frame_min,frame_max,gbuffer_ms,ambient_ms,shadow_ms,lighting_ms,tonemap_ms,floor_lighting_ms,lighting_over_floor");
+        for (r, f) in &rows {
+            println!(
+                "{},{},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3}",
+                r.size,
+                r.lights,
+                r.frame.median,
+                r.frame.min,
+                r.frame.max,
+                r.gbuffer.median,
+                r.ambient.median,
+                r.shadow.median,
+                r.lighting.median,
+                r.tonemap.median,
+                f.lighting.median,
+                r.lighting.median / f.lighting.median
+            );
+        }
+    } else {
+        println!(
+            "# pbr-gl bench: {ctx}, {cores} CPU threads, {} frames each",
+            args.frames
+        );
+        println!("# times in ms, median [min-max]; \"floor\": the same passes reading the same textures without the shading math");
+        println!("| size | lights | frame | G-buffer | ambient | shadow | lighting | tone map | floor (lighting) | lighting / floor |");
+        println!("|---|---|---|---|---|---|---|---|---|---|");
+        let f = |s: bench::Stat| format!("{:.2} [{:.2}-{:.2}]", s.median, s.min, s.max);
+        for (r, fl) in &rows {
+            println!(
+                "| {} | {} | {} | {} | {} | {} | {} | {} | {:.2} | {:.2} |",
+                r.size,
+                r.lights,
+                f(r.frame),
+                f(r.gbuffer),
+                f(r.ambient),
+                f(r.shadow),
+                f(r.lighting),
+                f(r.tonemap),
+                fl.lighting.median,
+                r.lighting.median / fl.lighting.median
+            );
+        }
+        println!();
+        for &size in &args.size {
+            let pts: Vec<(f64, f64)> = rows
+                .iter()
+                .filter(|(r, _)| r.size == size)
+                .map(|(r, _)| (r.lights as f64, r.frame.median))
+                .collect();
+            println!("per-light slope at {size}²: {:.2} ms per light (least squares over the frame medians)", bench::slope(&pts));
+        }
+    }
+    if let Some((size, full, one, many, unscissored)) = objects {
         println!();
         println!("# objects at {size}², lighting ms per light (median):");
         println!("| scene | ms | vs one object |");
@@ -351,6 +425,32 @@ fn bench(args: BenchArgs) -> Result<()> {
             36.0 * full,
             36.0 * full / one
         );
+        println!(
+            "40% coverage: shading time falls by {:.0}% against the full screen (ideal 60%)",
+            100.0 * (1.0 - one / full)
+        );
+    }
+    if let Some(p) = &args.plot {
+        let series: Vec<(String, Vec<(f64, f64)>)> = args
+            .size
+            .iter()
+            .map(|&size| {
+                let pts = rows
+                    .iter()
+                    .filter(|(r, _)| r.size == size)
+                    .map(|(r, _)| (r.lights as f64, r.frame.median))
+                    .collect();
+                (format!("{size}²"), pts)
+            })
+            .collect();
+        let svg = bench::svg_plot(
+            &format!("pbr-gl frame time, {ctx}"),
+            "lights",
+            "frame time (ms, median)",
+            &series,
+        );
+        pbr_gl::output::write_atomic(p, svg.as_bytes())?;
+        log::info!("wrote {}", p.display());
     }
     Ok(())
 }

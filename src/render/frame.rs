@@ -130,6 +130,12 @@ impl Renderer {
         self.lighting.scissor = on;
     }
 
+    /// Makes the lighting passes draw the bench's floor — the same texture reads and blending,
+    /// none of the shading math — instead of the lighting (`pbr-gl bench`).
+    pub fn set_floor(&mut self, on: bool) {
+        self.lighting.floor = on;
+    }
+
     /// The GL handle.
     pub fn gl(&self) -> &Gl {
         &self.gl

@@ -41,6 +41,9 @@ pub struct LightingPass {
     framebuffer: Framebuffer,
     /// Scissor each object's draw to its screen rectangle (on by default; off only to measure).
     pub scissor: bool,
+    /// Draw the bench's floor (same reads, no shading math) instead of the lighting.
+    pub floor: bool,
+    floor_program: Program,
 }
 
 impl LightingPass {
@@ -49,6 +52,18 @@ impl LightingPass {
     pub fn new(gl: &Gl, shaders: &Shaders, gbuffer: &GBuffer) -> Result<Self> {
         let (ambient, light) = Self::compile(gl, shaders)?;
         let (luminance, framebuffer) = Self::targets(gl, gbuffer)?;
+        let floor_program = shaders.program(gl, "fullscreen.vert", "floor.frag")?;
+        floor_program.bind();
+        for (name, u) in [
+            ("u_layer_a", unit::LAYER_A),
+            ("u_layer_b", unit::LAYER_B),
+            ("u_albedo", unit::ALBEDO),
+            ("u_metalness", unit::METALNESS),
+            ("u_roughness", unit::ROUGHNESS),
+            ("u_shadow_map", unit::SHADOW),
+        ] {
+            floor_program.set_i32(name, u as i32);
+        }
         Ok(LightingPass {
             gl: gl.clone(),
             ambient,
@@ -56,6 +71,8 @@ impl LightingPass {
             luminance,
             framebuffer,
             scissor: true,
+            floor: false,
+            floor_program,
         })
     }
 
@@ -202,6 +219,12 @@ impl LightingPass {
                 if let Some(c) = shadow.cube {
                     c.bind(unit::SHADOW_CUBE);
                 }
+            }
+        }
+        if self.floor {
+            self.floor_program.bind();
+            if let Some(m) = shadow.map {
+                m.bind(unit::SHADOW);
             }
         }
         for (i, object) in frame.scene.objects.iter().enumerate() {

@@ -59,6 +59,7 @@ impl Shaders {
                 "shadow_cube.frag",
                 "ambient.frag",
                 "lighting.frag",
+                "floor.frag",
                 "inspect.frag",
                 "tonemap.frag",
             ],

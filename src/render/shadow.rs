@@ -146,6 +146,27 @@ pub fn cube_faces(p: Vec3, near: f32, far: f32) -> [Mat4; 6] {
     ]
 }
 
+/// Whether the box `(lo, hi)` may be seen through `view_projection`: false only when all its
+/// corners lie beyond one of the six clip planes (a conservative test).
+pub fn in_frustum(view_projection: &Mat4, (lo, hi): (Vec3, Vec3)) -> bool {
+    let corners: Vec<glam::Vec4> = (0..8)
+        .map(|i| {
+            let c = Vec3::new(
+                if i & 1 == 0 { lo.x } else { hi.x },
+                if i & 2 == 0 { lo.y } else { hi.y },
+                if i & 4 == 0 { lo.z } else { hi.z },
+            );
+            *view_projection * c.extend(1.0)
+        })
+        .collect();
+    for axis in 0..3 {
+        if corners.iter().all(|c| c[axis] > c.w) || corners.iter().all(|c| c[axis] < -c.w) {
+            return false;
+        }
+    }
+    true
+}
+
 struct Map2D {
     depth: Texture,
     framebuffer: Framebuffer,
@@ -249,12 +270,20 @@ impl ShadowPass {
         }
     }
 
-    fn draw_objects(&self, program: &Program, scene: &GpuScene, view_projection: &Mat4) {
+    /// Draws the objects whose bounds reach into the frustum of `view_projection`; returns
+    /// how many were drawn.
+    fn draw_objects(&self, program: &Program, scene: &GpuScene, view_projection: &Mat4) -> usize {
         program.set_mat4("u_light_view_projection", view_projection);
+        let mut drawn = 0;
         for object in &scene.objects {
+            if !in_frustum(view_projection, object.bounds) {
+                continue;
+            }
             program.set_mat4("u_model", &object.model);
             object.mesh.draw();
+            drawn += 1;
         }
+        drawn
     }
 
     /// Renders the shadow map(s) of one light: depth of the faces left by `settings.cull`, with
@@ -364,6 +393,37 @@ mod tests {
         let mut off = light;
         off.shadow = false;
         assert_eq!(plan(&off, Vec3::ZERO, 2.0), ShadowProjection::None);
+    }
+
+    #[test]
+    fn frustum_test_keeps_what_is_inside_and_drops_what_is_behind() {
+        let light = Light::spot(
+            Vec3::new(0.0, 5.0, 0.0),
+            Vec3::NEG_Y,
+            10.0,
+            15.0,
+            Vec3::ONE,
+            1.0,
+        );
+        let ShadowProjection::Map {
+            view_projection, ..
+        } = plan(&light, Vec3::ZERO, 3.0)
+        else {
+            panic!()
+        };
+        assert!(in_frustum(
+            &view_projection,
+            (Vec3::splat(-0.1), Vec3::splat(0.1))
+        ));
+        // Above the light, and far to the side: outside.
+        assert!(!in_frustum(
+            &view_projection,
+            (Vec3::new(-0.1, 6.0, -0.1), Vec3::new(0.1, 7.0, 0.1))
+        ));
+        assert!(!in_frustum(
+            &view_projection,
+            (Vec3::new(20.0, 0.0, 0.0), Vec3::new(21.0, 1.0, 1.0))
+        ));
     }
 
     #[test]

@@ -609,8 +609,14 @@ mod tests {
                 if face.length() < 1e-6 {
                     continue;
                 }
-                let n = v3(m.normals[f[0] as usize]) + v3(m.normals[f[1] as usize]) + v3(m.normals[f[2] as usize]);
-                assert!(face.dot(n) > 0.0, "{}: face {f:?} {a} {b} {c} is wound against its normals {n}", m.name.display());
+                let n = v3(m.normals[f[0] as usize])
+                    + v3(m.normals[f[1] as usize])
+                    + v3(m.normals[f[2] as usize]);
+                assert!(
+                    face.dot(n) > 0.0,
+                    "{}: face {f:?} {a} {b} {c} is wound against its normals {n}",
+                    m.name.display()
+                );
                 checked += 1;
             }
             assert!(checked > 0);
