@@ -32,24 +32,7 @@ out vec4 o_luminance;
 
 #include "brdf.glsl"
 #include "material.glsl"
-
-// A Poisson disk of 16 points in the unit disk (minimum distance ~0.33).
-const vec2 POISSON[16] = vec2[](
-    vec2(-0.94201624, -0.39906216), vec2(0.94558609, -0.76890725),
-    vec2(-0.09418410, -0.92938870), vec2(0.34495938, 0.29387760),
-    vec2(-0.91588581, 0.45771432), vec2(-0.81544232, -0.87912464),
-    vec2(-0.38277543, 0.27676845), vec2(0.97484398, 0.75648379),
-    vec2(0.44323325, -0.97511554), vec2(0.53742981, -0.47373420),
-    vec2(-0.26496911, -0.41893023), vec2(0.79197514, 0.19090188),
-    vec2(-0.24188840, 0.99706507), vec2(-0.81409955, 0.91437590),
-    vec2(0.19984126, 0.78641367), vec2(0.14383161, -0.14100790));
-
-// Per-pixel rotation of the disk, so that the taps' pattern becomes noise instead of banding.
-mat2 disk_rotation() {
-    float a = 6.2831853 * fract(sin(dot(gl_FragCoord.xy, vec2(12.9898, 78.233))) * 43758.5453);
-    float c = cos(a), s = sin(a);
-    return mat2(c, s, -s, c);
-}
+#include "lights.glsl"
 
 // 1 where the light reaches P, 0 in shadow. One bilinear hardware comparison gives a 2x2 PCF
 // edge; with u_filter_taps > 1, the comparisons of a rotated Poisson disk are averaged.
@@ -68,7 +51,7 @@ float shadow_visibility(vec3 P) {
         vec3 b = cross(n, t);
         float r = taps > 1 ? u_filter_radius * 2.0 * u_shadow_texel : 0.0;
         for (int i = 0; i < taps; i++) {
-            vec2 o = rot * POISSON[i % 16] * r * (i < 16 ? 1.0 : 0.5);
+            vec2 o = poisson_tap(i, rot, r);
             sum += texture(u_shadow_cube, vec4(n + t * o.x + b * o.y, ref));
         }
         return sum / float(taps);
@@ -79,7 +62,7 @@ float shadow_visibility(vec3 P) {
     if (tc.z >= 1.0) return 1.0;
     if (taps == 1) return texture(u_shadow_map, tc);
     for (int i = 0; i < taps; i++) {
-        vec2 o = rot * POISSON[i % 16] * u_filter_radius * u_shadow_texel * (i < 16 ? 1.0 : 0.5);
+        vec2 o = poisson_tap(i, rot, u_filter_radius * u_shadow_texel);
         sum += texture(u_shadow_map, vec3(tc.xy + o, tc.z));
     }
     return sum / float(taps);
@@ -99,22 +82,8 @@ void main() {
 
     vec3 V = normalize(u_camera_position - P);
     vec3 L;
-    vec3 radiance;
-    if (u_light_kind == 2) {
-        // Directional: parallel light, no falloff; the colour is an irradiance.
-        L = -u_light_direction;
-        radiance = u_light_color;
-    } else {
-        // Point and spot: radiance falls off with the inverse square of the distance.
-        vec3 to_light = u_light_position - P;
-        float distance2 = dot(to_light, to_light);
-        L = to_light * inversesqrt(distance2);
-        radiance = u_light_color / distance2;
-        if (u_light_kind == 1) {
-            // Spot: full inside the inner cone, nothing outside the outer, smooth between.
-            radiance *= smoothstep(u_spot_cos.x, u_spot_cos.y, dot(-L, u_light_direction));
-        }
-    }
+    vec3 radiance = incident_radiance(u_light_kind, u_light_position, u_light_direction,
+                                      u_spot_cos, u_light_color, P, L);
 
     vec3 Lo = surface_shading(N, V, L, albedo, metalness, roughness) * radiance;
     o_luminance = vec4(Lo * shadow_visibility(P), 1.0);

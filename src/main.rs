@@ -3,7 +3,7 @@
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
 use pbr_gl::render::Inspect;
-use pbr_gl::scene::{OrbitRig, ShadowCull, ShadowFilter};
+use pbr_gl::scene::{LightingMode, OrbitRig, ShadowCull, ShadowFilter};
 use pbr_gl::{DeviceChoice, Gamma, HeadlessRenderer, Scene, View};
 use std::path::{Path, PathBuf};
 
@@ -74,6 +74,9 @@ struct SceneArgs {
     /// Shadow filter: hardware (2x2 comparison) or poisson[:TAPS[:RADIUS]] (e.g. poisson:16:2).
     #[arg(long, value_parser = parse_filter)]
     shadow_filter: Option<ShadowFilter>,
+    /// Lighting: per-light (the paper's passes) or single-pass (one loop over up to 16 lights).
+    #[arg(long, value_parser = ["per-light", "single-pass"])]
+    lighting: Option<String>,
 }
 
 fn parse_bias(s: &str) -> Result<(f32, f32), String> {
@@ -99,7 +102,7 @@ fn parse_filter(s: &str) -> Result<ShadowFilter, String> {
             let radius: f32 = parts
                 .next()
                 .map_or(Ok(1.5), |r| r.parse().map_err(|_| bad()))?;
-            if !(1..=32).contains(&taps) || !(radius > 0.0) || parts.next().is_some() {
+            if !(1..=32).contains(&taps) || radius.is_nan() || radius <= 0.0 || parts.next().is_some() {
                 return Err(bad());
             }
             Ok(ShadowFilter::Poisson { taps, radius })
@@ -157,6 +160,13 @@ impl SceneArgs {
         }
         if let Some(f) = self.shadow_filter {
             shadow.filter = f;
+        }
+        if let Some(m) = &self.lighting {
+            scene.render.lighting = if m == "single-pass" {
+                LightingMode::SinglePass
+            } else {
+                LightingMode::PerLight
+            };
         }
         if let Some(n) = self.lights {
             match (&mut scene.orbit, n) {
@@ -326,7 +336,11 @@ fn bench(args: BenchArgs) -> Result<()> {
         let floor = bench::measure(hr.renderer(), &gpu, &view, args.frames);
         hr.renderer().set_floor(false);
         progress.inc(1);
-        rows.push((row, floor?));
+        let mut looped = view.clone();
+        looped.settings.lighting = LightingMode::SinglePass;
+        let single = bench::measure(hr.renderer(), &gpu, &looped, args.frames)?;
+        progress.inc(1);
+        rows.push((row, floor?, single));
     }
     let mut objects = None;
     if args.objects {
@@ -353,10 +367,10 @@ fn bench(args: BenchArgs) -> Result<()> {
     progress.finish_and_clear();
 
     if args.csv {
-        println!("size,lights,frame_ms,frame_min,frame_max,gbuffer_ms,ambient_ms,shadow_ms,lighting_ms,tonemap_ms,floor_lighting_ms,lighting_over_floor");
-        for (r, f) in &rows {
+        println!("size,lights,frame_ms,frame_min,frame_max,gbuffer_ms,ambient_ms,shadow_ms,lighting_ms,tonemap_ms,floor_lighting_ms,lighting_over_floor,single_pass_frame_ms,single_pass_shadow_ms,single_pass_lighting_ms");
+        for (r, f, sp) in &rows {
             println!(
-                "{},{},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3}",
+                "{},{},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3}",
                 r.size,
                 r.lights,
                 r.frame.median,
@@ -368,7 +382,10 @@ fn bench(args: BenchArgs) -> Result<()> {
                 r.lighting.median,
                 r.tonemap.median,
                 f.lighting.median,
-                r.lighting.median / f.lighting.median
+                r.lighting.median / f.lighting.median,
+                sp.frame.median,
+                sp.shadow.median,
+                sp.lighting.median
             );
         }
     } else {
@@ -380,7 +397,7 @@ fn bench(args: BenchArgs) -> Result<()> {
         println!("| size | lights | frame | G-buffer | ambient | shadow | lighting | tone map | floor (lighting) | lighting / floor |");
         println!("|---|---|---|---|---|---|---|---|---|---|");
         let f = |s: bench::Stat| format!("{:.2} [{:.2}-{:.2}]", s.median, s.min, s.max);
-        for (r, fl) in &rows {
+        for (r, fl, _) in &rows {
             println!(
                 "| {} | {} | {} | {} | {} | {} | {} | {} | {:.2} | {:.2} |",
                 r.size,
@@ -396,11 +413,28 @@ fn bench(args: BenchArgs) -> Result<()> {
             );
         }
         println!();
+        println!("# the paper's per-light passes against the single-pass loop (same luminance), medians in ms");
+        println!("| size | lights | per-light frame | single-pass frame | frame speed-up | per-light lighting | single-pass lighting | lighting speed-up |");
+        println!("|---|---|---|---|---|---|---|---|");
+        for (r, _, sp) in &rows {
+            println!(
+                "| {} | {} | {:.2} | {:.2} | {:.2}x | {:.2} | {:.2} | {:.2}x |",
+                r.size,
+                r.lights,
+                r.frame.median,
+                sp.frame.median,
+                r.frame.median / sp.frame.median,
+                r.lighting.median,
+                sp.lighting.median,
+                r.lighting.median / sp.lighting.median
+            );
+        }
+        println!();
         for &size in &args.size {
             let pts: Vec<(f64, f64)> = rows
                 .iter()
-                .filter(|(r, _)| r.size == size)
-                .map(|(r, _)| (r.lights as f64, r.frame.median))
+                .filter(|(r, _, _)| r.size == size)
+                .map(|(r, _, _)| (r.lights as f64, r.frame.median))
                 .collect();
             println!("per-light slope at {size}²: {:.2} ms per light (least squares over the frame medians)", bench::slope(&pts));
         }
@@ -431,18 +465,26 @@ fn bench(args: BenchArgs) -> Result<()> {
         );
     }
     if let Some(p) = &args.plot {
-        let series: Vec<(String, Vec<(f64, f64)>)> = args
-            .size
-            .iter()
-            .map(|&size| {
-                let pts = rows
-                    .iter()
-                    .filter(|(r, _)| r.size == size)
-                    .map(|(r, _)| (r.lights as f64, r.frame.median))
-                    .collect();
-                (format!("{size}²"), pts)
-            })
-            .collect();
+        let mut series: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
+        for &size in &args.size {
+            let of = |single: bool| {
+                rows.iter()
+                    .filter(|(r, _, _)| r.size == size)
+                    .map(|(r, _, sp)| {
+                        (
+                            r.lights as f64,
+                            if single {
+                                sp.frame.median
+                            } else {
+                                r.frame.median
+                            },
+                        )
+                    })
+                    .collect()
+            };
+            series.push((format!("{size}², per light"), of(false)));
+            series.push((format!("{size}², single pass"), of(true)));
+        }
         let svg = bench::svg_plot(
             &format!("pbr-gl frame time, {ctx}"),
             "lights",

@@ -297,6 +297,73 @@ fn fifty_shadowed_lights_of_all_kinds_add_up() {
 }
 
 #[test]
+fn the_single_pass_mode_gives_the_per_light_luminance() {
+    use pbr_gl::scene::{LightingMode, ShadowFilter};
+    let mut scene = Scene::default_scene().unwrap();
+    scene.render.width = 64;
+    scene.render.height = 64;
+    let mut lights = scene.lights_at(0.0);
+    // Beyond the rig: more than one batch of 16, spot, directional, an unshadowed light, a cube-map light.
+    for i in 0..14 {
+        let t = i as f32;
+        let pos = Vec3::new(5.0 * (t * 0.9).cos(), 3.0 + t * 0.2, 5.0 * (t * 0.9).sin());
+        lights.push(Light::spot(
+            pos,
+            -pos,
+            15.0,
+            30.0,
+            Vec3::new(1.0, 0.8, 0.6),
+            15.0,
+        ));
+    }
+    lights.push(Light::directional(
+        Vec3::new(-1.0, -2.0, -0.5),
+        Vec3::new(0.6, 0.7, 1.0),
+        0.3,
+    ));
+    let mut unshadowed = Light::point(Vec3::new(0.0, 4.0, 3.0), Vec3::ONE, 10.0);
+    unshadowed.shadow = false;
+    lights.push(unshadowed);
+    lights.push(Light::point(Vec3::new(0.0, 0.8, 0.0), Vec3::ONE, 3.0)); // inside: cube map
+    assert!(lights.len() > 16);
+    let mut r = renderer();
+    let gpu = r.renderer().upload(&scene).unwrap();
+    for filter in [
+        ShadowFilter::Hardware,
+        ShadowFilter::Poisson {
+            taps: 8,
+            radius: 1.5,
+        },
+    ] {
+        let mut settings = scene.render;
+        settings.shadow.filter = filter;
+        let mut render = |mode| {
+            settings.lighting = mode;
+            let view = View {
+                camera: scene.camera,
+                settings,
+                lights: lights.clone(),
+            };
+            r.renderer().render(&gpu, &view).unwrap().luminance
+        };
+        let per_light = render(LightingMode::PerLight);
+        let single = render(LightingMode::SinglePass);
+        let mut worst = 0.0f32;
+        for (i, (a, b)) in per_light.as_raw().iter().zip(single.as_raw()).enumerate() {
+            if i % 4 == 3 {
+                continue; // alpha counts passes, which differ
+            }
+            assert!(
+                (a - b).abs() <= 1e-5 * a.abs() + 1e-6,
+                "{filter:?} component {i}: {a} vs {b}"
+            );
+            worst = worst.max((a - b).abs() / a.abs().max(1e-6));
+        }
+        eprintln!("{filter:?}: worst relative difference {worst:.2e}");
+    }
+}
+
+#[test]
 fn two_hundred_frames_create_no_gl_objects() {
     use glow::HasContext;
     let mut s = empty_scene(32);

@@ -101,6 +101,38 @@ impl Framebuffer {
         }
     }
 
+    /// A depth-only framebuffer on one layer of a depth array texture.
+    pub fn array_layer(gl: &Gl, array: &Texture, layer: u32) -> Result<Self> {
+        // SAFETY: object creation and attachment of a texture that outlives this call.
+        unsafe {
+            let raw = gl.create_framebuffer().map_err(Error::Gl)?;
+            let fb = Framebuffer {
+                gl: gl.clone(),
+                raw,
+                width: array.width(),
+                height: array.height(),
+            };
+            gl.bind_framebuffer(glow::FRAMEBUFFER, Some(raw));
+            gl.framebuffer_texture_layer(
+                glow::FRAMEBUFFER,
+                glow::DEPTH_ATTACHMENT,
+                Some(array.raw()),
+                0,
+                layer as i32,
+            );
+            gl.draw_buffer(glow::NONE);
+            gl.read_buffer(glow::NONE);
+            let status = gl.check_framebuffer_status(glow::FRAMEBUFFER);
+            gl.bind_framebuffer(glow::FRAMEBUFFER, None);
+            if status != glow::FRAMEBUFFER_COMPLETE {
+                return Err(Error::Gl(format!(
+                    "shadow array framebuffer incomplete (0x{status:04x})"
+                )));
+            }
+            Ok(fb)
+        }
+    }
+
     /// Binds this framebuffer for drawing and sets the viewport to its size.
     pub fn bind(&self) {
         // SAFETY: binding an object we own.

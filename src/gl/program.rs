@@ -200,6 +200,27 @@ impl Program {
         }
     }
 
+    /// Sets a `mat4[]` uniform of the bound program (`name` is the array's, e.g. `u_vp`; GL
+    /// reports array locations as `u_vp[0]`).
+    pub fn set_mat4_array(&self, name: &'static str, m: &[glam::Mat4]) {
+        let data: Vec<f32> = m.iter().flat_map(|m| m.to_cols_array()).collect();
+        // SAFETY: as set_i32; the slice holds whole matrices.
+        unsafe {
+            self.gl
+                .uniform_matrix_4_f32_slice(self.location(name).as_ref(), false, &data)
+        }
+    }
+
+    /// Sets a `vec4[]` uniform of the bound program.
+    pub fn set_vec4_array(&self, name: &'static str, v: &[glam::Vec4]) {
+        let data: Vec<f32> = v.iter().flat_map(|v| v.to_array()).collect();
+        // SAFETY: as set_i32.
+        unsafe {
+            self.gl
+                .uniform_4_f32_slice(self.location(name).as_ref(), &data)
+        }
+    }
+
     /// Sets a `mat3` uniform of the bound program.
     pub fn set_mat3(&self, name: &'static str, m: &glam::Mat3) {
         // SAFETY: as set_i32.

@@ -159,6 +159,56 @@ impl Texture {
         }
     }
 
+    /// A `size`² x `layers` DEPTH_COMPONENT32F array, sampled with hardware comparison
+    /// (`sampler2DArrayShadow`, `LEQUAL`, bilinear) and a border of depth 1 (lit).
+    pub fn new_depth_array(gl: &Gl, size: u32, layers: u32) -> Result<Self> {
+        // SAFETY: object creation and allocation with no data.
+        unsafe {
+            let raw = gl.create_texture().map_err(Error::Gl)?;
+            let texture = Texture {
+                gl: gl.clone(),
+                raw,
+                desc: TextureDesc::target(
+                    glow::DEPTH_COMPONENT32F,
+                    glow::DEPTH_COMPONENT,
+                    glow::FLOAT,
+                    size,
+                    size,
+                ),
+                target: glow::TEXTURE_2D_ARRAY,
+            };
+            let t = glow::TEXTURE_2D_ARRAY;
+            gl.bind_texture(t, Some(raw));
+            gl.tex_image_3d(
+                t,
+                0,
+                glow::DEPTH_COMPONENT32F as i32,
+                size as i32,
+                size as i32,
+                layers as i32,
+                0,
+                glow::DEPTH_COMPONENT,
+                glow::FLOAT,
+                glow::PixelUnpackData::Slice(None),
+            );
+            gl.tex_parameter_i32(
+                t,
+                glow::TEXTURE_COMPARE_MODE,
+                glow::COMPARE_REF_TO_TEXTURE as i32,
+            );
+            gl.tex_parameter_i32(t, glow::TEXTURE_COMPARE_FUNC, glow::LEQUAL as i32);
+            gl.tex_parameter_i32(t, glow::TEXTURE_MIN_FILTER, glow::LINEAR as i32);
+            gl.tex_parameter_i32(t, glow::TEXTURE_MAG_FILTER, glow::LINEAR as i32);
+            gl.tex_parameter_i32(t, glow::TEXTURE_WRAP_S, glow::CLAMP_TO_BORDER as i32);
+            gl.tex_parameter_i32(t, glow::TEXTURE_WRAP_T, glow::CLAMP_TO_BORDER as i32);
+            gl.tex_parameter_f32_slice(t, glow::TEXTURE_BORDER_COLOR, &[1.0, 1.0, 1.0, 1.0]);
+            gl.tex_parameter_i32(t, glow::TEXTURE_MAX_LEVEL, 0);
+            gl.bind_texture(t, None);
+            super::check_error(gl, "creating a shadow map array")?;
+            Ok(texture)
+        }
+    }
+
     /// The GL target: `TEXTURE_2D` or `TEXTURE_CUBE_MAP`.
     pub fn target(&self) -> u32 {
         self.target

@@ -3,13 +3,13 @@
 use super::gbuffer::GBufferPass;
 use super::inspect::{Inputs, Inspect, InspectPass};
 use super::lighting::LightingPass;
-use super::lighting::{LightFrame, LightShadow};
+use super::lighting::{LightFrame, LightShadow, LOOP_LIGHTS};
 use super::shadow::{plan, ShadowPass, ShadowProjection};
 use super::tonemap::TonemapPass;
 use super::{GpuScene, Shaders};
 use crate::error::{Error, Result};
 use crate::gl::{self, FullscreenTriangle, Gl};
-use crate::scene::{Camera, Light, RenderSettings, Scene};
+use crate::scene::{Camera, Light, LightingMode, RenderSettings, Scene};
 use glow::HasContext;
 
 /// What to render a [`GpuScene`] with: camera, settings and the lights of this frame.
@@ -114,11 +114,13 @@ impl Renderer {
         let gbuffer = GBufferPass::compile(&self.gl, shaders)?;
         let shadow = ShadowPass::compile(&self.gl, shaders)?;
         let lighting = LightingPass::compile(&self.gl, shaders)?;
+        let lighting_loop = LightingPass::compile_loop(&self.gl, shaders)?;
         let tonemap = TonemapPass::compile(&self.gl, shaders)?;
         let inspect = InspectPass::compile(&self.gl, shaders)?;
         self.gbuffer.set_program(gbuffer);
         self.shadow.set_programs(shadow);
         self.lighting.set_programs(lighting);
+        self.lighting.set_loop_program(lighting_loop);
         self.tonemap.set_program(tonemap);
         self.inspect.set_program(inspect);
         Ok(())
@@ -195,13 +197,71 @@ impl Renderer {
         self.lighting
             .draw_ambient(scene, g, s.ambient, &view_projection, &self.quad);
         lap(|t| &mut t.ambient, &mut times);
-        for light in &view.lights {
-            let projection = plan(light, scene.center, scene.radius);
+        let frame = LightFrame {
+            scene,
+            gbuffer: g,
+            camera_position: view.camera.eye(),
+            view_projection,
+            quad: &self.quad,
+        };
+        let planned: Vec<(Light, ShadowProjection)> = view
+            .lights
+            .iter()
+            .map(|l| (*l, plan(l, scene.center, scene.radius)))
+            .collect();
+        let (looped, single): (Vec<_>, Vec<_>) = match s.lighting {
+            // Cube-map lights keep their own passes; the rest are looped over, 16 per pass.
+            LightingMode::SinglePass => planned
+                .into_iter()
+                .partition(|(_, p)| !matches!(p, ShadowProjection::Cube { .. })),
+            LightingMode::PerLight => (Vec::new(), planned),
+        };
+        if !looped.is_empty() {
+            // One map size for the whole array: the largest any of these lights asks for.
+            let size = looped
+                .iter()
+                .map(|(l, _)| l.shadow_map_size.unwrap_or(s.shadow.map_size))
+                .max()
+                .unwrap_or(s.shadow.map_size);
+            let layers = looped
+                .iter()
+                .filter(|(_, p)| matches!(p, ShadowProjection::Map { .. }))
+                .count();
+            self.shadow.array(size, layers.min(LOOP_LIGHTS) as u32)?;
+            for batch in looped.chunks(LOOP_LIGHTS) {
+                let mut lights = Vec::with_capacity(batch.len());
+                let mut layer = 0;
+                for (light, projection) in batch {
+                    let shadow = match projection {
+                        ShadowProjection::Map {
+                            view_projection, ..
+                        } => {
+                            self.shadow
+                                .draw_layer(scene, view_projection, layer, &s.shadow);
+                            layer += 1;
+                            Some((*view_projection, layer - 1))
+                        }
+                        _ => None,
+                    };
+                    lights.push((*light, shadow));
+                }
+                lap(|t| &mut t.shadow, &mut times);
+                self.lighting.draw_lights(
+                    &frame,
+                    &lights,
+                    self.shadow.array_ref(),
+                    &s.shadow,
+                    size,
+                );
+                lap(|t| &mut t.lighting, &mut times);
+            }
+        }
+        for (light, projection) in &single {
             let size = light.shadow_map_size.unwrap_or(s.shadow.map_size);
-            self.shadow.draw(scene, &projection, size, &s.shadow)?;
+            self.shadow.draw(scene, projection, size, &s.shadow)?;
             lap(|t| &mut t.shadow, &mut times);
             let shadow = LightShadow {
-                projection,
+                projection: *projection,
                 map: matches!(projection, ShadowProjection::Map { .. })
                     .then(|| self.shadow.map_ref(size))
                     .flatten(),
@@ -210,13 +270,6 @@ impl Renderer {
                     .flatten(),
                 size,
                 settings: s.shadow,
-            };
-            let frame = LightFrame {
-                scene,
-                gbuffer: g,
-                camera_position: view.camera.eye(),
-                view_projection,
-                quad: &self.quad,
             };
             self.lighting.draw_light(&frame, light, &shadow);
             lap(|t| &mut t.lighting, &mut times);

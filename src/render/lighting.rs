@@ -29,6 +29,7 @@ mod unit {
     pub const ROUGHNESS: u32 = 4;
     pub const SHADOW: u32 = 5;
     pub const SHADOW_CUBE: u32 = 6;
+    pub const SHADOW_ARRAY: u32 = 7;
 }
 
 /// The lighting pass: the ambient and per-light programs and the luminance buffer.
@@ -44,7 +45,11 @@ pub struct LightingPass {
     /// Draw the bench's floor (same reads, no shading math) instead of the lighting.
     pub floor: bool,
     floor_program: Program,
+    loop_program: Program,
 }
+
+/// Lights per pass of the single-pass mode (`MAX_LIGHTS` in lighting_loop.frag).
+pub const LOOP_LIGHTS: usize = 16;
 
 impl LightingPass {
     /// Compiles the programs and allocates a luminance buffer the size of `gbuffer`, sharing its
@@ -64,6 +69,7 @@ impl LightingPass {
         ] {
             floor_program.set_i32(name, u as i32);
         }
+        let loop_program = Self::compile_loop(gl, shaders)?;
         Ok(LightingPass {
             gl: gl.clone(),
             ambient,
@@ -73,7 +79,88 @@ impl LightingPass {
             scissor: true,
             floor: false,
             floor_program,
+            loop_program,
         })
+    }
+
+    /// Compiles the single-pass mode's program.
+    pub fn compile_loop(gl: &Gl, shaders: &Shaders) -> Result<Program> {
+        let p = shaders.program(gl, "fullscreen.vert", "lighting_loop.frag")?;
+        p.bind();
+        p.set_i32("u_layer_a", unit::LAYER_A as i32);
+        p.set_i32("u_layer_b", unit::LAYER_B as i32);
+        p.set_i32("u_albedo", unit::ALBEDO as i32);
+        p.set_i32("u_metalness", unit::METALNESS as i32);
+        p.set_i32("u_roughness", unit::ROUGHNESS as i32);
+        p.set_i32("u_shadow_maps", unit::SHADOW_ARRAY as i32);
+        Ok(p)
+    }
+
+    /// Replaces the single-pass program (shader reloading).
+    pub fn set_loop_program(&mut self, p: Program) {
+        self.loop_program = p;
+    }
+
+    /// Adds up to [`LOOP_LIGHTS`] lights in one pass per object. Each light comes with its
+    /// shadow: a layer of `array` seen through its view-projection, or none.
+    pub fn draw_lights(
+        &self,
+        frame: &LightFrame,
+        lights: &[(Light, Option<(Mat4, usize)>)],
+        array: Option<&Texture>,
+        settings: &ShadowSettings,
+        size: u32,
+    ) {
+        assert!(lights.len() <= LOOP_LIGHTS);
+        self.framebuffer.bind();
+        frame.gbuffer.layer_a.bind(unit::LAYER_A);
+        frame.gbuffer.layer_b.bind(unit::LAYER_B);
+        if let Some(a) = array {
+            a.bind(unit::SHADOW_ARRAY);
+        }
+        let p = &self.loop_program;
+        p.bind();
+        p.set_vec3("u_camera_position", frame.camera_position);
+        p.set_i32("u_count", lights.len() as i32);
+        let mut vp = [Mat4::IDENTITY; LOOP_LIGHTS];
+        let mut position_kind = [glam::Vec4::ZERO; LOOP_LIGHTS];
+        let mut direction_layer = [glam::Vec4::ZERO; LOOP_LIGHTS];
+        let mut color_cos = [glam::Vec4::ZERO; LOOP_LIGHTS];
+        let mut cos_inner = [glam::Vec4::ZERO; LOOP_LIGHTS];
+        for (i, (light, shadow)) in lights.iter().enumerate() {
+            let (kind, direction, cos) = light_params(light);
+            position_kind[i] = light.position.extend(kind as f32);
+            let layer = shadow.map_or(-1.0, |(_, l)| l as f32);
+            direction_layer[i] = direction.extend(layer);
+            color_cos[i] = (light.color * light.intensity).extend(cos.x);
+            cos_inner[i] = glam::Vec4::new(cos.y, 0.0, 0.0, 0.0);
+            if let Some((m, _)) = shadow {
+                vp[i] = *m;
+            }
+        }
+        p.set_mat4_array("u_vp", &vp);
+        p.set_vec4_array("u_position_kind", &position_kind);
+        p.set_vec4_array("u_direction_layer", &direction_layer);
+        p.set_vec4_array("u_color_cos", &color_cos);
+        p.set_vec4_array("u_cos_inner", &cos_inner);
+        let (taps, radius) = match settings.filter {
+            ShadowFilter::Hardware => (1, 0.0),
+            ShadowFilter::Poisson { taps, radius } => (taps as i32, radius),
+        };
+        p.set_i32("u_filter_taps", taps);
+        p.set_f32("u_filter_radius", radius);
+        p.set_f32("u_shadow_texel", 1.0 / size as f32);
+        for (i, object) in frame.scene.objects.iter().enumerate() {
+            DrawState {
+                blend: Blend::Additive,
+                stencil: StencilTest::Equal(i as u8 + 1),
+                scissor: self.scissor_rect(object, &frame.view_projection),
+                ..Default::default()
+            }
+            .apply(&self.gl);
+            bind_maps(object);
+            frame.quad.draw();
+        }
     }
 
     /// Compiles the pass's two programs: (ambient, per light).
@@ -282,6 +369,23 @@ impl LightingPass {
             self.luminance.width(),
             self.luminance.height(),
         )
+    }
+}
+
+/// (kind code, direction, (cos outer, cos inner)) as the shaders take them.
+fn light_params(light: &Light) -> (i32, Vec3, Vec2) {
+    match light.kind {
+        LightKind::Point => (0, Vec3::ZERO, Vec2::ZERO),
+        LightKind::Spot {
+            direction,
+            inner_deg,
+            outer_deg,
+        } => (
+            1,
+            direction,
+            Vec2::new(outer_deg.to_radians().cos(), inner_deg.to_radians().cos()),
+        ),
+        LightKind::Directional { direction } => (2, direction, Vec2::ZERO),
     }
 }
 

@@ -43,7 +43,7 @@ macro_rules! builtin {
 
 impl Shaders {
     /// Files that other files `#include`.
-    pub const LIBRARY: [&'static str; 2] = ["brdf.glsl", "material.glsl"];
+    pub const LIBRARY: [&'static str; 3] = ["brdf.glsl", "material.glsl", "lights.glsl"];
 
     /// The sources compiled into the binary.
     pub fn builtin() -> Self {
@@ -51,6 +51,7 @@ impl Shaders {
             files: builtin![
                 "brdf.glsl",
                 "material.glsl",
+                "lights.glsl",
                 "fullscreen.vert",
                 "gbuffer.vert",
                 "gbuffer.frag",
@@ -60,6 +61,7 @@ impl Shaders {
                 "ambient.frag",
                 "lighting.frag",
                 "floor.frag",
+                "lighting_loop.frag",
                 "inspect.frag",
                 "tonemap.frag",
             ],

@@ -177,6 +177,13 @@ struct MapCube {
     faces: Vec<Framebuffer>,
 }
 
+/// All the 2D maps of a single-pass frame, one per layer.
+struct MapArray {
+    size: u32,
+    depth: Texture,
+    layers: Vec<Framebuffer>,
+}
+
 /// The shadow pass: its programs and its maps, one per size in use (made once, reused).
 pub struct ShadowPass {
     gl: Gl,
@@ -184,6 +191,7 @@ pub struct ShadowPass {
     cube_program: Program,
     maps: HashMap<u32, Map2D>,
     cubes: HashMap<u32, MapCube>,
+    array: Option<MapArray>,
 }
 
 impl ShadowPass {
@@ -196,6 +204,7 @@ impl ShadowPass {
             cube_program,
             maps: HashMap::new(),
             cubes: HashMap::new(),
+            array: None,
         })
     }
 
@@ -284,6 +293,63 @@ impl ShadowPass {
             drawn += 1;
         }
         drawn
+    }
+
+    /// The single-pass mode's array of `layers` maps of `size`; remade only when it must grow
+    /// or change size.
+    pub fn array(&mut self, size: u32, layers: u32) -> Result<&Texture> {
+        let fits = self
+            .array
+            .as_ref()
+            .is_some_and(|a| a.size == size && a.layers.len() as u32 >= layers);
+        if !fits {
+            let layers = layers.max(1);
+            let depth = Texture::new_depth_array(&self.gl, size, layers)?;
+            let fbs = (0..layers)
+                .map(|l| Framebuffer::array_layer(&self.gl, &depth, l))
+                .collect::<Result<Vec<_>>>()?;
+            self.array = Some(MapArray {
+                size,
+                depth,
+                layers: fbs,
+            });
+        }
+        Ok(&self.array.as_ref().expect("made above").depth)
+    }
+
+    /// The array, if made.
+    pub fn array_ref(&self) -> Option<&Texture> {
+        self.array.as_ref().map(|a| &a.depth)
+    }
+
+    /// Renders one light's 2D map into `layer` of the array (made by [`ShadowPass::array`]).
+    pub fn draw_layer(
+        &mut self,
+        scene: &GpuScene,
+        view_projection: &Mat4,
+        layer: usize,
+        settings: &ShadowSettings,
+    ) {
+        let gl = self.gl.clone();
+        let Some(array) = self.array.as_ref() else {
+            return;
+        };
+        let fb = &array.layers[layer];
+        fb.bind();
+        crate::gl::prepare_clear(&gl);
+        // SAFETY: clearing the bound depth-only framebuffer; polygon offset reset below.
+        unsafe {
+            gl.clear_buffer_f32_slice(glow::DEPTH, 0, &[1.0]);
+            if settings.bias_constant != 0.0 || settings.bias_slope != 0.0 {
+                gl.enable(glow::POLYGON_OFFSET_FILL);
+                gl.polygon_offset(settings.bias_slope, settings.bias_constant);
+            }
+        }
+        Self::state(settings).apply(&gl);
+        self.program.bind();
+        self.draw_objects(&self.program, scene, view_projection);
+        // SAFETY: as above.
+        unsafe { gl.disable(glow::POLYGON_OFFSET_FILL) };
     }
 
     /// Renders the shadow map(s) of one light: depth of the faces left by `settings.cull`, with

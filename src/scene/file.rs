@@ -2,8 +2,8 @@
 //! The format is documented in `docs/scene-format.md`.
 
 use super::{
-    hex_color, Camera, Channels, ColorMap, Gamma, ImageData, Light, LightKind, Material, MeshData,
-    Object, OrbitRig, ScalarMap, Scene, ShadowCull, ShadowFilter, Transform,
+    hex_color, Camera, Channels, ColorMap, Gamma, ImageData, Light, LightKind, LightingMode,
+    Material, MeshData, Object, OrbitRig, ScalarMap, Scene, ShadowCull, ShadowFilter, Transform,
 };
 use crate::error::{Error, Result};
 use glam::Vec3;
@@ -122,6 +122,7 @@ struct RenderFile {
     shadow_filter: Option<Spanned<String>>,
     shadow_taps: Option<Spanned<u32>>,
     shadow_radius: Option<Positive>,
+    lighting: Option<Spanned<String>>,
 }
 
 #[derive(Deserialize)]
@@ -488,6 +489,18 @@ pub(crate) fn load_text(text: &str, name: &Path, src: &dyn Source) -> Result<Sce
         if let Some(b) = &r.shadow_bias {
             s.shadow.bias_constant = b.constant.unwrap_or(0.0);
             s.shadow.bias_slope = b.slope.unwrap_or(0.0);
+        }
+        if let Some(m) = &r.lighting {
+            s.lighting = match m.get_ref().as_str() {
+                "per-light" => LightingMode::PerLight,
+                "single-pass" => LightingMode::SinglePass,
+                other => {
+                    return Err(ctx.err_at(
+                        m.span(),
+                        format!("unknown lighting {other:?}: use \"per-light\" (the paper's) or \"single-pass\""),
+                    ))
+                }
+            };
         }
         let taps = match &r.shadow_taps {
             Some(t) if (1..=32).contains(t.get_ref()) => *t.get_ref(),

@@ -343,6 +343,17 @@ impl Default for ShadowSettings {
     }
 }
 
+/// How the lights' contributions are computed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LightingMode {
+    /// The paper's: per light a shadow pass and a lighting pass, added into the luminance buffer.
+    PerLight,
+    /// All the 2D shadow maps of up to 16 lights in one texture array, then one lighting pass that
+    /// loops over them, reading the G-buffer and the materials once. Cube-map lights still get
+    /// their own passes.
+    SinglePass,
+}
+
 /// Image size and the final pass's parameters.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RenderSettings {
@@ -358,6 +369,8 @@ pub struct RenderSettings {
     pub ambient: Vec3,
     /// Shadow maps: size, culling, bias, filter.
     pub shadow: ShadowSettings,
+    /// Per-light passes (the paper's) or the single-pass loop.
+    pub lighting: LightingMode,
 }
 
 impl Default for RenderSettings {
@@ -370,6 +383,7 @@ impl Default for RenderSettings {
             gamma: Gamma::Power(2.2),
             ambient: hex_color("4d479b").expect("valid hex"),
             shadow: ShadowSettings::default(),
+            lighting: LightingMode::PerLight,
         }
     }
 }
