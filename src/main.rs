@@ -102,7 +102,11 @@ fn parse_filter(s: &str) -> Result<ShadowFilter, String> {
             let radius: f32 = parts
                 .next()
                 .map_or(Ok(1.5), |r| r.parse().map_err(|_| bad()))?;
-            if !(1..=32).contains(&taps) || radius.is_nan() || radius <= 0.0 || parts.next().is_some() {
+            if !(1..=32).contains(&taps)
+                || radius.is_nan()
+                || radius <= 0.0
+                || parts.next().is_some()
+            {
                 return Err(bad());
             }
             Ok(ShadowFilter::Poisson { taps, radius })

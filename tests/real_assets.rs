@@ -187,3 +187,93 @@ fn every_malformed_obj_renders_or_fails_clearly() {
         "{rendered:?} / {refused:?}"
     );
 }
+
+/// Mean of luminance × sign(dx) and × sign(dy) over the disc of radius 0.07 around (cx, cy) on
+/// the board (world units, from the G-buffer): which way a dome is lit.
+fn lit_side(frame: &pbr_gl::Frame, layer_a: &image::Rgba32FImage, cx: f32, cy: f32) -> (f64, f64) {
+    let (mut gx, mut gy, mut n) = (0.0, 0.0, 0.0);
+    for (x, y, p) in layer_a.enumerate_pixels() {
+        let (dx, dy) = (p[0] - cx, p[1] - cy);
+        if dx * dx + dy * dy < 0.07 * 0.07 && p[2].abs() < 0.2 {
+            let l = frame.luminance.get_pixel(x, y)[1] as f64;
+            gx += l * dx.signum() as f64;
+            gy += l * dy.signum() as f64;
+            n += 1.0;
+        }
+    }
+    assert!(n > 100.0, "no pixels at ({cx}, {cy})");
+    (gx / n, gy / n)
+}
+
+/// The Khronos normal-tangent test board: each left cell is a dome of real geometry, each right
+/// cell a flat quad whose normal map draws the same dome, with its UVs rotated and mirrored in
+/// every way. Lit from the right, then from the top, every normal-mapped dome must be lit on the
+/// same side as its geometric twin — and with the map's green channel flipped (the DirectX
+/// convention, i.e. wrong tangent frames) none may pass both.
+#[test]
+fn normal_mapped_cells_are_lit_like_their_geometric_twins() {
+    let Some(shared) = shared_assets("normal_mapped_cells_are_lit_like_their_geometric_twins")
+    else {
+        return;
+    };
+    let board = shared.join("khronos-normal-tangent-test");
+    let dir = tempfile::tempdir().unwrap();
+    let flipped = dir.path().join("normal-flipped-green.png");
+    let mut map = image::open(board.join("normal.png")).unwrap().into_rgb8();
+    for p in map.pixels_mut() {
+        p[1] = 255 - p[1];
+    }
+    map.save(&flipped).unwrap();
+    let mut r = renderer();
+    let mut render = |normal: &Path, light: [f32; 3]| {
+        let toml = format!(
+            "[camera]\norbit = {{ theta = 90.0, phi = 0.0 }}\n[render]\nwidth = 512\nheight = 512\nambient = [0.0, 0.0, 0.0]\n\
+             [[light]]\nkind = \"directional\"\ndirection = {light:?}\nintensity = 3.0\nshadow = false\n\
+             [[object]]\nmesh = {:?}\nalbedo = [0.8, 0.8, 0.8]\nnormal = {:?}\nroughness = 0.8\n",
+            board.join("normal_tangent_test.obj").display().to_string(),
+            normal.display().to_string()
+        );
+        let scene = Scene::from_toml(&toml, "board.toml", ".").unwrap();
+        let frame = r.render(&scene, 0.0).unwrap();
+        let (layer_a, _) = r.renderer().read_gbuffer();
+        (frame, layer_a)
+    };
+    let (from_right, from_top) = ([-1.0, -0.15, -0.6], [-0.15, -1.0, -0.6]);
+    let good_x = render(&board.join("normal.png"), from_right);
+    let good_y = render(&board.join("normal.png"), from_top);
+    let bad_x = render(&flipped, from_right);
+    let bad_y = render(&flipped, from_top);
+    let mut caught = 0;
+    for cy in [-0.8f32, -0.4, 0.0, 0.4, 0.8] {
+        for cx in [-0.96f32, -0.16, 0.64] {
+            // The twin is the cell to the right, 0.32 units away.
+            let twin = cx + 0.32;
+            let geometry = (
+                lit_side(&good_x.0, &good_x.1, cx, cy).0,
+                lit_side(&good_y.0, &good_y.1, cx, cy).1,
+            );
+            let mapped = (
+                lit_side(&good_x.0, &good_x.1, twin, cy).0,
+                lit_side(&good_y.0, &good_y.1, twin, cy).1,
+            );
+            let wrong = (
+                lit_side(&bad_x.0, &bad_x.1, twin, cy).0,
+                lit_side(&bad_y.0, &bad_y.1, twin, cy).1,
+            );
+            eprintln!("({cx}, {cy}): geometry {geometry:.3?}, normal-mapped {mapped:.3?}, green flipped {wrong:.3?}");
+            assert!(
+                geometry.0 > 0.05 && geometry.1 > 0.05,
+                "({cx}, {cy}): geometric dome {geometry:?}"
+            );
+            assert!(
+                mapped.0 > 0.05 && mapped.1 > 0.05,
+                "({cx}, {cy}): normal-mapped dome {mapped:?}, its twin {geometry:?}"
+            );
+            caught += (wrong.0 < 0.05 || wrong.1 < 0.05) as u32;
+        }
+    }
+    assert_eq!(
+        caught, 15,
+        "the check must catch a flipped green channel in every cell"
+    );
+}
