@@ -44,25 +44,6 @@ fn floor_surface(p: DVec3) -> Surface {
     }
 }
 
-/// Whether the segment a → b passes through the axis-aligned box (lo, hi) grown by `grow`.
-fn segment_hits_box(a: DVec3, b: DVec3, lo: DVec3, hi: DVec3, grow: f64) -> bool {
-    let (lo, hi) = (lo - DVec3::splat(grow), hi + DVec3::splat(grow));
-    let d = b - a;
-    let (mut t0, mut t1) = (0.0f64, 1.0f64);
-    for i in 0..3 {
-        if d[i].abs() < 1e-12 {
-            if a[i] < lo[i] || a[i] > hi[i] {
-                return false;
-            }
-            continue;
-        }
-        let (u, v) = ((lo[i] - a[i]) / d[i], (hi[i] - a[i]) / d[i]);
-        t0 = t0.max(u.min(v));
-        t1 = t1.min(u.max(v));
-    }
-    t0 <= t1
-}
-
 #[test]
 fn a_point_light_between_two_boxes_shadows_the_floor_on_both_sides() {
     let mut s = empty_scene(128);

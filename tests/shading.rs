@@ -232,23 +232,10 @@ fn shadow_scene() -> (Scene, [Light; 2]) {
 
 /// Whether the segment p → light passes through the slab scaled by `k` about its centre.
 fn blocked(p: DVec3, light: DVec3, k: f64) -> bool {
+    // The slab is 1 x 0.2 x 1: scaling about its centre by k grows each side by (k − 1) · half.
     let (lo, hi) = (DVec3::new(-0.5, 1.4, -0.5), DVec3::new(0.5, 1.6, 0.5));
     let c = (lo + hi) / 2.0;
-    let (lo, hi) = (c + (lo - c) * k, c + (hi - c) * k);
-    let d = light - p;
-    let (mut t0, mut t1) = (0.0f64, 1.0f64);
-    for i in 0..3 {
-        if d[i].abs() < 1e-12 {
-            if p[i] < lo[i] || p[i] > hi[i] {
-                return false;
-            }
-            continue;
-        }
-        let (a, b) = ((lo[i] - p[i]) / d[i], (hi[i] - p[i]) / d[i]);
-        t0 = t0.max(a.min(b));
-        t1 = t1.min(a.max(b));
-    }
-    t0 <= t1
+    segment_hits_box(p, light, c + (lo - c) * k, c + (hi - c) * k, 0.0)
 }
 
 #[test]

@@ -71,62 +71,60 @@ impl Framebuffer {
 
     /// A depth-only framebuffer on one face (0..6: +X, −X, +Y, −Y, +Z, −Z) of a cube depth map.
     pub fn cube_face(gl: &Gl, cube: &Texture, face: u32) -> Result<Self> {
-        // SAFETY: object creation and attachment of a texture that outlives this call.
-        unsafe {
-            let raw = gl.create_framebuffer().map_err(Error::Gl)?;
-            let fb = Framebuffer {
-                gl: gl.clone(),
-                raw,
-                width: cube.width(),
-                height: cube.height(),
-            };
-            gl.bind_framebuffer(glow::FRAMEBUFFER, Some(raw));
-            gl.framebuffer_texture_2d(
-                glow::FRAMEBUFFER,
-                glow::DEPTH_ATTACHMENT,
-                glow::TEXTURE_CUBE_MAP_POSITIVE_X + face,
-                Some(cube.raw()),
-                0,
-            );
-            gl.draw_buffer(glow::NONE);
-            gl.read_buffer(glow::NONE);
-            let status = gl.check_framebuffer_status(glow::FRAMEBUFFER);
-            gl.bind_framebuffer(glow::FRAMEBUFFER, None);
-            if status != glow::FRAMEBUFFER_COMPLETE {
-                return Err(Error::Gl(format!(
-                    "cube shadow framebuffer incomplete (0x{status:04x})"
-                )));
+        Self::depth_only(gl, cube, |gl, raw| {
+            // SAFETY: attaching a texture that outlives the framebuffer's use.
+            unsafe {
+                gl.framebuffer_texture_2d(
+                    glow::FRAMEBUFFER,
+                    glow::DEPTH_ATTACHMENT,
+                    glow::TEXTURE_CUBE_MAP_POSITIVE_X + face,
+                    Some(raw),
+                    0,
+                )
             }
-            Ok(fb)
-        }
+        })
     }
 
     /// A depth-only framebuffer on one layer of a depth array texture.
     pub fn array_layer(gl: &Gl, array: &Texture, layer: u32) -> Result<Self> {
-        // SAFETY: object creation and attachment of a texture that outlives this call.
+        Self::depth_only(gl, array, |gl, raw| {
+            // SAFETY: as cube_face.
+            unsafe {
+                gl.framebuffer_texture_layer(
+                    glow::FRAMEBUFFER,
+                    glow::DEPTH_ATTACHMENT,
+                    Some(raw),
+                    0,
+                    layer as i32,
+                )
+            }
+        })
+    }
+
+    /// A framebuffer with no colour buffers whose depth attachment `attach` makes on `depth`.
+    fn depth_only(
+        gl: &Gl,
+        depth: &Texture,
+        attach: impl FnOnce(&glow::Context, glow::Texture),
+    ) -> Result<Self> {
+        // SAFETY: object creation, and queries of the bound framebuffer.
         unsafe {
             let raw = gl.create_framebuffer().map_err(Error::Gl)?;
             let fb = Framebuffer {
                 gl: gl.clone(),
                 raw,
-                width: array.width(),
-                height: array.height(),
+                width: depth.width(),
+                height: depth.height(),
             };
             gl.bind_framebuffer(glow::FRAMEBUFFER, Some(raw));
-            gl.framebuffer_texture_layer(
-                glow::FRAMEBUFFER,
-                glow::DEPTH_ATTACHMENT,
-                Some(array.raw()),
-                0,
-                layer as i32,
-            );
+            attach(gl, depth.raw());
             gl.draw_buffer(glow::NONE);
             gl.read_buffer(glow::NONE);
             let status = gl.check_framebuffer_status(glow::FRAMEBUFFER);
             gl.bind_framebuffer(glow::FRAMEBUFFER, None);
             if status != glow::FRAMEBUFFER_COMPLETE {
                 return Err(Error::Gl(format!(
-                    "shadow array framebuffer incomplete (0x{status:04x})"
+                    "shadow map framebuffer incomplete (0x{status:04x})"
                 )));
             }
             Ok(fb)

@@ -137,22 +137,7 @@ impl Texture {
                 );
             }
             let t = glow::TEXTURE_CUBE_MAP;
-            gl.tex_parameter_i32(
-                t,
-                glow::TEXTURE_COMPARE_MODE,
-                glow::COMPARE_REF_TO_TEXTURE as i32,
-            );
-            gl.tex_parameter_i32(t, glow::TEXTURE_COMPARE_FUNC, glow::LEQUAL as i32);
-            gl.tex_parameter_i32(t, glow::TEXTURE_MIN_FILTER, glow::LINEAR as i32);
-            gl.tex_parameter_i32(t, glow::TEXTURE_MAG_FILTER, glow::LINEAR as i32);
-            for w in [
-                glow::TEXTURE_WRAP_S,
-                glow::TEXTURE_WRAP_T,
-                glow::TEXTURE_WRAP_R,
-            ] {
-                gl.tex_parameter_i32(t, w, glow::CLAMP_TO_EDGE as i32);
-            }
-            gl.tex_parameter_i32(t, glow::TEXTURE_MAX_LEVEL, 0);
+            compare_params(gl, t, glow::CLAMP_TO_EDGE);
             gl.bind_texture(t, None);
             super::check_error(gl, "creating a cube depth map")?;
             Ok(texture)
@@ -191,18 +176,7 @@ impl Texture {
                 glow::FLOAT,
                 glow::PixelUnpackData::Slice(None),
             );
-            gl.tex_parameter_i32(
-                t,
-                glow::TEXTURE_COMPARE_MODE,
-                glow::COMPARE_REF_TO_TEXTURE as i32,
-            );
-            gl.tex_parameter_i32(t, glow::TEXTURE_COMPARE_FUNC, glow::LEQUAL as i32);
-            gl.tex_parameter_i32(t, glow::TEXTURE_MIN_FILTER, glow::LINEAR as i32);
-            gl.tex_parameter_i32(t, glow::TEXTURE_MAG_FILTER, glow::LINEAR as i32);
-            gl.tex_parameter_i32(t, glow::TEXTURE_WRAP_S, glow::CLAMP_TO_BORDER as i32);
-            gl.tex_parameter_i32(t, glow::TEXTURE_WRAP_T, glow::CLAMP_TO_BORDER as i32);
-            gl.tex_parameter_f32_slice(t, glow::TEXTURE_BORDER_COLOR, &[1.0, 1.0, 1.0, 1.0]);
-            gl.tex_parameter_i32(t, glow::TEXTURE_MAX_LEVEL, 0);
+            compare_params(gl, t, glow::CLAMP_TO_BORDER);
             gl.bind_texture(t, None);
             super::check_error(gl, "creating a shadow map array")?;
             Ok(texture)
@@ -222,41 +196,7 @@ impl Texture {
         unsafe {
             let gl = &self.gl;
             gl.bind_texture(glow::TEXTURE_2D, Some(self.raw));
-            gl.tex_parameter_i32(
-                glow::TEXTURE_2D,
-                glow::TEXTURE_COMPARE_MODE,
-                glow::COMPARE_REF_TO_TEXTURE as i32,
-            );
-            gl.tex_parameter_i32(
-                glow::TEXTURE_2D,
-                glow::TEXTURE_COMPARE_FUNC,
-                glow::LEQUAL as i32,
-            );
-            gl.tex_parameter_i32(
-                glow::TEXTURE_2D,
-                glow::TEXTURE_MIN_FILTER,
-                glow::LINEAR as i32,
-            );
-            gl.tex_parameter_i32(
-                glow::TEXTURE_2D,
-                glow::TEXTURE_MAG_FILTER,
-                glow::LINEAR as i32,
-            );
-            gl.tex_parameter_i32(
-                glow::TEXTURE_2D,
-                glow::TEXTURE_WRAP_S,
-                glow::CLAMP_TO_BORDER as i32,
-            );
-            gl.tex_parameter_i32(
-                glow::TEXTURE_2D,
-                glow::TEXTURE_WRAP_T,
-                glow::CLAMP_TO_BORDER as i32,
-            );
-            gl.tex_parameter_f32_slice(
-                glow::TEXTURE_2D,
-                glow::TEXTURE_BORDER_COLOR,
-                &[1.0, 1.0, 1.0, 1.0],
-            );
+            compare_params(gl, glow::TEXTURE_2D, glow::CLAMP_TO_BORDER);
             gl.bind_texture(glow::TEXTURE_2D, None);
         }
     }
@@ -300,6 +240,34 @@ impl Texture {
     pub fn height(&self) -> u32 {
         self.desc.height
     }
+}
+
+/// Sets, on the texture bound to `target`: hardware depth comparison (`LEQUAL`), bilinear
+/// filtering (2x2 PCF on most drivers), one mip level, and `wrap` on every axis — with
+/// `CLAMP_TO_BORDER`, a border of depth 1, so that points outside the map read as lit.
+///
+/// # Safety
+/// A texture must be bound to `target` on the current context.
+unsafe fn compare_params(gl: &glow::Context, target: u32, wrap: u32) {
+    gl.tex_parameter_i32(
+        target,
+        glow::TEXTURE_COMPARE_MODE,
+        glow::COMPARE_REF_TO_TEXTURE as i32,
+    );
+    gl.tex_parameter_i32(target, glow::TEXTURE_COMPARE_FUNC, glow::LEQUAL as i32);
+    gl.tex_parameter_i32(target, glow::TEXTURE_MIN_FILTER, glow::LINEAR as i32);
+    gl.tex_parameter_i32(target, glow::TEXTURE_MAG_FILTER, glow::LINEAR as i32);
+    for w in [
+        glow::TEXTURE_WRAP_S,
+        glow::TEXTURE_WRAP_T,
+        glow::TEXTURE_WRAP_R,
+    ] {
+        gl.tex_parameter_i32(target, w, wrap as i32);
+    }
+    if wrap == glow::CLAMP_TO_BORDER {
+        gl.tex_parameter_f32_slice(target, glow::TEXTURE_BORDER_COLOR, &[1.0, 1.0, 1.0, 1.0]);
+    }
+    gl.tex_parameter_i32(target, glow::TEXTURE_MAX_LEVEL, 0);
 }
 
 impl Drop for Texture {

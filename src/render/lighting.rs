@@ -150,17 +150,13 @@ impl LightingPass {
         p.set_i32("u_filter_taps", taps);
         p.set_f32("u_filter_radius", radius);
         p.set_f32("u_shadow_texel", 1.0 / size as f32);
-        for (i, object) in frame.scene.objects.iter().enumerate() {
-            DrawState {
-                blend: Blend::Additive,
-                stencil: StencilTest::Equal(i as u8 + 1),
-                scissor: self.scissor_rect(object, &frame.view_projection),
-                ..Default::default()
-            }
-            .apply(&self.gl);
-            bind_maps(object);
-            frame.quad.draw();
-        }
+        self.per_object(
+            frame.scene,
+            &frame.view_projection,
+            frame.quad,
+            Blend::Additive,
+            bind_maps,
+        );
     }
 
     /// Compiles the pass's two programs: (ambient, per light).
@@ -236,16 +232,9 @@ impl LightingPass {
         gbuffer.layer_b.bind(unit::LAYER_B);
         self.ambient.bind();
         self.ambient.set_vec3("u_ambient", ambient);
-        for (i, object) in scene.objects.iter().enumerate() {
-            DrawState {
-                stencil: StencilTest::Equal(i as u8 + 1),
-                scissor: self.scissor_rect(object, view_projection),
-                ..Default::default()
-            }
-            .apply(&self.gl);
-            object.albedo.bind(unit::ALBEDO);
-            quad.draw();
-        }
+        self.per_object(scene, view_projection, quad, Blend::Replace, |o| {
+            o.albedo.bind(unit::ALBEDO)
+        });
     }
 
     /// Adds one light's contribution on every object's pixels, shadowed by `shadow`.
@@ -314,17 +303,13 @@ impl LightingPass {
                 m.bind(unit::SHADOW);
             }
         }
-        for (i, object) in frame.scene.objects.iter().enumerate() {
-            DrawState {
-                blend: Blend::Additive,
-                stencil: StencilTest::Equal(i as u8 + 1),
-                scissor: self.scissor_rect(object, &frame.view_projection),
-                ..Default::default()
-            }
-            .apply(&self.gl);
-            bind_maps(object);
-            frame.quad.draw();
-        }
+        self.per_object(
+            frame.scene,
+            &frame.view_projection,
+            frame.quad,
+            Blend::Additive,
+            bind_maps,
+        );
     }
 }
 
@@ -357,6 +342,29 @@ pub struct LightShadow<'a> {
 }
 
 impl LightingPass {
+    /// Draws the bound program once per object, on that object's pixels only (stencil equal to
+    /// its tag, scissored to its screen rectangle), after `bind` binds its maps.
+    fn per_object(
+        &self,
+        scene: &GpuScene,
+        view_projection: &Mat4,
+        quad: &FullscreenTriangle,
+        blend: Blend,
+        bind: impl Fn(&GpuObject),
+    ) {
+        for (i, object) in scene.objects.iter().enumerate() {
+            DrawState {
+                blend,
+                stencil: StencilTest::Equal(i as u8 + 1),
+                scissor: self.scissor_rect(object, view_projection),
+                ..Default::default()
+            }
+            .apply(&self.gl);
+            bind(object);
+            quad.draw();
+        }
+    }
+
     /// Limits an object's fullscreen draw to the screen rectangle of its bounds: the stencil
     /// test alone still makes the rasterizer visit every pixel of the view for every object
     /// (measured: ~0.25 ms per draw at 512² on llvmpipe, see docs/frame.md).

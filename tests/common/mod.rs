@@ -163,3 +163,23 @@ pub fn assert_finite(name: &str, lum: &image::Rgba32FImage) {
         "{name}: {bad} pixels hold NaN, Inf or negative luminance"
     );
 }
+
+/// Whether the segment a → b passes through the axis-aligned box (lo, hi) grown by `grow`
+/// (shrunk when negative).
+pub fn segment_hits_box(a: DVec3, b: DVec3, lo: DVec3, hi: DVec3, grow: f64) -> bool {
+    let (lo, hi) = (lo - DVec3::splat(grow), hi + DVec3::splat(grow));
+    let d = b - a;
+    let (mut t0, mut t1) = (0.0f64, 1.0f64);
+    for i in 0..3 {
+        if d[i].abs() < 1e-12 {
+            if a[i] < lo[i] || a[i] > hi[i] {
+                return false;
+            }
+            continue;
+        }
+        let (u, v) = ((lo[i] - a[i]) / d[i], (hi[i] - a[i]) / d[i]);
+        t0 = t0.max(u.min(v));
+        t1 = t1.min(u.max(v));
+    }
+    t0 <= t1
+}
