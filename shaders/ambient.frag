@@ -6,6 +6,8 @@
 uniform sampler2D u_layer_b;
 uniform sampler2D u_albedo;
 uniform vec3 u_ambient;
+uniform bool u_material_layer;  // albedo already sampled into layer c by the G-buffer pass
+uniform sampler2D u_layer_c;
 
 out vec4 o_luminance;
 
@@ -14,5 +16,7 @@ out vec4 o_luminance;
 void main() {
     vec4 b = texelFetch(u_layer_b, ivec2(gl_FragCoord.xy), 0);
     vec2 uv = b.zw;
-    o_luminance = vec4(u_ambient * sample_material(u_albedo, uv).rgb, 1.0);
+    vec3 albedo = u_material_layer ? texelFetch(u_layer_c, ivec2(gl_FragCoord.xy), 0).rgb
+                                   : sample_material(u_albedo, uv).rgb;
+    o_luminance = vec4(u_ambient * albedo, 1.0);
 }

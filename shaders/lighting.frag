@@ -11,6 +11,8 @@ uniform sampler2D u_metalness; // first channel
 uniform sampler2D u_roughness; // first channel
 uniform sampler2DShadow u_shadow_map;
 uniform samplerCubeShadow u_shadow_cube;
+uniform bool u_material_layer;  // the maps were sampled by the G-buffer pass into layers b, c
+uniform sampler2D u_layer_c;
 
 uniform vec3 u_camera_position;
 
@@ -76,9 +78,17 @@ void main() {
     vec3 N = normalize(vec3(a.w, b.x, b.y));
     vec2 uv = b.zw;
 
-    vec3 albedo = sample_material(u_albedo, uv).rgb;
-    float metalness = sample_material(u_metalness, uv).r;
-    float roughness = sample_material(u_roughness, uv).r;
+    vec3 albedo;
+    float metalness, roughness;
+    if (u_material_layer) {
+        albedo = texelFetch(u_layer_c, px, 0).rgb;
+        roughness = b.z;
+        metalness = b.w;
+    } else {
+        albedo = sample_material(u_albedo, uv).rgb;
+        metalness = sample_material(u_metalness, uv).r;
+        roughness = sample_material(u_roughness, uv).r;
+    }
 
     vec3 V = normalize(u_camera_position - P);
     vec3 L;

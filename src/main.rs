@@ -77,6 +77,10 @@ struct SceneArgs {
     /// Lighting: per-light (the paper's passes) or single-pass (one loop over up to 16 lights).
     #[arg(long, value_parser = ["per-light", "single-pass"])]
     lighting: Option<String>,
+    /// G-buffer: paper (two layers; lighting samples the maps) or material-layer (the G-buffer
+    /// pass samples the maps into a third layer; lighting reads four textures).
+    #[arg(long, value_parser = ["paper", "material-layer"])]
+    gbuffer: Option<String>,
 }
 
 fn parse_bias(s: &str) -> Result<(f32, f32), String> {
@@ -164,6 +168,9 @@ impl SceneArgs {
         }
         if let Some(f) = self.shadow_filter {
             shadow.filter = f;
+        }
+        if let Some(g) = &self.gbuffer {
+            scene.render.material_layer = g == "material-layer";
         }
         if let Some(m) = &self.lighting {
             scene.render.lighting = if m == "single-pass" {
@@ -325,7 +332,7 @@ fn bench(args: BenchArgs) -> Result<()> {
         .flat_map(|&s| args.lights.iter().map(move |&l| (s, l)))
         .collect();
     let progress =
-        indicatif::ProgressBar::new(configs.len() as u64 * 2 + if args.objects { 4 } else { 0 });
+        indicatif::ProgressBar::new(configs.len() as u64 * 4 + if args.objects { 4 } else { 0 });
     progress.set_style(
         indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} {msg}")
             .expect("a valid template"),
@@ -344,7 +351,11 @@ fn bench(args: BenchArgs) -> Result<()> {
         looped.settings.lighting = LightingMode::SinglePass;
         let single = bench::measure(hr.renderer(), &gpu, &looped, args.frames)?;
         progress.inc(1);
-        rows.push((row, floor?, single));
+        let mut layered = view.clone();
+        layered.settings.material_layer = true;
+        let layer = bench::measure(hr.renderer(), &gpu, &layered, args.frames)?;
+        progress.inc(1);
+        rows.push((row, floor?, single, layer));
     }
     let mut objects = None;
     if args.objects {
@@ -371,10 +382,10 @@ fn bench(args: BenchArgs) -> Result<()> {
     progress.finish_and_clear();
 
     if args.csv {
-        println!("size,lights,frame_ms,frame_min,frame_max,gbuffer_ms,ambient_ms,shadow_ms,lighting_ms,tonemap_ms,floor_lighting_ms,lighting_over_floor,single_pass_frame_ms,single_pass_shadow_ms,single_pass_lighting_ms");
-        for (r, f, sp) in &rows {
+        println!("size,lights,frame_ms,frame_min,frame_max,gbuffer_ms,ambient_ms,shadow_ms,lighting_ms,tonemap_ms,floor_lighting_ms,lighting_over_floor,single_pass_frame_ms,single_pass_shadow_ms,single_pass_lighting_ms,material_layer_frame_ms,material_layer_gbuffer_ms,material_layer_lighting_ms");
+        for (r, f, sp, ml) in &rows {
             println!(
-                "{},{},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3}",
+                "{},{},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3}",
                 r.size,
                 r.lights,
                 r.frame.median,
@@ -389,7 +400,10 @@ fn bench(args: BenchArgs) -> Result<()> {
                 r.lighting.median / f.lighting.median,
                 sp.frame.median,
                 sp.shadow.median,
-                sp.lighting.median
+                sp.lighting.median,
+                ml.frame.median,
+                ml.gbuffer.median,
+                ml.lighting.median
             );
         }
     } else {
@@ -401,7 +415,7 @@ fn bench(args: BenchArgs) -> Result<()> {
         println!("| size | lights | frame | G-buffer | ambient | shadow | lighting | tone map | floor (lighting) | lighting / floor |");
         println!("|---|---|---|---|---|---|---|---|---|---|");
         let f = |s: bench::Stat| format!("{:.2} [{:.2}-{:.2}]", s.median, s.min, s.max);
-        for (r, fl, _) in &rows {
+        for (r, fl, _, _) in &rows {
             println!(
                 "| {} | {} | {} | {} | {} | {} | {} | {} | {:.2} | {:.2} |",
                 r.size,
@@ -420,7 +434,7 @@ fn bench(args: BenchArgs) -> Result<()> {
         println!("# the paper's per-light passes against the single-pass loop (same luminance), medians in ms");
         println!("| size | lights | per-light frame | single-pass frame | frame speed-up | per-light lighting | single-pass lighting | lighting speed-up |");
         println!("|---|---|---|---|---|---|---|---|");
-        for (r, _, sp) in &rows {
+        for (r, _, sp, _) in &rows {
             println!(
                 "| {} | {} | {:.2} | {:.2} | {:.2}x | {:.2} | {:.2} | {:.2}x |",
                 r.size,
@@ -434,11 +448,29 @@ fn bench(args: BenchArgs) -> Result<()> {
             );
         }
         println!();
+        println!("# the paper's two G-buffer layers against the material layer (maps sampled once, by the G-buffer pass), medians in ms");
+        println!("| size | lights | paper frame | material-layer frame | paper G-buffer | material-layer G-buffer | paper lighting | material-layer lighting | lighting speed-up |");
+        println!("|---|---|---|---|---|---|---|---|---|");
+        for (r, _, _, ml) in &rows {
+            println!(
+                "| {} | {} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2}x |",
+                r.size,
+                r.lights,
+                r.frame.median,
+                ml.frame.median,
+                r.gbuffer.median,
+                ml.gbuffer.median,
+                r.lighting.median,
+                ml.lighting.median,
+                r.lighting.median / ml.lighting.median
+            );
+        }
+        println!();
         for &size in &args.size {
             let pts: Vec<(f64, f64)> = rows
                 .iter()
-                .filter(|(r, _, _)| r.size == size)
-                .map(|(r, _, _)| (r.lights as f64, r.frame.median))
+                .filter(|(r, _, _, _)| r.size == size)
+                .map(|(r, _, _, _)| (r.lights as f64, r.frame.median))
                 .collect();
             println!("per-light slope at {size}²: {:.2} ms per light (least squares over the frame medians)", bench::slope(&pts));
         }
@@ -473,8 +505,8 @@ fn bench(args: BenchArgs) -> Result<()> {
         for &size in &args.size {
             let of = |single: bool| {
                 rows.iter()
-                    .filter(|(r, _, _)| r.size == size)
-                    .map(|(r, _, sp)| {
+                    .filter(|(r, _, _, _)| r.size == size)
+                    .map(|(r, _, sp, _)| {
                         (
                             r.lights as f64,
                             if single {

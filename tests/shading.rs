@@ -414,3 +414,51 @@ fn frames_do_not_leak_state_into_each_other() {
         "a frame depends on what was rendered before it"
     );
 }
+
+#[test]
+fn the_material_layer_variant_gives_the_same_luminance() {
+    // Constant materials: albedo through a half-float layer (relative error ≤ 2⁻¹¹).
+    let mut s = floor_and_wall(64);
+    s.lights.push(Light::point(
+        Vec3::new(1.0, 2.5, 1.5),
+        Vec3::new(1.0, 0.9, 0.8),
+        20.0,
+    ));
+    s.lights.push(Light::spot(
+        Vec3::new(-1.0, 3.0, 1.0),
+        Vec3::new(0.5, -1.0, -0.5),
+        20.0,
+        35.0,
+        Vec3::ONE,
+        30.0,
+    ));
+    let mut r = renderer();
+    let paper = r.render(&s, 0.0).unwrap().luminance;
+    s.render.material_layer = true;
+    let layered = r.render(&s, 0.0).unwrap().luminance;
+    for (i, (a, b)) in paper.as_raw().iter().zip(layered.as_raw()).enumerate() {
+        if i % 4 != 3 {
+            assert!(
+                (a - b).abs() <= 1e-3 * a.abs() + 1e-6,
+                "component {i}: {a} vs {b}"
+            );
+        }
+    }
+    // Textured: the same picture by the golden-image check (mip levels are chosen from the
+    // mesh's derivatives instead of the G-buffer's uv, so silhouettes may differ slightly).
+    let mut scene = Scene::default_scene().unwrap();
+    scene.render.width = 128;
+    scene.render.height = 128;
+    let paper = r.render(&scene, 0.0).unwrap().image;
+    scene.render.material_layer = true;
+    for mode in [
+        pbr_gl::scene::LightingMode::PerLight,
+        pbr_gl::scene::LightingMode::SinglePass,
+    ] {
+        scene.render.lighting = mode;
+        let layered = r.render(&scene, 0.0).unwrap().image;
+        let (stats, _, mut p) = pbr_gl::compare::flip(&paper, &layered).unwrap();
+        eprintln!("material layer, {mode:?}: {stats}");
+        assert!(stats.mean <= 0.01 && p(0.99) <= 0.1, "{mode:?}: {stats}");
+    }
+}

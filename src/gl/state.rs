@@ -20,6 +20,8 @@ pub enum StencilTest {
     /// Pass only where the stencil equals `ref`; the stencil is not changed. Fragments that fail
     /// are rejected before the fragment shader runs.
     Equal(u8),
+    /// Pass wherever any object was drawn (stencil ≠ 0).
+    Covered,
 }
 
 /// All the fixed-function state a draw depends on, as a plain value: each draw says what it
@@ -95,6 +97,12 @@ impl DrawState {
                     gl.stencil_func(glow::ALWAYS, r as i32, 0xff);
                     gl.stencil_op(glow::KEEP, glow::KEEP, glow::REPLACE);
                     gl.stencil_mask(0xff);
+                }
+                StencilTest::Covered => {
+                    gl.enable(glow::STENCIL_TEST);
+                    gl.stencil_func(glow::NOTEQUAL, 0, 0xff);
+                    gl.stencil_op(glow::KEEP, glow::KEEP, glow::KEEP);
+                    gl.stencil_mask(0x00);
                 }
                 StencilTest::Equal(r) => {
                     gl.enable(glow::STENCIL_TEST);

@@ -171,7 +171,7 @@ impl Renderer {
                 ),
             });
         }
-        self.gbuffer.resize(s.width, s.height)?;
+        self.gbuffer.resize(s.width, s.height, s.material_layer)?;
         self.lighting.resize(&self.gbuffer.targets)?;
         let gl = self.gl.clone();
         let mut clock = std::time::Instant::now();
@@ -354,10 +354,12 @@ impl Renderer {
                 ),
             })
         };
-        let bare = View {
+        // The G-buffer and material views read the paper's layout (uv in layer b).
+        let mut bare = View {
             lights: Vec::new(),
             ..view.clone()
         };
+        bare.settings.material_layer = false;
         let s = view.settings;
         Ok(match what {
             Inspect::Final => {

@@ -17,11 +17,19 @@ pub struct GBuffer {
     pub layer_b: Texture,
     /// DEPTH24_STENCIL8, shared with the luminance buffer for stencil-tested lighting.
     pub depth_stencil: Texture,
+    /// RGBA16F: albedo, 1 — only in the material-layer variant (then layer b holds
+    /// normal.y, normal.z, roughness, metalness instead of the uv).
+    pub layer_c: Option<Texture>,
+    /// Unique for each allocation, so that passes sharing these targets notice a new G-buffer
+    /// (GL may hand a new texture an old texture's name).
+    pub generation: u64,
     framebuffer: Framebuffer,
 }
 
+static GENERATION: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
+
 impl GBuffer {
-    fn new(gl: &Gl, width: u32, height: u32) -> Result<Self> {
+    fn new(gl: &Gl, width: u32, height: u32, material_layer: bool) -> Result<Self> {
         let layer = || {
             Texture::new(
                 gl,
@@ -42,15 +50,28 @@ impl GBuffer {
             ),
             None,
         )?;
+        let layer_c = if material_layer {
+            Some(Texture::new(
+                gl,
+                TextureDesc::target(glow::RGBA16F, glow::RGBA, glow::FLOAT, width, height),
+                None,
+            )?)
+        } else {
+            None
+        };
+        let mut colors = vec![&layer_a, &layer_b];
+        colors.extend(layer_c.as_ref());
         let framebuffer = Framebuffer::new(
             gl,
-            &[&layer_a, &layer_b],
+            &colors,
             Some((&depth_stencil, glow::DEPTH_STENCIL_ATTACHMENT)),
         )?;
         Ok(GBuffer {
             layer_a,
             layer_b,
             depth_stencil,
+            layer_c,
+            generation: GENERATION.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
             framebuffer,
         })
     }
@@ -75,7 +96,7 @@ impl GBufferPass {
         Ok(GBufferPass {
             program: Self::compile(gl, shaders)?,
             gl: gl.clone(),
-            targets: GBuffer::new(gl, width, height)?,
+            targets: GBuffer::new(gl, width, height, false)?,
         })
     }
 
@@ -84,6 +105,9 @@ impl GBufferPass {
         let program = shaders.program(gl, "gbuffer.vert", "gbuffer.frag")?;
         program.bind();
         program.set_i32("u_normal_map", 0);
+        program.set_i32("u_albedo", 1);
+        program.set_i32("u_metalness", 2);
+        program.set_i32("u_roughness", 3);
         Ok(program)
     }
 
@@ -92,10 +116,13 @@ impl GBufferPass {
         self.program = program;
     }
 
-    /// Reallocates the targets if the size changed.
-    pub fn resize(&mut self, width: u32, height: u32) -> Result<()> {
-        if (self.targets.layer_a.width(), self.targets.layer_a.height()) != (width, height) {
-            self.targets = GBuffer::new(&self.gl, width, height)?;
+    /// Reallocates the targets if the size or the layout changed.
+    pub fn resize(&mut self, width: u32, height: u32, material_layer: bool) -> Result<()> {
+        let t = &self.targets;
+        if (t.layer_a.width(), t.layer_a.height(), t.layer_c.is_some())
+            != (width, height, material_layer)
+        {
+            self.targets = GBuffer::new(&self.gl, width, height, material_layer)?;
         }
         Ok(())
     }
@@ -109,10 +136,16 @@ impl GBufferPass {
         unsafe {
             gl.clear_buffer_f32_slice(glow::COLOR, 0, &[0.0; 4]);
             gl.clear_buffer_f32_slice(glow::COLOR, 1, &[0.0; 4]);
+            if self.targets.layer_c.is_some() {
+                gl.clear_buffer_f32_slice(glow::COLOR, 2, &[0.0; 4]);
+            }
             gl.clear_buffer_depth_stencil(glow::DEPTH_STENCIL, 0, 1.0, 0);
         }
         self.program.bind();
         self.program.set_mat4("u_view_projection", view_projection);
+        let material_layer = self.targets.layer_c.is_some();
+        self.program
+            .set_i32("u_material_layer", material_layer as i32);
         for (i, object) in scene.objects.iter().enumerate() {
             DrawState {
                 depth_test: Some(glow::LEQUAL),
@@ -125,6 +158,11 @@ impl GBufferPass {
             self.program
                 .set_mat3("u_normal_matrix", &object.normal_matrix);
             object.normal.bind(0);
+            if material_layer {
+                object.albedo.bind(1);
+                object.metalness.bind(2);
+                object.roughness.bind(3);
+            }
             object.mesh.draw();
         }
     }

@@ -103,7 +103,8 @@ impl Inspect {
 pub struct InspectPass {
     gl: Gl,
     program: Program,
-    target: Option<(Texture, Framebuffer)>,
+    /// The colour target, its framebuffer, and the generation of the G-buffer whose depth-stencil it shares.
+    target: Option<(Texture, Framebuffer, u64)>,
 }
 
 /// What the inspect pass reads.
@@ -155,7 +156,7 @@ impl InspectPass {
 
     /// The target of the last draw, if any.
     pub fn framebuffer(&self) -> Option<&Framebuffer> {
-        self.target.as_ref().map(|(_, fb)| fb)
+        self.target.as_ref().map(|(_, fb, _)| fb)
     }
 
     /// Draws `what` into the pass's target (the size of the G-buffer) and returns it.
@@ -179,7 +180,7 @@ impl InspectPass {
         if self
             .target
             .as_ref()
-            .is_none_or(|(t, _)| (t.width(), t.height()) != (w, h))
+            .is_none_or(|(_, _, generation)| *generation != g.generation)
         {
             let color = Texture::new(
                 &self.gl,
@@ -191,9 +192,9 @@ impl InspectPass {
                 &[&color],
                 Some((&g.depth_stencil, glow::DEPTH_STENCIL_ATTACHMENT)),
             )?;
-            self.target = Some((color, fb));
+            self.target = Some((color, fb, g.generation));
         }
-        let (_, fb) = self.target.as_ref().expect("made above");
+        let (_, fb, _) = self.target.as_ref().expect("made above");
         fb.bind();
         crate::gl::prepare_clear(&self.gl);
         // SAFETY: clearing the bound colour attachment.

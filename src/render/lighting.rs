@@ -30,6 +30,7 @@ mod unit {
     pub const SHADOW: u32 = 5;
     pub const SHADOW_CUBE: u32 = 6;
     pub const SHADOW_ARRAY: u32 = 7;
+    pub const LAYER_C: u32 = 8;
 }
 
 /// The lighting pass: the ambient and per-light programs and the luminance buffer.
@@ -46,6 +47,10 @@ pub struct LightingPass {
     pub floor: bool,
     floor_program: Program,
     loop_program: Program,
+    /// Read albedo, metalness, roughness from G-buffer layers b and c (set per frame).
+    material_layer: bool,
+    /// The generation of the G-buffer whose depth-stencil the framebuffer shares.
+    generation: u64,
 }
 
 /// Lights per pass of the single-pass mode (`MAX_LIGHTS` in lighting_loop.frag).
@@ -80,6 +85,8 @@ impl LightingPass {
             floor: false,
             floor_program,
             loop_program,
+            material_layer: false,
+            generation: gbuffer.generation,
         })
     }
 
@@ -93,6 +100,7 @@ impl LightingPass {
         p.set_i32("u_metalness", unit::METALNESS as i32);
         p.set_i32("u_roughness", unit::ROUGHNESS as i32);
         p.set_i32("u_shadow_maps", unit::SHADOW_ARRAY as i32);
+        p.set_i32("u_layer_c", unit::LAYER_C as i32);
         Ok(p)
     }
 
@@ -120,6 +128,7 @@ impl LightingPass {
         }
         let p = &self.loop_program;
         p.bind();
+        self.bind_layout(p, frame.gbuffer);
         p.set_vec3("u_camera_position", frame.camera_position);
         p.set_i32("u_count", lights.len() as i32);
         let mut vp = [Mat4::IDENTITY; LOOP_LIGHTS];
@@ -165,6 +174,7 @@ impl LightingPass {
         ambient.bind();
         ambient.set_i32("u_layer_b", unit::LAYER_B as i32);
         ambient.set_i32("u_albedo", unit::ALBEDO as i32);
+        ambient.set_i32("u_layer_c", unit::LAYER_C as i32);
         let light = shaders.program(gl, "fullscreen.vert", "lighting.frag")?;
         light.bind();
         light.set_i32("u_layer_a", unit::LAYER_A as i32);
@@ -174,6 +184,7 @@ impl LightingPass {
         light.set_i32("u_roughness", unit::ROUGHNESS as i32);
         light.set_i32("u_shadow_map", unit::SHADOW as i32);
         light.set_i32("u_shadow_cube", unit::SHADOW_CUBE as i32);
+        light.set_i32("u_layer_c", unit::LAYER_C as i32);
         Ok((ambient, light))
     }
 
@@ -198,14 +209,23 @@ impl LightingPass {
         Ok((luminance, framebuffer))
     }
 
-    /// Follows a resized G-buffer.
+    /// Follows a resized G-buffer (and its layout: two layers, or with the material layer).
     pub fn resize(&mut self, gbuffer: &GBuffer) -> Result<()> {
-        if (self.luminance.width(), self.luminance.height())
-            != (gbuffer.layer_a.width(), gbuffer.layer_a.height())
-        {
+        self.material_layer = gbuffer.layer_c.is_some();
+        // A new G-buffer has a new depth-stencil texture: the luminance framebuffer shares it.
+        if self.generation != gbuffer.generation {
             (self.luminance, self.framebuffer) = Self::targets(&self.gl, gbuffer)?;
+            self.generation = gbuffer.generation;
         }
         Ok(())
+    }
+
+    /// Binds G-buffer layer c (if any) and tells `program` which layout the G-buffer has.
+    fn bind_layout(&self, program: &Program, gbuffer: &GBuffer) {
+        program.set_i32("u_material_layer", self.material_layer as i32);
+        if let Some(c) = &gbuffer.layer_c {
+            c.bind(unit::LAYER_C);
+        }
     }
 
     /// The luminance framebuffer, for reading back.
@@ -232,6 +252,7 @@ impl LightingPass {
         gbuffer.layer_b.bind(unit::LAYER_B);
         self.ambient.bind();
         self.ambient.set_vec3("u_ambient", ambient);
+        self.bind_layout(&self.ambient, gbuffer);
         self.per_object(scene, view_projection, quad, Blend::Replace, |o| {
             o.albedo.bind(unit::ALBEDO)
         });
@@ -244,6 +265,7 @@ impl LightingPass {
         frame.gbuffer.layer_b.bind(unit::LAYER_B);
         let p = &self.light;
         p.bind();
+        self.bind_layout(p, frame.gbuffer);
         p.set_vec3("u_camera_position", frame.camera_position);
         p.set_vec3("u_light_position", light.position);
         p.set_vec3("u_light_color", light.color * light.intensity);
@@ -352,6 +374,17 @@ impl LightingPass {
         blend: Blend,
         bind: impl Fn(&GpuObject),
     ) {
+        if self.material_layer {
+            // The maps are in the G-buffer already: one draw covers every object.
+            DrawState {
+                blend,
+                stencil: StencilTest::Covered,
+                ..Default::default()
+            }
+            .apply(&self.gl);
+            quad.draw();
+            return;
+        }
         for (i, object) in scene.objects.iter().enumerate() {
             DrawState {
                 blend,

@@ -123,6 +123,7 @@ struct RenderFile {
     shadow_taps: Option<Spanned<u32>>,
     shadow_radius: Option<Positive>,
     lighting: Option<Spanned<String>>,
+    gbuffer: Option<Spanned<String>>,
 }
 
 #[derive(Deserialize)]
@@ -489,6 +490,18 @@ pub(crate) fn load_text(text: &str, name: &Path, src: &dyn Source) -> Result<Sce
         if let Some(b) = &r.shadow_bias {
             s.shadow.bias_constant = b.constant.unwrap_or(0.0);
             s.shadow.bias_slope = b.slope.unwrap_or(0.0);
+        }
+        if let Some(g) = &r.gbuffer {
+            s.material_layer = match g.get_ref().as_str() {
+                "paper" => false,
+                "material-layer" => true,
+                other => {
+                    return Err(ctx.err_at(
+                        g.span(),
+                        format!("unknown gbuffer {other:?}: use \"paper\" (two layers) or \"material-layer\""),
+                    ))
+                }
+            };
         }
         if let Some(m) = &r.lighting {
             s.lighting = match m.get_ref().as_str() {

@@ -371,6 +371,9 @@ pub struct RenderSettings {
     pub shadow: ShadowSettings,
     /// Per-light passes (the paper's) or the single-pass loop.
     pub lighting: LightingMode,
+    /// The paper's two G-buffer layers (maps sampled by each lighting pass), or a third layer
+    /// into which the G-buffer pass samples the maps once.
+    pub material_layer: bool,
 }
 
 impl Default for RenderSettings {
@@ -384,6 +387,7 @@ impl Default for RenderSettings {
             ambient: hex_color("4d479b").expect("valid hex"),
             shadow: ShadowSettings::default(),
             lighting: LightingMode::PerLight,
+            material_layer: false,
         }
     }
 }
