@@ -14,7 +14,10 @@ uniform sampler2D u_normal_map; // tangent space, OpenGL convention (+Y = toward
 // The material-layer variant (beyond the paper): the maps are sampled here, once per pixel, and
 //   layer b = (normal.y, normal.z, roughness, metalness), layer c = (albedo, 1),
 // so the lighting passes read layers a, b, c and the shadow map: four textures instead of six.
-uniform bool u_material_layer;
+// Compiled twice: with MATERIAL_LAYER 1 for this variant, 0 (the paper's) otherwise.
+#ifndef MATERIAL_LAYER
+#define MATERIAL_LAYER 0
+#endif
 uniform sampler2D u_albedo;
 uniform sampler2D u_metalness;
 uniform sampler2D u_roughness;
@@ -34,11 +37,10 @@ void main() {
     vec3 n = normalize(mat3(T, B, N) * m);
     if (any(isnan(n))) n = N; // a degenerate tangent frame: fall back to the surface normal
     o_layer_a = vec4(v_position, n.x);
-    if (u_material_layer) {
-        o_layer_b = vec4(n.y, n.z, texture(u_roughness, v_uv).r, texture(u_metalness, v_uv).r);
-        o_layer_c = vec4(texture(u_albedo, v_uv).rgb, 1.0);
-    } else {
-        o_layer_b = vec4(n.y, n.z, v_uv);
-        o_layer_c = vec4(0.0);
-    }
+#if MATERIAL_LAYER
+    o_layer_b = vec4(n.y, n.z, texture(u_roughness, v_uv).r, texture(u_metalness, v_uv).r);
+    o_layer_c = vec4(texture(u_albedo, v_uv).rgb, 1.0);
+#else
+    o_layer_b = vec4(n.y, n.z, v_uv);
+#endif
 }

@@ -292,28 +292,13 @@ impl Renderer {
     pub fn render(&mut self, scene: &GpuScene, view: &View) -> Result<Frame> {
         self.draw(scene, view)?;
         let s = &view.settings;
-        let (w, h) = (s.width, s.height);
-        let mut luminance = vec![0f32; (w * h * 4) as usize];
-        self.lighting.framebuffer().read(
-            0,
-            glow::RGBA,
-            glow::FLOAT,
-            bytemuck::cast_slice_mut(&mut luminance),
-        );
+        let luminance = self.read_luminance(s.width, s.height);
         // 3. Tone map.
         let fb = self
             .tonemap
             .draw(&self.lighting.luminance, s.exposure, s.gamma, &self.quad)?;
-        let mut pixels = vec![0u8; (w * h * 4) as usize];
-        fb.read(0, glow::RGBA, glow::UNSIGNED_BYTE, &mut pixels);
-        // SAFETY: waits for nothing new; makes errors of the read-back visible now.
-        unsafe { self.gl.finish() };
+        let image = read_rgba8(fb, s.width, s.height);
         gl::check_error(&self.gl, "reading the frame back")?;
-        let image = image::RgbaImage::from_raw(w, h, crate::gl::flip_rows(&pixels, w as usize * 4))
-            .expect("sized above");
-        let luminance =
-            image::Rgba32FImage::from_raw(w, h, crate::gl::flip_rows(&luminance, w as usize * 4))
-                .expect("sized above");
         Ok(Frame { image, luminance })
     }
 

@@ -85,7 +85,8 @@ impl GBuffer {
 /// The G-buffer pass: its program and its targets.
 pub struct GBufferPass {
     gl: Gl,
-    program: Program,
+    /// (the paper's two layers, the material-layer variant)
+    programs: (Program, Program),
     /// The targets, at the current frame size.
     pub targets: GBuffer,
 }
@@ -94,26 +95,31 @@ impl GBufferPass {
     /// Compiles the program and allocates targets of `width` x `height`.
     pub fn new(gl: &Gl, shaders: &Shaders, width: u32, height: u32) -> Result<Self> {
         Ok(GBufferPass {
-            program: Self::compile(gl, shaders)?,
+            programs: Self::compile(gl, shaders)?,
             gl: gl.clone(),
             targets: GBuffer::new(gl, width, height, false)?,
         })
     }
 
-    /// Compiles the pass's program.
-    pub fn compile(gl: &Gl, shaders: &Shaders) -> Result<Program> {
-        let program = shaders.program(gl, "gbuffer.vert", "gbuffer.frag")?;
-        program.bind();
-        program.set_i32("u_normal_map", 0);
-        program.set_i32("u_albedo", 1);
-        program.set_i32("u_metalness", 2);
-        program.set_i32("u_roughness", 3);
-        Ok(program)
+    /// Compiles the pass's programs: (the paper's layout, the material-layer variant). Two
+    /// programs rather than a branch: on llvmpipe even an untaken uniform branch with texture
+    /// reads cost the paper's G-buffer pass ~50% more (measured with `pbr-gl bench`).
+    pub fn compile(gl: &Gl, shaders: &Shaders) -> Result<(Program, Program)> {
+        let make = |define: &str| -> Result<Program> {
+            let program = shaders.program_with(gl, "gbuffer.vert", "gbuffer.frag", &[define])?;
+            program.bind();
+            program.set_i32("u_normal_map", 0);
+            program.set_i32("u_albedo", 1);
+            program.set_i32("u_metalness", 2);
+            program.set_i32("u_roughness", 3);
+            Ok(program)
+        };
+        Ok((make("MATERIAL_LAYER 0")?, make("MATERIAL_LAYER 1")?))
     }
 
-    /// Replaces the program (shader reloading).
-    pub fn set_program(&mut self, program: Program) {
-        self.program = program;
+    /// Replaces the programs (shader reloading).
+    pub fn set_program(&mut self, programs: (Program, Program)) {
+        self.programs = programs;
     }
 
     /// Reallocates the targets if the size or the layout changed.
@@ -141,11 +147,14 @@ impl GBufferPass {
             }
             gl.clear_buffer_depth_stencil(glow::DEPTH_STENCIL, 0, 1.0, 0);
         }
-        self.program.bind();
-        self.program.set_mat4("u_view_projection", view_projection);
         let material_layer = self.targets.layer_c.is_some();
-        self.program
-            .set_i32("u_material_layer", material_layer as i32);
+        let program = if material_layer {
+            &self.programs.1
+        } else {
+            &self.programs.0
+        };
+        program.bind();
+        program.set_mat4("u_view_projection", view_projection);
         for (i, object) in scene.objects.iter().enumerate() {
             DrawState {
                 depth_test: Some(glow::LEQUAL),
@@ -154,9 +163,8 @@ impl GBufferPass {
                 ..Default::default()
             }
             .apply(gl);
-            self.program.set_mat4("u_model", &object.model);
-            self.program
-                .set_mat3("u_normal_matrix", &object.normal_matrix);
+            program.set_mat4("u_model", &object.model);
+            program.set_mat3("u_normal_matrix", &object.normal_matrix);
             object.normal.bind(0);
             if material_layer {
                 object.albedo.bind(1);

@@ -102,8 +102,35 @@ impl Shaders {
         vertex: &str,
         fragment: &str,
     ) -> crate::Result<crate::gl::Program> {
+        self.program_with(gl, vertex, fragment, &[])
+    }
+
+    /// As [`Shaders::program`], with `#define NAME VALUE` lines (`"NAME VALUE"`) put into the
+    /// fragment shader right after its `#version` line (line numbers in errors stay true).
+    pub fn program_with(
+        &self,
+        gl: &crate::gl::Gl,
+        vertex: &str,
+        fragment: &str,
+        defines: &[&str],
+    ) -> crate::Result<crate::gl::Program> {
+        let frag = self.get(fragment);
+        let frag = if defines.is_empty() {
+            frag.clone()
+        } else {
+            let (first, rest) = frag.text.split_once('\n').unwrap_or((&frag.text, ""));
+            let mut text = format!("{first}\n");
+            for d in defines {
+                text.push_str(&format!("#define {d}\n"));
+            }
+            text.push_str(&format!("#line 2 0\n{rest}"));
+            ShaderSource {
+                name: frag.name,
+                text: text.into(),
+            }
+        };
         let library: Vec<ShaderSource> =
             Self::LIBRARY.iter().map(|n| self.get(n).clone()).collect();
-        crate::gl::Program::new(gl, self.get(vertex), self.get(fragment), &library)
+        crate::gl::Program::new(gl, self.get(vertex), &frag, &library)
     }
 }
