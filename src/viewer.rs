@@ -413,18 +413,7 @@ impl App {
     }
 
     fn key(&mut self, event_loop: &ActiveEventLoop, key: Key) {
-        let views = [
-            Inspect::Final,
-            Inspect::Position,
-            Inspect::Normal,
-            Inspect::Uv,
-            Inspect::Albedo,
-            Inspect::Metalness,
-            Inspect::Roughness,
-            Inspect::Shadow(0),
-            Inspect::Light(0),
-            Inspect::Luminance,
-        ];
+        let views = Inspect::ALL;
         match key {
             Key::Named(NamedKey::Escape) => event_loop.exit(),
             Key::Named(NamedKey::ArrowUp) => self.exposure *= 1.1,

@@ -24,20 +24,9 @@ fn every_view_renders_and_differs_from_the_others() {
     let mut r = common::renderer();
     let gpu = r.renderer().upload(&scene).unwrap();
     let view = View::of(&scene, 0.0);
-    let views = [
-        Inspect::Final,
-        Inspect::Position,
-        Inspect::Normal,
-        Inspect::Uv,
-        Inspect::Albedo,
-        Inspect::Metalness,
-        Inspect::Roughness,
-        Inspect::Shadow(0),
-        Inspect::Shadow(1),
-        Inspect::Light(0),
-        Inspect::Light(1),
-        Inspect::Luminance,
-    ];
+    // Every view, and the shadow and light views of a second light too.
+    let mut views = Inspect::ALL.to_vec();
+    views.extend([Inspect::Shadow(1), Inspect::Light(1)]);
     let images: Vec<_> = views
         .iter()
         .map(|v| r.renderer().inspect(&gpu, &view, *v).unwrap().image)
@@ -78,8 +67,9 @@ fn every_view_renders_and_differs_from_the_others() {
     // Background of the G-buffer views is black.
     assert_eq!(images[1].get_pixel(2, 2).0, [0, 0, 0, 255]);
     // The false-colour view has its legend: the bottom rows run from blue-ish to red-ish.
-    let left = images[11].get_pixel(1, 95).0;
-    let right = images[11].get_pixel(94, 95).0;
+    let lum = views.iter().position(|v| *v == Inspect::Luminance).unwrap();
+    let left = images[lum].get_pixel(1, 95).0;
+    let right = images[lum].get_pixel(94, 95).0;
     assert!(
         left[2] > left[0] && right[0] > right[2],
         "{left:?} {right:?}"

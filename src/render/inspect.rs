@@ -51,6 +51,21 @@ impl Inspect {
         "luminance",
     ];
 
+    /// Every view once, in the order of [`Inspect::NAMES`] and of the viewer's keys 1…9, 0
+    /// (light k = 0 for the shadow and single-light views).
+    pub const ALL: [Inspect; 10] = [
+        Inspect::Final,
+        Inspect::Position,
+        Inspect::Normal,
+        Inspect::Uv,
+        Inspect::Albedo,
+        Inspect::Metalness,
+        Inspect::Roughness,
+        Inspect::Shadow(0),
+        Inspect::Light(0),
+        Inspect::Luminance,
+    ];
+
     /// The view called `name`; `light` is k for `shadow` and `light`.
     pub fn from_name(name: &str, light: usize) -> Option<Self> {
         Some(match name {

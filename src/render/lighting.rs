@@ -152,10 +152,7 @@ impl LightingPass {
         p.set_vec4_array("u_direction_layer", &direction_layer);
         p.set_vec4_array("u_color_cos", &color_cos);
         p.set_vec4_array("u_cos_inner", &cos_inner);
-        let (taps, radius) = match settings.filter {
-            ShadowFilter::Hardware => (1, 0.0),
-            ShadowFilter::Poisson { taps, radius } => (taps as i32, radius),
-        };
+        let (taps, radius) = filter_params(&settings.filter);
         p.set_i32("u_filter_taps", taps);
         p.set_f32("u_filter_radius", radius);
         p.set_f32("u_shadow_texel", 1.0 / size as f32);
@@ -269,26 +266,11 @@ impl LightingPass {
         p.set_vec3("u_camera_position", frame.camera_position);
         p.set_vec3("u_light_position", light.position);
         p.set_vec3("u_light_color", light.color * light.intensity);
-        let (kind, direction, cos) = match light.kind {
-            LightKind::Point => (0, Vec3::ZERO, Vec2::ZERO),
-            LightKind::Spot {
-                direction,
-                inner_deg,
-                outer_deg,
-            } => (
-                1,
-                direction,
-                Vec2::new(outer_deg.to_radians().cos(), inner_deg.to_radians().cos()),
-            ),
-            LightKind::Directional { direction } => (2, direction, Vec2::ZERO),
-        };
+        let (kind, direction, cos) = light_params(light);
         p.set_i32("u_light_kind", kind);
         p.set_vec3("u_light_direction", direction);
         p.set_vec2("u_spot_cos", cos);
-        let (taps, radius) = match shadow.settings.filter {
-            ShadowFilter::Hardware => (1, 0.0),
-            ShadowFilter::Poisson { taps, radius } => (taps as i32, radius),
-        };
+        let (taps, radius) = filter_params(&shadow.settings.filter);
         p.set_i32("u_filter_taps", taps);
         p.set_f32("u_filter_radius", radius);
         p.set_f32("u_shadow_texel", 1.0 / shadow.size as f32);
@@ -410,6 +392,15 @@ impl LightingPass {
             self.luminance.width(),
             self.luminance.height(),
         )
+    }
+}
+
+/// (taps, radius in texels) of the shadow filter as the shaders take them; 1 tap is one
+/// hardware comparison.
+fn filter_params(filter: &ShadowFilter) -> (i32, f32) {
+    match *filter {
+        ShadowFilter::Hardware => (1, 0.0),
+        ShadowFilter::Poisson { taps, radius } => (taps as i32, radius),
     }
 }
 
