@@ -116,21 +116,6 @@ pub fn plan(light: &Light, center: Vec3, radius: f32) -> ShadowProjection {
     }
 }
 
-/// The light's 2D view-projection for a point light, fitted to a bounding sphere, as the paper's
-/// single map (whatever the field of view).
-pub fn light_view_projection(light: Vec3, center: Vec3, radius: f32) -> Mat4 {
-    let r = radius * 1.01;
-    let to_center = center - light;
-    let d = to_center.length().max(1e-6);
-    let fov = if d > r {
-        2.0 * (r / d).asin()
-    } else {
-        150f32.to_radians()
-    };
-    let near = (d - r).max(d * 1e-3);
-    perspective(fov, near, d + r) * look(light, to_center / d)
-}
-
 /// The six view-projections of a cube map around `p` (faces +X, −X, +Y, −Y, +Z, −Z, with
 /// OpenGL's cube-map orientation conventions).
 pub fn cube_faces(p: Vec3, near: f32, far: f32) -> [Mat4; 6] {
