@@ -92,16 +92,18 @@ pub fn measure(
 /// The view of `scene` at `size`² with `lights` lights of the original's rig (the scene's own
 /// rig if it has one, re-counted).
 pub fn view_with(scene: &Scene, size: u32, lights: u32) -> View {
-    let mut s = scene.clone();
-    s.render.width = size;
-    s.render.height = size;
-    let rig = s.orbit.unwrap_or_default();
-    s.orbit = Some(OrbitRig {
+    let mut settings = scene.render;
+    settings.width = size;
+    settings.height = size;
+    let rig = OrbitRig {
         count: lights,
-        ..rig
-    });
-    s.lights.clear();
-    View::of(&s, 0.0)
+        ..scene.orbit.unwrap_or_default()
+    };
+    View {
+        camera: scene.camera,
+        settings,
+        lights: rig.lights(0.0),
+    }
 }
 
 /// A floor of `n` x `n` square tiles covering `coverage` of a square view seen from straight

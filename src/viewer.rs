@@ -265,17 +265,23 @@ impl App {
     }
 
     fn frame_view(&self, size: PhysicalSize<u32>) -> View {
-        let mut scene = self.scene.clone();
-        if let Some(n) = self.light_count {
-            let rig = scene.orbit.unwrap_or_default();
-            scene.orbit = Some(OrbitRig { count: n, ..rig });
-        }
-        let mut settings = scene.render;
+        // Only the lights and settings are per frame: the scene (and its maps) is not copied.
+        let mut settings = self.scene.render;
         settings.width = size.width;
         settings.height = size.height;
         settings.exposure = self.exposure;
         settings.gamma = self.gamma;
-        let mut lights = scene.lights_at(self.time);
+        let mut lights = self.scene.lights.clone();
+        let rig = match self.light_count {
+            Some(n) => Some(OrbitRig {
+                count: n,
+                ..self.scene.orbit.unwrap_or_default()
+            }),
+            None => self.scene.orbit,
+        };
+        if let Some(rig) = rig {
+            lights.extend(rig.lights(self.time));
+        }
         if self.random_colours {
             // The original's `c`: random normalised colours, 350/N each, ambient 0.02 in all.
             let n = lights.len().max(1) as f32;

@@ -104,24 +104,31 @@ impl Texture {
         }
     }
 
+    /// An unallocated DEPTH_COMPONENT32F texture object of side `size` for `target`.
+    fn depth_shell(gl: &Gl, size: u32, target: u32) -> Result<Self> {
+        // SAFETY: object creation only.
+        let raw = unsafe { gl.create_texture() }.map_err(Error::Gl)?;
+        Ok(Texture {
+            gl: gl.clone(),
+            raw,
+            desc: TextureDesc::target(
+                glow::DEPTH_COMPONENT32F,
+                glow::DEPTH_COMPONENT,
+                glow::FLOAT,
+                size,
+                size,
+            ),
+            target,
+        })
+    }
+
     /// A cube map of six `size`² DEPTH_COMPONENT32F faces, for omnidirectional shadows,
     /// sampled with hardware comparison (`samplerCubeShadow`, `LEQUAL`, bilinear).
     pub fn new_cube_depth(gl: &Gl, size: u32) -> Result<Self> {
         // SAFETY: object creation and allocation of six faces with no data.
         unsafe {
-            let raw = gl.create_texture().map_err(Error::Gl)?;
-            let texture = Texture {
-                gl: gl.clone(),
-                raw,
-                desc: TextureDesc::target(
-                    glow::DEPTH_COMPONENT32F,
-                    glow::DEPTH_COMPONENT,
-                    glow::FLOAT,
-                    size,
-                    size,
-                ),
-                target: glow::TEXTURE_CUBE_MAP,
-            };
+            let texture = Self::depth_shell(gl, size, glow::TEXTURE_CUBE_MAP)?;
+            let raw = texture.raw;
             gl.bind_texture(glow::TEXTURE_CUBE_MAP, Some(raw));
             for face in 0..6 {
                 gl.tex_image_2d(
@@ -149,19 +156,8 @@ impl Texture {
     pub fn new_depth_array(gl: &Gl, size: u32, layers: u32) -> Result<Self> {
         // SAFETY: object creation and allocation with no data.
         unsafe {
-            let raw = gl.create_texture().map_err(Error::Gl)?;
-            let texture = Texture {
-                gl: gl.clone(),
-                raw,
-                desc: TextureDesc::target(
-                    glow::DEPTH_COMPONENT32F,
-                    glow::DEPTH_COMPONENT,
-                    glow::FLOAT,
-                    size,
-                    size,
-                ),
-                target: glow::TEXTURE_2D_ARRAY,
-            };
+            let texture = Self::depth_shell(gl, size, glow::TEXTURE_2D_ARRAY)?;
+            let raw = texture.raw;
             let t = glow::TEXTURE_2D_ARRAY;
             gl.bind_texture(t, Some(raw));
             gl.tex_image_3d(

@@ -63,17 +63,7 @@ impl LightingPass {
         let (ambient, light) = Self::compile(gl, shaders)?;
         let (luminance, framebuffer) = Self::targets(gl, gbuffer)?;
         let floor_program = shaders.program(gl, "fullscreen.vert", "floor.frag")?;
-        floor_program.bind();
-        for (name, u) in [
-            ("u_layer_a", unit::LAYER_A),
-            ("u_layer_b", unit::LAYER_B),
-            ("u_albedo", unit::ALBEDO),
-            ("u_metalness", unit::METALNESS),
-            ("u_roughness", unit::ROUGHNESS),
-            ("u_shadow_map", unit::SHADOW),
-        ] {
-            floor_program.set_i32(name, u as i32);
-        }
+        set_units(&floor_program);
         let loop_program = Self::compile_loop(gl, shaders)?;
         Ok(LightingPass {
             gl: gl.clone(),
@@ -93,14 +83,7 @@ impl LightingPass {
     /// Compiles the single-pass mode's program.
     pub fn compile_loop(gl: &Gl, shaders: &Shaders) -> Result<Program> {
         let p = shaders.program(gl, "fullscreen.vert", "lighting_loop.frag")?;
-        p.bind();
-        p.set_i32("u_layer_a", unit::LAYER_A as i32);
-        p.set_i32("u_layer_b", unit::LAYER_B as i32);
-        p.set_i32("u_albedo", unit::ALBEDO as i32);
-        p.set_i32("u_metalness", unit::METALNESS as i32);
-        p.set_i32("u_roughness", unit::ROUGHNESS as i32);
-        p.set_i32("u_shadow_maps", unit::SHADOW_ARRAY as i32);
-        p.set_i32("u_layer_c", unit::LAYER_C as i32);
+        set_units(&p);
         Ok(p)
     }
 
@@ -168,20 +151,9 @@ impl LightingPass {
     /// Compiles the pass's two programs: (ambient, per light).
     pub fn compile(gl: &Gl, shaders: &Shaders) -> Result<(Program, Program)> {
         let ambient = shaders.program(gl, "fullscreen.vert", "ambient.frag")?;
-        ambient.bind();
-        ambient.set_i32("u_layer_b", unit::LAYER_B as i32);
-        ambient.set_i32("u_albedo", unit::ALBEDO as i32);
-        ambient.set_i32("u_layer_c", unit::LAYER_C as i32);
+        set_units(&ambient);
         let light = shaders.program(gl, "fullscreen.vert", "lighting.frag")?;
-        light.bind();
-        light.set_i32("u_layer_a", unit::LAYER_A as i32);
-        light.set_i32("u_layer_b", unit::LAYER_B as i32);
-        light.set_i32("u_albedo", unit::ALBEDO as i32);
-        light.set_i32("u_metalness", unit::METALNESS as i32);
-        light.set_i32("u_roughness", unit::ROUGHNESS as i32);
-        light.set_i32("u_shadow_map", unit::SHADOW as i32);
-        light.set_i32("u_shadow_cube", unit::SHADOW_CUBE as i32);
-        light.set_i32("u_layer_c", unit::LAYER_C as i32);
+        set_units(&light);
         Ok((ambient, light))
     }
 
@@ -392,6 +364,25 @@ impl LightingPass {
             self.luminance.width(),
             self.luminance.height(),
         )
+    }
+}
+
+/// Points every sampler the lighting shaders declare at its fixed texture unit. Samplers a
+/// program does not declare are skipped (GL ignores absent uniforms).
+fn set_units(program: &Program) {
+    program.bind();
+    for (name, u) in [
+        ("u_layer_a", unit::LAYER_A),
+        ("u_layer_b", unit::LAYER_B),
+        ("u_layer_c", unit::LAYER_C),
+        ("u_albedo", unit::ALBEDO),
+        ("u_metalness", unit::METALNESS),
+        ("u_roughness", unit::ROUGHNESS),
+        ("u_shadow_map", unit::SHADOW),
+        ("u_shadow_cube", unit::SHADOW_CUBE),
+        ("u_shadow_maps", unit::SHADOW_ARRAY),
+    ] {
+        program.set_i32(name, u as i32);
     }
 }
 
