@@ -37,6 +37,7 @@ fn main() -> anyhow::Result<()> {
                 normal: None,
                 metalness: ScalarMap::Constant(1.0),
                 roughness: ScalarMap::Constant(0.3),
+                ..Material::default()
             },
             transform: Transform {
                 translate: Vec3::new(0.0, 0.5, 0.0),

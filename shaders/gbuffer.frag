@@ -2,6 +2,7 @@
 // gbuffer.frag — the G-buffer pass: world position, normal (with the normal map applied), uv.
 //   layer a = (position.xyz, normal.x)
 //   layer b = (normal.y, normal.z, uv.x, uv.y)
+// gbuffer.glsl reads them back, for every pass after this one.
 // Applying the normal map here spares the lighting passes the tangent frame (paper, §5).
 
 in vec3 v_position;
@@ -12,7 +13,7 @@ in vec2 v_uv;
 uniform sampler2D u_normal_map; // tangent space, OpenGL convention (+Y = towards growing v)
 
 // The material-layer variant (beyond the paper): the maps are sampled here, once per pixel, and
-//   layer b = (normal.y, normal.z, roughness, metalness), layer c = (albedo, 1),
+//   layer b = (normal.y, normal.z, roughness, metalness), layer c = (albedo, occlusion),
 // so the lighting passes read layers a, b, c and the shadow map: four textures instead of six.
 // Compiled twice: with MATERIAL_LAYER 1 for this variant, 0 (the paper's) otherwise.
 #ifndef MATERIAL_LAYER
@@ -21,6 +22,7 @@ uniform sampler2D u_normal_map; // tangent space, OpenGL convention (+Y = toward
 uniform sampler2D u_albedo;
 uniform sampler2D u_metalness;
 uniform sampler2D u_roughness;
+uniform sampler2D u_occlusion;
 
 layout(location = 0) out vec4 o_layer_a;
 layout(location = 1) out vec4 o_layer_b;
@@ -39,7 +41,7 @@ void main() {
     o_layer_a = vec4(v_position, n.x);
 #if MATERIAL_LAYER
     o_layer_b = vec4(n.y, n.z, texture(u_roughness, v_uv).r, texture(u_metalness, v_uv).r);
-    o_layer_c = vec4(texture(u_albedo, v_uv).rgb, 1.0);
+    o_layer_c = vec4(texture(u_albedo, v_uv).rgb, texture(u_occlusion, v_uv).r);
 #else
     o_layer_b = vec4(n.y, n.z, v_uv);
 #endif

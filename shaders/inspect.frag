@@ -1,18 +1,19 @@
 #version 330 core
 // inspect.frag — the teaching views: one intermediate buffer of the frame as a picture.
+// Each view is declared by the pass that makes the buffer (its `INFO.views`), with its mode:
 //   1 position (scaled to the scene's bounds)   2 normal (n * 0.5 + 0.5)   3 uv (fract)
-//   4 albedo (as sampled, sRGB-encoded for display)   5 metalness   6 roughness
-//   7 a light's shadow map (linear depth, near = white)
-//   8 luminance in false colour over [u_range.x, u_range.y] (log10), with a legend bar
-// G-buffer views are drawn per object with the stencil test, so each object's maps are bound.
+//   4 albedo (as sampled, sRGB-encoded for display)   5 metalness   6 roughness   7 occlusion
+//   8 a light's shadow map (linear depth, near = white)
+//   9 luminance in false colour over [u_range.x, u_range.y] (log10), with a legend bar
+//  10 a pass's one-channel output in grey, 0 black, 1 white (e.g. the SSAO buffer)
+// The material views (4-7) are drawn per object with the stencil test, so each object's maps
+// are bound.
 
-uniform sampler2D u_layer_a;
-uniform sampler2D u_layer_b;
-uniform sampler2D u_albedo;
-uniform sampler2D u_metalness;
-uniform sampler2D u_roughness;
-uniform sampler2D u_depth;      // the shadow map, with comparison turned off while shown
+#include "gbuffer.glsl"
+
+uniform sampler2DArray u_depth; // a shadow map array, read as raw depth (no comparison)
 uniform sampler2D u_luminance;
+uniform sampler2D u_show;       // the output shown by mode 10
 
 uniform int u_mode;
 uniform vec3 u_bounds_min;
@@ -22,8 +23,6 @@ uniform vec2 u_near_far;
 uniform vec2 u_range;           // log10 of the luminance shown as the coldest / hottest colour
 
 out vec4 o_color;
-
-#include "material.glsl"
 
 vec3 srgb_encode(vec3 c) {
     return mix(c * 12.92, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(vec3(0.0031308), c));
@@ -44,15 +43,15 @@ vec3 false_colour(float t) {
 void main() {
     ivec2 px = ivec2(gl_FragCoord.xy);
     vec2 screen = gl_FragCoord.xy / u_viewport;
-    if (u_mode == 7) {
-        float d = texture(u_depth, screen).r;
+    if (u_mode == 8) {
+        float d = texture(u_depth, vec3(screen, 0.0)).r;
         float n = u_near_far.x, f = u_near_far.y;
         float z = 2.0 * n * f / (f + n - (d * 2.0 - 1.0) * (f - n)); // NDC depth → distance
         float t = d >= 1.0 ? 1.0 : (z - n) / (f - n);
         o_color = vec4(vec3(1.0 - t), 1.0);
         return;
     }
-    if (u_mode == 8) {
+    if (u_mode == 9) {
         // Legend: the bottom 4% of the image is the colour bar, cold (left) to hot (right).
         if (screen.y < 0.04) {
             o_color = vec4(false_colour(screen.x), 1.0);
@@ -64,15 +63,22 @@ void main() {
         o_color = vec4(false_colour(t), 1.0);
         return;
     }
-    vec4 a = texelFetch(u_layer_a, px, 0);
-    vec4 b = texelFetch(u_layer_b, px, 0);
-    vec2 uv = b.zw;
+    if (u_mode == 10) {
+        // Sampled at this pixel's place, whatever the output's resolution (SSAO's is half).
+        o_color = vec4(vec3(clamp(texture(u_show, screen).r, 0.0, 1.0)), 1.0);
+        return;
+    }
+    Surface s = read_surface(px);
     vec3 c;
-    if (u_mode == 1) c = (a.xyz - u_bounds_min) / u_bounds_size;
-    else if (u_mode == 2) c = normalize(vec3(a.w, b.x, b.y)) * 0.5 + 0.5;
-    else if (u_mode == 3) c = vec3(fract(uv), 0.0);
-    else if (u_mode == 4) c = srgb_encode(clamp(sample_material(u_albedo, uv).rgb, 0.0, 1.0));
-    else if (u_mode == 5) c = vec3(sample_material(u_metalness, uv).r);
-    else c = vec3(sample_material(u_roughness, uv).r);
+    if (u_mode == 1) c = (s.P - u_bounds_min) / u_bounds_size;
+    else if (u_mode == 2) c = s.N * 0.5 + 0.5;
+    else if (u_mode == 3) c = vec3(fract(s.uv), 0.0);
+    else {
+        SurfaceMaterial m = read_material(s, px);
+        if (u_mode == 4) c = srgb_encode(clamp(m.albedo, 0.0, 1.0));
+        else if (u_mode == 5) c = vec3(m.metalness);
+        else if (u_mode == 6) c = vec3(m.roughness);
+        else c = vec3(m.occlusion);
+    }
     o_color = vec4(clamp(c, 0.0, 1.0), 1.0);
 }

@@ -1,6 +1,6 @@
-// lights.glsl — what a light delivers to a point, and the Poisson disk of the soft shadow
-// filter; shared by lighting.frag (one light per pass) and lighting_loop.frag (many per pass).
-// The CPU mirror is `brdf::shade` in src/brdf.rs.
+// lights.glsl — what a light delivers to a point, and the one encoding of a light that every
+// lighting program reads (filled by `lighting::pack_light` in src/render/lighting.rs).
+// The CPU mirror is `brdf::incident_radiance` in src/brdf.rs.
 
 // Radiance arriving at P from a light, and the unit direction L towards it.
 //   kind 0 point:       color / d^2                       (pure inverse square, the paper's)
@@ -20,26 +20,25 @@ vec3 incident_radiance(int kind, vec3 position, vec3 direction, vec2 spot_cos, v
     return radiance;
 }
 
-// A Poisson disk of 16 points in the unit disk (minimum distance ~0.33).
-const vec2 POISSON[16] = vec2[](
-    vec2(-0.94201624, -0.39906216), vec2(0.94558609, -0.76890725),
-    vec2(-0.09418410, -0.92938870), vec2(0.34495938, 0.29387760),
-    vec2(-0.91588581, 0.45771432), vec2(-0.81544232, -0.87912464),
-    vec2(-0.38277543, 0.27676845), vec2(0.97484398, 0.75648379),
-    vec2(0.44323325, -0.97511554), vec2(0.53742981, -0.47373420),
-    vec2(-0.26496911, -0.41893023), vec2(0.79197514, 0.19090188),
-    vec2(-0.24188840, 0.99706507), vec2(-0.81409955, 0.91437590),
-    vec2(0.19984126, 0.78641367), vec2(0.14383161, -0.14100790));
+// One light, std140: five vec4 and a mat4 (144 bytes), as `GpuLight` packs it.
+struct Light {
+    vec4 position_kind;  // xyz position; w kind (0 point, 1 spot, 2 directional)
+    vec4 direction_cos;  // xyz unit direction (spot axis / direction of travel); w cos(outer)
+    vec4 color_cos;      // xyz color * intensity; w cos(inner)
+    vec4 shadow;         // x mode (0 none, 1 a layer of the map array, 2 the cube map);
+                         // y layer; z filter radius in texture units; w unused
+    vec4 cube;           // x far (stored depth = distance / far); y bias in stored units
+    mat4 shadow_vp;      // world → the light's shadow clip space (mode 1)
+};
 
-// Tap i of a disk of `radius` (texture units), rotated by `rot`; taps past 16 reuse the disk
-// at half the radius.
-vec2 poisson_tap(int i, mat2 rot, float radius) {
-    return rot * POISSON[i % 16] * radius * (i < 16 ? 1.0 : 0.5);
-}
+#ifndef MAX_LIGHTS
+#define MAX_LIGHTS 16
+#endif
+layout(std140) uniform Lights {
+    Light u_lights[MAX_LIGHTS];
+};
 
-// Per-pixel rotation of the disk, so that the taps' pattern becomes noise instead of banding.
-mat2 disk_rotation() {
-    float a = 6.2831853 * fract(sin(dot(gl_FragCoord.xy, vec2(12.9898, 78.233))) * 43758.5453);
-    float c = cos(a), s = sin(a);
-    return mat2(c, s, -s, c);
+vec3 light_radiance(Light l, vec3 P, out vec3 L) {
+    return incident_radiance(int(l.position_kind.w), l.position_kind.xyz, l.direction_cos.xyz,
+                             vec2(l.direction_cos.w, l.color_cos.w), l.color_cos.xyz, P, L);
 }

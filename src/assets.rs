@@ -150,7 +150,7 @@ fn normal_map(size: u32, height: &[f32], strength: f32) -> Vec<Vec3> {
 }
 
 fn srgb(c: Vec3) -> Vec3 {
-    c.map(|v| crate::brdf::linear_to_srgb(v as f64) as f32)
+    c.map(|v| crate::color::linear_to_srgb(v as f64) as f32)
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -188,23 +188,7 @@ pub fn directional_albedo(
     (diffuse + specular) / count
 }
 
-/// The exact sRGB decoding curve (IEC 61966-2-1), byte value / 255 → linear.
-pub fn srgb_to_linear(c: f64) -> f64 {
-    if c <= 0.04045 {
-        c / 12.92
-    } else {
-        ((c + 0.055) / 1.055).powf(2.4)
-    }
-}
-
-/// The exact sRGB encoding curve, linear → encoded, both in 0..=1.
-pub fn linear_to_srgb(c: f64) -> f64 {
-    if c <= 0.0031308 {
-        c * 12.92
-    } else {
-        1.055 * c.powf(1.0 / 2.4) - 0.055
-    }
-}
+pub use crate::color::{linear_to_srgb, srgb_to_linear};
 
 /// The final pass for one channel, as tonemap.frag with an RGBA8 target: the output byte for
 /// luminance `l`. `gamma = None` is the sRGB curve.
@@ -242,11 +226,7 @@ mod tests {
     }
 
     #[test]
-    fn srgb_curves_invert_each_other() {
-        for i in 0..=255 {
-            let c = i as f64 / 255.0;
-            assert!((linear_to_srgb(srgb_to_linear(c)) - c).abs() < 1e-12);
-        }
+    fn tonemap_bytes_reach_both_ends() {
         assert_eq!(tonemap_byte(0.0, 0.1, Some(2.2)), 0);
         assert_eq!(tonemap_byte(1e9, 0.1, None), 255);
     }

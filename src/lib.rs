@@ -35,6 +35,8 @@
 pub mod assets;
 pub mod bench;
 pub mod brdf;
+pub mod color;
+#[cfg(feature = "flip")]
 pub mod compare;
 mod error;
 pub mod gl;
@@ -42,12 +44,15 @@ pub mod output;
 pub mod platform;
 pub mod render;
 pub mod scene;
+#[cfg(feature = "viewer")]
 pub mod viewer;
 
 pub use error::{Error, Result};
 pub use platform::{DeviceChoice, HeadlessContext};
 pub use render::{Frame, GpuScene, Renderer, View};
-pub use scene::{Camera, Gamma, Light, Material, MeshData, Object, RenderSettings, Scene};
+pub use scene::{
+    Camera, Gamma, Light, Material, MeshData, Object, Overrides, RenderSettings, Scene,
+};
 
 /// A renderer with its own headless context: the few lines a screenshot test needs.
 /// Not `Send`: make one per thread.

@@ -12,7 +12,8 @@
 //! | `m` | show the next object alone, then all together |
 //! | Space | pause / resume time |
 //! | `+` / `-` | add / remove a light of the orbiting rig |
-//! | 1 … 9, 0 | view: final, position, normal, uv, albedo, metalness, roughness, shadow k, light k, luminance |
+//! | 1 … 9, 0 | the first ten views: final, position, normal, uv, albedo, metalness, roughness, occlusion, ao, shadow k |
+//! | `v` / `V` | next / previous view, through every view (`pbr-gl render --help` lists them) |
 //! | Tab | next light k (for the shadow and light views) |
 //! | `h` | list the controls and views in the log |
 //! | F12 or `p` | save a screenshot of the final image (PNG, window size) |
@@ -159,7 +160,7 @@ impl App {
             camera: scene.camera,
             exposure: scene.render.exposure,
             gamma: scene.render.gamma,
-            view: options.view.unwrap_or(Inspect::Final),
+            view: options.view.unwrap_or(Inspect::FINAL),
             light_k: 0,
             alone: None,
             random_colours: false,
@@ -338,7 +339,7 @@ impl App {
             Err(e) => {
                 // A view that cannot be drawn (no light k): say so, fall back to the final image.
                 log::warn!("{e}");
-                self.view = Inspect::Final;
+                self.view = Inspect::FINAL;
                 return;
             }
         };
@@ -366,15 +367,11 @@ impl App {
                 Gamma::Srgb => "sRGB".into(),
             };
             let title = format!(
-                "pbr-gl — {:.1} ms — {} lights — exposure {:.3} — gamma {gamma} — {}{}{}",
+                "pbr-gl — {:.1} ms — {} lights — exposure {:.3} — gamma {gamma} — {}{}",
                 self.frame_ms,
                 view.lights.len(),
                 self.exposure,
-                what.name(),
-                match what {
-                    Inspect::Shadow(k) | Inspect::Light(k) => format!(" {k}"),
-                    _ => String::new(),
-                },
+                what,
                 match self.alone {
                     Some(i) => format!(" — {} alone", self.scene.objects[i].name),
                     None => String::new(),
@@ -419,7 +416,7 @@ impl App {
     }
 
     fn key(&mut self, event_loop: &ActiveEventLoop, key: Key) {
-        let views = Inspect::ALL;
+        let views = Inspect::all();
         match key {
             Key::Named(NamedKey::Escape) => event_loop.exit(),
             Key::Named(NamedKey::ArrowUp) => self.exposure *= 1.1,
@@ -440,11 +437,7 @@ impl App {
             Key::Named(NamedKey::Tab) => {
                 let n = self.frame_view(PhysicalSize::new(1, 1)).lights.len().max(1);
                 self.light_k = (self.light_k + 1) % n;
-                self.view = match self.view {
-                    Inspect::Shadow(_) => Inspect::Shadow(self.light_k),
-                    Inspect::Light(_) => Inspect::Light(self.light_k),
-                    v => v,
-                };
+                self.view = self.view.of_light(self.light_k);
                 log::info!("light k = {}", self.light_k);
             }
             Key::Named(NamedKey::F12) => self.save_screenshot(event_loop),
@@ -481,13 +474,22 @@ impl App {
                 }
                 d if d.len() == 1 && d.as_bytes()[0].is_ascii_digit() => {
                     let i = (d.as_bytes()[0] - b'0') as usize;
-                    let v = views[if i == 0 { 9 } else { i - 1 }];
-                    self.view = match v {
-                        Inspect::Shadow(_) => Inspect::Shadow(self.light_k),
-                        Inspect::Light(_) => Inspect::Light(self.light_k),
-                        v => v,
+                    if let Some(v) = views.get(if i == 0 { 9 } else { i - 1 }) {
+                        self.view = v.of_light(self.light_k);
+                        log::info!("view: {}", self.view);
+                    }
+                }
+                "v" | "V" => {
+                    // Every view, beyond the ten number keys: v next, V (shift) previous.
+                    let n = views.len();
+                    let at = views.iter().position(|v| v.name() == self.view.name());
+                    let i = match (at, c.as_str()) {
+                        (Some(i), "v") => (i + 1) % n,
+                        (Some(i), _) => (i + n - 1) % n,
+                        (None, _) => 0,
                     };
-                    log::info!("view: {}", self.view.name());
+                    self.view = views[i].of_light(self.light_k);
+                    log::info!("view: {} — {}", self.view, self.view.desc().about);
                 }
                 _ => {}
             },
@@ -512,10 +514,16 @@ fn log_help() {
          Right/Left gamma, m one object alone / all, Space pause, +/- lights, Tab light k, \
          F12 or p screenshot"
     );
-    log::info!(
-        "views: 1 final, 2 position, 3 normal, 4 uv, 5 albedo, 6 metalness, 7 roughness, \
-         8 shadow map of light k, 9 light k alone, 0 luminance (false colour)"
-    );
+    let views: Vec<String> = Inspect::all()
+        .iter()
+        .enumerate()
+        .map(|(i, v)| match i {
+            0..=8 => format!("{} {}", i + 1, v.name()),
+            9 => format!("0 {}", v.name()),
+            _ => format!("v… {}", v.name()),
+        })
+        .collect();
+    log::info!("views (v / V: next / previous): {}", views.join(", "));
 }
 
 impl ApplicationHandler for App {

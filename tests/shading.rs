@@ -434,7 +434,7 @@ fn the_material_layer_variant_gives_the_same_luminance() {
     ));
     let mut r = renderer();
     let paper = r.render(&s, 0.0).unwrap().luminance;
-    s.render.material_layer = true;
+    s.render.gbuffer = pbr_gl::scene::GBufferLayout::MaterialLayer;
     let layered = r.render(&s, 0.0).unwrap().luminance;
     for (i, (a, b)) in paper.as_raw().iter().zip(layered.as_raw()).enumerate() {
         if i % 4 != 3 {
@@ -450,7 +450,7 @@ fn the_material_layer_variant_gives_the_same_luminance() {
     scene.render.width = 128;
     scene.render.height = 128;
     let paper = r.render(&scene, 0.0).unwrap().image;
-    scene.render.material_layer = true;
+    scene.render.gbuffer = pbr_gl::scene::GBufferLayout::MaterialLayer;
     for mode in [
         pbr_gl::scene::LightingMode::PerLight,
         pbr_gl::scene::LightingMode::SinglePass,

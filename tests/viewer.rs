@@ -116,7 +116,7 @@ fn every_view_runs_in_the_window() {
     if !xvfb() {
         return;
     }
-    for name in pbr_gl::render::Inspect::NAMES {
+    for name in pbr_gl::render::Inspect::names() {
         let o = view(&[
             "--width", "64", "--height", "64", "--frames", "3", "--time", "0", "--view", name,
         ]);

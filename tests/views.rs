@@ -21,12 +21,14 @@ fn every_view_renders_and_differs_from_the_others() {
     let mut scene = Scene::default_scene().unwrap();
     scene.render.width = 96;
     scene.render.height = 96;
+    scene.render.ssao.enabled = true; // for the ao view
     let mut r = common::renderer();
     let gpu = r.renderer().upload(&scene).unwrap();
     let view = View::of(&scene, 0.0);
     // Every view, and the shadow and light views of a second light too.
-    let mut views = Inspect::ALL.to_vec();
-    views.extend([Inspect::Shadow(1), Inspect::Light(1)]);
+    let mut views = Inspect::all();
+    let named = |n: &str| Inspect::named(n).unwrap();
+    views.extend([named("shadow").of_light(1), named("light").of_light(1)]);
     let images: Vec<_> = views
         .iter()
         .map(|v| r.renderer().inspect(&gpu, &view, *v).unwrap().image)
@@ -67,7 +69,7 @@ fn every_view_renders_and_differs_from_the_others() {
     // Background of the G-buffer views is black.
     assert_eq!(images[1].get_pixel(2, 2).0, [0, 0, 0, 255]);
     // The false-colour view has its legend: the bottom rows run from blue-ish to red-ish.
-    let lum = views.iter().position(|v| *v == Inspect::Luminance).unwrap();
+    let lum = views.iter().position(|v| *v == named("luminance")).unwrap();
     let left = images[lum].get_pixel(1, 95).0;
     let right = images[lum].get_pixel(94, 95).0;
     assert!(
@@ -86,7 +88,7 @@ fn a_missing_light_is_an_error() {
     let view = View::of(&scene, 0.0);
     let e = r
         .renderer()
-        .inspect(&gpu, &view, Inspect::Shadow(7))
+        .inspect(&gpu, &view, Inspect::named("shadow").unwrap().of_light(7))
         .err()
         .unwrap()
         .to_string();

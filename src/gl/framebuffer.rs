@@ -2,6 +2,17 @@ use super::{Gl, Texture};
 use crate::error::{Error, Result};
 use glow::HasContext;
 
+/// What [`Framebuffer::clear`] clears.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Clear {
+    /// Colour attachment `index` to a value.
+    Color(u32, [f32; 4]),
+    /// The depth attachment to a depth.
+    Depth(f32),
+    /// The depth-stencil attachment to a depth and a stencil value.
+    DepthStencil(f32, i32),
+}
+
 /// An owned framebuffer object. It does not own its attachments: the pass that made it owns both,
 /// and keeps the textures alive as long as the framebuffer.
 pub struct Framebuffer {
@@ -131,6 +142,30 @@ impl Framebuffer {
         }
     }
 
+    /// Binds this framebuffer and clears what `what` lists, on every pixel and every bit
+    /// whatever the previous draw left (no scissor; all colour, depth and stencil bits
+    /// writable: glClear obeys both). The next draw's [`super::DrawState`] sets them again.
+    pub fn clear(&self, what: &[Clear]) {
+        self.bind();
+        let gl = &self.gl;
+        // SAFETY: state setters and clears of the bound framebuffer's attachments.
+        unsafe {
+            gl.disable(glow::SCISSOR_TEST);
+            gl.color_mask(true, true, true, true);
+            gl.depth_mask(true);
+            gl.stencil_mask(0xff);
+            for c in what {
+                match *c {
+                    Clear::Color(i, v) => gl.clear_buffer_f32_slice(glow::COLOR, i, &v),
+                    Clear::Depth(d) => gl.clear_buffer_f32_slice(glow::DEPTH, 0, &[d]),
+                    Clear::DepthStencil(d, s) => {
+                        gl.clear_buffer_depth_stencil(glow::DEPTH_STENCIL, 0, d, s)
+                    }
+                }
+            }
+        }
+    }
+
     /// Binds this framebuffer for drawing and sets the viewport to its size.
     pub fn bind(&self) {
         // SAFETY: binding an object we own.
@@ -173,6 +208,8 @@ impl Framebuffer {
             self.gl.read_buffer(glow::COLOR_ATTACHMENT0);
             self.gl.bind_framebuffer(glow::DRAW_FRAMEBUFFER, None);
             self.gl.disable(glow::SCISSOR_TEST);
+            // The image is encoded already: no second sRGB encoding into the window.
+            self.gl.disable(glow::FRAMEBUFFER_SRGB);
             self.gl.blit_framebuffer(
                 0,
                 0,

@@ -2,18 +2,21 @@
 //!
 //! Each wrapper holds a clone of the shared [`Gl`] handle and deletes its object in `Drop`, so a
 //! pass that owns its program and targets frees them when it goes. The `unsafe` of glow stays in
-//! this module: the passes above it call safe methods only.
+//! this module (and the EGL context in `platform`): the passes above it call safe methods only,
+//! which a test (`tests/layout.rs`) checks.
 
+mod buffer;
 mod framebuffer;
 mod mesh;
 mod program;
 mod state;
 mod texture;
 
-pub use framebuffer::Framebuffer;
+pub use buffer::UniformBuffer;
+pub use framebuffer::{Clear, Framebuffer};
 pub use mesh::{FullscreenTriangle, GpuMesh};
-pub use program::{Program, ShaderSource};
-pub use state::{prepare_clear, Blend, DrawState, StencilTest};
+pub use program::{Program, Sampler, ShaderSource};
+pub use state::{Blend, Cull, DepthTest, DrawState, StencilTest};
 pub use texture::{Texture, TextureDesc};
 
 use crate::error::{Error, Result};
@@ -45,6 +48,14 @@ pub fn check_error(gl: &glow::Context, what: &str) -> Result<()> {
     // SAFETY: as above.
     while unsafe { gl.get_error() } != glow::NO_ERROR {}
     Err(Error::Gl(format!("{name} (0x{code:04x}) while {what}")))
+}
+
+/// Waits until the GPU has finished every command sent so far (`glFinish`): how the bench
+/// times passes (llvmpipe's timer queries are wrong).
+pub fn finish(gl: &glow::Context) {
+    use glow::HasContext;
+    // SAFETY: glFinish has no preconditions.
+    unsafe { gl.finish() }
 }
 
 /// Describes the current context: `GL_VERSION` and `GL_RENDERER`.

@@ -9,6 +9,29 @@ pub enum Blend {
     Additive,
 }
 
+/// The depth test.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DepthTest {
+    /// No depth test (and no depth write, whatever `depth_write` says: GL writes depth only
+    /// while testing).
+    Off,
+    /// Pass when nearer (the shadow pass).
+    Less,
+    /// Pass when nearer or equal (the G-buffer pass).
+    LessEqual,
+}
+
+/// Which faces are culled.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Cull {
+    /// None: both sides are drawn.
+    None,
+    /// Front faces (counter-clockwise on screen).
+    Front,
+    /// Back faces.
+    Back,
+}
+
 /// What the stencil test does in a draw.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum StencilTest {
@@ -25,32 +48,55 @@ pub enum StencilTest {
 }
 
 /// All the fixed-function state a draw depends on, as a plain value: each draw says what it
-/// needs instead of relying on what the previous draw left behind.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// needs instead of relying on what the previous draw left behind. [`DrawState::apply`] sets
+/// every field, every time.
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DrawState {
-    /// Depth test function (`glow::LEQUAL`, ...), or `None` for no depth test.
-    pub depth_test: Option<u32>,
-    /// Whether depth is written.
+    /// Depth test.
+    pub depth_test: DepthTest,
+    /// Whether depth is written (only while the depth test is on).
     pub depth_write: bool,
-    /// Face to cull (`glow::BACK`, `glow::FRONT`), or `None`.
-    pub cull: Option<u32>,
+    /// Faces culled.
+    pub cull: Cull,
     /// Blending.
     pub blend: Blend,
     /// Stencil.
     pub stencil: StencilTest,
     /// Scissor rectangle `[x, y, width, height]`, or `None` for the whole target.
     pub scissor: Option<[i32; 4]>,
+    /// `glPolygonOffset(factor, units)` on filled polygons (a shadow map's depth bias), or `None`.
+    pub polygon_offset: Option<(f32, f32)>,
+    /// Encode colour writes with the sRGB curve (`GL_FRAMEBUFFER_SRGB`; only sRGB targets are
+    /// affected).
+    pub srgb_write: bool,
+    /// Whether colour is written.
+    pub color_write: bool,
 }
 
 impl Default for DrawState {
+    /// No tests, no blending, no culling, colour written: a fullscreen pass that overwrites.
     fn default() -> Self {
         DrawState {
-            depth_test: None,
+            depth_test: DepthTest::Off,
             depth_write: false,
-            cull: None,
+            cull: Cull::None,
             blend: Blend::Replace,
             stencil: StencilTest::Off,
             scissor: None,
+            polygon_offset: None,
+            srgb_write: false,
+            color_write: true,
+        }
+    }
+}
+
+fn toggle(gl: &glow::Context, cap: u32, on: bool) {
+    // SAFETY: enabling or disabling a valid capability.
+    unsafe {
+        if on {
+            gl.enable(cap)
+        } else {
+            gl.disable(cap)
         }
     }
 }
@@ -58,72 +104,47 @@ impl Default for DrawState {
 impl DrawState {
     /// Sets the GL state to this value.
     pub fn apply(&self, gl: &glow::Context) {
+        toggle(gl, glow::DEPTH_TEST, self.depth_test != DepthTest::Off);
+        toggle(gl, glow::CULL_FACE, self.cull != Cull::None);
+        toggle(gl, glow::BLEND, self.blend == Blend::Additive);
+        toggle(gl, glow::SCISSOR_TEST, self.scissor.is_some());
+        toggle(gl, glow::POLYGON_OFFSET_FILL, self.polygon_offset.is_some());
+        toggle(gl, glow::FRAMEBUFFER_SRGB, self.srgb_write);
+        toggle(gl, glow::STENCIL_TEST, self.stencil != StencilTest::Off);
         // SAFETY: fixed-function state setters with valid enums.
         unsafe {
             match self.depth_test {
-                Some(func) => {
-                    gl.enable(glow::DEPTH_TEST);
-                    gl.depth_func(func);
-                }
-                None => gl.disable(glow::DEPTH_TEST),
+                DepthTest::Off => {}
+                DepthTest::Less => gl.depth_func(glow::LESS),
+                DepthTest::LessEqual => gl.depth_func(glow::LEQUAL),
             }
             gl.depth_mask(self.depth_write);
             match self.cull {
-                Some(face) => {
-                    gl.enable(glow::CULL_FACE);
-                    gl.cull_face(face);
-                }
-                None => gl.disable(glow::CULL_FACE),
+                Cull::None => {}
+                Cull::Front => gl.cull_face(glow::FRONT),
+                Cull::Back => gl.cull_face(glow::BACK),
             }
-            match self.blend {
-                Blend::Replace => gl.disable(glow::BLEND),
-                Blend::Additive => {
-                    gl.enable(glow::BLEND);
-                    gl.blend_equation(glow::FUNC_ADD);
-                    gl.blend_func(glow::ONE, glow::ONE);
-                }
+            if self.blend == Blend::Additive {
+                gl.blend_equation(glow::FUNC_ADD);
+                gl.blend_func(glow::ONE, glow::ONE);
             }
-            match self.scissor {
-                Some([x, y, w, h]) => {
-                    gl.enable(glow::SCISSOR_TEST);
-                    gl.scissor(x, y, w, h);
-                }
-                None => gl.disable(glow::SCISSOR_TEST),
+            if let Some([x, y, w, h]) = self.scissor {
+                gl.scissor(x, y, w, h);
             }
-            match self.stencil {
-                StencilTest::Off => gl.disable(glow::STENCIL_TEST),
-                StencilTest::Write(r) => {
-                    gl.enable(glow::STENCIL_TEST);
-                    gl.stencil_func(glow::ALWAYS, r as i32, 0xff);
-                    gl.stencil_op(glow::KEEP, glow::KEEP, glow::REPLACE);
-                    gl.stencil_mask(0xff);
-                }
-                StencilTest::Covered => {
-                    gl.enable(glow::STENCIL_TEST);
-                    gl.stencil_func(glow::NOTEQUAL, 0, 0xff);
-                    gl.stencil_op(glow::KEEP, glow::KEEP, glow::KEEP);
-                    gl.stencil_mask(0x00);
-                }
-                StencilTest::Equal(r) => {
-                    gl.enable(glow::STENCIL_TEST);
-                    gl.stencil_func(glow::EQUAL, r as i32, 0xff);
-                    gl.stencil_op(glow::KEEP, glow::KEEP, glow::KEEP);
-                    gl.stencil_mask(0x00);
-                }
+            if let Some((factor, units)) = self.polygon_offset {
+                gl.polygon_offset(factor, units);
             }
+            let c = self.color_write;
+            gl.color_mask(c, c, c, c);
+            let (func, reference, op, mask) = match self.stencil {
+                StencilTest::Off => (glow::ALWAYS, 0, glow::KEEP, 0x00),
+                StencilTest::Write(r) => (glow::ALWAYS, r as i32, glow::REPLACE, 0xff),
+                StencilTest::Covered => (glow::NOTEQUAL, 0, glow::KEEP, 0x00),
+                StencilTest::Equal(r) => (glow::EQUAL, r as i32, glow::KEEP, 0x00),
+            };
+            gl.stencil_func(func, reference, 0xff);
+            gl.stencil_op(glow::KEEP, glow::KEEP, op);
+            gl.stencil_mask(mask);
         }
-    }
-}
-
-/// Makes the next clear reach every pixel and every buffer, whatever the previous draw left:
-/// no scissor, all colour, depth and stencil bits writable. (glClear obeys the scissor and
-/// the write masks.)
-pub fn prepare_clear(gl: &glow::Context) {
-    // SAFETY: fixed-function state setters with valid enums.
-    unsafe {
-        gl.disable(glow::SCISSOR_TEST);
-        gl.color_mask(true, true, true, true);
-        gl.depth_mask(true);
-        gl.stencil_mask(0xff);
     }
 }

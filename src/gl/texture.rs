@@ -184,33 +184,24 @@ impl Texture {
         self.target
     }
 
-    /// Makes this a depth texture sampled with hardware comparison (`sampler2DShadow`):
-    /// `LEQUAL`, bilinear (2x2 PCF on most drivers), and a border of depth 1 so that points
-    /// outside the map read as lit.
-    pub fn set_depth_compare(&self) {
-        // SAFETY: parameter calls on an object we own.
+    /// Reads level 0 of a 2D texture back as floats, `components` per texel of `format`
+    /// (e.g. `glow::RED`, 1), rows bottom-up.
+    pub fn read_f32(&self, format: u32, components: usize) -> Vec<f32> {
+        let mut out = vec![0f32; self.desc.width as usize * self.desc.height as usize * components];
+        // SAFETY: reading level 0 into a slice sized for it.
         unsafe {
-            let gl = &self.gl;
-            gl.bind_texture(glow::TEXTURE_2D, Some(self.raw));
-            compare_params(gl, glow::TEXTURE_2D, glow::CLAMP_TO_BORDER);
-            gl.bind_texture(glow::TEXTURE_2D, None);
+            self.gl.bind_texture(glow::TEXTURE_2D, Some(self.raw));
+            self.gl.pixel_store_i32(glow::PACK_ALIGNMENT, 1);
+            self.gl.get_tex_image(
+                glow::TEXTURE_2D,
+                0,
+                format,
+                glow::FLOAT,
+                glow::PixelPackData::Slice(Some(bytemuck::cast_slice_mut(&mut out))),
+            );
+            self.gl.bind_texture(glow::TEXTURE_2D, None);
         }
-    }
-
-    /// Turns hardware depth comparison on (for `sampler2DShadow`) or off (to read raw depth).
-    pub fn set_compare(&self, on: bool) {
-        let mode = if on {
-            glow::COMPARE_REF_TO_TEXTURE
-        } else {
-            glow::NONE
-        };
-        // SAFETY: a parameter call on an object we own.
-        unsafe {
-            self.gl.bind_texture(self.target, Some(self.raw));
-            self.gl
-                .tex_parameter_i32(self.target, glow::TEXTURE_COMPARE_MODE, mode as i32);
-            self.gl.bind_texture(self.target, None);
-        }
+        out
     }
 
     /// Binds this texture to texture unit `unit`.

@@ -15,7 +15,7 @@ use glutin::prelude::*;
 use std::rc::Rc;
 
 /// Which EGL device to render on.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum DeviceChoice {
     /// Mesa's software rasterizer: reproducible pixels (the default).
     #[default]
@@ -24,6 +24,30 @@ pub enum DeviceChoice {
     Hardware,
     /// A hardware device if there is one, else the software one.
     Auto,
+}
+
+impl std::str::FromStr for DeviceChoice {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "software" => Ok(DeviceChoice::Software),
+            "hardware" => Ok(DeviceChoice::Hardware),
+            "auto" => Ok(DeviceChoice::Auto),
+            _ => Err(format!(
+                "unknown device {s:?}: use \"software\" (Mesa llvmpipe), \"hardware\" or \"auto\""
+            )),
+        }
+    }
+}
+
+impl std::fmt::Display for DeviceChoice {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            DeviceChoice::Software => "software",
+            DeviceChoice::Hardware => "hardware",
+            DeviceChoice::Auto => "auto",
+        })
+    }
 }
 
 const SOFTWARE_EXTENSION: &str = "EGL_MESA_device_software";

@@ -1,16 +1,14 @@
 //! One frame, start to end. This is the only place that knows the order of the passes.
 
-use super::gbuffer::GBufferPass;
-use super::inspect::{Inputs, Inspect, InspectPass};
-use super::lighting::LightingPass;
-use super::lighting::{LightFrame, LightShadow, LOOP_LIGHTS};
-use super::shadow::{plan, ShadowPass, ShadowProjection};
-use super::tonemap::TonemapPass;
-use super::{GpuScene, Shaders};
+use super::gpu_scene::ObjectDraws;
+use super::inspect::{InspectPass, Source};
+use super::lighting::{pack_light, LightShadow, LightingPass, ShadowMaps, LOOP_LIGHTS};
+use super::shadow::{plan, ShadowMap, ShadowPass, ShadowProjection};
+use super::{GpuScene, Inspect, Pass, Passes, Programs, Shaders, Show, PASSES};
 use crate::error::{Error, Result};
-use crate::gl::{self, FullscreenTriangle, Gl};
-use crate::scene::{Camera, Light, LightingMode, RenderSettings, Scene};
-use glow::HasContext;
+use crate::gl::{self, Framebuffer, FullscreenTriangle, Gl};
+use crate::scene::{Camera, GBufferLayout, Light, LightingMode, RenderSettings, Scene};
+use glam::{Mat4, Vec2, Vec3};
 
 /// What to render a [`GpuScene`] with: camera, settings and the lights of this frame.
 #[derive(Clone, Debug)]
@@ -32,6 +30,11 @@ impl View {
             lights: scene.lights_at(t),
         }
     }
+
+    fn view_projection(&self) -> Mat4 {
+        let s = &self.settings;
+        self.camera.projection(s.width as f32 / s.height as f32) * self.camera.view()
+    }
 }
 
 /// A rendered frame read back from the GPU, rows top-down.
@@ -42,39 +45,116 @@ pub struct Frame {
     pub luminance: image::Rgba32FImage,
 }
 
-/// Wall-clock seconds spent in each pass of a frame (see [`Renderer::draw_timed`]).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+/// Wall-clock seconds spent in each timed pass of a frame ([`Renderer::draw_timed`]), by the
+/// passes' names ([`super::PassInfo::name`]) in frame order, after `setup` (resizing targets).
+#[derive(Clone, Debug, PartialEq)]
 pub struct PassTimes {
-    /// Resizing targets, if the size changed.
-    pub setup: f64,
-    /// The G-buffer pass.
-    pub gbuffer: f64,
-    /// Clearing the luminance buffer and the ambient term.
-    pub ambient: f64,
-    /// All shadow passes.
-    pub shadow: f64,
-    /// All lighting passes.
-    pub lighting: f64,
-    /// The tone-mapping pass.
-    pub tonemap: f64,
+    slots: Vec<(&'static str, f64)>,
 }
 
-impl PassTimes {
-    /// The whole frame.
-    pub fn total(&self) -> f64 {
-        self.setup + self.gbuffer + self.ambient + self.shadow + self.lighting + self.tonemap
+impl Default for PassTimes {
+    fn default() -> Self {
+        let mut slots = vec![("setup", 0.0)];
+        slots.extend(PASSES.iter().filter(|p| p.timed).map(|p| (p.name, 0.0)));
+        PassTimes { slots }
     }
 }
 
-/// The renderer: every pass, sharing one GL context.
+impl PassTimes {
+    /// Every slot's name, in frame order.
+    pub fn names() -> Vec<&'static str> {
+        Self::default().slots.iter().map(|(n, _)| *n).collect()
+    }
+
+    /// Adds `seconds` to the slot `name` (ignored if there is no such slot).
+    pub fn add(&mut self, name: &str, seconds: f64) {
+        if let Some((_, t)) = self.slots.iter_mut().find(|(n, _)| *n == name) {
+            *t += seconds;
+        }
+    }
+
+    /// The seconds of the slot `name` (0 if there is none).
+    pub fn get(&self, name: &str) -> f64 {
+        self.slots
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map_or(0.0, |(_, t)| *t)
+    }
+
+    /// The slots, in frame order.
+    pub fn iter(&self) -> impl Iterator<Item = (&'static str, f64)> + '_ {
+        self.slots.iter().copied()
+    }
+
+    /// The whole frame.
+    pub fn total(&self) -> f64 {
+        self.slots.iter().map(|(_, t)| t).sum()
+    }
+}
+
+/// Times passes when asked to: waits for the GPU (`glFinish`) at each lap and adds the wall
+/// clock since the last one. Timer queries are not used: llvmpipe's are wrong.
+struct Clock<'a> {
+    gl: &'a glow::Context,
+    times: Option<&'a mut PassTimes>,
+    last: std::time::Instant,
+}
+
+impl<'a> Clock<'a> {
+    fn new(gl: &'a glow::Context, times: Option<&'a mut PassTimes>) -> Self {
+        Clock {
+            gl,
+            times,
+            last: std::time::Instant::now(),
+        }
+    }
+
+    fn lap(&mut self, slot: &str) {
+        if let Some(t) = self.times.as_deref_mut() {
+            gl::finish(self.gl);
+            let now = std::time::Instant::now();
+            t.add(slot, (now - self.last).as_secs_f64());
+            self.last = now;
+        }
+    }
+}
+
+/// How a frame's lights are drawn: each light with its shadow projection, either in a pass of
+/// its own (the paper's) or looped over with others in one pass.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct LightSchedule {
+    /// Drawn [`LOOP_LIGHTS`] at a time, their 2D maps in one array.
+    pub looped: Vec<(Light, ShadowProjection)>,
+    /// Drawn one per pass, each after its own shadow pass.
+    pub single: Vec<(Light, ShadowProjection)>,
+}
+
+/// Plans every light's shadow for a scene in the sphere (`center`, `radius`) and puts it in a
+/// pass: per light in the paper's mode; in the single-pass mode looped, except lights whose
+/// shadow needs a cube map, which keep passes of their own.
+pub fn schedule(lights: &[Light], mode: LightingMode, center: Vec3, radius: f32) -> LightSchedule {
+    let planned = lights.iter().map(|l| (*l, plan(l, center, radius)));
+    match mode {
+        LightingMode::PerLight => LightSchedule {
+            looped: Vec::new(),
+            single: planned.collect(),
+        },
+        LightingMode::SinglePass => {
+            let (looped, single) =
+                planned.partition(|(_, p)| !matches!(p, ShadowProjection::Cube { .. }));
+            LightSchedule { looped, single }
+        }
+    }
+}
+
+/// The renderer: every pass and every program, sharing one GL context.
 pub struct Renderer {
     gl: Gl,
     quad: FullscreenTriangle,
-    gbuffer: GBufferPass,
-    shadow: ShadowPass,
-    lighting: LightingPass,
-    tonemap: TonemapPass,
+    programs: Programs,
+    passes: Passes,
     inspect: InspectPass,
+    scissor: bool,
 }
 
 /// A teaching view, rendered: the picture and a one-line caption (e.g. the false colour's range).
@@ -93,15 +173,12 @@ impl Renderer {
 
     /// As [`Renderer::new`], with the given shader sources.
     pub fn with_shaders(gl: Gl, shaders: &Shaders) -> Result<Self> {
-        let gbuffer = GBufferPass::new(&gl, shaders, 1, 1)?;
-        let lighting = LightingPass::new(&gl, shaders, &gbuffer.targets)?;
         let renderer = Renderer {
             quad: FullscreenTriangle::new(&gl)?,
-            shadow: ShadowPass::new(&gl, shaders)?,
-            tonemap: TonemapPass::new(&gl, shaders)?,
-            inspect: InspectPass::new(&gl, shaders)?,
-            gbuffer,
-            lighting,
+            programs: Programs::compile(&gl, shaders)?,
+            passes: Passes::new(&gl)?,
+            inspect: InspectPass::new(&gl)?,
+            scissor: true,
             gl,
         };
         gl::check_error(&renderer.gl, "creating the renderer")?;
@@ -111,31 +188,20 @@ impl Renderer {
     /// Recompiles every pass's programs from `shaders`. All are compiled before any is
     /// replaced: on an error (returned, with the file and line) the last good programs stay.
     pub fn reload_shaders(&mut self, shaders: &Shaders) -> Result<()> {
-        let gbuffer = GBufferPass::compile(&self.gl, shaders)?;
-        let shadow = ShadowPass::compile(&self.gl, shaders)?;
-        let lighting = LightingPass::compile(&self.gl, shaders)?;
-        let lighting_loop = LightingPass::compile_loop(&self.gl, shaders)?;
-        let tonemap = TonemapPass::compile(&self.gl, shaders)?;
-        let inspect = InspectPass::compile(&self.gl, shaders)?;
-        self.gbuffer.set_program(gbuffer);
-        self.shadow.set_programs(shadow);
-        self.lighting.set_programs(lighting);
-        self.lighting.set_loop_program(lighting_loop);
-        self.tonemap.set_program(tonemap);
-        self.inspect.set_program(inspect);
+        self.programs = Programs::compile(&self.gl, shaders)?;
         Ok(())
     }
 
-    /// Turns the per-object scissor of the lighting passes on or off (on by default; the
+    /// Turns the per-object scissor of the fullscreen passes on or off (on by default; the
     /// output is the same either way, only the time differs — `pbr-gl bench --objects`).
     pub fn set_object_scissor(&mut self, on: bool) {
-        self.lighting.scissor = on;
+        self.scissor = on;
     }
 
     /// Makes the lighting passes draw the bench's floor — the same texture reads and blending,
     /// none of the shading math — instead of the lighting (`pbr-gl bench`).
     pub fn set_floor(&mut self, on: bool) {
-        self.lighting.floor = on;
+        self.passes.lighting.floor = on;
     }
 
     /// The GL handle.
@@ -154,138 +220,65 @@ impl Renderer {
     }
 
     /// As [`Renderer::draw`], and with `times`, waits for the GPU (`glFinish`) after each pass
-    /// and adds its wall-clock duration there. Timer queries are not used: llvmpipe's are wrong.
+    /// and adds its wall-clock duration there.
     pub fn draw_timed(
         &mut self,
         scene: &GpuScene,
         view: &View,
-        mut times: Option<&mut PassTimes>,
+        times: Option<&mut PassTimes>,
     ) -> Result<()> {
         let s = &view.settings;
-        if s.width == 0 || s.height == 0 {
-            return Err(Error::Invalid {
-                what: "size",
-                message: format!(
-                    "{}x{}: width and height must be at least 1",
-                    s.width, s.height
-                ),
-            });
-        }
-        self.gbuffer.resize(s.width, s.height, s.material_layer)?;
-        self.lighting.resize(&self.gbuffer.targets)?;
-        let gl = self.gl.clone();
-        let mut clock = std::time::Instant::now();
-        let mut lap = |slot: fn(&mut PassTimes) -> &mut f64, times: &mut Option<&mut PassTimes>| {
-            if let Some(t) = times.as_deref_mut() {
-                // SAFETY: glFinish has no preconditions.
-                unsafe { gl.finish() };
-                let now = std::time::Instant::now();
-                *slot(t) += (now - clock).as_secs_f64();
-                clock = now;
-            }
-        };
-        lap(|t| &mut t.setup, &mut times);
+        s.validate()?;
+        let mut clock = Clock::new(&self.gl, times);
+        let p = &mut self.passes;
+        p.gbuffer.resize(s.width, s.height, s.gbuffer)?;
+        p.lighting.resize(&p.gbuffer.targets)?;
+        clock.lap("setup");
 
         // 1. G-buffer.
-        let aspect = s.width as f32 / s.height as f32;
-        let view_projection = view.camera.projection(aspect) * view.camera.view();
-        self.gbuffer.draw(scene, &view_projection);
-        lap(|t| &mut t.gbuffer, &mut times);
+        let view_projection = view.view_projection();
+        p.gbuffer.draw(&self.programs, scene, &view_projection);
+        clock.lap(<super::gbuffer::GBufferPass as Pass>::INFO.name);
 
-        // 2. Ambient once, then per light: shadow pass, lighting pass (added).
-        let g = &self.gbuffer.targets;
-        self.lighting
-            .draw_ambient(scene, g, s.ambient, &view_projection, &self.quad);
-        lap(|t| &mut t.ambient, &mut times);
-        let frame = LightFrame {
+        let objects = ObjectDraws {
             scene,
-            gbuffer: g,
-            camera_position: view.camera.eye(),
+            gbuffer: &p.gbuffer.targets,
             view_projection,
+            view: view.camera.view(),
             quad: &self.quad,
+            scissor: self.scissor,
         };
-        let planned: Vec<(Light, ShadowProjection)> = view
-            .lights
-            .iter()
-            .map(|l| (*l, plan(l, scene.center, scene.radius)))
-            .collect();
-        let (looped, single): (Vec<_>, Vec<_>) = match s.lighting {
-            // Cube-map lights keep their own passes; the rest are looped over, 16 per pass.
-            LightingMode::SinglePass => planned
-                .into_iter()
-                .partition(|(_, p)| !matches!(p, ShadowProjection::Cube { .. })),
-            LightingMode::PerLight => (Vec::new(), planned),
-        };
-        if !looped.is_empty() {
-            // One map size for the whole array: the largest any of these lights asks for.
-            let size = looped
-                .iter()
-                .map(|(l, _)| l.shadow_map_size.unwrap_or(s.shadow.map_size))
-                .max()
-                .unwrap_or(s.shadow.map_size);
-            let layers = looped
-                .iter()
-                .filter(|(_, p)| matches!(p, ShadowProjection::Map { .. }))
-                .count();
-            self.shadow.array(size, layers.min(LOOP_LIGHTS) as u32)?;
-            for batch in looped.chunks(LOOP_LIGHTS) {
-                let mut lights = Vec::with_capacity(batch.len());
-                let mut layer = 0;
-                for (light, projection) in batch {
-                    let shadow = match projection {
-                        ShadowProjection::Map {
-                            view_projection, ..
-                        } => {
-                            self.shadow
-                                .draw_layer(scene, view_projection, layer, &s.shadow);
-                            layer += 1;
-                            Some((*view_projection, layer - 1))
-                        }
-                        _ => None,
-                    };
-                    lights.push((*light, shadow));
-                }
-                lap(|t| &mut t.shadow, &mut times);
-                self.lighting.draw_lights(
-                    &frame,
-                    &lights,
-                    self.shadow.array_ref(),
-                    &s.shadow,
-                    size,
-                );
-                lap(|t| &mut t.lighting, &mut times);
-            }
-        }
-        for (light, projection) in &single {
-            let size = light.shadow_map_size.unwrap_or(s.shadow.map_size);
-            self.shadow.draw(scene, projection, size, &s.shadow)?;
-            lap(|t| &mut t.shadow, &mut times);
-            let shadow = LightShadow {
-                projection: *projection,
-                map: matches!(projection, ShadowProjection::Map { .. })
-                    .then(|| self.shadow.map_ref(size))
-                    .flatten(),
-                cube: matches!(projection, ShadowProjection::Cube { .. })
-                    .then(|| self.shadow.cube_ref(size))
-                    .flatten(),
-                size,
-                settings: s.shadow,
-            };
-            self.lighting.draw_light(&frame, light, &shadow);
-            lap(|t| &mut t.lighting, &mut times);
-        }
+        // 2. Screen-space ambient occlusion (when on), from the G-buffer.
+        p.ssao
+            .draw(&self.programs, &objects, &s.ssao, &view.camera)?;
+        clock.lap(<super::ssao::SsaoPass as Pass>::INFO.name);
+
+        // 3. The ambient term, then per light: shadow pass, lighting pass (added).
+        let target = p.lighting.framebuffer();
+        let ssao = p.ssao.result().map(|t| (t, s.ssao.radius));
+        p.ambient
+            .draw(&self.programs, &objects, target, ssao, s.ambient);
+        clock.lap(<super::ambient::AmbientPass as Pass>::INFO.name);
+        draw_lights(
+            &self.programs,
+            &mut p.shadow,
+            &p.lighting,
+            &objects,
+            view,
+            &mut clock,
+        )?;
         gl::check_error(&self.gl, "drawing the frame")
     }
 
     /// The final pass alone, into its 8-bit target (for timing; `render` also reads back).
-    pub fn tonemap(&mut self, settings: &RenderSettings) -> Result<()> {
-        self.tonemap.draw(
-            &self.lighting.luminance,
+    pub fn tonemap(&mut self, settings: &RenderSettings) -> Result<&Framebuffer> {
+        self.passes.tonemap.draw(
+            &self.programs,
+            &self.passes.lighting.luminance,
             settings.exposure,
             settings.gamma,
             &self.quad,
-        )?;
-        Ok(())
+        )
     }
 
     /// Renders one frame and reads back the 8-bit image and the luminance buffer.
@@ -293,10 +286,8 @@ impl Renderer {
         self.draw(scene, view)?;
         let s = &view.settings;
         let luminance = self.read_luminance(s.width, s.height);
-        // 3. Tone map.
-        let fb = self
-            .tonemap
-            .draw(&self.lighting.luminance, s.exposure, s.gamma, &self.quad)?;
+        // 4. Tone map.
+        let fb = self.tonemap(s)?;
         let image = read_rgba8(fb, s.width, s.height);
         gl::check_error(&self.gl, "reading the frame back")?;
         Ok(Frame { image, luminance })
@@ -305,15 +296,7 @@ impl Renderer {
     /// Renders one of the teaching views ([`Inspect`]) of `view` and reads it back.
     pub fn inspect(&mut self, scene: &GpuScene, view: &View, what: Inspect) -> Result<Inspected> {
         let (w, h) = (view.settings.width, view.settings.height);
-        let (caption, range) = {
-            let (_, caption, range) = self.present(scene, view, what)?;
-            (caption, range)
-        };
-        let fb = match what {
-            Inspect::Final | Inspect::Light(_) => self.tonemap.framebuffer(),
-            _ => self.inspect.framebuffer(),
-        }
-        .expect("present drew into it");
+        let (fb, caption, range) = self.present(scene, view, what)?;
         let mut image = read_rgba8(fb, w, h);
         if let Some(range) = range {
             super::legend::label(&mut image, range);
@@ -329,40 +312,34 @@ impl Renderer {
         scene: &GpuScene,
         view: &View,
         what: Inspect,
-    ) -> Result<(&crate::gl::Framebuffer, String, Option<glam::Vec2>)> {
-        let light = |k: usize| {
-            view.lights.get(k).copied().ok_or_else(|| Error::Invalid {
-                what: "light",
-                message: format!(
-                    "light {k} does not exist: this view has {} light(s), numbered from 0",
-                    view.lights.len()
-                ),
-            })
-        };
-        // The G-buffer and material views read the paper's layout (uv in layer b).
-        let mut bare = View {
-            lights: Vec::new(),
-            ..view.clone()
-        };
-        bare.settings.material_layer = false;
+    ) -> Result<(&Framebuffer, String, Option<Vec2>)> {
+        let k = what.light;
+        let light = view.lights.get(k).copied().ok_or_else(|| Error::Invalid {
+            what: "light",
+            message: format!(
+                "light {k} does not exist: this view has {} light(s), numbered from 0",
+                view.lights.len()
+            ),
+        });
         let s = view.settings;
-        Ok(match what {
-            Inspect::Final => {
+        let show = what.desc().show;
+        match show {
+            Show::Final => {
                 self.draw(scene, view)?;
                 let caption = format!("final image, {} light(s)", view.lights.len());
-                (self.tonemap_fb(&s)?, caption, None)
+                Ok((self.tonemap(&s)?, caption, None))
             }
-            Inspect::Light(k) => {
+            Show::LightAlone => {
                 let mut alone = View {
-                    lights: vec![light(k)?],
+                    lights: vec![light?],
                     ..view.clone()
                 };
-                alone.settings.ambient = glam::Vec3::ZERO;
+                alone.settings.ambient = Vec3::ZERO;
                 self.draw(scene, &alone)?;
                 let caption = format!("light {k} alone (no ambient), tone-mapped");
-                (self.tonemap_fb(&s)?, caption, None)
+                Ok((self.tonemap(&s)?, caption, None))
             }
-            Inspect::Luminance => {
+            Show::Luminance => {
                 self.draw(scene, view)?;
                 let range = luminance_range(&self.read_luminance(s.width, s.height));
                 let caption = format!(
@@ -370,128 +347,252 @@ impl Renderer {
                     10f32.powf(range.x),
                     10f32.powf(range.y)
                 );
-                (
-                    self.draw_inspect(scene, &bare, what, None, range, 0)?,
-                    caption,
-                    Some(range),
-                )
+                let fb = self.draw_view(scene, view, show, |passes| {
+                    Ok(Source::Luminance(&passes.lighting.luminance, range))
+                })?;
+                Ok((fb, caption, Some(range)))
             }
-            Inspect::Shadow(k) => {
-                let l = light(k)?;
-                self.draw(scene, &bare)?;
-                let (near, far) = match plan(&l, scene.center, scene.radius) {
-                    ShadowProjection::Map { near, far, .. } => (near, far),
-                    ShadowProjection::None => {
-                        return Err(Error::Invalid {
-                            what: "view",
-                            message: format!("light {k} casts no shadow (shadow = false)"),
-                        })
-                    }
-                    ShadowProjection::Cube { .. } => {
-                        return Err(Error::Invalid {
-                            what: "view",
-                            message: format!(
-                                "light {k} uses a cube shadow map; the shadow view shows 2D maps"
-                            ),
-                        })
-                    }
+            Show::ShadowMap => self.present_shadow(scene, view, k, light?),
+            Show::Surface(_) => {
+                // The G-buffer and material views read the paper's layout (uv in layer b).
+                let mut bare = View {
+                    lights: Vec::new(),
+                    ..view.clone()
                 };
-                let size = l.shadow_map_size.unwrap_or(s.shadow.map_size);
-                self.shadow.draw(
-                    scene,
-                    &plan(&l, scene.center, scene.radius),
-                    size,
-                    &s.shadow,
-                )?;
-                let caption = format!(
-                    "shadow map of light {k}: distance from the light, near {near:.2} = white, far {far:.2} = black"
-                );
-                let nf = Some(glam::Vec2::new(near, far));
-                (
-                    self.draw_inspect(scene, &bare, what, nf, glam::Vec2::ZERO, size)?,
-                    caption,
-                    None,
-                )
-            }
-            _ => {
+                bare.settings.gbuffer = GBufferLayout::Paper;
                 self.draw(scene, &bare)?;
                 let caption = format!("{} (G-buffer / materials as sampled)", what.name());
-                (
-                    self.draw_inspect(scene, &bare, what, None, glam::Vec2::ZERO, 0)?,
-                    caption,
-                    None,
-                )
+                let fb = self.draw_view(scene, &bare, show, |_| Ok(Source::Surface))?;
+                Ok((fb, caption, None))
             }
-        })
+            Show::Grey(output) => {
+                self.draw(scene, view)?;
+                let caption = format!("{}: {}", what.name(), what.desc().about);
+                let fb = self.draw_view(scene, view, show, |passes| {
+                    passes
+                        .output(output)
+                        .map(Source::Grey)
+                        .ok_or_else(|| Error::Invalid {
+                            what: "view",
+                            message: format!(
+                            "the {} view shows a buffer this frame did not make: turn its pass on \
+                             (for ao: `--ssao`, or `ssao = true` under [render])",
+                            what.name()
+                        ),
+                        })
+                })?;
+                Ok((fb, caption, None))
+            }
+        }
     }
 
-    fn tonemap_fb(&mut self, s: &RenderSettings) -> Result<&crate::gl::Framebuffer> {
-        self.tonemap
-            .draw(&self.lighting.luminance, s.exposure, s.gamma, &self.quad)
+    fn present_shadow(
+        &mut self,
+        scene: &GpuScene,
+        view: &View,
+        k: usize,
+        light: Light,
+    ) -> Result<(&Framebuffer, String, Option<Vec2>)> {
+        let projection = plan(&light, scene.center, scene.radius);
+        let (near, far) = match projection {
+            ShadowProjection::Map { near, far, .. } => (near, far),
+            ShadowProjection::None => {
+                return Err(Error::Invalid {
+                    what: "view",
+                    message: format!("light {k} casts no shadow (shadow = false)"),
+                })
+            }
+            ShadowProjection::Cube { .. } => {
+                return Err(Error::Invalid {
+                    what: "view",
+                    message: format!(
+                        "light {k} uses a cube shadow map; the shadow view shows 2D maps"
+                    ),
+                })
+            }
+        };
+        let mut bare = View {
+            lights: Vec::new(),
+            ..view.clone()
+        };
+        bare.settings.gbuffer = GBufferLayout::Paper;
+        self.draw(scene, &bare)?;
+        let s = &view.settings;
+        let size = light.shadow_map_size.unwrap_or(s.shadow.map_size);
+        self.passes
+            .shadow
+            .draw(&self.programs, scene, &projection, size, &s.shadow)?;
+        let caption = format!(
+            "shadow map of light {k}: distance from the light, near {near:.2} = white, far {far:.2} = black"
+        );
+        let near_far = Vec2::new(near, far);
+        let fb = self.draw_view(scene, &bare, Show::ShadowMap, |passes| {
+            let map = passes.shadow.map_ref(size).expect("drawn above");
+            Ok(Source::Shadow(map, near_far))
+        })?;
+        Ok((fb, caption, None))
+    }
+
+    /// Draws a view with the inspect pass, from the source `source` picks among the frame's
+    /// passes (drawn already).
+    fn draw_view<'a>(
+        &'a mut self,
+        scene: &GpuScene,
+        view: &View,
+        show: Show,
+        source: impl FnOnce(&'a Passes) -> Result<Source<'a>>,
+    ) -> Result<&'a Framebuffer> {
+        let passes = &self.passes;
+        let source = source(passes)?;
+        let objects = ObjectDraws {
+            scene,
+            gbuffer: &passes.gbuffer.targets,
+            view_projection: view.view_projection(),
+            view: view.camera.view(),
+            quad: &self.quad,
+            scissor: self.scissor,
+        };
+        self.inspect.draw(&self.programs, show, &objects, source)
     }
 
     fn read_luminance(&self, w: u32, h: u32) -> image::Rgba32FImage {
         let mut luminance = vec![0f32; (w * h * 4) as usize];
-        self.lighting.framebuffer().read(
+        self.passes.lighting.framebuffer().read(
             0,
             glow::RGBA,
             glow::FLOAT,
             bytemuck::cast_slice_mut(&mut luminance),
         );
-        image::Rgba32FImage::from_raw(w, h, crate::gl::flip_rows(&luminance, w as usize * 4))
+        image::Rgba32FImage::from_raw(w, h, gl::flip_rows(&luminance, w as usize * 4))
             .expect("sized")
     }
 
-    fn draw_inspect(
-        &mut self,
-        scene: &GpuScene,
-        view: &View,
-        what: Inspect,
-        near_far: Option<glam::Vec2>,
-        range: glam::Vec2,
-        shadow_size: u32,
-    ) -> Result<&crate::gl::Framebuffer> {
-        let size = if shadow_size == 0 {
-            view.settings.shadow.map_size
-        } else {
-            shadow_size
-        };
-        let shadow = self.shadow.map(size)?;
-        let s = &view.settings;
-        let vp = view.camera.projection(s.width as f32 / s.height as f32) * view.camera.view();
-        let inputs = Inputs {
-            gbuffer: &self.gbuffer.targets,
-            luminance: &self.lighting.luminance,
-            shadow,
-            shadow_near_far: near_far.unwrap_or(glam::Vec2::new(0.1, 100.0)),
-            range,
-        };
-        self.inspect.draw(what, scene, &inputs, &vp, &self.quad)
+    /// Reads back the one-channel output `name` of the last frame (e.g. `"ao"`, the SSAO
+    /// buffer), rows top-down, if a pass made it.
+    pub fn read_output(
+        &self,
+        name: &str,
+    ) -> Option<image::ImageBuffer<image::Luma<f32>, Vec<f32>>> {
+        let t = self.passes.output(name)?;
+        let (w, h) = (t.width(), t.height());
+        let v = t.read_f32(glow::RED, 1);
+        image::ImageBuffer::from_raw(w, h, gl::flip_rows(&v, w as usize))
     }
 
     /// Reads back the G-buffer's two layers (rows top-down), for tests and teaching views.
     pub fn read_gbuffer(&self) -> (image::Rgba32FImage, image::Rgba32FImage) {
-        let fb = self.gbuffer.targets.framebuffer();
+        let fb = self.passes.gbuffer.targets.framebuffer();
         let (w, h) = (fb.width(), fb.height());
         let read = |i| {
             let mut v = vec![0f32; (w * h * 4) as usize];
             fb.read(i, glow::RGBA, glow::FLOAT, bytemuck::cast_slice_mut(&mut v));
-            image::Rgba32FImage::from_raw(w, h, crate::gl::flip_rows(&v, w as usize * 4))
-                .expect("sized")
+            image::Rgba32FImage::from_raw(w, h, gl::flip_rows(&v, w as usize * 4)).expect("sized")
         };
         (read(0), read(1))
     }
 }
 
-fn read_rgba8(fb: &crate::gl::Framebuffer, w: u32, h: u32) -> image::RgbaImage {
+/// Per light: its shadow pass, then its lighting pass (added); in the single-pass mode, the
+/// shadow maps of up to [`LOOP_LIGHTS`] lights, then one lighting pass for all of them.
+fn draw_lights(
+    programs: &Programs,
+    shadow: &mut ShadowPass,
+    lighting: &LightingPass,
+    objects: &ObjectDraws,
+    view: &View,
+    clock: &mut Clock,
+) -> Result<()> {
+    let s = &view.settings;
+    let scene = objects.scene;
+    let eye = view.camera.eye();
+    let plan = schedule(&view.lights, s.lighting, scene.center, scene.radius);
+    if !plan.looped.is_empty() {
+        // One map size for the whole array: the largest any of these lights asks for.
+        let size = plan
+            .looped
+            .iter()
+            .map(|(l, _)| l.shadow_map_size.unwrap_or(s.shadow.map_size))
+            .max()
+            .unwrap_or(s.shadow.map_size);
+        let layers = plan
+            .looped
+            .iter()
+            .filter(|(_, p)| matches!(p, ShadowProjection::Map { .. }))
+            .count();
+        shadow.array(size, layers.min(LOOP_LIGHTS) as u32)?;
+        for batch in plan.looped.chunks(LOOP_LIGHTS) {
+            let mut packed = Vec::with_capacity(batch.len());
+            let mut layer = 0;
+            for (light, projection) in batch {
+                let sh = match *projection {
+                    ShadowProjection::Map {
+                        view_projection, ..
+                    } => {
+                        shadow.draw_layer(programs, scene, &view_projection, layer, &s.shadow);
+                        layer += 1;
+                        LightShadow::Layer {
+                            layer: layer as u32 - 1,
+                            view_projection,
+                        }
+                    }
+                    _ => LightShadow::None,
+                };
+                packed.push(pack_light(light, sh, size, &s.shadow));
+            }
+            clock.lap(<ShadowPass as Pass>::INFO.name);
+            let maps = ShadowMaps {
+                array: shadow.array_ref(),
+                cube: None,
+            };
+            lighting.draw(programs, objects, eye, &packed, maps, &s.shadow);
+            clock.lap(<LightingPass as Pass>::INFO.name);
+        }
+    }
+    for (light, projection) in &plan.single {
+        let size = light.shadow_map_size.unwrap_or(s.shadow.map_size);
+        let map = shadow.draw(programs, scene, projection, size, &s.shadow)?;
+        clock.lap(<ShadowPass as Pass>::INFO.name);
+        let (sh, maps) = match (map, *projection) {
+            (
+                ShadowMap::Layer(t, layer),
+                ShadowProjection::Map {
+                    view_projection, ..
+                },
+            ) => (
+                LightShadow::Layer {
+                    layer,
+                    view_projection,
+                },
+                ShadowMaps {
+                    array: Some(t),
+                    cube: None,
+                },
+            ),
+            (ShadowMap::Cube(t), ShadowProjection::Cube { far, .. }) => (
+                LightShadow::Cube { far },
+                ShadowMaps {
+                    array: None,
+                    cube: Some(t),
+                },
+            ),
+            _ => (LightShadow::None, ShadowMaps::default()),
+        };
+        let packed = [pack_light(light, sh, size, &s.shadow)];
+        lighting.draw(programs, objects, eye, &packed, maps, &s.shadow);
+        clock.lap(<LightingPass as Pass>::INFO.name);
+    }
+    Ok(())
+}
+
+fn read_rgba8(fb: &Framebuffer, w: u32, h: u32) -> image::RgbaImage {
     let mut pixels = vec![0u8; (w * h * 4) as usize];
     fb.read(0, glow::RGBA, glow::UNSIGNED_BYTE, &mut pixels);
-    image::RgbaImage::from_raw(w, h, crate::gl::flip_rows(&pixels, w as usize * 4)).expect("sized")
+    image::RgbaImage::from_raw(w, h, gl::flip_rows(&pixels, w as usize * 4)).expect("sized")
 }
 
 /// The log10 range of the Rec. 709 luminance over the pixels that have any: the 1st and 99th
 /// percentiles, so a few extreme pixels do not wash out the scale.
-pub fn luminance_range(lum: &image::Rgba32FImage) -> glam::Vec2 {
+pub fn luminance_range(lum: &image::Rgba32FImage) -> Vec2 {
     let mut logs: Vec<f32> = lum
         .pixels()
         .map(|p| 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2])
@@ -499,10 +600,10 @@ pub fn luminance_range(lum: &image::Rgba32FImage) -> glam::Vec2 {
         .map(f32::log10)
         .collect();
     if logs.is_empty() {
-        return glam::Vec2::new(-1.0, 0.0);
+        return Vec2::new(-1.0, 0.0);
     }
     logs.sort_by(f32::total_cmp);
     let at = |q: f32| logs[((logs.len() - 1) as f32 * q).round() as usize];
     let (lo, hi) = (at(0.01), at(0.99));
-    glam::Vec2::new(lo, if hi > lo { hi } else { lo + 1.0 })
+    Vec2::new(lo, if hi > lo { hi } else { lo + 1.0 })
 }

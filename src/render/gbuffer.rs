@@ -1,12 +1,11 @@
 //! Pass 1: the G-buffer. Every object is drawn once; each pixel keeps the nearest surface's
 //! world position, normal (normal map applied) and uv, and the stencil keeps which object it was.
 
-use super::GpuScene;
-use super::Shaders;
+use super::{GpuScene, Pass, PassInfo, ProgramDesc, Programs, Show, ViewDesc};
 use crate::error::Result;
-use crate::gl::{DrawState, Framebuffer, Gl, Program, StencilTest, Texture, TextureDesc};
+use crate::gl::{Clear, DepthTest, DrawState, Framebuffer, Gl, StencilTest, Texture, TextureDesc};
+use crate::scene::GBufferLayout;
 use glam::Mat4;
-use glow::HasContext;
 
 /// The G-buffer targets: layer a = (position.xyz, normal.x), layer b = (normal.yz, uv),
 /// and a depth-stencil texture (the stencil holds object index + 1; 0 is background).
@@ -17,7 +16,7 @@ pub struct GBuffer {
     pub layer_b: Texture,
     /// DEPTH24_STENCIL8, shared with the luminance buffer for stencil-tested lighting.
     pub depth_stencil: Texture,
-    /// RGBA16F: albedo, 1 — only in the material-layer variant (then layer b holds
+    /// RGBA16F: albedo, occlusion — only in the material-layer variant (then layer b holds
     /// normal.y, normal.z, roughness, metalness instead of the uv).
     pub layer_c: Option<Texture>,
     /// Unique for each allocation, so that passes sharing these targets notice a new G-buffer
@@ -29,7 +28,7 @@ pub struct GBuffer {
 static GENERATION: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
 
 impl GBuffer {
-    fn new(gl: &Gl, width: u32, height: u32, material_layer: bool) -> Result<Self> {
+    fn new(gl: &Gl, width: u32, height: u32, layout: GBufferLayout) -> Result<Self> {
         let layer = || {
             Texture::new(
                 gl,
@@ -50,7 +49,7 @@ impl GBuffer {
             ),
             None,
         )?;
-        let layer_c = if material_layer {
+        let layer_c = if layout == GBufferLayout::MaterialLayer {
             Some(Texture::new(
                 gl,
                 TextureDesc::target(glow::RGBA16F, glow::RGBA, glow::FLOAT, width, height),
@@ -80,97 +79,141 @@ impl GBuffer {
     pub fn framebuffer(&self) -> &Framebuffer {
         &self.framebuffer
     }
+
+    /// Which layout these targets have.
+    pub fn layout(&self) -> GBufferLayout {
+        if self.layer_c.is_some() {
+            GBufferLayout::MaterialLayer
+        } else {
+            GBufferLayout::Paper
+        }
+    }
+
+    /// Binds the layers by the names `gbuffer.glsl` reads them by, and tells it the layout.
+    pub fn bind(&self, program: &crate::gl::Program) {
+        program.texture("u_layer_a", &self.layer_a);
+        program.texture("u_layer_b", &self.layer_b);
+        if let Some(c) = &self.layer_c {
+            program.texture("u_layer_c", c);
+        }
+        program.set_i32("u_material_layer", self.layer_c.is_some() as i32);
+    }
 }
 
-/// The G-buffer pass: its program and its targets.
+/// The G-buffer pass: its targets (its programs are in [`Programs`]).
 pub struct GBufferPass {
     gl: Gl,
-    /// (the paper's two layers, the material-layer variant)
-    programs: (Program, Program),
     /// The targets, at the current frame size.
     pub targets: GBuffer,
 }
 
-impl GBufferPass {
-    /// Compiles the program and allocates targets of `width` x `height`.
-    pub fn new(gl: &Gl, shaders: &Shaders, width: u32, height: u32) -> Result<Self> {
+impl Pass for GBufferPass {
+    /// Two programs rather than a branch: on llvmpipe even an untaken uniform branch with texture
+    /// reads cost the paper's G-buffer pass ~50% more (measured with `pbr-gl bench`).
+    const INFO: PassInfo = PassInfo {
+        name: "gbuffer",
+        about: "objects → world position, normal (normal map applied) and uv per pixel",
+        timed: true,
+        programs: &[
+            ProgramDesc {
+                name: "gbuffer",
+                vertex: "gbuffer.vert",
+                fragment: "gbuffer.frag",
+                defines: &["MATERIAL_LAYER 0"],
+            },
+            ProgramDesc {
+                name: "gbuffer_material_layer",
+                vertex: "gbuffer.vert",
+                fragment: "gbuffer.frag",
+                defines: &["MATERIAL_LAYER 1"],
+            },
+        ],
+        views: &[
+            ViewDesc {
+                name: "position",
+                about: "G-buffer world position, scaled to the scene's bounds",
+                show: Show::Surface(1),
+            },
+            ViewDesc {
+                name: "normal",
+                about: "G-buffer normal, normal map applied, n/2 + 1/2",
+                show: Show::Surface(2),
+            },
+            ViewDesc {
+                name: "uv",
+                about: "G-buffer texture coordinates, fract(uv)",
+                show: Show::Surface(3),
+            },
+            ViewDesc {
+                name: "albedo",
+                about: "albedo as the lighting pass samples it",
+                show: Show::Surface(4),
+            },
+            ViewDesc {
+                name: "metalness",
+                about: "metalness as sampled",
+                show: Show::Surface(5),
+            },
+            ViewDesc {
+                name: "roughness",
+                about: "roughness as sampled",
+                show: Show::Surface(6),
+            },
+            ViewDesc {
+                name: "occlusion",
+                about: "the objects' ambient-occlusion maps as sampled",
+                show: Show::Surface(7),
+            },
+        ],
+    };
+
+    fn new(gl: &Gl) -> Result<Self> {
         Ok(GBufferPass {
-            programs: Self::compile(gl, shaders)?,
             gl: gl.clone(),
-            targets: GBuffer::new(gl, width, height, false)?,
+            targets: GBuffer::new(gl, 1, 1, GBufferLayout::Paper)?,
         })
     }
+}
 
-    /// Compiles the pass's programs: (the paper's layout, the material-layer variant). Two
-    /// programs rather than a branch: on llvmpipe even an untaken uniform branch with texture
-    /// reads cost the paper's G-buffer pass ~50% more (measured with `pbr-gl bench`).
-    pub fn compile(gl: &Gl, shaders: &Shaders) -> Result<(Program, Program)> {
-        let make = |define: &str| -> Result<Program> {
-            let program = shaders.program_with(gl, "gbuffer.vert", "gbuffer.frag", &[define])?;
-            program.bind();
-            program.set_i32("u_normal_map", 0);
-            program.set_i32("u_albedo", 1);
-            program.set_i32("u_metalness", 2);
-            program.set_i32("u_roughness", 3);
-            Ok(program)
-        };
-        Ok((make("MATERIAL_LAYER 0")?, make("MATERIAL_LAYER 1")?))
-    }
-
-    /// Replaces the programs (shader reloading).
-    pub fn set_program(&mut self, programs: (Program, Program)) {
-        self.programs = programs;
-    }
-
+impl GBufferPass {
     /// Reallocates the targets if the size or the layout changed.
-    pub fn resize(&mut self, width: u32, height: u32, material_layer: bool) -> Result<()> {
+    pub fn resize(&mut self, width: u32, height: u32, layout: GBufferLayout) -> Result<()> {
         let t = &self.targets;
-        if (t.layer_a.width(), t.layer_a.height(), t.layer_c.is_some())
-            != (width, height, material_layer)
-        {
-            self.targets = GBuffer::new(&self.gl, width, height, material_layer)?;
+        if (t.layer_a.width(), t.layer_a.height(), t.layout()) != (width, height, layout) {
+            self.targets = GBuffer::new(&self.gl, width, height, layout)?;
         }
         Ok(())
     }
 
     /// Draws every object. Depth test LEQUAL, no culling (double-sided meshes must show).
-    pub fn draw(&self, scene: &GpuScene, view_projection: &Mat4) {
-        let gl = &self.gl;
-        self.targets.framebuffer.bind();
-        crate::gl::prepare_clear(gl);
-        // SAFETY: clearing the bound framebuffer.
-        unsafe {
-            gl.clear_buffer_f32_slice(glow::COLOR, 0, &[0.0; 4]);
-            gl.clear_buffer_f32_slice(glow::COLOR, 1, &[0.0; 4]);
-            if self.targets.layer_c.is_some() {
-                gl.clear_buffer_f32_slice(glow::COLOR, 2, &[0.0; 4]);
-            }
-            gl.clear_buffer_depth_stencil(glow::DEPTH_STENCIL, 0, 1.0, 0);
+    pub fn draw(&self, programs: &Programs, scene: &GpuScene, view_projection: &Mat4) {
+        let mut clears = vec![
+            Clear::Color(0, [0.0; 4]),
+            Clear::Color(1, [0.0; 4]),
+            Clear::DepthStencil(1.0, 0),
+        ];
+        if self.targets.layer_c.is_some() {
+            clears.push(Clear::Color(2, [0.0; 4]));
         }
-        let material_layer = self.targets.layer_c.is_some();
-        let program = if material_layer {
-            &self.programs.1
-        } else {
-            &self.programs.0
-        };
+        self.targets.framebuffer.clear(&clears);
+        let program = programs.get(match self.targets.layout() {
+            GBufferLayout::Paper => "gbuffer",
+            GBufferLayout::MaterialLayer => "gbuffer_material_layer",
+        });
         program.bind();
         program.set_mat4("u_view_projection", view_projection);
         for (i, object) in scene.objects.iter().enumerate() {
             DrawState {
-                depth_test: Some(glow::LEQUAL),
+                depth_test: DepthTest::LessEqual,
                 depth_write: true,
                 stencil: StencilTest::Write(i as u8 + 1),
                 ..Default::default()
             }
-            .apply(gl);
+            .apply(&self.gl);
             program.set_mat4("u_model", &object.model);
             program.set_mat3("u_normal_matrix", &object.normal_matrix);
-            object.normal.bind(0);
-            if material_layer {
-                object.albedo.bind(1);
-                object.metalness.bind(2);
-                object.roughness.bind(3);
-            }
+            program.texture("u_normal_map", &object.normal);
+            object.bind_maps(program);
             object.mesh.draw();
         }
     }

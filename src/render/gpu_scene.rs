@@ -1,7 +1,7 @@
 //! A scene's meshes and maps uploaded to the GPU, ready to draw.
 
 use crate::error::{Error, Result};
-use crate::gl::{Gl, GpuMesh, Texture, TextureDesc};
+use crate::gl::{Blend, DrawState, Gl, GpuMesh, StencilTest, Texture, TextureDesc};
 use crate::scene::{ColorMap, ImageData, Pixels, ScalarMap, Scene};
 use glam::{Mat3, Mat4, Vec3};
 use std::collections::HashMap;
@@ -20,6 +20,8 @@ pub struct GpuObject {
     pub metalness: Texture,
     /// Roughness, first channel.
     pub roughness: Texture,
+    /// Ambient occlusion, first channel (1 without a map).
+    pub occlusion: Texture,
     /// Model matrix.
     pub model: Mat4,
     /// Inverse transpose of the model matrix's upper 3x3, for normals.
@@ -29,6 +31,14 @@ pub struct GpuObject {
 }
 
 impl GpuObject {
+    /// Binds the object's material maps by the names `gbuffer.glsl` samples them by.
+    pub fn bind_maps(&self, program: &crate::gl::Program) {
+        program.texture("u_albedo", &self.albedo);
+        program.texture("u_metalness", &self.metalness);
+        program.texture("u_roughness", &self.roughness);
+        program.texture("u_occlusion", &self.occlusion);
+    }
+
     /// The pixel rectangle `[x, y, width, height]` (GL's bottom-left origin) that holds the
     /// object's projected bounds in a `width` x `height` view, or `None` when the bounds reach
     /// behind the camera (then the whole view may be covered).
@@ -63,6 +73,60 @@ impl GpuObject {
     }
 }
 
+/// A fullscreen program drawn once per object, on that object's pixels only: the stencil equal
+/// to its tag from the G-buffer pass (the hardware rejects the other pixels before the fragment
+/// shader runs), scissored to its screen rectangle, with its maps bound — so several objects,
+/// each with its own maps, share the paper's two-layer G-buffer. With the material layer the
+/// maps are in the G-buffer already, and one draw covers every object.
+pub struct ObjectDraws<'a> {
+    /// The scene.
+    pub scene: &'a GpuScene,
+    /// Its G-buffer.
+    pub gbuffer: &'a super::gbuffer::GBuffer,
+    /// The camera's view-projection, for the scissor rectangles.
+    pub view_projection: Mat4,
+    /// The camera's view matrix (world → view).
+    pub view: Mat4,
+    /// The fullscreen triangle.
+    pub quad: &'a crate::gl::FullscreenTriangle,
+    /// Scissor each draw to its object's rectangle (on by default; off only to measure: the
+    /// stencil test alone still makes the rasterizer visit every pixel of the view for every
+    /// object, ~0.25 ms per draw at 512² on llvmpipe, see docs/frame.md).
+    pub scissor: bool,
+}
+
+impl ObjectDraws<'_> {
+    /// Draws the bound `program` over every object's pixels with `blend`.
+    pub fn draw(&self, gl: &glow::Context, program: &crate::gl::Program, blend: Blend) {
+        if self.gbuffer.layer_c.is_some() {
+            DrawState {
+                blend,
+                stencil: StencilTest::Covered,
+                ..Default::default()
+            }
+            .apply(gl);
+            self.quad.draw();
+            return;
+        }
+        let (w, h) = (self.gbuffer.layer_a.width(), self.gbuffer.layer_a.height());
+        for (i, object) in self.scene.objects.iter().enumerate() {
+            DrawState {
+                blend,
+                stencil: StencilTest::Equal(i as u8 + 1),
+                scissor: if self.scissor {
+                    object.screen_rect(&self.view_projection, w, h)
+                } else {
+                    None
+                },
+                ..Default::default()
+            }
+            .apply(gl);
+            object.bind_maps(program);
+            self.quad.draw();
+        }
+    }
+}
+
 /// Everything of a scene that lives on the GPU, plus its bounding sphere.
 pub struct GpuScene {
     /// The objects, in scene order (stencil tag = index + 1).
@@ -76,13 +140,13 @@ pub struct GpuScene {
 impl GpuScene {
     /// Uploads every object of `scene`.
     pub fn new(gl: &Gl, scene: &Scene) -> Result<Self> {
-        if scene.objects.len() > super::MAX_OBJECTS {
+        if scene.objects.len() > crate::scene::MAX_OBJECTS {
             return Err(Error::Invalid {
                 what: "scene",
                 message: format!(
                     "{} objects; at most {} fit in the 8-bit stencil",
                     scene.objects.len(),
-                    super::MAX_OBJECTS
+                    crate::scene::MAX_OBJECTS
                 ),
             });
         }
@@ -131,6 +195,7 @@ impl GpuScene {
                 },
                 metalness: scalar(gl, &m.metalness)?,
                 roughness: scalar(gl, &m.roughness)?,
+                occlusion: scalar(gl, &m.occlusion)?,
                 model,
                 normal_matrix: Mat3::from_mat4(model).inverse().transpose(),
                 bounds,
@@ -183,7 +248,7 @@ fn upload(gl: &Gl, img: &ImageData, srgb: bool) -> Result<Texture> {
             // curve that is off by up to 2.5% in the darks (measured by the colour test; see
             // docs/frame.md). Filtering and mipmaps then work on linear values, as they should.
             let lut: Vec<f32> = (0..=255)
-                .map(|b| crate::brdf::srgb_to_linear(b as f64 / 255.0) as f32)
+                .map(|b| crate::color::srgb_to_linear(b as f64 / 255.0) as f32)
                 .collect();
             let lin: Vec<f32> = crate::gl::flip_rows(p, w * 3)
                 .iter()
@@ -199,7 +264,7 @@ fn upload(gl: &Gl, img: &ImageData, srgb: bool) -> Result<Texture> {
             // No 16-bit sRGB format exists: decode on the CPU, exactly, to linear floats.
             let lin: Vec<f32> = crate::gl::flip_rows(p, w * 3)
                 .iter()
-                .map(|&v| crate::brdf::srgb_to_linear(v as f64 / 65535.0) as f32)
+                .map(|&v| crate::color::srgb_to_linear(v as f64 / 65535.0) as f32)
                 .collect();
             Texture::new(
                 gl,

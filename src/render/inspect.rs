@@ -1,196 +1,60 @@
-//! The teaching views: every intermediate buffer of the frame as a picture (`pbr-gl render
-//! --view NAME`). Owns its program and an RGBA8 target; `frame.rs` decides what to draw first.
+//! The teaching views' pass: draws one intermediate buffer of the frame as a picture into an
+//! RGBA8 target, in the mode its [`super::ViewDesc`] names (`inspect.frag`); `frame.rs`
+//! decides what to draw first.
 
 use super::gbuffer::GBuffer;
-use super::GpuScene;
-use super::Shaders;
+use super::gpu_scene::ObjectDraws;
+use super::{Pass, PassInfo, ProgramDesc, Programs, Show};
 use crate::error::{Error, Result};
-use crate::gl::{
-    DrawState, Framebuffer, FullscreenTriangle, Gl, Program, StencilTest, Texture, TextureDesc,
-};
-use glam::{Mat4, Vec2};
-use glow::HasContext;
+use crate::gl::{Blend, Clear, DrawState, Framebuffer, Gl, Sampler, Texture, TextureDesc};
+use glam::Vec2;
 
-/// What to show.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Inspect {
-    /// The final image.
-    Final,
-    /// G-buffer world position, scaled to the scene's bounds (x → red, y → green, z → blue).
-    Position,
-    /// G-buffer normal (normal map applied), `n · 0.5 + 0.5`.
-    Normal,
-    /// G-buffer texture coordinates, `fract(uv)` in red and green.
-    Uv,
-    /// Albedo as the lighting pass samples it.
-    Albedo,
-    /// Metalness as sampled.
-    Metalness,
-    /// Roughness as sampled.
-    Roughness,
-    /// The shadow map of light k (linear depth, near = white).
-    Shadow(usize),
-    /// The contribution of light k alone, tone-mapped.
-    Light(usize),
-    /// The luminance buffer in false colour (log scale), with a legend bar.
-    Luminance,
-}
-
-impl Inspect {
-    /// Every view's name, as `--view` takes it.
-    pub const NAMES: [&'static str; 10] = [
-        "final",
-        "position",
-        "normal",
-        "uv",
-        "albedo",
-        "metalness",
-        "roughness",
-        "shadow",
-        "light",
-        "luminance",
-    ];
-
-    /// Every view once, in the order of [`Inspect::NAMES`] and of the viewer's keys 1…9, 0
-    /// (light k = 0 for the shadow and single-light views).
-    pub const ALL: [Inspect; 10] = [
-        Inspect::Final,
-        Inspect::Position,
-        Inspect::Normal,
-        Inspect::Uv,
-        Inspect::Albedo,
-        Inspect::Metalness,
-        Inspect::Roughness,
-        Inspect::Shadow(0),
-        Inspect::Light(0),
-        Inspect::Luminance,
-    ];
-
-    /// The view called `name`; `light` is k for `shadow` and `light`.
-    pub fn from_name(name: &str, light: usize) -> Option<Self> {
-        Some(match name {
-            "final" => Inspect::Final,
-            "position" => Inspect::Position,
-            "normal" => Inspect::Normal,
-            "uv" => Inspect::Uv,
-            "albedo" => Inspect::Albedo,
-            "metalness" => Inspect::Metalness,
-            "roughness" => Inspect::Roughness,
-            "shadow" => Inspect::Shadow(light),
-            "light" => Inspect::Light(light),
-            "luminance" => Inspect::Luminance,
-            _ => return None,
-        })
-    }
-
-    /// The view's name.
-    pub fn name(&self) -> &'static str {
-        match self {
-            Inspect::Final => "final",
-            Inspect::Position => "position",
-            Inspect::Normal => "normal",
-            Inspect::Uv => "uv",
-            Inspect::Albedo => "albedo",
-            Inspect::Metalness => "metalness",
-            Inspect::Roughness => "roughness",
-            Inspect::Shadow(_) => "shadow",
-            Inspect::Light(_) => "light",
-            Inspect::Luminance => "luminance",
-        }
-    }
-
-    fn mode(&self) -> i32 {
-        match self {
-            Inspect::Position => 1,
-            Inspect::Normal => 2,
-            Inspect::Uv => 3,
-            Inspect::Albedo => 4,
-            Inspect::Metalness => 5,
-            Inspect::Roughness => 6,
-            Inspect::Shadow(_) => 7,
-            Inspect::Luminance => 8,
-            Inspect::Final | Inspect::Light(_) => 0,
-        }
-    }
-}
-
-/// The inspect pass: its program and its RGBA8 target.
+/// The inspect pass: its RGBA8 target and the sampler that reads raw shadow depth.
 pub struct InspectPass {
     gl: Gl,
-    program: Program,
     /// The colour target, its framebuffer, and the generation of the G-buffer whose depth-stencil it shares.
     target: Option<(Texture, Framebuffer, u64)>,
+    raw_depth: Sampler,
 }
 
-/// What the inspect pass reads.
-pub struct Inputs<'a> {
-    /// The G-buffer of this frame.
-    pub gbuffer: &'a GBuffer,
-    /// The luminance buffer of this frame.
-    pub luminance: &'a Texture,
-    /// The shadow map (of the light being shown).
-    pub shadow: &'a Texture,
-    /// The light's near and far planes, for linearising the shadow map.
-    pub shadow_near_far: Vec2,
-    /// log10 range of the false-colour view.
-    pub range: Vec2,
+impl Pass for InspectPass {
+    const INFO: PassInfo = PassInfo {
+        name: "inspect",
+        about: "the teaching views: an intermediate buffer as a picture",
+        timed: false,
+        programs: &[ProgramDesc::fullscreen("inspect", "inspect.frag")],
+        views: &[],
+    };
+
+    fn new(gl: &Gl) -> Result<Self> {
+        Ok(InspectPass {
+            gl: gl.clone(),
+            target: None,
+            raw_depth: Sampler::raw_depth(gl)?,
+        })
+    }
+}
+
+/// What a view reads besides the G-buffer.
+#[derive(Clone, Copy)]
+pub enum Source<'a> {
+    /// The G-buffer and the objects' maps.
+    Surface,
+    /// The luminance buffer, over this log10 range.
+    Luminance(&'a Texture, Vec2),
+    /// Layer 0 of a shadow map array, linearised with these near and far planes.
+    Shadow(&'a Texture, Vec2),
+    /// A one-channel texture.
+    Grey(&'a Texture),
 }
 
 impl InspectPass {
-    /// Compiles the program.
-    pub fn new(gl: &Gl, shaders: &Shaders) -> Result<Self> {
-        Ok(InspectPass {
-            gl: gl.clone(),
-            program: Self::compile(gl, shaders)?,
-            target: None,
-        })
-    }
-
-    /// Compiles the pass's program.
-    pub fn compile(gl: &Gl, shaders: &Shaders) -> Result<Program> {
-        let program = shaders.program(gl, "fullscreen.vert", "inspect.frag")?;
-        program.bind();
-        for (name, unit) in [
-            ("u_layer_a", 0),
-            ("u_layer_b", 1),
-            ("u_albedo", 2),
-            ("u_metalness", 3),
-            ("u_roughness", 4),
-            ("u_depth", 5),
-            ("u_luminance", 6),
-        ] {
-            program.set_i32(name, unit);
-        }
-        Ok(program)
-    }
-
-    /// Replaces the program (shader reloading).
-    pub fn set_program(&mut self, program: Program) {
-        self.program = program;
-    }
-
     /// The target of the last draw, if any.
     pub fn framebuffer(&self) -> Option<&Framebuffer> {
         self.target.as_ref().map(|(_, fb, _)| fb)
     }
 
-    /// Draws `what` into the pass's target (the size of the G-buffer) and returns it.
-    pub fn draw(
-        &mut self,
-        what: Inspect,
-        scene: &GpuScene,
-        inputs: &Inputs,
-        view_projection: &Mat4,
-        quad: &FullscreenTriangle,
-    ) -> Result<&Framebuffer> {
-        let mode = what.mode();
-        if mode == 0 {
-            return Err(Error::Invalid {
-                what: "view",
-                message: format!("{} is not drawn by the inspect pass", what.name()),
-            });
-        }
-        let g = inputs.gbuffer;
+    fn target(&mut self, g: &GBuffer) -> Result<()> {
         let (w, h) = (g.layer_a.width(), g.layer_a.height());
         if self
             .target
@@ -209,54 +73,61 @@ impl InspectPass {
             )?;
             self.target = Some((color, fb, g.generation));
         }
-        let (_, fb, _) = self.target.as_ref().expect("made above");
-        fb.bind();
-        crate::gl::prepare_clear(&self.gl);
-        // SAFETY: clearing the bound colour attachment.
-        unsafe {
-            self.gl
-                .clear_buffer_f32_slice(glow::COLOR, 0, &[0.0, 0.0, 0.0, 1.0])
+        Ok(())
+    }
+
+    /// Draws `show` (a mode of inspect.frag) from `source` into the pass's target (the size of
+    /// the G-buffer) and returns it.
+    pub fn draw(
+        &mut self,
+        programs: &Programs,
+        show: Show,
+        objects: &ObjectDraws,
+        source: Source,
+    ) -> Result<&Framebuffer> {
+        let mode = match show {
+            Show::Surface(m) => m,
+            Show::ShadowMap => 8,
+            Show::Luminance => 9,
+            Show::Grey(_) => 10,
+            Show::Final | Show::LightAlone => {
+                return Err(Error::Invalid {
+                    what: "view",
+                    message: format!("{show:?} is not drawn by the inspect pass"),
+                })
+            }
         };
-        let p = &self.program;
+        let gl = self.gl.clone();
+        let g = objects.gbuffer;
+        self.target(g)?;
+        let fb = &self.target.as_ref().expect("made above").1;
+        let raw_depth = &self.raw_depth;
+        fb.clear(&[Clear::Color(0, [0.0, 0.0, 0.0, 1.0])]);
+        let p = programs.get("inspect");
         p.bind();
+        g.bind(p);
+        let scene = objects.scene;
         p.set_i32("u_mode", mode);
-        p.set_vec3(
-            "u_bounds_min",
-            scene.center - glam::Vec3::splat(scene.radius),
-        );
+        p.set_vec3("u_bounds_min", scene.center - glam::Vec3::splat(scene.radius));
         p.set_vec3("u_bounds_size", glam::Vec3::splat(2.0 * scene.radius));
-        p.set_vec2("u_viewport", Vec2::new(w as f32, h as f32));
-        p.set_vec2("u_near_far", inputs.shadow_near_far);
-        p.set_vec2("u_range", inputs.range);
-        g.layer_a.bind(0);
-        g.layer_b.bind(1);
-        inputs.luminance.bind(6);
-        match what {
-            Inspect::Shadow(_) | Inspect::Luminance => {
-                if let Inspect::Shadow(_) = what {
-                    inputs.shadow.set_compare(false);
-                    inputs.shadow.bind(5);
-                }
-                DrawState::default().apply(&self.gl);
-                quad.draw();
-                inputs.shadow.set_compare(true);
+        p.set_vec2("u_viewport", Vec2::new(fb.width() as f32, fb.height() as f32));
+        match source {
+            Source::Surface => objects.draw(&gl, p, Blend::Replace),
+            Source::Luminance(t, range) => {
+                p.texture("u_luminance", t);
+                p.set_vec2("u_range", range);
             }
-            _ => {
-                for (i, object) in scene.objects.iter().enumerate() {
-                    DrawState {
-                        stencil: StencilTest::Equal(i as u8 + 1),
-                        scissor: object.screen_rect(view_projection, w, h),
-                        ..Default::default()
-                    }
-                    .apply(&self.gl);
-                    object.albedo.bind(2);
-                    object.metalness.bind(3);
-                    object.roughness.bind(4);
-                    quad.draw();
-                }
+            Source::Shadow(t, near_far) => {
+                p.texture_with("u_depth", t, Some(raw_depth));
+                p.set_vec2("u_near_far", near_far);
             }
+            Source::Grey(t) => p.texture("u_show", t),
         }
-        crate::gl::check_error(&self.gl, "drawing a teaching view")?;
+        if !matches!(source, Source::Surface) {
+            DrawState::default().apply(&gl);
+            objects.quad.draw();
+        }
+        crate::gl::check_error(&gl, "drawing a teaching view")?;
         Ok(fb)
     }
 }

@@ -1,80 +1,162 @@
-//! The paper's frame, one module per pass. Each pass owns its shader program and its targets;
-//! [`frame`] alone knows their order:
+//! The paper's frame, one module per pass. Each pass owns its targets and declares, once, in
+//! its [`PassInfo`], the programs it draws with, the teaching views it offers and the name its
+//! time is reported under; [`frame`] alone knows their order:
 //!
 //! 1. [`gbuffer`] — objects → two RGBA32F layers + depth, each object's index in the stencil.
-//! 2. [`lighting`] — ambient once, then per light: [`shadow`] pass into the one shadow map, and a
-//!    fullscreen Cook-Torrance pass per object (stencil-tested), added ONE/ONE into the RGBA32F
-//!    luminance buffer.
-//! 3. [`tonemap`] — luminance → 8-bit, exponential tone mapping and gamma.
+//! 2. [`ssao`] — (optional) screen-space ambient occlusion from the G-buffer.
+//! 3. [`ambient`] — the luminance buffer cleared to the ambient colour, `ambient · albedo · ao`
+//!    on every object's pixels.
+//! 4. per light: [`shadow`] pass into the one shadow map, then [`lighting`]: a fullscreen
+//!    Cook-Torrance pass per object (stencil-tested), added ONE/ONE into the RGBA32F luminance
+//!    buffer.
+//! 5. [`tonemap`] — luminance → 8-bit, exponential tone mapping and gamma.
+//!
+//! [`inspect`] draws the teaching views. Adding a pass: `docs/adding-a-pass.md`.
 
 mod frame;
-pub mod gbuffer;
 mod gpu_scene;
-pub mod inspect;
 mod legend;
-pub mod lighting;
-pub mod shadow;
-pub mod tonemap;
+mod views;
 
 pub use frame::{luminance_range, Frame, Inspected, PassTimes, Renderer, View};
 pub use gpu_scene::{GpuObject, GpuScene};
-pub use inspect::Inspect;
+pub use views::{Inspect, Show, ViewDesc};
 
-use crate::gl::ShaderSource;
+use crate::error::{Error, Result};
+use crate::gl::{Gl, Program, ShaderSource, Texture};
+use std::collections::HashMap;
 
-/// At most this many objects in a scene: each is tagged by an 8-bit stencil value (0 = background).
-pub const MAX_OBJECTS: usize = 255;
+/// A program a pass draws with: its name (unique in the renderer), its vertex and fragment
+/// files under `shaders/`, and `#define`s (`"NAME VALUE"`) put into both.
+#[derive(Clone, Copy, Debug)]
+pub struct ProgramDesc {
+    /// Name, e.g. `"ssao_blur"`: how the pass finds it in [`Programs`].
+    pub name: &'static str,
+    /// Vertex shader file.
+    pub vertex: &'static str,
+    /// Fragment shader file.
+    pub fragment: &'static str,
+    /// `#define` lines.
+    pub defines: &'static [&'static str],
+}
 
-/// The GLSL sources of every pass: built into the binary (so it runs from any folder), or
-/// read from a folder (`pbr-gl view --watch-shaders` reloads them while it runs).
+impl ProgramDesc {
+    /// A fullscreen program: `fullscreen.vert` and `fragment`.
+    pub const fn fullscreen(name: &'static str, fragment: &'static str) -> Self {
+        ProgramDesc {
+            name,
+            vertex: "fullscreen.vert",
+            fragment,
+            defines: &[],
+        }
+    }
+}
+
+/// What a pass declares about itself, once: everything else (the shader programs compiled and
+/// reloaded, the frame's timing slots, the bench's columns, the teaching views and their keys)
+/// derives from the list of these, [`PASSES`].
+#[derive(Debug)]
+pub struct PassInfo {
+    /// Short name: the timing slot in [`PassTimes`] and the bench's column.
+    pub name: &'static str,
+    /// One line on what it does.
+    pub about: &'static str,
+    /// Whether its time is part of a frame's (the teaching views' pass is not).
+    pub timed: bool,
+    /// Its programs.
+    pub programs: &'static [ProgramDesc],
+    /// Its teaching views.
+    pub views: &'static [ViewDesc],
+}
+
+/// A pass: made once per renderer; draws with programs looked up by name in [`Programs`].
+pub trait Pass: Sized {
+    /// What the pass declares about itself.
+    const INFO: PassInfo;
+    /// Makes the pass (its targets may be made later, at the frame's size).
+    fn new(gl: &Gl) -> Result<Self>;
+    /// The texture it calls `name`, if it made one this frame (for the teaching views).
+    fn output(&self, _name: &str) -> Option<&Texture> {
+        None
+    }
+}
+
+/// Declares the passes: a module, a field of [`Passes`] and an entry of [`PASSES`] each, for
+/// the passes of a frame (in its order), then the teaching views' pass (which the renderer
+/// keeps apart: it reads the others' outputs while it draws).
+macro_rules! passes {
+    (frame: [$($module:ident :: $ty:ident),* $(,)?], views: $vmodule:ident :: $vty:ident $(,)?) => {
+        $(pub mod $module;)*
+        pub mod $vmodule;
+
+        /// Every pass of a frame, one field each.
+        pub struct Passes {
+            $(
+                #[doc = concat!("The `", stringify!($module), "` pass.")]
+                pub $module: $module::$ty,
+            )*
+        }
+
+        impl Passes {
+            fn new(gl: &Gl) -> Result<Self> {
+                Ok(Passes { $($module: $module::$ty::new(gl)?,)* })
+            }
+
+            /// The texture a pass calls `name`, from whichever pass made it this frame.
+            pub fn output(&self, name: &str) -> Option<&Texture> {
+                None$(.or_else(|| self.$module.output(name)))*
+            }
+        }
+
+        /// Every pass's declaration, in the order of a frame, then the views' pass.
+        pub const PASSES: &[&PassInfo] =
+            &[$(&<$module::$ty as Pass>::INFO,)* &<$vmodule::$vty as Pass>::INFO];
+    };
+}
+
+passes! {
+    frame: [
+        gbuffer::GBufferPass,
+        ssao::SsaoPass,
+        ambient::AmbientPass,
+        shadow::ShadowPass,
+        lighting::LightingPass,
+        tonemap::TonemapPass,
+    ],
+    views: inspect::InspectPass,
+}
+
+/// The GLSL sources: built into the binary (every file of `shaders/`, so it runs from any
+/// folder), or read from a folder (`pbr-gl view --watch-shaders` reloads them while it runs).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Shaders {
     files: Vec<ShaderSource>,
 }
 
-macro_rules! builtin {
-    ($($name:literal),* $(,)?) => {
-        vec![$(ShaderSource {
-            name: $name,
-            text: std::borrow::Cow::Borrowed(include_str!(concat!("../../shaders/", $name))),
-        }),*]
-    };
-}
+/// Every file under `shaders/`, listed by `build.rs`.
+const BUILTIN: &[(&str, &str)] = include!(concat!(env!("OUT_DIR"), "/shaders.rs"));
 
 impl Shaders {
-    /// Files that other files `#include`.
-    pub const LIBRARY: [&'static str; 3] = ["brdf.glsl", "material.glsl", "lights.glsl"];
-
     /// The sources compiled into the binary.
     pub fn builtin() -> Self {
         Shaders {
-            files: builtin![
-                "brdf.glsl",
-                "material.glsl",
-                "lights.glsl",
-                "fullscreen.vert",
-                "gbuffer.vert",
-                "gbuffer.frag",
-                "shadow.vert",
-                "shadow.frag",
-                "shadow_cube.frag",
-                "ambient.frag",
-                "lighting.frag",
-                "floor.frag",
-                "lighting_loop.frag",
-                "inspect.frag",
-                "tonemap.frag",
-            ],
+            files: BUILTIN
+                .iter()
+                .map(|(name, text)| ShaderSource {
+                    name,
+                    text: std::borrow::Cow::Borrowed(text),
+                })
+                .collect(),
         }
     }
 
     /// The same files read from `dir` (e.g. the checkout's `shaders/`).
-    pub fn load_dir(dir: &std::path::Path) -> crate::Result<Self> {
+    pub fn load_dir(dir: &std::path::Path) -> Result<Self> {
         let mut files = Vec::new();
         for f in Self::builtin().files {
             let path = dir.join(f.name);
-            let text = std::fs::read_to_string(&path)
-                .map_err(|source| crate::Error::Read { path, source })?;
+            let text =
+                std::fs::read_to_string(&path).map_err(|source| Error::Read { path, source })?;
             files.push(ShaderSource {
                 name: f.name,
                 text: text.into(),
@@ -88,49 +170,65 @@ impl Shaders {
         self.files.iter().map(|f| f.name)
     }
 
-    fn get(&self, name: &str) -> &ShaderSource {
+    fn get(&self, name: &str) -> Result<&ShaderSource> {
         self.files
             .iter()
             .find(|f| f.name == name)
-            .expect("a known shader file")
+            .ok_or_else(|| Error::Shader {
+                name: name.to_string(),
+                stage: "find",
+                log: format!("no file {name:?} under shaders/"),
+            })
     }
 
-    /// Compiles and links `vertex` + `fragment` (file names), with the library for `#include`.
-    pub fn program(
-        &self,
-        gl: &crate::gl::Gl,
-        vertex: &str,
-        fragment: &str,
-    ) -> crate::Result<crate::gl::Program> {
-        self.program_with(gl, vertex, fragment, &[])
+    /// The files that others `#include` (`*.glsl`).
+    fn library(&self) -> Vec<ShaderSource> {
+        self.files
+            .iter()
+            .filter(|f| f.name.ends_with(".glsl"))
+            .cloned()
+            .collect()
     }
 
-    /// As [`Shaders::program`], with `#define NAME VALUE` lines (`"NAME VALUE"`) put into the
-    /// fragment shader right after its `#version` line (line numbers in errors stay true).
-    pub fn program_with(
-        &self,
-        gl: &crate::gl::Gl,
-        vertex: &str,
-        fragment: &str,
-        defines: &[&str],
-    ) -> crate::Result<crate::gl::Program> {
-        let frag = self.get(fragment);
-        let frag = if defines.is_empty() {
-            frag.clone()
-        } else {
-            let (first, rest) = frag.text.split_once('\n').unwrap_or((&frag.text, ""));
-            let mut text = format!("{first}\n");
-            for d in defines {
-                text.push_str(&format!("#define {d}\n"));
+    /// Compiles and links one program.
+    pub fn program(&self, gl: &Gl, desc: &ProgramDesc) -> Result<Program> {
+        Program::new(
+            gl,
+            self.get(desc.vertex)?,
+            self.get(desc.fragment)?,
+            &self.library(),
+            desc.defines,
+        )
+    }
+}
+
+/// Every program of every pass, compiled, by name.
+pub struct Programs {
+    map: HashMap<&'static str, Program>,
+}
+
+impl Programs {
+    /// Compiles every program that [`PASSES`] declare. On an error (with the file and line)
+    /// nothing is returned: shader reloading keeps the last good set.
+    pub fn compile(gl: &Gl, shaders: &Shaders) -> Result<Self> {
+        let mut map = HashMap::new();
+        for info in PASSES {
+            for desc in info.programs {
+                map.insert(desc.name, shaders.program(gl, desc)?);
             }
-            text.push_str(&format!("#line 2 0\n{rest}"));
-            ShaderSource {
-                name: frag.name,
-                text: text.into(),
-            }
-        };
-        let library: Vec<ShaderSource> =
-            Self::LIBRARY.iter().map(|n| self.get(n).clone()).collect();
-        crate::gl::Program::new(gl, self.get(vertex), &frag, &library)
+        }
+        crate::gl::check_error(gl, "compiling the shader programs")?;
+        Ok(Programs { map })
+    }
+
+    /// The program called `name`, as a pass declared it.
+    ///
+    /// # Panics
+    /// If no pass declares `name`: a pass asked for a program it did not list in its
+    /// [`PassInfo`] (a bug the test suite's first frame finds).
+    pub fn get(&self, name: &str) -> &Program {
+        self.map
+            .get(name)
+            .unwrap_or_else(|| panic!("no pass declares a program named {name:?}"))
     }
 }

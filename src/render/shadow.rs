@@ -6,13 +6,11 @@
 //! Unlike the original's fixed 20° frustum, every projection is fitted to the scene's bounding
 //! sphere (see [`plan`] and `docs/shadows.md`).
 
-use super::GpuScene;
-use super::Shaders;
+use super::{GpuScene, Pass, PassInfo, ProgramDesc, Programs, Show, ViewDesc};
 use crate::error::Result;
-use crate::gl::{DrawState, Framebuffer, Gl, Program, Texture, TextureDesc};
+use crate::gl::{Clear, Cull, DepthTest, DrawState, Framebuffer, Gl, Program, Texture};
 use crate::scene::{Light, LightKind, ShadowCull, ShadowSettings};
 use glam::{Mat4, Vec3};
-use glow::HasContext;
 use std::collections::HashMap;
 
 /// Widest field of view a point light's single 2D map may have; wider needs the cube map.
@@ -152,95 +150,105 @@ pub fn in_frustum(view_projection: &Mat4, (lo, hi): (Vec3, Vec3)) -> bool {
     true
 }
 
-struct Map2D {
-    depth: Texture,
-    framebuffer: Framebuffer,
-}
-
 struct MapCube {
     depth: Texture,
     faces: Vec<Framebuffer>,
 }
 
-/// All the 2D maps of a single-pass frame, one per layer.
+/// 2D maps as layers of one depth array texture.
 struct MapArray {
     size: u32,
     depth: Texture,
     layers: Vec<Framebuffer>,
 }
 
-/// The shadow pass: its programs and its maps, one per size in use (made once, reused).
+impl MapArray {
+    fn new(gl: &Gl, size: u32, layers: u32) -> Result<Self> {
+        let layers = layers.max(1);
+        let depth = Texture::new_depth_array(gl, size, layers)?;
+        let fbs = (0..layers)
+            .map(|l| Framebuffer::array_layer(gl, &depth, l))
+            .collect::<Result<Vec<_>>>()?;
+        Ok(MapArray {
+            size,
+            depth,
+            layers: fbs,
+        })
+    }
+}
+
+/// Where a light's shadow map is, for the lighting pass to bind.
+#[derive(Clone, Copy)]
+pub enum ShadowMap<'a> {
+    /// The light casts no shadow.
+    None,
+    /// Layer `.1` of the depth array `.0`.
+    Layer(&'a Texture, u32),
+    /// A cube map.
+    Cube(&'a Texture),
+}
+
+/// The shadow pass: its maps, one per size in use (made once, reused).
 pub struct ShadowPass {
     gl: Gl,
-    program: Program,
-    cube_program: Program,
-    maps: HashMap<u32, Map2D>,
+    /// The per-light mode's one map per size: an array of one layer.
+    maps: HashMap<u32, MapArray>,
     cubes: HashMap<u32, MapCube>,
+    /// The single-pass mode's maps, one layer per light.
     array: Option<MapArray>,
 }
 
-impl ShadowPass {
-    /// Compiles the programs.
-    pub fn new(gl: &Gl, shaders: &Shaders) -> Result<Self> {
-        let (program, cube_program) = Self::compile(gl, shaders)?;
+impl Pass for ShadowPass {
+    const INFO: PassInfo = PassInfo {
+        name: "shadow",
+        about: "each light's depth map, front faces culled (the paper's)",
+        timed: true,
+        programs: &[
+            ProgramDesc {
+                name: "shadow",
+                vertex: "shadow.vert",
+                fragment: "shadow.frag",
+                defines: &[],
+            },
+            ProgramDesc {
+                name: "shadow_cube",
+                vertex: "shadow.vert",
+                fragment: "shadow_cube.frag",
+                defines: &[],
+            },
+        ],
+        views: &[ViewDesc {
+            name: "shadow",
+            about: "light K's shadow map, linear depth, near = white",
+            show: Show::ShadowMap,
+        }],
+    };
+
+    fn new(gl: &Gl) -> Result<Self> {
         Ok(ShadowPass {
             gl: gl.clone(),
-            program,
-            cube_program,
             maps: HashMap::new(),
             cubes: HashMap::new(),
             array: None,
         })
     }
+}
 
-    /// Compiles the pass's programs: (2D maps, cube maps).
-    pub fn compile(gl: &Gl, shaders: &Shaders) -> Result<(Program, Program)> {
-        Ok((
-            shaders.program(gl, "shadow.vert", "shadow.frag")?,
-            shaders.program(gl, "shadow.vert", "shadow_cube.frag")?,
-        ))
-    }
-
-    /// Replaces the programs (shader reloading).
-    pub fn set_programs(&mut self, (program, cube_program): (Program, Program)) {
-        self.program = program;
-        self.cube_program = cube_program;
-    }
-
-    /// The 2D map of `size`, made on first use.
+impl ShadowPass {
+    /// The per-light 2D map of `size` (a one-layer array), made on first use.
     pub fn map(&mut self, size: u32) -> Result<&Texture> {
         if !self.maps.contains_key(&size) {
-            let depth = Texture::new(
-                &self.gl,
-                TextureDesc::target(
-                    glow::DEPTH_COMPONENT32F,
-                    glow::DEPTH_COMPONENT,
-                    glow::FLOAT,
-                    size,
-                    size,
-                ),
-                None,
-            )?;
-            depth.set_depth_compare();
-            let framebuffer =
-                Framebuffer::new(&self.gl, &[], Some((&depth, glow::DEPTH_ATTACHMENT)))?;
-            self.maps.insert(size, Map2D { depth, framebuffer });
+            self.maps.insert(size, MapArray::new(&self.gl, size, 1)?);
         }
         Ok(&self.maps[&size].depth)
     }
 
-    /// The 2D map of `size`, if it was made.
+    /// The per-light 2D map of `size`, if it was made.
     pub fn map_ref(&self, size: u32) -> Option<&Texture> {
         self.maps.get(&size).map(|m| &m.depth)
     }
 
-    /// The cube map of `size`, if it was made.
-    pub fn cube_ref(&self, size: u32) -> Option<&Texture> {
-        self.cubes.get(&size).map(|m| &m.depth)
-    }
-
-    /// The cube map of `size`, made on first use.
-    pub fn cube(&mut self, size: u32) -> Result<&Texture> {
+    fn cube(&mut self, size: u32) -> Result<&MapCube> {
         if !self.cubes.contains_key(&size) {
             let depth = Texture::new_cube_depth(&self.gl, size)?;
             let faces = (0..6)
@@ -248,25 +256,36 @@ impl ShadowPass {
                 .collect::<Result<Vec<_>>>()?;
             self.cubes.insert(size, MapCube { depth, faces });
         }
-        Ok(&self.cubes[&size].depth)
+        Ok(&self.cubes[&size])
     }
 
     fn state(settings: &ShadowSettings) -> DrawState {
+        let bias = settings.bias_constant != 0.0 || settings.bias_slope != 0.0;
         DrawState {
-            depth_test: Some(glow::LESS),
+            depth_test: DepthTest::Less,
             depth_write: true,
             cull: match settings.cull {
-                ShadowCull::Front => Some(glow::FRONT),
-                ShadowCull::Back => Some(glow::BACK),
-                ShadowCull::None => None,
+                ShadowCull::Front => Cull::Front,
+                ShadowCull::Back => Cull::Back,
+                ShadowCull::None => Cull::None,
             },
+            polygon_offset: bias.then_some((settings.bias_slope, settings.bias_constant)),
             ..Default::default()
         }
     }
 
-    /// Draws the objects whose bounds reach into the frustum of `view_projection`; returns
-    /// how many were drawn.
-    fn draw_objects(&self, program: &Program, scene: &GpuScene, view_projection: &Mat4) -> usize {
+    /// Clears `fb` and draws into it the objects whose bounds reach into the frustum of
+    /// `view_projection`; returns how many were drawn.
+    fn draw_objects(
+        &self,
+        fb: &Framebuffer,
+        program: &Program,
+        scene: &GpuScene,
+        view_projection: &Mat4,
+        settings: &ShadowSettings,
+    ) -> usize {
+        fb.clear(&[Clear::Depth(1.0)]);
+        Self::state(settings).apply(&self.gl);
         program.set_mat4("u_light_view_projection", view_projection);
         let mut drawn = 0;
         for object in &scene.objects {
@@ -280,95 +299,63 @@ impl ShadowPass {
         drawn
     }
 
-    /// The single-pass mode's array of `layers` maps of `size`; remade only when it must grow
-    /// or change size.
-    pub fn array(&mut self, size: u32, layers: u32) -> Result<&Texture> {
+    /// Makes sure the single-pass mode's array holds `layers` maps of `size`; remade only when
+    /// it must grow or change size.
+    pub fn array(&mut self, size: u32, layers: u32) -> Result<()> {
         let fits = self
             .array
             .as_ref()
             .is_some_and(|a| a.size == size && a.layers.len() as u32 >= layers);
         if !fits {
-            let layers = layers.max(1);
-            let depth = Texture::new_depth_array(&self.gl, size, layers)?;
-            let fbs = (0..layers)
-                .map(|l| Framebuffer::array_layer(&self.gl, &depth, l))
-                .collect::<Result<Vec<_>>>()?;
-            self.array = Some(MapArray {
-                size,
-                depth,
-                layers: fbs,
-            });
+            self.array = Some(MapArray::new(&self.gl, size, layers)?);
         }
-        Ok(&self.array.as_ref().expect("made above").depth)
+        Ok(())
     }
 
-    /// The array, if made.
+    /// The single-pass array, if made.
     pub fn array_ref(&self) -> Option<&Texture> {
         self.array.as_ref().map(|a| &a.depth)
     }
 
     /// Renders one light's 2D map into `layer` of the array (made by [`ShadowPass::array`]).
     pub fn draw_layer(
-        &mut self,
+        &self,
+        programs: &Programs,
         scene: &GpuScene,
         view_projection: &Mat4,
         layer: usize,
         settings: &ShadowSettings,
     ) {
-        let gl = self.gl.clone();
         let Some(array) = self.array.as_ref() else {
             return;
         };
-        let fb = &array.layers[layer];
-        fb.bind();
-        crate::gl::prepare_clear(&gl);
-        // SAFETY: clearing the bound depth-only framebuffer; polygon offset reset below.
-        unsafe {
-            gl.clear_buffer_f32_slice(glow::DEPTH, 0, &[1.0]);
-            if settings.bias_constant != 0.0 || settings.bias_slope != 0.0 {
-                gl.enable(glow::POLYGON_OFFSET_FILL);
-                gl.polygon_offset(settings.bias_slope, settings.bias_constant);
-            }
-        }
-        Self::state(settings).apply(&gl);
-        self.program.bind();
-        self.draw_objects(&self.program, scene, view_projection);
-        // SAFETY: as above.
-        unsafe { gl.disable(glow::POLYGON_OFFSET_FILL) };
+        let p = programs.get("shadow");
+        p.bind();
+        self.draw_objects(&array.layers[layer], p, scene, view_projection, settings);
     }
 
-    /// Renders the shadow map(s) of one light: depth of the faces left by `settings.cull`, with
-    /// its slope-scaled bias, through `projection`, into the map of `size`.
+    /// Renders the shadow map(s) of one light — depth of the faces left by `settings.cull`,
+    /// with its slope-scaled bias, through `projection`, into the map of `size` — and returns
+    /// where they are.
     pub fn draw(
         &mut self,
+        programs: &Programs,
         scene: &GpuScene,
         projection: &ShadowProjection,
         size: u32,
         settings: &ShadowSettings,
-    ) -> Result<()> {
-        let gl = self.gl.clone();
-        let bias = settings.bias_constant != 0.0 || settings.bias_slope != 0.0;
-        // SAFETY: polygon offset state, reset below.
-        unsafe {
-            if bias {
-                gl.enable(glow::POLYGON_OFFSET_FILL);
-                gl.polygon_offset(settings.bias_slope, settings.bias_constant);
-            }
-        }
+    ) -> Result<ShadowMap<'_>> {
         match *projection {
-            ShadowProjection::None => {}
+            ShadowProjection::None => Ok(ShadowMap::None),
             ShadowProjection::Map {
                 view_projection, ..
             } => {
                 self.map(size)?;
                 let map = &self.maps[&size];
-                map.framebuffer.bind();
-                crate::gl::prepare_clear(&gl);
-                // SAFETY: clearing the bound depth-only framebuffer.
-                unsafe { gl.clear_buffer_f32_slice(glow::DEPTH, 0, &[1.0]) };
-                Self::state(settings).apply(&gl);
-                self.program.bind();
-                self.draw_objects(&self.program, scene, &view_projection);
+                let p = programs.get("shadow");
+                p.bind();
+                self.draw_objects(&map.layers[0], p, scene, &view_projection, settings);
+                Ok(ShadowMap::Layer(&map.depth, 0))
             }
             ShadowProjection::Cube {
                 position,
@@ -376,24 +363,17 @@ impl ShadowPass {
                 far,
             } => {
                 self.cube(size)?;
-                let p = &self.cube_program;
+                let cube = &self.cubes[&size];
+                let p = programs.get("shadow_cube");
                 p.bind();
                 p.set_vec3("u_light_position", position);
                 p.set_f32("u_far", far);
                 for (face, vp) in cube_faces(position, near, far).iter().enumerate() {
-                    let fb = &self.cubes[&size].faces[face];
-                    fb.bind();
-                    crate::gl::prepare_clear(&gl);
-                    // SAFETY: clearing the bound depth-only framebuffer.
-                    unsafe { gl.clear_buffer_f32_slice(glow::DEPTH, 0, &[1.0]) };
-                    Self::state(settings).apply(&gl);
-                    self.draw_objects(p, scene, vp);
+                    self.draw_objects(&cube.faces[face], p, scene, vp, settings);
                 }
+                Ok(ShadowMap::Cube(&cube.depth))
             }
         }
-        // SAFETY: as above.
-        unsafe { gl.disable(glow::POLYGON_OFFSET_FILL) };
-        Ok(())
     }
 }
 

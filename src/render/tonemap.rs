@@ -2,11 +2,10 @@
 //! With a power-law gamma the shader encodes and the target is RGBA8; with `Gamma::Srgb` the
 //! target is SRGB8_ALPHA8 and `GL_FRAMEBUFFER_SRGB` applies the exact sRGB curve on write.
 
-use super::Shaders;
+use super::{Pass, PassInfo, ProgramDesc, Programs, Show, ViewDesc};
 use crate::error::Result;
-use crate::gl::{DrawState, Framebuffer, FullscreenTriangle, Gl, Program, Texture, TextureDesc};
+use crate::gl::{DrawState, Framebuffer, FullscreenTriangle, Gl, Texture, TextureDesc};
 use crate::scene::Gamma;
-use glow::HasContext;
 
 struct Target {
     color: Texture,
@@ -14,36 +13,34 @@ struct Target {
     srgb: bool,
 }
 
-/// The final pass: its program and its 8-bit target.
+/// The final pass: its 8-bit target.
 pub struct TonemapPass {
     gl: Gl,
-    program: Program,
     target: Option<Target>,
 }
 
-impl TonemapPass {
-    /// Compiles the program; the target is made on first use.
-    pub fn new(gl: &Gl, shaders: &Shaders) -> Result<Self> {
+impl Pass for TonemapPass {
+    const INFO: PassInfo = PassInfo {
+        name: "tonemap",
+        about: "luminance → 8-bit: 1 − exp(−L · exposure), then gamma",
+        timed: true,
+        programs: &[ProgramDesc::fullscreen("tonemap", "tonemap.frag")],
+        views: &[ViewDesc {
+            name: "final",
+            about: "the final image",
+            show: Show::Final,
+        }],
+    };
+
+    fn new(gl: &Gl) -> Result<Self> {
         Ok(TonemapPass {
             gl: gl.clone(),
-            program: Self::compile(gl, shaders)?,
             target: None,
         })
     }
+}
 
-    /// Compiles the pass's program.
-    pub fn compile(gl: &Gl, shaders: &Shaders) -> Result<Program> {
-        let program = shaders.program(gl, "fullscreen.vert", "tonemap.frag")?;
-        program.bind();
-        program.set_i32("u_luminance", 0);
-        Ok(program)
-    }
-
-    /// Replaces the program (shader reloading).
-    pub fn set_program(&mut self, program: Program) {
-        self.program = program;
-    }
-
+impl TonemapPass {
     /// The target of the last draw, if any.
     pub fn framebuffer(&self) -> Option<&Framebuffer> {
         self.target.as_ref().map(|t| &t.framebuffer)
@@ -52,6 +49,7 @@ impl TonemapPass {
     /// Tone-maps `luminance` into the 8-bit target and returns its framebuffer (for read-back).
     pub fn draw(
         &mut self,
+        programs: &Programs,
         luminance: &Texture,
         exposure: f32,
         gamma: Gamma,
@@ -83,17 +81,16 @@ impl TonemapPass {
         }
         let target = self.target.as_ref().expect("made above");
         target.framebuffer.bind();
-        DrawState::default().apply(&self.gl);
-        // SAFETY: toggling sRGB encoding for this draw only.
-        unsafe {
-            if srgb {
-                self.gl.enable(glow::FRAMEBUFFER_SRGB);
-            }
+        DrawState {
+            srgb_write: srgb,
+            ..Default::default()
         }
-        luminance.bind(0);
-        self.program.bind();
-        self.program.set_f32("u_exposure", exposure);
-        self.program.set_f32(
+        .apply(&self.gl);
+        let p = programs.get("tonemap");
+        p.bind();
+        p.texture("u_luminance", luminance);
+        p.set_f32("u_exposure", exposure);
+        p.set_f32(
             "u_inv_gamma",
             match gamma {
                 Gamma::Power(g) => 1.0 / g,
@@ -101,8 +98,6 @@ impl TonemapPass {
             },
         );
         quad.draw();
-        // SAFETY: as above.
-        unsafe { self.gl.disable(glow::FRAMEBUFFER_SRGB) }
         Ok(&target.framebuffer)
     }
 }

@@ -2,8 +2,9 @@
 //! The format is documented in `docs/scene-format.md`.
 
 use super::{
-    hex_color, Camera, Channels, ColorMap, Gamma, ImageData, Light, LightKind, LightingMode,
-    Material, MeshData, Object, OrbitRig, ScalarMap, Scene, ShadowCull, ShadowFilter, Transform,
+    hex_color, Camera, Channels, ColorMap, Gamma, ImageData, Light, LightKind, Material, MeshData,
+    Object, OrbitRig, RenderSettings, ScalarMap, Scene, ShadowFilter, SsaoSettings, Transform,
+    MAX_OBJECTS, MAX_SIZE,
 };
 use crate::error::{Error, Result};
 use glam::Vec3;
@@ -124,6 +125,51 @@ struct RenderFile {
     shadow_radius: Option<Positive>,
     lighting: Option<Spanned<String>>,
     gbuffer: Option<Spanned<String>>,
+    ssao: Option<Spanned<SsaoValue>>,
+}
+
+/// `ssao = false | true | { radius = 0.5, samples = 16, intensity = 1.0, bias = 0.025 }`.
+struct SsaoValue(SsaoSettings);
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SsaoTable {
+    radius: Option<f32>,
+    samples: Option<u32>,
+    intensity: Option<f32>,
+    bias: Option<f32>,
+}
+
+impl<'de> Deserialize<'de> for SsaoValue {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = SsaoValue;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("true, false, or a table { radius, samples, intensity, bias }")
+            }
+            fn visit_bool<E: de::Error>(self, on: bool) -> Result<SsaoValue, E> {
+                Ok(SsaoValue(SsaoSettings {
+                    enabled: on,
+                    ..SsaoSettings::default()
+                }))
+            }
+            fn visit_map<A: de::MapAccess<'de>>(self, map: A) -> Result<SsaoValue, A::Error> {
+                let t = SsaoTable::deserialize(de::value::MapAccessDeserializer::new(map))?;
+                let d = SsaoSettings::default();
+                let s = SsaoSettings {
+                    enabled: true,
+                    radius: t.radius.unwrap_or(d.radius),
+                    samples: t.samples.unwrap_or(d.samples),
+                    intensity: t.intensity.unwrap_or(d.intensity),
+                    bias: t.bias.unwrap_or(d.bias),
+                };
+                s.validate().map_err(de::Error::custom)?;
+                Ok(SsaoValue(s))
+            }
+        }
+        d.deserialize_any(V)
+    }
 }
 
 #[derive(Deserialize)]
@@ -142,6 +188,7 @@ struct ObjectFile {
     normal: Option<Spanned<String>>,
     metalness: Option<Spanned<MapValue>>,
     roughness: Option<Spanned<MapValue>>,
+    occlusion: Option<Spanned<MapValue>>,
     translate: Option<[f32; 3]>,
     rotate: Option<[f32; 3]>,
     scale: Option<ScaleValue>,
@@ -310,17 +357,17 @@ impl<'de> Deserialize<'de> for Positive {
     }
 }
 
-/// A size in pixels, 1..=16384.
+/// A size in pixels, 1..=[`MAX_SIZE`].
 struct Size(u32);
 
 impl<'de> Deserialize<'de> for Size {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         let v = i64::deserialize(d)?;
-        if (1..=16384).contains(&v) {
+        if (1..=MAX_SIZE as i64).contains(&v) {
             Ok(Size(v as u32))
         } else {
             Err(de::Error::custom(format!(
-                "must be a whole number of pixels in 1..=16384, not {v}"
+                "must be a whole number of pixels in 1..={MAX_SIZE}, not {v}"
             )))
         }
     }
@@ -454,140 +501,156 @@ pub(crate) fn load_text(text: &str, name: &Path, src: &dyn Source) -> Result<Sce
     };
     let mut scene = Scene::default();
 
-    if let Some(r) = file.render {
-        let s = &mut scene.render;
-        if let Some(v) = r.width {
+    if let Some(r) = &file.render {
+        ctx.render(r, &mut scene.render)?;
+    }
+    ctx.objects(&file.object, &mut scene)?;
+    ctx.lights(&file.light, &mut scene)?;
+    if let Some(LightsFile { orbit: Some(o) }) = &file.lights {
+        scene.orbit = Some(orbit_rig(o));
+    }
+    scene.camera = camera(file.camera.as_ref());
+    if needs_framing(file.camera.as_ref()) && !scene.objects.is_empty() {
+        frame_scene(
+            &mut scene,
+            file.camera.as_ref().is_none_or(|c| c.target.is_none()),
+        );
+    }
+    Ok(scene)
+}
+
+impl Ctx<'_> {
+    /// `word` parsed by its type's `FromStr`, the error at its position.
+    fn word<T: std::str::FromStr<Err = String>>(&self, word: &Spanned<String>) -> Result<T> {
+        word.get_ref()
+            .parse()
+            .map_err(|m| self.err_at(word.span(), m))
+    }
+
+    /// Applies `[render]`.
+    fn render(&self, r: &RenderFile, s: &mut RenderSettings) -> Result<()> {
+        if let Some(v) = &r.width {
             s.width = v.0;
         }
-        if let Some(v) = r.height {
+        if let Some(v) = &r.height {
             s.height = v.0;
         }
-        if let Some(v) = r.exposure {
+        if let Some(v) = &r.exposure {
             s.exposure = v.0;
         }
-        if let Some(v) = r.gamma {
+        if let Some(v) = &r.gamma {
             s.gamma = v.0;
         }
-        if let Some(v) = r.ambient {
+        if let Some(v) = &r.ambient {
             s.ambient = v.0;
         }
-        if let Some(v) = r.shadow_map_size {
+        if let Some(v) = &r.shadow_map_size {
             s.shadow.map_size = v.0;
         }
         if let Some(c) = &r.shadow_cull {
-            s.shadow.cull = match c.get_ref().as_str() {
-                "front" => ShadowCull::Front,
-                "back" => ShadowCull::Back,
-                "none" => ShadowCull::None,
-                other => {
-                    return Err(ctx.err_at(
-                        c.span(),
-                        format!("unknown shadow_cull {other:?}: use \"front\" (the paper's), \"back\" or \"none\""),
-                    ))
-                }
-            };
+            s.shadow.cull = self.word(c)?;
         }
         if let Some(b) = &r.shadow_bias {
             s.shadow.bias_constant = b.constant.unwrap_or(0.0);
             s.shadow.bias_slope = b.slope.unwrap_or(0.0);
         }
         if let Some(g) = &r.gbuffer {
-            s.material_layer = match g.get_ref().as_str() {
-                "paper" => false,
-                "material-layer" => true,
-                other => {
-                    return Err(ctx.err_at(
-                        g.span(),
-                        format!("unknown gbuffer {other:?}: use \"paper\" (two layers) or \"material-layer\""),
-                    ))
-                }
-            };
+            s.gbuffer = self.word(g)?;
         }
         if let Some(m) = &r.lighting {
-            s.lighting = match m.get_ref().as_str() {
-                "per-light" => LightingMode::PerLight,
-                "single-pass" => LightingMode::SinglePass,
-                other => {
-                    return Err(ctx.err_at(
-                        m.span(),
-                        format!("unknown lighting {other:?}: use \"per-light\" (the paper's) or \"single-pass\""),
-                    ))
-                }
-            };
+            s.lighting = self.word(m)?;
+        }
+        if let Some(v) = &r.ssao {
+            s.ssao = v.get_ref().0;
         }
         let taps = match &r.shadow_taps {
             Some(t) if (1..=32).contains(t.get_ref()) => *t.get_ref(),
             Some(t) => {
-                return Err(ctx.err_at(
+                return Err(self.err_at(
                     t.span(),
                     format!("shadow_taps must be in 1..=32, not {}", t.get_ref()),
                 ))
             }
-            None => 16,
+            None => ShadowFilter::DEFAULT_TAPS,
         };
-        let radius = r.shadow_radius.map_or(1.5, |v| v.0);
+        let radius = r
+            .shadow_radius
+            .as_ref()
+            .map_or(ShadowFilter::DEFAULT_RADIUS, |v| v.0);
         if let Some(f) = &r.shadow_filter {
             s.shadow.filter = match f.get_ref().as_str() {
                 "hardware" => ShadowFilter::Hardware,
                 "poisson" => ShadowFilter::Poisson { taps, radius },
                 other => {
-                    return Err(ctx.err_at(
+                    return Err(self.err_at(
                         f.span(),
                         format!("unknown shadow_filter {other:?}: use \"hardware\" (the paper's 2x2) or \"poisson\""),
                     ))
                 }
             };
         }
+        Ok(())
     }
 
-    if file.object.len() > crate::render::MAX_OBJECTS {
-        return Err(Error::Scene {
-            path: name.to_path_buf(),
-            line: 0,
-            column: 0,
-            message: format!(
-                "has {} objects; at most {} fit in the stencil buffer: merge some meshes",
-                file.object.len(),
-                crate::render::MAX_OBJECTS
-            ),
-        });
+    /// Loads every `[[object]]`.
+    fn objects(&mut self, objects: &[ObjectFile], scene: &mut Scene) -> Result<()> {
+        if objects.len() > MAX_OBJECTS {
+            return Err(Error::Scene {
+                path: self.name.to_path_buf(),
+                line: 0,
+                column: 0,
+                message: format!(
+                    "has {} objects; at most {MAX_OBJECTS} fit in the stencil buffer: merge some meshes",
+                    objects.len(),
+                ),
+            });
+        }
+        for (i, o) in objects.iter().enumerate() {
+            let object = self.object(i, o)?;
+            scene.objects.push(object);
+        }
+        Ok(())
     }
-    for (i, o) in file.object.iter().enumerate() {
-        let mesh = ctx.mesh(&o.mesh)?;
+
+    fn object(&mut self, i: usize, o: &ObjectFile) -> Result<Object> {
+        let mesh = self.mesh(&o.mesh)?;
         let mut material = Material::default();
         if let Some(a) = &o.albedo {
             material.albedo = match a.get_ref() {
                 MapValue::Rgb(c) => ColorMap::Constant(*c),
                 MapValue::Path(p) => {
-                    ColorMap::Image(ctx.image(&Spanned::new(a.span(), p.clone()), Channels::Rgb)?)
+                    ColorMap::Image(self.image(&Spanned::new(a.span(), p.clone()), Channels::Rgb)?)
                 }
                 MapValue::Number(_) => {
                     return Err(
-                        ctx.err_at(a.span(), "albedo is [r, g, b] (linear) or a path to a PNG")
+                        self.err_at(a.span(), "albedo is [r, g, b] (linear) or a path to a PNG")
                     )
                 }
             };
         }
         if let Some(n) = &o.normal {
-            material.normal = Some(ctx.image(n, Channels::Rgb)?);
+            material.normal = Some(self.image(n, Channels::Rgb)?);
         }
-        if let Some(m) = &o.metalness {
-            material.metalness = ctx.scalar(m, "metalness")?;
-        }
-        if let Some(r) = &o.roughness {
-            material.roughness = ctx.scalar(r, "roughness")?;
+        for (value, slot, what) in [
+            (&o.metalness, &mut material.metalness, "metalness"),
+            (&o.roughness, &mut material.roughness, "roughness"),
+            (&o.occlusion, &mut material.occlusion, "occlusion"),
+        ] {
+            if let Some(v) = value {
+                *slot = self.scalar(v, what)?;
+            }
         }
         if material.uses_images() && !mesh.has_uvs {
-            return Err(ctx.err_at(
+            return Err(self.err_at(
                 o.mesh.span(),
                 format!(
                     "{} has no texture coordinates (`vt`), so texture maps cannot be applied: \
                      give the mesh UVs or use constant values for this object's maps",
-                    src.show(o.mesh.get_ref()).display()
+                    self.src.show(o.mesh.get_ref()).display()
                 ),
             ));
         }
-        scene.objects.push(Object {
+        Ok(Object {
             name: o.name.clone().unwrap_or_else(|| {
                 Path::new(o.mesh.get_ref())
                     .file_stem()
@@ -601,20 +664,32 @@ pub(crate) fn load_text(text: &str, name: &Path, src: &dyn Source) -> Result<Sce
                 rotate_deg: o.rotate.map_or(Vec3::ZERO, Vec3::from_array),
                 scale: o.scale.as_ref().map_or(Vec3::ONE, |s| s.0),
             },
-        });
+        })
     }
 
-    for (i, l) in file.light.iter().enumerate() {
+    /// Loads every `[[light]]`.
+    fn lights(&self, lights: &[LightFile], scene: &mut Scene) -> Result<()> {
+        for (i, l) in lights.iter().enumerate() {
+            let light = self.light(i, l)?;
+            scene.lights.push(light);
+        }
+        Ok(())
+    }
+
+    fn light(&self, i: usize, l: &LightFile) -> Result<Light> {
         let kind = l.kind.as_ref().map_or("point", |k| k.get_ref().as_str());
+        let kind_span = l.kind.as_ref().map_or(0..0, |k| k.span());
         let at = |what: &str| {
-            let span = l.kind.as_ref().map_or(0..0, |k| k.span());
-            ctx.err_at(span, format!("light {} ({kind}) needs `{what}`", i + 1))
+            self.err_at(
+                kind_span.clone(),
+                format!("light {} ({kind}) needs `{what}`", i + 1),
+            )
         };
         let direction = match &l.direction {
             Some(d) => {
                 let v = Vec3::from_array(*d.get_ref());
                 if v.length_squared() <= 0.0 || !v.is_finite() {
-                    return Err(ctx.err_at(d.span(), "direction must be a non-zero vector"));
+                    return Err(self.err_at(d.span(), "direction must be a non-zero vector"));
                 }
                 Some(v.normalize())
             }
@@ -638,9 +713,8 @@ pub(crate) fn load_text(text: &str, name: &Path, src: &dyn Source) -> Result<Sce
                 direction: direction.ok_or_else(|| at("direction"))?,
             },
             other => {
-                let span = l.kind.as_ref().map_or(0..0, |k| k.span());
-                return Err(ctx.err_at(
-                    span,
+                return Err(self.err_at(
+                    kind_span,
                     format!(
                         "unknown light kind {other:?}: use \"point\", \"spot\" or \"directional\""
                     ),
@@ -652,78 +726,84 @@ pub(crate) fn load_text(text: &str, name: &Path, src: &dyn Source) -> Result<Sce
             (None, "directional") => Vec3::ZERO,
             (None, _) => return Err(at("position")),
         };
-        scene.lights.push(Light {
+        Ok(Light {
             kind: light_kind,
             position,
             color: l.color.as_ref().map_or(Vec3::ONE, |c| c.0),
             intensity: l.intensity.unwrap_or(50.0),
             shadow: l.shadow.unwrap_or(true),
             shadow_map_size: l.shadow_map_size.as_ref().map(|s| s.0),
-        });
+        })
     }
-    if let Some(LightsFile { orbit: Some(o) }) = file.lights {
-        let d = OrbitRig::default();
-        scene.orbit = Some(OrbitRig {
-            count: o.count.unwrap_or(d.count),
-            radius: o.radius.map_or(d.radius, |r| r.0),
-            center: o.center.map_or(d.center, Vec3::from_array),
-            color: o.color.map_or(d.color, |c| c.0),
-            intensity: o.intensity.unwrap_or(d.intensity),
-            elevation_deg: o.elevation.unwrap_or(d.elevation_deg),
-            swing_deg: o.swing.unwrap_or(d.swing_deg),
-        });
-    }
+}
 
+fn orbit_rig(o: &OrbitRigFile) -> OrbitRig {
+    let d = OrbitRig::default();
+    OrbitRig {
+        count: o.count.unwrap_or(d.count),
+        radius: o.radius.as_ref().map_or(d.radius, |r| r.0),
+        center: o.center.map_or(d.center, Vec3::from_array),
+        color: o.color.as_ref().map_or(d.color, |c| c.0),
+        intensity: o.intensity.unwrap_or(d.intensity),
+        elevation_deg: o.elevation.unwrap_or(d.elevation_deg),
+        swing_deg: o.swing.unwrap_or(d.swing_deg),
+    }
+}
+
+/// The camera `[camera]` describes (the original's where it says nothing).
+fn camera(file: Option<&CameraFile>) -> Camera {
     let mut camera = Camera::default();
-    let mut fit = true;
-    let mut fit_target = true;
-    if let Some(c) = file.camera {
-        if let Some(v) = c.target {
-            camera.target = Vec3::from_array(v);
-            fit_target = false;
-        }
-        if let Some(v) = c.fov_y {
-            camera.fov_y_deg = v.0.min(179.0);
-        }
-        if let Some(v) = c.near {
-            camera.near = v.0;
-        }
-        if let Some(v) = c.far {
-            camera.far = v.0;
-        }
-        if let Some(o) = c.orbit {
-            camera.theta_deg = o.theta.unwrap_or(camera.theta_deg);
-            camera.phi_deg = o.phi.unwrap_or(camera.phi_deg).clamp(-90.0, 90.0);
-            if let Some(d) = o.distance {
-                camera.distance = d.0;
-                fit = false;
-            }
-        }
-        if let Some(e) = c.eye {
-            camera.set_eye(Vec3::from_array(e));
-            fit = false;
+    let Some(c) = file else {
+        return camera;
+    };
+    if let Some(v) = c.target {
+        camera.target = Vec3::from_array(v);
+    }
+    if let Some(v) = &c.fov_y {
+        camera.fov_y_deg = v.0.min(179.0);
+    }
+    if let Some(v) = &c.near {
+        camera.near = v.0;
+    }
+    if let Some(v) = &c.far {
+        camera.far = v.0;
+    }
+    if let Some(o) = &c.orbit {
+        camera.theta_deg = o.theta.unwrap_or(camera.theta_deg);
+        camera.phi_deg = o.phi.unwrap_or(camera.phi_deg).clamp(-90.0, 90.0);
+        if let Some(d) = &o.distance {
+            camera.distance = d.0;
         }
     }
-    scene.camera = camera;
-    if fit && !scene.objects.is_empty() {
-        // No distance given: frame the whole scene, looking at its centre unless a target is given.
-        let (lo, hi) = scene.bounds();
-        if fit_target {
-            scene.camera.target = (lo + hi) / 2.0;
-        }
-        let t = scene.camera.target;
-        let radius = [lo, hi]
-            .iter()
-            .flat_map(|a| [lo, hi].map(move |b| (a, b)))
-            .flat_map(|(a, b)| [lo, hi].map(move |c| Vec3::new(a.x, b.y, c.z)))
-            .map(|corner| (corner - t).length())
-            .fold(0.0f32, f32::max);
-        let aspect = scene.render.width as f32 / scene.render.height as f32;
-        scene.camera.distance = scene.camera.framing_distance(radius, aspect);
-        scene.camera.far = scene.camera.far.max(scene.camera.distance + 2.0 * radius);
-        scene.camera.near = scene.camera.near.min(scene.camera.distance * 0.05);
+    if let Some(e) = c.eye {
+        camera.set_eye(Vec3::from_array(e));
     }
-    Ok(scene)
+    camera
+}
+
+/// Whether the file leaves the camera's distance open (no `eye`, no orbit `distance`).
+fn needs_framing(file: Option<&CameraFile>) -> bool {
+    file.is_none_or(|c| c.eye.is_none() && c.orbit.as_ref().is_none_or(|o| o.distance.is_none()))
+}
+
+/// Frames the whole scene: the distance at which its bounds fill the view, looking at its
+/// centre when `fit_target`.
+fn frame_scene(scene: &mut Scene, fit_target: bool) {
+    let (lo, hi) = scene.bounds();
+    if fit_target {
+        scene.camera.target = (lo + hi) / 2.0;
+    }
+    let t = scene.camera.target;
+    let radius = [lo, hi]
+        .iter()
+        .flat_map(|a| [lo, hi].map(move |b| (a, b)))
+        .flat_map(|(a, b)| [lo, hi].map(move |c| Vec3::new(a.x, b.y, c.z)))
+        .map(|corner| (corner - t).length())
+        .fold(0.0f32, f32::max);
+    let aspect = scene.render.width as f32 / scene.render.height as f32;
+    scene.camera.distance = scene.camera.framing_distance(radius, aspect);
+    scene.camera.far = scene.camera.far.max(scene.camera.distance + 2.0 * radius);
+    scene.camera.near = scene.camera.near.min(scene.camera.distance * 0.05);
 }
 
 #[cfg(test)]

@@ -139,6 +139,9 @@ pub struct Material {
     pub metalness: ScalarMap,
     /// Perceptual roughness 0 (mirror) … 1.
     pub roughness: ScalarMap,
+    /// Ambient occlusion, 0 (closed) … 1 (open): scales the ambient term only, never the
+    /// direct lights.
+    pub occlusion: ScalarMap,
 }
 
 impl Default for Material {
@@ -148,6 +151,7 @@ impl Default for Material {
             normal: None,
             metalness: ScalarMap::Constant(0.0),
             roughness: ScalarMap::Constant(0.5),
+            occlusion: ScalarMap::Constant(1.0),
         }
     }
 }
@@ -159,6 +163,7 @@ impl Material {
             || self.normal.is_some()
             || matches!(self.metalness, ScalarMap::Image(_))
             || matches!(self.roughness, ScalarMap::Image(_))
+            || matches!(self.occlusion, ScalarMap::Image(_))
     }
 }
 

@@ -5,10 +5,20 @@ mod builtin;
 mod file;
 mod image;
 mod mesh;
+mod overrides;
+mod settings;
 
 pub use self::image::{Channels, ColorMap, ImageData, Material, Pixels, ScalarMap};
 pub use builtin::DEFAULT_SCENE_FILES;
 pub use mesh::{smooth_normals, tangent_frames, MeshData, MAX_OBJ_BYTES};
+pub use overrides::Overrides;
+pub use settings::{
+    GBufferLayout, Gamma, LightingMode, RenderSettings, ShadowCull, ShadowFilter, ShadowSettings,
+    SsaoSettings, MAX_SIZE,
+};
+
+/// At most this many objects in a scene: each is tagged by an 8-bit stencil value (0 = background).
+pub const MAX_OBJECTS: usize = 255;
 
 use crate::error::Result;
 use glam::{EulerRot, Mat4, Quat, Vec3};
@@ -278,117 +288,6 @@ impl OrbitRig {
                 )
             })
             .collect()
-    }
-}
-
-/// How the final pass encodes tone-mapped values for 8-bit output.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Gamma {
-    /// `pow(c, 1/gamma)`, as the paper's program did.
-    Power(f32),
-    /// The exact sRGB transfer curve, applied by an sRGB render target (`GL_FRAMEBUFFER_SRGB`).
-    Srgb,
-}
-
-/// Which faces the shadow pass culls.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum ShadowCull {
-    /// Front faces: the map holds back faces, lit surfaces never meet themselves (the paper's).
-    Front,
-    /// Back faces: the map holds the lit surfaces themselves (acne unless biased).
-    Back,
-    /// None: both (open meshes cast shadows; needs a bias).
-    None,
-}
-
-/// How shadow maps are filtered.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum ShadowFilter {
-    /// One hardware comparison, bilinear (2x2 PCF on most drivers): the paper's.
-    Hardware,
-    /// `taps` hardware comparisons over a Poisson disk of `radius` texels, rotated per pixel.
-    Poisson {
-        /// Number of taps (1..=32).
-        taps: u32,
-        /// Disk radius in shadow-map texels.
-        radius: f32,
-    },
-}
-
-/// The shadow pass's options.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ShadowSettings {
-    /// Side of the shadow maps in texels (a light may set its own).
-    pub map_size: u32,
-    /// Faces culled in the shadow pass.
-    pub cull: ShadowCull,
-    /// Constant depth bias, in units of the smallest depth step (`glPolygonOffset` units).
-    pub bias_constant: f32,
-    /// Slope-scaled depth bias (`glPolygonOffset` factor).
-    pub bias_slope: f32,
-    /// Filtering of the comparison.
-    pub filter: ShadowFilter,
-}
-
-impl Default for ShadowSettings {
-    /// The paper's: front faces culled, no bias, hardware comparison, 512².
-    fn default() -> Self {
-        ShadowSettings {
-            map_size: 512,
-            cull: ShadowCull::Front,
-            bias_constant: 0.0,
-            bias_slope: 0.0,
-            filter: ShadowFilter::Hardware,
-        }
-    }
-}
-
-/// How the lights' contributions are computed.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum LightingMode {
-    /// The paper's: per light a shadow pass and a lighting pass, added into the luminance buffer.
-    PerLight,
-    /// All the 2D shadow maps of up to 16 lights in one texture array, then one lighting pass that
-    /// loops over them, reading the G-buffer and the materials once. Cube-map lights still get
-    /// their own passes.
-    SinglePass,
-}
-
-/// Image size and the final pass's parameters.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct RenderSettings {
-    /// Output width in pixels.
-    pub width: u32,
-    /// Output height in pixels.
-    pub height: u32,
-    /// Tone mapping: `1 − exp(−L · exposure)`.
-    pub exposure: f32,
-    /// Output encoding.
-    pub gamma: Gamma,
-    /// Ambient light (linear RGB): adds `ambient · albedo` to every covered pixel; the background.
-    pub ambient: Vec3,
-    /// Shadow maps: size, culling, bias, filter.
-    pub shadow: ShadowSettings,
-    /// Per-light passes (the paper's) or the single-pass loop.
-    pub lighting: LightingMode,
-    /// The paper's two G-buffer layers (maps sampled by each lighting pass), or a third layer
-    /// into which the G-buffer pass samples the maps once.
-    pub material_layer: bool,
-}
-
-impl Default for RenderSettings {
-    /// The original program's defaults.
-    fn default() -> Self {
-        RenderSettings {
-            width: 1024,
-            height: 1024,
-            exposure: 0.1,
-            gamma: Gamma::Power(2.2),
-            ambient: hex_color("4d479b").expect("valid hex"),
-            shadow: ShadowSettings::default(),
-            lighting: LightingMode::PerLight,
-            material_layer: false,
-        }
     }
 }
 

@@ -30,6 +30,7 @@ pub fn constant_object(
             normal: None,
             metalness: ScalarMap::Constant(metalness),
             roughness: ScalarMap::Constant(roughness),
+            ..Material::default()
         },
         transform,
     }

@@ -1,6 +1,12 @@
 //! Benchmarks: frame and per-pass times, measured with `glFinish` and wall clock (timer queries
 //! are wrong on llvmpipe). Figures are medians of repeated frames; compare within one run.
 
+mod plot;
+mod report;
+
+pub use plot::svg_plot;
+pub use report::{run, BenchOptions, Comparison, ObjectsReport, Report};
+
 use crate::error::Result;
 use crate::render::{PassTimes, Renderer, View};
 use crate::scene::{ColorMap, Material, MeshData, Object, OrbitRig, ScalarMap, Scene, Transform};
@@ -8,7 +14,7 @@ use glam::Vec3;
 use std::sync::Arc;
 
 /// Median, minimum and maximum of a set of samples, in milliseconds.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Stat {
     /// Median.
     pub median: f64,
@@ -35,25 +41,28 @@ impl Stat {
     }
 }
 
-/// One configuration's figures.
+/// One configuration's figures: the frame, and each timed pass by name (the slots of
+/// [`PassTimes`], in frame order).
 #[derive(Clone, Debug)]
 pub struct Row {
     /// Image side.
     pub size: u32,
     /// Number of lights.
     pub lights: usize,
-    /// Whole frame (G-buffer, ambient, shadows, lighting, tone map).
+    /// Whole frame.
     pub frame: Stat,
-    /// G-buffer pass.
-    pub gbuffer: Stat,
-    /// Ambient pass.
-    pub ambient: Stat,
-    /// All shadow passes.
-    pub shadow: Stat,
-    /// All lighting passes.
-    pub lighting: Stat,
-    /// Tone map.
-    pub tonemap: Stat,
+    /// Each pass.
+    pub passes: Vec<(&'static str, Stat)>,
+}
+
+impl Row {
+    /// The pass called `name` (a zero [`Stat`] if there is none).
+    pub fn pass(&self, name: &str) -> Stat {
+        self.passes
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map_or(Stat::default(), |(_, s)| *s)
+    }
 }
 
 /// Renders `view` `frames` times (after one warm-up frame) and returns the pass statistics.
@@ -69,23 +78,22 @@ pub fn measure(
         renderer.draw_timed(scene, view, Some(&mut t))?;
         let start = std::time::Instant::now();
         renderer.tonemap(&view.settings)?;
-        // SAFETY: glFinish has no preconditions.
-        unsafe { glow::HasContext::finish(&**renderer.gl()) };
-        t.tonemap = start.elapsed().as_secs_f64();
+        crate::gl::finish(renderer.gl());
+        t.add("tonemap", start.elapsed().as_secs_f64());
         if i > 0 {
             all.push(t);
         }
     }
-    let stat = |f: fn(&PassTimes) -> f64| Stat::of(&mut all.iter().map(f).collect::<Vec<_>>());
+    let stat = |f: &dyn Fn(&PassTimes) -> f64| Stat::of(&mut all.iter().map(f).collect::<Vec<_>>());
     Ok(Row {
         size: view.settings.width,
         lights: view.lights.len(),
-        frame: stat(|t| t.total()),
-        gbuffer: stat(|t| t.gbuffer),
-        ambient: stat(|t| t.ambient),
-        shadow: stat(|t| t.shadow),
-        lighting: stat(|t| t.lighting),
-        tonemap: stat(|t| t.tonemap),
+        frame: stat(&|t| t.total()),
+        passes: PassTimes::names()
+            .into_iter()
+            .filter(|n| *n != "setup")
+            .map(|n| (n, stat(&|t| t.get(n))))
+            .collect(),
     })
 }
 
@@ -122,6 +130,7 @@ pub fn tiles_scene(n: u32, coverage: f32, split: bool) -> Scene {
         normal: None,
         metalness: ScalarMap::Constant(0.0),
         roughness: ScalarMap::Constant(0.5),
+        ..Material::default()
     };
     let mut positions = Vec::new();
     let mut indices = Vec::new();
@@ -179,107 +188,6 @@ pub fn slope(points: &[(f64, f64)]) -> f64 {
     let cov: f64 = points.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
     let var: f64 = points.iter().map(|p| (p.0 - mx).powi(2)).sum();
     cov / var
-}
-
-/// An SVG line plot: one line per series of (x, y) points, with axes, ticks and a legend.
-pub fn svg_plot(
-    title: &str,
-    x_label: &str,
-    y_label: &str,
-    series: &[(String, Vec<(f64, f64)>)],
-) -> String {
-    use std::fmt::Write;
-    let (w, h, left, right, top, bottom) = (640.0, 400.0, 70.0, 150.0, 40.0, 50.0);
-    let all: Vec<(f64, f64)> = series.iter().flat_map(|s| s.1.iter().copied()).collect();
-    let x_max = all.iter().map(|p| p.0).fold(1.0, f64::max);
-    let y_max = all.iter().map(|p| p.1).fold(1.0, f64::max) * 1.1;
-    let px = |x: f64| left + x / x_max * (w - left - right);
-    let py = |y: f64| h - bottom - y / y_max * (h - top - bottom);
-    let mut s = String::new();
-    let _ = writeln!(
-        s,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="sans-serif" font-size="12">"#
-    );
-    let _ = writeln!(s, r#"<rect width="{w}" height="{h}" fill="white"/>"#);
-    let _ = writeln!(
-        s,
-        r#"<text x="{}" y="22" font-size="15" text-anchor="middle">{title}</text>"#,
-        (left + w - right) / 2.0
-    );
-    let (x0, y0, x1, y1) = (px(0.0), py(0.0), px(x_max), py(y_max));
-    let _ = writeln!(
-        s,
-        r#"<path d="M{x0},{y1} L{x0},{y0} L{x1},{y0}" stroke="black" fill="none"/>"#
-    );
-    for i in 0..=5 {
-        let (xv, yv) = (x_max * i as f64 / 5.0, y_max * i as f64 / 5.0);
-        let _ = writeln!(
-            s,
-            r#"<text x="{}" y="{}" text-anchor="middle">{:.0}</text>"#,
-            px(xv),
-            y0 + 18.0,
-            xv
-        );
-        let _ = writeln!(
-            s,
-            r#"<text x="{}" y="{}" text-anchor="end">{:.0}</text>"#,
-            x0 - 6.0,
-            py(yv) + 4.0,
-            yv
-        );
-        let _ = writeln!(
-            s,
-            r##"<path d="M{x0},{} L{x1},{}" stroke="#ddd"/>"##,
-            py(yv),
-            py(yv)
-        );
-    }
-    let _ = writeln!(
-        s,
-        r#"<text x="{}" y="{}" text-anchor="middle">{x_label}</text>"#,
-        (x0 + x1) / 2.0,
-        h - 12.0
-    );
-    let _ = writeln!(
-        s,
-        r#"<text x="18" y="{}" text-anchor="middle" transform="rotate(-90 18 {})">{y_label}</text>"#,
-        (y0 + y1) / 2.0,
-        (y0 + y1) / 2.0
-    );
-    let colours = [
-        "#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b",
-    ];
-    for (k, (name, points)) in series.iter().enumerate() {
-        let c = colours[k % colours.len()];
-        let d: Vec<String> = points
-            .iter()
-            .map(|p| format!("{:.1},{:.1}", px(p.0), py(p.1)))
-            .collect();
-        let _ = writeln!(
-            s,
-            r#"<polyline points="{}" stroke="{c}" stroke-width="2" fill="none"/>"#,
-            d.join(" ")
-        );
-        for p in points {
-            let _ = writeln!(
-                s,
-                r#"<circle cx="{:.1}" cy="{:.1}" r="3" fill="{c}"/>"#,
-                px(p.0),
-                py(p.1)
-            );
-        }
-        let ly = top + 10.0 + 20.0 * k as f64;
-        let _ = writeln!(
-            s,
-            r#"<path d="M{},{ly} L{},{ly}" stroke="{c}" stroke-width="2"/><text x="{}" y="{}">{name}</text>"#,
-            w - right + 10.0,
-            w - right + 30.0,
-            w - right + 36.0,
-            ly + 4.0
-        );
-    }
-    s.push_str("</svg>\n");
-    s
 }
 
 #[cfg(test)]

@@ -1,0 +1,68 @@
+// gbuffer.glsl — reading the G-buffer back: the one interface between the G-buffer pass and
+// every fullscreen pass after it (ambient, SSAO, lighting, the teaching views).
+//
+// The paper's layout (two RGBA32F layers):
+//   layer a = (position.xyz, normal.x)      layer b = (normal.y, normal.z, uv)
+// and the material layer (beyond the paper; the G-buffer pass sampled the maps already):
+//   layer a = (position.xyz, normal.x)      layer b = (normal.y, normal.z, roughness, metalness)
+//   layer c = (albedo, occlusion)
+// The background (no object) holds zeros: a zero normal.
+
+#include "material.glsl"
+
+uniform sampler2D u_layer_a;
+uniform sampler2D u_layer_b;
+uniform sampler2D u_layer_c;
+uniform bool u_material_layer;
+
+// The object's maps, bound per object (the paper's layout only).
+uniform sampler2D u_albedo;    // linear (decoded from sRGB when loaded)
+uniform sampler2D u_metalness; // first channel
+uniform sampler2D u_roughness; // first channel
+uniform sampler2D u_occlusion; // first channel, linear: scales ambient (and environment) light
+
+// Where and which way the surface seen at a pixel is.
+struct Surface {
+    bool covered; // false on the background
+    vec3 P;       // world position
+    vec3 N;       // unit world normal, normal map applied
+    vec2 uv;      // texture coordinates (the paper's layout only)
+};
+
+// What it is made of.
+struct SurfaceMaterial {
+    vec3 albedo;
+    float metalness;
+    float roughness;
+    float occlusion;
+};
+
+Surface read_surface(ivec2 px) {
+    vec4 a = texelFetch(u_layer_a, px, 0);
+    vec4 b = texelFetch(u_layer_b, px, 0);
+    Surface s;
+    vec3 n = vec3(a.w, b.x, b.y);
+    s.covered = dot(n, n) > 0.0;
+    s.N = s.covered ? normalize(n) : vec3(0.0, 0.0, 1.0);
+    s.P = a.xyz;
+    s.uv = b.zw;
+    return s;
+}
+
+SurfaceMaterial read_material(Surface s, ivec2 px) {
+    SurfaceMaterial m;
+    if (u_material_layer) {
+        vec4 b = texelFetch(u_layer_b, px, 0);
+        vec4 c = texelFetch(u_layer_c, px, 0);
+        m.albedo = c.rgb;
+        m.occlusion = c.a;
+        m.roughness = b.z;
+        m.metalness = b.w;
+    } else {
+        m.albedo = sample_material(u_albedo, s.uv).rgb;
+        m.metalness = sample_material(u_metalness, s.uv).r;
+        m.roughness = sample_material(u_roughness, s.uv).r;
+        m.occlusion = sample_material(u_occlusion, s.uv).r;
+    }
+    return m;
+}

@@ -1,0 +1,66 @@
+// shadows.glsl — how much of a light reaches P past its shadow map: 1 lit, 0 in shadow.
+// Shared by every lighting program (lighting.frag, per light or looped) and written once.
+//
+// A 2D map is one layer of a depth array (the per-light mode's one reused map is an array of
+// one layer; the single-pass mode puts up to 16 lights' maps in one array). One bilinear
+// hardware comparison gives a 2x2 PCF edge; with taps > 1 the comparisons of a rotated Poisson
+// disk are averaged. Points outside a map's frustum read its border (depth 1) and are lit.
+
+// A Poisson disk of 16 points in the unit disk (minimum distance ~0.33).
+const vec2 POISSON[16] = vec2[](
+    vec2(-0.94201624, -0.39906216), vec2(0.94558609, -0.76890725),
+    vec2(-0.09418410, -0.92938870), vec2(0.34495938, 0.29387760),
+    vec2(-0.91588581, 0.45771432), vec2(-0.81544232, -0.87912464),
+    vec2(-0.38277543, 0.27676845), vec2(0.97484398, 0.75648379),
+    vec2(0.44323325, -0.97511554), vec2(0.53742981, -0.47373420),
+    vec2(-0.26496911, -0.41893023), vec2(0.79197514, 0.19090188),
+    vec2(-0.24188840, 0.99706507), vec2(-0.81409955, 0.91437590),
+    vec2(0.19984126, 0.78641367), vec2(0.14383161, -0.14100790));
+
+// Tap i of a disk of `radius` (texture units), rotated by `rot`; taps past 16 reuse the disk
+// at half the radius.
+vec2 poisson_tap(int i, mat2 rot, float radius) {
+    return rot * POISSON[i % 16] * radius * (i < 16 ? 1.0 : 0.5);
+}
+
+// Per-pixel rotation of the disk, so that the taps' pattern becomes noise instead of banding.
+mat2 disk_rotation() {
+    float a = 6.2831853 * fract(sin(dot(gl_FragCoord.xy, vec2(12.9898, 78.233))) * 43758.5453);
+    float c = cos(a), s = sin(a);
+    return mat2(c, s, -s, c);
+}
+
+// Layer `layer` of `maps`, seen through `vp` (world → the light's clip space).
+float visibility_map(sampler2DArrayShadow maps, float layer, mat4 vp, vec3 P, int taps,
+                     float radius, mat2 rot) {
+    vec4 clip = vp * vec4(P, 1.0);
+    if (clip.w <= 0.0) return 1.0;
+    vec3 tc = clip.xyz / clip.w * 0.5 + 0.5;
+    if (tc.z >= 1.0) return 1.0;
+    taps = max(taps, 1);
+    if (taps == 1) return texture(maps, vec4(tc.xy, layer, tc.z));
+    float sum = 0.0;
+    for (int i = 0; i < taps; i++) {
+        sum += texture(maps, vec4(tc.xy + poisson_tap(i, rot, radius), layer, tc.z));
+    }
+    return sum / float(taps);
+}
+
+// A point light's cube map around `light`, holding distance / `far`, compared with `bias`
+// (in stored units) subtracted; the disk lies in the plane across the direction.
+float visibility_cube(samplerCubeShadow cube, vec3 light, float far, float bias, vec3 P,
+                      int taps, float radius, mat2 rot) {
+    vec3 d = P - light;
+    float ref = length(d) / far - bias;
+    vec3 n = normalize(d);
+    vec3 t = normalize(abs(n.y) < 0.99 ? cross(n, vec3(0, 1, 0)) : cross(n, vec3(1, 0, 0)));
+    vec3 b = cross(n, t);
+    taps = max(taps, 1);
+    float r = taps > 1 ? radius : 0.0;
+    float sum = 0.0;
+    for (int i = 0; i < taps; i++) {
+        vec2 o = poisson_tap(i, rot, r);
+        sum += texture(cube, vec4(n + t * o.x + b * o.y, ref));
+    }
+    return sum / float(taps);
+}

@@ -1,0 +1,55 @@
+//! The ambient term: the luminance buffer cleared to the ambient colour (the background), then
+//! `ambient · albedo · occlusion · ssao` written once on every object's pixels, unshadowed —
+//! the paper's flat ambient, darkened by each object's AO map and, when it is on, by the SSAO
+//! pass. Drawn once per object with a stencil test, so that object's maps are the ones bound.
+
+use super::gpu_scene::ObjectDraws;
+use super::{Pass, PassInfo, ProgramDesc, Programs};
+use crate::error::Result;
+use crate::gl::{Blend, Clear, Framebuffer, Gl, Texture};
+use glam::Vec3;
+
+/// The ambient pass (it draws into the lighting pass's luminance buffer).
+pub struct AmbientPass {
+    gl: Gl,
+}
+
+impl Pass for AmbientPass {
+    const INFO: PassInfo = PassInfo {
+        name: "ambient",
+        about: "the ambient term, ambient · albedo · ambient occlusion, and the background",
+        timed: true,
+        programs: &[ProgramDesc::fullscreen("ambient", "ambient.frag")],
+        views: &[],
+    };
+
+    fn new(gl: &Gl) -> Result<Self> {
+        Ok(AmbientPass { gl: gl.clone() })
+    }
+}
+
+impl AmbientPass {
+    /// Clears `target` to `ambient` and writes the ambient term on every object's pixels,
+    /// darkened by `ssao` (the SSAO pass's half-resolution result, and its radius) when it ran.
+    pub fn draw(
+        &self,
+        programs: &Programs,
+        objects: &ObjectDraws,
+        target: &Framebuffer,
+        ssao: Option<(&Texture, f32)>,
+        ambient: Vec3,
+    ) {
+        target.clear(&[Clear::Color(0, [ambient.x, ambient.y, ambient.z, 1.0])]);
+        let p = programs.get("ambient");
+        p.bind();
+        objects.gbuffer.bind(p);
+        p.set_vec3("u_ambient", ambient);
+        p.set_i32("u_ssao_on", ssao.is_some() as i32);
+        if let Some((t, radius)) = ssao {
+            p.texture("u_ssao", t);
+            p.set_f32("u_ssao_radius", radius);
+            p.set_mat4("u_view", &objects.view);
+        }
+        objects.draw(&self.gl, p, Blend::Replace);
+    }
+}

@@ -1,0 +1,126 @@
+//! What the command line may change of a scene: one library type, parsed by clap from the same
+//! words as the scene file (each setting's `FromStr`), checked by the same
+//! [`RenderSettings::validate`](super::RenderSettings::validate).
+
+use super::{GBufferLayout, Gamma, LightingMode, OrbitRig, Scene, ShadowCull, ShadowFilter};
+use crate::error::{Error, Result};
+
+/// Command-line overrides of a scene's settings (`pbr-gl render|view --width 512 --ssao …`).
+#[derive(Clone, Debug, Default, clap::Args)]
+pub struct Overrides {
+    /// Image width in pixels (default: the scene's, 1024).
+    #[arg(long)]
+    pub width: Option<u32>,
+    /// Image height in pixels (default: the scene's, 1024).
+    #[arg(long)]
+    pub height: Option<u32>,
+    /// Number of lights in the original's orbiting rig (adds the rig if the scene has none;
+    /// 0 removes it).
+    #[arg(long)]
+    pub lights: Option<u32>,
+    /// Exposure for tone mapping, 1 − exp(−L·exposure) (default: the scene's, 0.1).
+    #[arg(long, allow_negative_numbers = true)]
+    pub exposure: Option<f32>,
+    /// Gamma: a number (pow(c, 1/gamma)) or "srgb" for the exact sRGB curve (default: the scene's, 2.2).
+    #[arg(long)]
+    pub gamma: Option<Gamma>,
+    /// Shadow map side in texels (default: the scene's, 512).
+    #[arg(long)]
+    pub shadow_map_size: Option<u32>,
+    /// Faces culled by the shadow pass: front (the paper's), back or none.
+    #[arg(long)]
+    pub shadow_cull: Option<ShadowCull>,
+    /// Shadow depth bias as CONSTANT,SLOPE (glPolygonOffset units), e.g. 2,1.5.
+    #[arg(long, value_name = "CONSTANT,SLOPE", value_parser = parse_bias, allow_negative_numbers = true)]
+    pub shadow_bias: Option<(f32, f32)>,
+    /// Shadow filter: hardware (2x2 comparison) or poisson[:TAPS[:RADIUS]] (e.g. poisson:16:2).
+    #[arg(long)]
+    pub shadow_filter: Option<ShadowFilter>,
+    /// Lighting: per-light (the paper's passes) or single-pass (one loop over up to 16 lights).
+    #[arg(long)]
+    pub lighting: Option<LightingMode>,
+    /// G-buffer: paper (two layers; lighting samples the maps) or material-layer (the G-buffer
+    /// pass samples the maps into a third layer; lighting reads four textures).
+    #[arg(long)]
+    pub gbuffer: Option<GBufferLayout>,
+    /// Turn screen-space ambient occlusion on (with the scene's parameters, or the defaults).
+    #[arg(long, conflicts_with = "no_ssao")]
+    pub ssao: bool,
+    /// Turn screen-space ambient occlusion off.
+    #[arg(long)]
+    pub no_ssao: bool,
+}
+
+fn parse_bias(s: &str) -> Result<(f32, f32), String> {
+    let bad = || format!("{s:?}: write CONSTANT,SLOPE, e.g. 2,1.5");
+    let (c, k) = s.split_once(',').ok_or_else(bad)?;
+    let (c, k): (f32, f32) = (
+        c.trim().parse().map_err(|_| bad())?,
+        k.trim().parse().map_err(|_| bad())?,
+    );
+    if !c.is_finite() || !k.is_finite() {
+        return Err(bad());
+    }
+    Ok((c, k))
+}
+
+impl Overrides {
+    /// Applies the overrides to `scene`, then checks its settings. Errors name the flag.
+    pub fn apply(&self, scene: &mut Scene) -> Result<()> {
+        let r = &mut scene.render;
+        if let Some(w) = self.width {
+            r.width = w;
+        }
+        if let Some(h) = self.height {
+            r.height = h;
+        }
+        if let Some(e) = self.exposure {
+            r.exposure = e;
+        }
+        if let Some(g) = self.gamma {
+            r.gamma = g;
+        }
+        if let Some(n) = self.shadow_map_size {
+            r.shadow.map_size = n;
+        }
+        if let Some(c) = self.shadow_cull {
+            r.shadow.cull = c;
+        }
+        if let Some((c, k)) = self.shadow_bias {
+            r.shadow.bias_constant = c;
+            r.shadow.bias_slope = k;
+        }
+        if let Some(f) = self.shadow_filter {
+            r.shadow.filter = f;
+        }
+        if let Some(g) = self.gbuffer {
+            r.gbuffer = g;
+        }
+        if let Some(m) = self.lighting {
+            r.lighting = m;
+        }
+        if self.ssao || self.no_ssao {
+            r.ssao.enabled = self.ssao;
+        }
+        if let Some(n) = self.lights {
+            match (&mut scene.orbit, n) {
+                (_, 0) => scene.orbit = None,
+                (Some(rig), n) => rig.count = n,
+                (None, n) => {
+                    scene.orbit = Some(OrbitRig {
+                        count: n,
+                        ..OrbitRig::default()
+                    })
+                }
+            }
+        }
+        scene.render.validate().map_err(|e| match e {
+            Error::Invalid { what, message } => Error::Invalid {
+                what: "setting",
+                message: format!("--{}: {message}", what.replace(' ', "-")),
+            },
+            other => other,
+        })?;
+        Ok(())
+    }
+}

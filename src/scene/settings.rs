@@ -1,0 +1,425 @@
+//! The render settings, and the one vocabulary for their words: every enum here parses from
+//! and prints as the word the scene file and the command line both use (`FromStr` /
+//! `Display`), and [`RenderSettings::validate`] holds every range in one place.
+
+use super::hex_color;
+use crate::error::{Error, Result};
+use glam::Vec3;
+use std::fmt;
+use std::str::FromStr;
+
+/// The largest image or shadow-map side accepted, in pixels.
+pub const MAX_SIZE: u32 = 16384;
+
+/// Checks a size in pixels: 1..=[`MAX_SIZE`].
+pub fn check_size(what: &'static str, v: u32) -> Result<()> {
+    if (1..=MAX_SIZE).contains(&v) {
+        Ok(())
+    } else {
+        Err(Error::Invalid {
+            what,
+            message: format!("{v}: give a whole number of pixels in 1..={MAX_SIZE}"),
+        })
+    }
+}
+
+/// Writes `words` as "a, b or c" for error messages.
+fn one_of(words: &[&str]) -> String {
+    match words {
+        [] => String::new(),
+        [one] => format!("\"{one}\""),
+        [rest @ .., last] => format!(
+            "{} or \"{last}\"",
+            rest.iter()
+                .map(|w| format!("\"{w}\""))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    }
+}
+
+/// `FromStr` and `Display` for a plain enum of words.
+macro_rules! words {
+    ($ty:ident, $what:literal, { $($variant:ident => $word:literal),* $(,)? }) => {
+        impl $ty {
+            /// Every word, in order.
+            pub const WORDS: &'static [&'static str] = &[$($word),*];
+        }
+        impl FromStr for $ty {
+            type Err = String;
+            fn from_str(s: &str) -> Result<Self, String> {
+                match s {
+                    $($word => Ok($ty::$variant),)*
+                    _ => Err(format!(
+                        "unknown {} {s:?}: use {}",
+                        $what,
+                        one_of(Self::WORDS)
+                    )),
+                }
+            }
+        }
+        impl fmt::Display for $ty {
+            fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str(match self { $($ty::$variant => $word,)* })
+            }
+        }
+    };
+}
+
+/// How the final pass encodes tone-mapped values for 8-bit output.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Gamma {
+    /// `pow(c, 1/gamma)`, as the paper's program did.
+    Power(f32),
+    /// The exact sRGB transfer curve, applied by an sRGB render target (`GL_FRAMEBUFFER_SRGB`).
+    Srgb,
+}
+
+impl FromStr for Gamma {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        if s.eq_ignore_ascii_case("srgb") {
+            return Ok(Gamma::Srgb);
+        }
+        match s.parse::<f32>() {
+            Ok(g) if g > 0.0 && g.is_finite() => Ok(Gamma::Power(g)),
+            _ => Err(format!(
+                "{s:?} is not a gamma: give a number > 0 such as 2.2, or \"srgb\""
+            )),
+        }
+    }
+}
+
+impl fmt::Display for Gamma {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Gamma::Power(g) => write!(f, "{g}"),
+            Gamma::Srgb => f.write_str("srgb"),
+        }
+    }
+}
+
+/// Which faces the shadow pass culls.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ShadowCull {
+    /// Front faces: the map holds back faces, lit surfaces never meet themselves (the paper's).
+    Front,
+    /// Back faces: the map holds the lit surfaces themselves (acne unless biased).
+    Back,
+    /// None: both (open meshes cast shadows; needs a bias).
+    None,
+}
+
+words!(ShadowCull, "shadow cull", { Front => "front", Back => "back", None => "none" });
+
+/// How the lights' contributions are computed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LightingMode {
+    /// The paper's: per light a shadow pass and a lighting pass, added into the luminance buffer.
+    PerLight,
+    /// All the 2D shadow maps of up to 16 lights in one texture array, then one lighting pass that
+    /// loops over them, reading the G-buffer and the materials once. Cube-map lights still get
+    /// their own passes.
+    SinglePass,
+}
+
+words!(LightingMode, "lighting", { PerLight => "per-light", SinglePass => "single-pass" });
+
+/// What the G-buffer holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GBufferLayout {
+    /// The paper's two layers: position + normal.x, normal.yz + uv; every fullscreen pass
+    /// samples each object's maps again.
+    Paper,
+    /// A third layer into which the G-buffer pass samples the maps once (albedo + occlusion;
+    /// roughness and metalness replace the uv in layer b).
+    MaterialLayer,
+}
+
+words!(GBufferLayout, "gbuffer", { Paper => "paper", MaterialLayer => "material-layer" });
+
+/// How shadow maps are filtered.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ShadowFilter {
+    /// One hardware comparison, bilinear (2x2 PCF on most drivers): the paper's.
+    Hardware,
+    /// `taps` hardware comparisons over a Poisson disk of `radius` texels, rotated per pixel.
+    Poisson {
+        /// Number of taps (1..=32).
+        taps: u32,
+        /// Disk radius in shadow-map texels.
+        radius: f32,
+    },
+}
+
+impl ShadowFilter {
+    /// Taps of the Poisson filter when none are given.
+    pub const DEFAULT_TAPS: u32 = 16;
+    /// Radius of the Poisson filter when none is given, in texels.
+    pub const DEFAULT_RADIUS: f32 = 1.5;
+
+    /// Checks the taps (1..=32) and the radius (> 0, finite).
+    pub fn validate(&self) -> Result<(), String> {
+        match *self {
+            ShadowFilter::Hardware => Ok(()),
+            ShadowFilter::Poisson { taps, radius } => {
+                if !(1..=32).contains(&taps) {
+                    Err(format!("shadow filter taps {taps}: give 1..=32"))
+                } else if !(radius > 0.0 && radius.is_finite()) {
+                    Err(format!("shadow filter radius {radius}: give a number > 0"))
+                } else {
+                    Ok(())
+                }
+            }
+        }
+    }
+}
+
+impl FromStr for ShadowFilter {
+    type Err = String;
+    /// `hardware`, or `poisson[:TAPS[:RADIUS]]`.
+    fn from_str(s: &str) -> Result<Self, String> {
+        let bad = || {
+            format!("{s:?}: write hardware, or poisson[:TAPS[:RADIUS]] with TAPS in 1..=32, e.g. poisson:16:2")
+        };
+        let mut parts = s.split(':');
+        let filter = match parts.next() {
+            Some("hardware") => ShadowFilter::Hardware,
+            Some("poisson") => ShadowFilter::Poisson {
+                taps: parts
+                    .next()
+                    .map_or(Ok(Self::DEFAULT_TAPS), |t| t.parse().map_err(|_| bad()))?,
+                radius: parts
+                    .next()
+                    .map_or(Ok(Self::DEFAULT_RADIUS), |r| r.parse().map_err(|_| bad()))?,
+            },
+            _ => return Err(bad()),
+        };
+        if parts.next().is_some() || filter.validate().is_err() {
+            return Err(bad());
+        }
+        Ok(filter)
+    }
+}
+
+impl fmt::Display for ShadowFilter {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ShadowFilter::Hardware => f.write_str("hardware"),
+            ShadowFilter::Poisson { taps, radius } => write!(f, "poisson:{taps}:{radius}"),
+        }
+    }
+}
+
+/// The shadow pass's options.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ShadowSettings {
+    /// Side of the shadow maps in texels (a light may set its own).
+    pub map_size: u32,
+    /// Faces culled in the shadow pass.
+    pub cull: ShadowCull,
+    /// Constant depth bias, in units of the smallest depth step (`glPolygonOffset` units).
+    pub bias_constant: f32,
+    /// Slope-scaled depth bias (`glPolygonOffset` factor).
+    pub bias_slope: f32,
+    /// Filtering of the comparison.
+    pub filter: ShadowFilter,
+}
+
+impl Default for ShadowSettings {
+    /// The paper's: front faces culled, no bias, hardware comparison, 512².
+    fn default() -> Self {
+        ShadowSettings {
+            map_size: 512,
+            cull: ShadowCull::Front,
+            bias_constant: 0.0,
+            bias_slope: 0.0,
+            filter: ShadowFilter::Hardware,
+        }
+    }
+}
+
+/// Screen-space ambient occlusion (the `ssao` pass).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SsaoSettings {
+    /// Whether the pass runs (off by default: the paper's frame stays the paper's).
+    pub enabled: bool,
+    /// Radius of the sampled hemisphere, world units.
+    pub radius: f32,
+    /// Samples per pixel, 1..=64.
+    pub samples: u32,
+    /// Exponent: ao = (1 − occluded fraction)^intensity.
+    pub intensity: f32,
+    /// How far in front of a sample a surface must be to occlude it, world units.
+    pub bias: f32,
+}
+
+impl Default for SsaoSettings {
+    fn default() -> Self {
+        SsaoSettings {
+            enabled: false,
+            radius: 0.5,
+            samples: 16,
+            intensity: 1.0,
+            bias: 0.025,
+        }
+    }
+}
+
+impl SsaoSettings {
+    /// Checks every field's range.
+    pub fn validate(&self) -> Result<(), String> {
+        if !(self.radius > 0.0 && self.radius.is_finite()) {
+            return Err(format!("ssao radius {}: give a number > 0", self.radius));
+        }
+        if !(1..=64).contains(&self.samples) {
+            return Err(format!("ssao samples {}: give 1..=64", self.samples));
+        }
+        if !(self.intensity >= 0.0 && self.intensity.is_finite()) {
+            return Err(format!(
+                "ssao intensity {}: give a number ≥ 0",
+                self.intensity
+            ));
+        }
+        if !(self.bias >= 0.0 && self.bias.is_finite()) {
+            return Err(format!("ssao bias {}: give a number ≥ 0", self.bias));
+        }
+        Ok(())
+    }
+}
+
+/// Image size and every pass's parameters.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RenderSettings {
+    /// Output width in pixels.
+    pub width: u32,
+    /// Output height in pixels.
+    pub height: u32,
+    /// Tone mapping: `1 − exp(−L · exposure)`.
+    pub exposure: f32,
+    /// Output encoding.
+    pub gamma: Gamma,
+    /// Ambient light (linear RGB): adds `ambient · albedo` to every covered pixel; the background.
+    pub ambient: Vec3,
+    /// Shadow maps: size, culling, bias, filter.
+    pub shadow: ShadowSettings,
+    /// Per-light passes (the paper's) or the single-pass loop.
+    pub lighting: LightingMode,
+    /// The paper's two G-buffer layers, or the material layer.
+    pub gbuffer: GBufferLayout,
+    /// Screen-space ambient occlusion.
+    pub ssao: SsaoSettings,
+}
+
+impl Default for RenderSettings {
+    /// The original program's defaults.
+    fn default() -> Self {
+        RenderSettings {
+            width: 1024,
+            height: 1024,
+            exposure: 0.1,
+            gamma: Gamma::Power(2.2),
+            ambient: hex_color("4d479b").expect("valid hex"),
+            shadow: ShadowSettings::default(),
+            lighting: LightingMode::PerLight,
+            gbuffer: GBufferLayout::Paper,
+            ssao: SsaoSettings::default(),
+        }
+    }
+}
+
+impl RenderSettings {
+    /// Checks every range: sizes, exposure, gamma, ambient, shadow bias and filter, SSAO.
+    pub fn validate(&self) -> Result<()> {
+        let invalid = |what, message: String| Err(Error::Invalid { what, message });
+        check_size("width", self.width)?;
+        check_size("height", self.height)?;
+        check_size("shadow map size", self.shadow.map_size)?;
+        if !(self.exposure > 0.0 && self.exposure.is_finite()) {
+            return invalid("exposure", format!("{}: give a number > 0", self.exposure));
+        }
+        if let Gamma::Power(g) = self.gamma {
+            if !(g > 0.0 && g.is_finite()) {
+                return invalid("gamma", format!("{g}: give a number > 0, or srgb"));
+            }
+        }
+        if !self.ambient.is_finite() || self.ambient.min_element() < 0.0 {
+            return invalid(
+                "ambient",
+                format!("{}: give finite values ≥ 0", self.ambient),
+            );
+        }
+        let s = &self.shadow;
+        if !s.bias_constant.is_finite() || !s.bias_slope.is_finite() {
+            return invalid(
+                "shadow bias",
+                format!("{}, {}: give finite numbers", s.bias_constant, s.bias_slope),
+            );
+        }
+        s.filter
+            .validate()
+            .or_else(|m| invalid("shadow filter", m))?;
+        self.ssao.validate().or_else(|m| invalid("ssao", m))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_word_parses_back_from_what_it_prints() {
+        for w in ShadowCull::WORDS {
+            assert_eq!(w.parse::<ShadowCull>().unwrap().to_string(), *w);
+        }
+        for w in LightingMode::WORDS {
+            assert_eq!(w.parse::<LightingMode>().unwrap().to_string(), *w);
+        }
+        for w in GBufferLayout::WORDS {
+            assert_eq!(w.parse::<GBufferLayout>().unwrap().to_string(), *w);
+        }
+        for f in ["hardware", "poisson:16:1.5", "poisson:4:2"] {
+            assert_eq!(f.parse::<ShadowFilter>().unwrap().to_string(), f);
+        }
+        assert_eq!(
+            "poisson".parse::<ShadowFilter>(),
+            Ok(ShadowFilter::Poisson {
+                taps: 16,
+                radius: 1.5
+            })
+        );
+        for bad in [
+            "poisson:0",
+            "poisson:33",
+            "poisson:4:-1",
+            "poisson:4:1:2",
+            "hard",
+        ] {
+            assert!(bad.parse::<ShadowFilter>().is_err(), "{bad}");
+        }
+        assert_eq!("srgb".parse::<Gamma>(), Ok(Gamma::Srgb));
+        assert_eq!("2.2".parse::<Gamma>().unwrap().to_string(), "2.2");
+        let e = "sideways".parse::<ShadowCull>().unwrap_err();
+        assert!(e.contains("\"front\", \"back\" or \"none\""), "{e}");
+    }
+
+    #[test]
+    fn validate_names_the_setting() {
+        assert!(RenderSettings::default().validate().is_ok());
+        let s = RenderSettings {
+            width: 0,
+            ..Default::default()
+        };
+        assert!(s.validate().unwrap_err().to_string().contains("width"));
+        let mut s = RenderSettings::default();
+        s.ssao.samples = 65;
+        assert!(s.validate().unwrap_err().to_string().contains("ssao"));
+        let mut s = RenderSettings::default();
+        s.shadow.bias_slope = f32::NAN;
+        assert!(s
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("shadow bias"));
+    }
+}
