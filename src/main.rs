@@ -114,25 +114,13 @@ struct ViewArgs {
     #[arg(long, value_name = "OUT.png")]
     screenshot: Option<PathBuf>,
     /// Ask for a new window size at a frame, as WIDTHxHEIGHT@FRAME (e.g. 640x480@10).
-    #[arg(long, value_parser = parse_resize)]
+    #[arg(long, value_parser = pbr_gl::viewer::parse_resize)]
     resize: Option<(u32, u32, u32)>,
     /// Read the shaders from DIR (default: shaders/ of the current folder) and reload them
     /// whenever a file changes; a compile error is logged with its file and line, and the
     /// last good shaders keep running.
     #[arg(long, value_name = "DIR", num_args = 0..=1, default_missing_value = "shaders")]
     watch_shaders: Option<PathBuf>,
-}
-
-fn parse_resize(s: &str) -> Result<(u32, u32, u32), String> {
-    let bad = || format!("{s:?}: write WIDTHxHEIGHT@FRAME, e.g. 640x480@10");
-    let (size, frame) = s.split_once('@').ok_or_else(bad)?;
-    let (w, h) = size.split_once('x').ok_or_else(bad)?;
-    let n = |v: &str| v.trim().parse::<u32>().map_err(|_| bad());
-    let (w, h, f) = (n(w)?, n(h)?, n(frame)?);
-    if w == 0 || h == 0 || w > 16384 || h > 16384 {
-        return Err(bad());
-    }
-    Ok((f, w, h))
 }
 
 fn view(args: ViewArgs) -> Result<()> {

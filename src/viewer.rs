@@ -22,14 +22,9 @@ use crate::error::{Error, Result};
 use crate::render::{GpuScene, Inspect, Renderer, View};
 use crate::scene::{Gamma, OrbitRig, Scene};
 use glam::Vec3;
-use glutin::config::ConfigTemplateBuilder;
-use glutin::context::{
-    ContextApi, ContextAttributesBuilder, GlProfile, PossiblyCurrentContext, Version,
-};
-use glutin::display::GetGlDisplay;
+use glutin::context::PossiblyCurrentContext;
 use glutin::prelude::*;
-use glutin::surface::{Surface, SwapInterval, WindowSurface};
-use glutin_winit::{DisplayBuilder, GlWindow};
+use glutin::surface::{Surface, WindowSurface};
 use std::num::NonZeroU32;
 use std::path::PathBuf;
 use std::rc::Rc;
@@ -56,6 +51,20 @@ pub struct ViewerOptions {
     pub view: Option<Inspect>,
     /// Read the shaders from this folder and reload them when a file changes.
     pub watch_shaders: Option<PathBuf>,
+}
+
+/// Parses `--resize WIDTHxHEIGHT@FRAME` into `(frame, width, height)`.
+pub fn parse_resize(s: &str) -> std::result::Result<(u32, u32, u32), String> {
+    let bad = || format!("{s:?}: write WIDTHxHEIGHT@FRAME, e.g. 640x480@10");
+    let (size, frame) = s.split_once('@').ok_or_else(bad)?;
+    let (w, h) = size.split_once('x').ok_or_else(bad)?;
+    let n = |v: &str| v.trim().parse::<u32>().map_err(|_| bad());
+    let (w, h, f) = (n(w)?, n(h)?, n(frame)?);
+    let max = crate::scene::MAX_SIZE;
+    if w == 0 || h == 0 || w > max || h > max {
+        return Err(bad());
+    }
+    Ok((f, w, h))
 }
 
 /// Watches a folder of shader files by their modification times.
@@ -198,52 +207,12 @@ impl App {
 
     fn create_gl(&mut self, event_loop: &ActiveEventLoop) -> Result<Gl> {
         let size = PhysicalSize::new(self.scene.render.width, self.scene.render.height);
-        let attributes = Window::default_attributes()
-            .with_title("pbr-gl")
-            .with_inner_size(size);
-        let template = ConfigTemplateBuilder::new().with_alpha_size(8);
-        let (window, config) = DisplayBuilder::new()
-            .with_window_attributes(Some(attributes))
-            .build(event_loop, template, |configs| {
-                configs
-                    .reduce(|a, b| {
-                        if b.num_samples() < a.num_samples() {
-                            b
-                        } else {
-                            a
-                        }
-                    })
-                    .expect("at least one GL config")
-            })
-            .map_err(|e| Error::Platform(format!("no OpenGL config for a window: {e}")))?;
-        let window =
-            window.ok_or_else(|| Error::Platform("the window could not be created".into()))?;
-        let display = config.display();
-        let handle = winit::raw_window_handle::HasWindowHandle::window_handle(&window)
-            .map_err(|e| Error::Platform(format!("no window handle: {e}")))?
-            .as_raw();
-        let attributes = ContextAttributesBuilder::new()
-            .with_profile(GlProfile::Core)
-            .with_context_api(ContextApi::OpenGl(Some(Version::new(3, 3))))
-            .build(Some(handle));
-        // SAFETY: the config and the window handle come from the same display.
-        let context = unsafe { display.create_context(&config, &attributes) }.map_err(|e| {
-            Error::Platform(format!("cannot create an OpenGL 3.3 core context: {e}"))
-        })?;
-        let surface_attributes = window
-            .build_surface_attributes(Default::default())
-            .map_err(|e| Error::Platform(format!("no window surface: {e}")))?;
-        // SAFETY: as above.
-        let surface = unsafe { display.create_window_surface(&config, &surface_attributes) }
-            .map_err(|e| Error::Platform(format!("cannot create the window surface: {e}")))?;
-        let context = context
-            .make_current(&surface)
-            .map_err(|e| Error::Platform(format!("cannot make the context current: {e}")))?;
-        // Frame pacing is measured, not throttled: don't wait for vertical sync.
-        let _ = surface.set_swap_interval(&context, SwapInterval::DontWait);
-        // SAFETY: the context is current; function pointers come from its display.
-        let glow =
-            unsafe { glow::Context::from_loader_function_cstr(|s| display.get_proc_address(s)) };
+        let crate::platform::WindowContext {
+            window,
+            surface,
+            context,
+            gl: glow,
+        } = crate::platform::WindowContext::new(event_loop, size)?;
         let (version, renderer_name) = crate::gl::describe(&glow);
         log::info!("window: GL_RENDERER {renderer_name}; GL_VERSION {version}");
         let renderer = match &self.options.watch_shaders {

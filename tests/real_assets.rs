@@ -45,10 +45,13 @@ pub fn all(shared: &Path) -> Vec<(&'static str, String)> {
         ("metalness", "metallic.png"),
         ("roughness", "roughness.png"),
     ];
+    // The monkey and the board ship ambient-occlusion maps: the fifth map.
+    let mut with_ao = pbr.to_vec();
+    with_ao.push(("occlusion", "ao.png"));
     vec![
         (
             "filament-monkey",
-            asset_scene(&monkey, "monkey.obj", &pbr, 1.0, 80.0),
+            asset_scene(&monkey, "monkey.obj", &with_ao, 1.0, 80.0),
         ),
         (
             "khronos-avocado",
@@ -56,7 +59,7 @@ pub fn all(shared: &Path) -> Vec<(&'static str, String)> {
         ),
         (
             "khronos-normal-tangent-test",
-            asset_scene(&board, "normal_tangent_test.obj", &pbr, 1.0, 90.0),
+            asset_scene(&board, "normal_tangent_test.obj", &with_ao, 1.0, 90.0),
         ),
         (
             "keenan-spot",

@@ -1,7 +1,22 @@
 use super::Gl;
 use crate::error::{Error, Result};
-use crate::scene::MeshData;
 use glow::HasContext;
+
+/// A mesh's vertex attributes and triangle indices, as the CPU holds them (one entry per vertex
+/// in each attribute slice; three indices per triangle).
+#[derive(Clone, Copy, Debug)]
+pub struct Vertices<'a> {
+    /// Positions.
+    pub positions: &'a [[f32; 3]],
+    /// Unit normals.
+    pub normals: &'a [[f32; 3]],
+    /// Texture coordinates.
+    pub uvs: &'a [[f32; 2]],
+    /// Tangents with handedness in w.
+    pub tangents: &'a [[f32; 4]],
+    /// Triangle indices.
+    pub indices: &'a [u32],
+}
 
 /// A mesh on the GPU: one interleaved vertex buffer (position, normal, uv, tangent+sign),
 /// one u32 index buffer, and the vertex array that describes them.
@@ -17,12 +32,18 @@ pub struct GpuMesh {
 const FLOATS_PER_VERTEX: usize = 12;
 
 impl GpuMesh {
-    /// Uploads a mesh. Attribute locations: 0 position, 1 normal, 2 uv, 3 tangent.
-    pub fn new(gl: &Gl, mesh: &MeshData) -> Result<Self> {
-        let n = mesh.positions.len();
+    /// Uploads a mesh (`name` for messages). Attribute locations: 0 position, 1 normal, 2 uv,
+    /// 3 tangent.
+    pub fn new(gl: &Gl, name: &std::path::Path, mesh: Vertices) -> Result<Self> {
+        let n = mesh
+            .positions
+            .len()
+            .min(mesh.normals.len())
+            .min(mesh.uvs.len())
+            .min(mesh.tangents.len());
         let mut data: Vec<f32> = Vec::new();
         data.try_reserve_exact(n * FLOATS_PER_VERTEX)
-            .map_err(|_| Error::mesh(&mesh.name, "too large to upload: out of memory"))?;
+            .map_err(|_| Error::mesh(name, "too large to upload: out of memory"))?;
         for i in 0..n {
             data.extend_from_slice(&mesh.positions[i]);
             data.extend_from_slice(&mesh.normals[i]);
@@ -52,7 +73,7 @@ impl GpuMesh {
             gl.bind_buffer(glow::ELEMENT_ARRAY_BUFFER, Some(ebo));
             gl.buffer_data_u8_slice(
                 glow::ELEMENT_ARRAY_BUFFER,
-                bytemuck::cast_slice(&mesh.indices),
+                bytemuck::cast_slice(mesh.indices),
                 glow::STATIC_DRAW,
             );
             let stride = (FLOATS_PER_VERTEX * 4) as i32;
@@ -63,7 +84,7 @@ impl GpuMesh {
                 offset += size * 4;
             }
             gl.bind_vertex_array(None);
-            super::check_error(gl, &format!("uploading mesh {}", mesh.name.display()))?;
+            super::check_error(gl, &format!("uploading mesh {}", name.display()))?;
             Ok(gpu)
         }
     }

@@ -14,7 +14,7 @@ mod texture;
 
 pub use buffer::UniformBuffer;
 pub use framebuffer::{Clear, Framebuffer};
-pub use mesh::{FullscreenTriangle, GpuMesh};
+pub use mesh::{FullscreenTriangle, GpuMesh, Vertices};
 pub use program::{Program, Sampler, ShaderSource};
 pub use state::{Blend, Cull, DepthTest, DrawState, StencilTest};
 pub use texture::{Texture, TextureDesc};

@@ -157,7 +157,7 @@ impl GpuScene {
             let mesh = match meshes.get(&key) {
                 Some(m) => m.clone(),
                 None => {
-                    let m = Rc::new(GpuMesh::new(gl, &o.mesh)?);
+                    let m = Rc::new(GpuMesh::new(gl, &o.mesh.name, o.mesh.vertices())?);
                     meshes.insert(key, m.clone());
                     m
                 }

@@ -31,6 +31,19 @@ pub struct MeshData {
     pub has_uvs: bool,
 }
 
+impl MeshData {
+    /// The attribute and index slices, for upload.
+    pub fn vertices(&self) -> crate::gl::Vertices<'_> {
+        crate::gl::Vertices {
+            positions: &self.positions,
+            normals: &self.normals,
+            uvs: &self.uvs,
+            tangents: &self.tangents,
+            indices: &self.indices,
+        }
+    }
+}
+
 fn v3(a: [f32; 3]) -> Vec3 {
     Vec3::from_array(a)
 }
