@@ -166,13 +166,17 @@ struct BenchArgs {
     /// Also write an SVG plot of frame time against lights, a line per size.
     #[arg(long, value_name = "OUT.svg")]
     plot: Option<PathBuf>,
+    /// Turn screen-space ambient occlusion on (to measure its pass).
+    #[arg(long)]
+    ssao: bool,
 }
 
 fn bench(args: BenchArgs) -> Result<()> {
-    let scene = match &args.scene {
+    let mut scene = match &args.scene {
         Some(path) => Scene::load(path)?,
         None => Scene::default_scene()?,
     };
+    scene.render.ssao.enabled |= args.ssao;
     if let Some(p) = &args.plot {
         check_extension(p, "svg", "--plot")?;
     }
