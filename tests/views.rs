@@ -141,4 +141,34 @@ fn shaders_reload_and_a_broken_one_keeps_the_last_good() {
     assert!(e.contains(&format!("tonemap.frag:{line}:")), "{e}");
     let img = r.renderer().render(&gpu, &view).unwrap().image;
     assert!(img.pixels().all(|p| p.0 == [255, 0, 0, 255]));
+    std::fs::write(&path, &original).unwrap();
+
+    // Line numbers stay true in a file compiled with #defines (ssao.frag: STAGE) after an
+    // #include, and inside a file included by an included file (gbuffer.glsl's material.glsl).
+    let break_after = |file: &str, marker: &str| -> usize {
+        let path = dir.path().join(file);
+        let text = std::fs::read_to_string(&path).unwrap();
+        let at = text.lines().position(|l| l.starts_with(marker)).unwrap();
+        let mut lines: Vec<&str> = text.lines().collect();
+        lines.insert(at + 1, "    this is not GLSL;");
+        std::fs::write(&path, lines.join("\n")).unwrap();
+        at + 2
+    };
+    for (file, marker) in [
+        ("ssao.frag", "float noise_angle(ivec2 q) {"),
+        (
+            "material.glsl",
+            "vec4 sample_material(sampler2D map, vec2 uv) {",
+        ),
+    ] {
+        let original = std::fs::read_to_string(dir.path().join(file)).unwrap();
+        let line = break_after(file, marker);
+        let e = r
+            .renderer()
+            .reload_shaders(&Shaders::load_dir(dir.path()).unwrap())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(&format!("{file}:{line}:")), "{file}:{line}: {e}");
+        std::fs::write(dir.path().join(file), original).unwrap();
+    }
 }
