@@ -40,6 +40,7 @@ pub mod color;
 pub mod compare;
 mod error;
 pub mod gl;
+pub mod input;
 pub mod output;
 pub mod platform;
 pub mod render;

@@ -238,22 +238,28 @@ fn render(args: RenderArgs) -> Result<()> {
     let gpu = renderer.renderer().upload(&scene)?;
     let view = View::of(&scene, args.scene.time.unwrap_or(0.0));
     let frame = renderer.renderer().render(&gpu, &view)?;
-    if what == Inspect::FINAL {
-        pbr_gl::output::write_png(&args.output, &frame.image)?;
+    let image = if what == Inspect::FINAL {
+        frame.image
     } else {
         let shown = renderer.renderer().inspect(&gpu, &view, what)?;
         log::info!("{}", shown.caption);
-        pbr_gl::output::write_png(&args.output, &shown.image)?;
-    }
-    log::info!(
-        "wrote {} ({}x{})",
-        args.output.display(),
-        scene.render.width,
-        scene.render.height
-    );
+        shown.image
+    };
+    // Every output is encoded, then all are written together: a failing one leaves the
+    // others as they were.
+    let mut outputs = vec![(
+        args.output.as_path(),
+        pbr_gl::output::encode_png(&args.output, &image)?,
+    )];
     if let Some(h) = &args.hdr {
-        pbr_gl::output::write_exr(h, &frame.luminance)?;
-        log::info!("wrote {}", h.display());
+        outputs.push((
+            h.as_path(),
+            pbr_gl::output::encode_exr(h, &frame.luminance)?,
+        ));
+    }
+    pbr_gl::output::write_all_atomic(&outputs)?;
+    for (path, _) in &outputs {
+        log::info!("wrote {}", path.display());
     }
     Ok(())
 }

@@ -1,12 +1,15 @@
 //! Writing results: PNG and OpenEXR, always atomically (a temporary file in the same folder,
-//! then a rename), so a failure never leaves a half-written file or clobbers the old one.
+//! then a rename), so a failure never leaves a half-written file or clobbers the old one. Several
+//! outputs of one command are written together ([`write_all_atomic`]): all temporaries first,
+//! the renames only when every one was written.
 
 use crate::error::{Error, Result};
 use std::io::Write;
 use std::path::Path;
 
-/// Writes `bytes` to `path` atomically.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+/// A temporary file beside `path` holding `bytes`, synced, with the mode of the file it will
+/// replace (or 0644).
+fn stage(path: &Path, bytes: &[u8]) -> Result<tempfile::NamedTempFile> {
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
@@ -33,12 +36,36 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     tmp.write_all(bytes)
         .and_then(|_| tmp.as_file().sync_all())
         .map_err(|e| Error::write(path, e))?;
-    tmp.persist(path).map_err(|e| Error::write(path, e.error))?;
+    Ok(tmp)
+}
+
+/// Writes `bytes` to `path` atomically.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    write_all_atomic(&[(path, bytes.to_vec())])
+}
+
+/// Writes every `(path, bytes)`: each to a temporary beside it first; only when all are
+/// written are they renamed into place. An error (a missing folder, a full disk) leaves every
+/// path as it was and no temporary behind.
+pub fn write_all_atomic(outputs: &[(&Path, Vec<u8>)]) -> Result<()> {
+    let staged = outputs
+        .iter()
+        .map(|(path, bytes)| stage(path, bytes))
+        .collect::<Result<Vec<_>>>()?;
+    for (tmp, (path, _)) in staged.into_iter().zip(outputs) {
+        tmp.persist(path).map_err(|e| Error::write(path, e.error))?;
+    }
     Ok(())
 }
 
-/// Encodes an 8-bit RGBA image as PNG and writes it atomically.
-pub fn write_png(path: &Path, image: &image::RgbaImage) -> Result<()> {
+/// Encodes an image as PNG in memory (`path` names it in an error).
+pub fn encode_png<P: image::PixelWithColorType>(
+    path: &Path,
+    image: &image::ImageBuffer<P, Vec<P::Subpixel>>,
+) -> Result<Vec<u8>>
+where
+    [P::Subpixel]: image::EncodableLayout,
+{
     let mut bytes = Vec::new();
     image
         .write_to(
@@ -46,23 +73,11 @@ pub fn write_png(path: &Path, image: &image::RgbaImage) -> Result<()> {
             image::ImageFormat::Png,
         )
         .map_err(|e| Error::write(path, e))?;
-    write_atomic(path, &bytes)
+    Ok(bytes)
 }
 
-/// Encodes an 8-bit RGB image as PNG and writes it atomically.
-pub fn write_png_rgb(path: &Path, image: &image::RgbImage) -> Result<()> {
-    let mut bytes = Vec::new();
-    image
-        .write_to(
-            &mut std::io::Cursor::new(&mut bytes),
-            image::ImageFormat::Png,
-        )
-        .map_err(|e| Error::write(path, e))?;
-    write_atomic(path, &bytes)
-}
-
-/// Writes linear float RGBA as OpenEXR (32-bit float channels), atomically.
-pub fn write_exr(path: &Path, image: &image::Rgba32FImage) -> Result<()> {
+/// Encodes linear float RGBA as OpenEXR (32-bit float channels) in memory.
+pub fn encode_exr(path: &Path, image: &image::Rgba32FImage) -> Result<Vec<u8>> {
     let mut bytes = Vec::new();
     image
         .write_to(
@@ -70,7 +85,22 @@ pub fn write_exr(path: &Path, image: &image::Rgba32FImage) -> Result<()> {
             image::ImageFormat::OpenExr,
         )
         .map_err(|e| Error::write(path, e))?;
-    write_atomic(path, &bytes)
+    Ok(bytes)
+}
+
+/// Encodes an 8-bit RGBA image as PNG and writes it atomically.
+pub fn write_png(path: &Path, image: &image::RgbaImage) -> Result<()> {
+    write_atomic(path, &encode_png(path, image)?)
+}
+
+/// Encodes an 8-bit RGB image as PNG and writes it atomically.
+pub fn write_png_rgb(path: &Path, image: &image::RgbImage) -> Result<()> {
+    write_atomic(path, &encode_png(path, image)?)
+}
+
+/// Writes linear float RGBA as OpenEXR (32-bit float channels), atomically.
+pub fn write_exr(path: &Path, image: &image::Rgba32FImage) -> Result<()> {
+    write_atomic(path, &encode_exr(path, image)?)
 }
 
 #[cfg(test)]
@@ -88,5 +118,20 @@ mod tests {
         assert!(write_atomic(&missing, b"x").is_err());
         // Only the file itself is left: no temporary files.
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+    }
+
+    #[test]
+    fn outputs_written_together_are_all_or_nothing() {
+        let dir = tempfile::tempdir().unwrap();
+        let a = dir.path().join("a.png");
+        std::fs::write(&a, b"old").unwrap();
+        let missing = dir.path().join("no/b.exr");
+        assert!(write_all_atomic(&[(&a, b"new".to_vec()), (&missing, b"x".to_vec())]).is_err());
+        assert_eq!(std::fs::read(&a).unwrap(), b"old");
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+        let b = dir.path().join("b.exr");
+        write_all_atomic(&[(&a, b"new".to_vec()), (&b, b"hdr".to_vec())]).unwrap();
+        assert_eq!(std::fs::read(&a).unwrap(), b"new");
+        assert_eq!(std::fs::read(&b).unwrap(), b"hdr");
     }
 }

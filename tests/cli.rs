@@ -12,14 +12,26 @@ fn pbr_gl() -> Command {
 fn fails(dir: &Path, args: &[&str], expect: &[&str]) -> String {
     let out = dir.join("out.png");
     std::fs::write(&out, b"previous").unwrap();
-    let o = pbr_gl()
+    let mut child = pbr_gl()
         .arg("render")
         .args(args)
         .arg("-o")
         .arg(&out)
         .env("RUST_LOG", "off")
-        .output()
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
         .unwrap();
+    // A hang (reading a FIFO, say) is a failure, not a stuck suite.
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
+    while child.try_wait().unwrap().is_none() {
+        if std::time::Instant::now() > deadline {
+            child.kill().unwrap();
+            panic!("{args:?} did not finish within 60 s");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let o = child.wait_with_output().unwrap();
     let stderr = String::from_utf8_lossy(&o.stderr).into_owned();
     assert!(!o.status.success(), "{args:?} succeeded: {stderr}");
     assert!(stderr.starts_with("error: "), "{stderr}");
@@ -197,4 +209,51 @@ fn no_gl_driver_says_what_to_install() {
         "{stderr}"
     );
     assert!(!out.exists());
+}
+
+#[test]
+fn fifos_and_devices_are_refused_as_scene_mesh_and_texture_without_hanging() {
+    let dir = scene_dir();
+    let fifo = dir.path().join("fifo");
+    let made = Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .is_ok_and(|s| s.success());
+    let mut specials = vec!["/dev/zero".to_string()];
+    if made {
+        specials.push(fifo.display().to_string());
+    }
+    for special in &specials {
+        fails(dir.path(), &[special], &["not a regular file", special]);
+        for scene in [
+            format!("[[object]]\nmesh = {special:?}\n"),
+            format!("[[object]]\nmesh = \"plane.obj\"\nalbedo = {special:?}\n"),
+        ] {
+            let path = dir.path().join("special.toml");
+            std::fs::write(&path, scene).unwrap();
+            fails(
+                dir.path(),
+                &[path.to_str().unwrap()],
+                &["special.toml:", "not a regular file"],
+            );
+        }
+    }
+}
+
+#[test]
+fn a_failing_second_output_leaves_the_first_untouched() {
+    let dir = scene_dir();
+    let hdr = dir.path().join("missing-dir").join("x.exr");
+    fails(
+        dir.path(),
+        &[
+            "--width",
+            "8",
+            "--height",
+            "8",
+            "--hdr",
+            hdr.to_str().unwrap(),
+        ],
+        &["x.exr"],
+    );
 }

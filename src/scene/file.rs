@@ -18,8 +18,9 @@ use toml::Spanned;
 
 /// Where a scene's files come from: a folder on disk, or files compiled into the binary.
 pub(crate) trait Source {
-    /// Reads the file at `rel` (relative to the scene file).
-    fn read(&self, rel: &str) -> std::io::Result<Vec<u8>>;
+    /// Reads the file at `rel` (relative to the scene file), of at most `limit` bytes (`what`
+    /// names its kind for that message).
+    fn read(&self, rel: &str, limit: u64, what: &str) -> std::io::Result<Vec<u8>>;
     /// The path to show in messages.
     fn show(&self, rel: &str) -> PathBuf;
 }
@@ -27,8 +28,8 @@ pub(crate) trait Source {
 pub(crate) struct DirSource(pub PathBuf);
 
 impl Source for DirSource {
-    fn read(&self, rel: &str) -> std::io::Result<Vec<u8>> {
-        std::fs::read(self.0.join(rel))
+    fn read(&self, rel: &str, limit: u64, what: &str) -> std::io::Result<Vec<u8>> {
+        crate::input::read_limited(&self.0.join(rel), limit, what)
     }
     fn show(&self, rel: &str) -> PathBuf {
         self.0.join(rel)
@@ -38,7 +39,7 @@ impl Source for DirSource {
 struct EmbeddedSource(&'static [(&'static str, &'static [u8])]);
 
 impl Source for EmbeddedSource {
-    fn read(&self, rel: &str) -> std::io::Result<Vec<u8>> {
+    fn read(&self, rel: &str, _limit: u64, _what: &str) -> std::io::Result<Vec<u8>> {
         self.0
             .iter()
             .find(|(name, _)| *name == rel)
@@ -51,10 +52,11 @@ impl Source for EmbeddedSource {
 }
 
 pub(crate) fn load_path(path: &Path) -> Result<Scene> {
-    let bytes = std::fs::read(path).map_err(|source| Error::Read {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let bytes = crate::input::read_limited(path, crate::input::MAX_SCENE_BYTES, "a scene file")
+        .map_err(|source| Error::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
     let text = String::from_utf8(bytes).map_err(|e| Error::Scene {
         path: path.to_path_buf(),
         line: 0,
@@ -67,10 +69,12 @@ pub(crate) fn load_path(path: &Path) -> Result<Scene> {
 
 pub(crate) fn load_embedded(files: &'static [(&'static str, &'static [u8])]) -> Result<Scene> {
     let src = EmbeddedSource(files);
-    let bytes = src.read("scene.toml").map_err(|source| Error::Read {
-        path: src.show("scene.toml"),
-        source,
-    })?;
+    let bytes = src
+        .read("scene.toml", 0, "")
+        .map_err(|source| Error::Read {
+            path: src.show("scene.toml"),
+            source,
+        })?;
     let text = String::from_utf8(bytes).expect("the built-in scene is UTF-8");
     load_text(&text, &src.show("scene.toml"), &src)
 }
@@ -428,8 +432,8 @@ impl Ctx<'_> {
         }
     }
 
-    fn read(&self, rel: &Spanned<String>) -> Result<Vec<u8>> {
-        self.src.read(rel.get_ref()).map_err(|e| {
+    fn read(&self, rel: &Spanned<String>, limit: u64, what: &str) -> Result<Vec<u8>> {
+        self.src.read(rel.get_ref(), limit, what).map_err(|e| {
             self.err_at(
                 rel.span(),
                 format!(
@@ -444,7 +448,7 @@ impl Ctx<'_> {
         if let Some(m) = self.meshes.get(rel.get_ref()) {
             return Ok(m.clone());
         }
-        let bytes = self.read(rel)?;
+        let bytes = self.read(rel, super::MAX_OBJ_BYTES as u64, "an OBJ mesh")?;
         let mesh = MeshData::from_obj_bytes(self.src.show(rel.get_ref()), &bytes)
             .map_err(|e| self.err_at(rel.span(), e.to_string()))?;
         let mesh = Arc::new(mesh);
@@ -457,7 +461,7 @@ impl Ctx<'_> {
         if let Some(img) = self.images.get(&key) {
             return Ok(img.clone());
         }
-        let bytes = self.read(rel)?;
+        let bytes = self.read(rel, crate::input::MAX_IMAGE_FILE_BYTES, "an image")?;
         let img = ImageData::decode(self.src.show(rel.get_ref()), &bytes, channels)
             .map_err(|e| self.err_at(rel.span(), e.to_string()))?;
         self.images.insert(key, img.clone());

@@ -227,10 +227,12 @@ impl MeshData {
 
     /// Reads and parses an OBJ file.
     pub fn load_obj(path: &Path) -> Result<Self> {
-        let bytes = std::fs::read(path).map_err(|source| Error::Read {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let bytes = crate::input::read_limited(path, MAX_OBJ_BYTES as u64, "an OBJ mesh").map_err(
+            |source| Error::Read {
+                path: path.to_path_buf(),
+                source,
+            },
+        )?;
         Self::from_obj_bytes(path, &bytes)
     }
 
