@@ -43,11 +43,17 @@ vec3 Fd_Lambert(vec3 albedo) {
 // N, V, L are unit vectors; V and L point away from the surface.
 vec3 surface_shading(vec3 N, vec3 V, vec3 L, vec3 albedo, float metalness, float roughness) {
     roughness = clamp(roughness, MIN_ROUGHNESS, 1.0);
-    vec3 H = normalize(V + L);
-    float NoV = max(dot(N, V), 0.0);
-    float NoL = max(dot(N, L), 0.0);
-    float NoH = max(dot(N, H), 0.0);
-    float VoH = max(dot(V, H), 0.0);
+    // V + L vanishes when the light is exactly behind the surface from the eye: then nothing
+    // is reflected (NoL or NoV is 0), and any unit H keeps the terms finite.
+    vec3 VL = V + L;
+    float VL2 = dot(VL, VL);
+    vec3 H = VL2 > 1e-12 ? VL * inversesqrt(VL2) : N;
+    // Clamped to 1 as well as 0: rounding makes dot(V, H) slightly over 1 when the light is at
+    // the eye (V = L = H), and pow(1 - VoH, 5) of a negative number is NaN.
+    float NoV = clamp(dot(N, V), 0.0, 1.0);
+    float NoL = clamp(dot(N, L), 0.0, 1.0);
+    float NoH = clamp(dot(N, H), 0.0, 1.0);
+    float VoH = clamp(dot(V, H), 0.0, 1.0);
 
     // Dielectrics reflect about 4% at normal incidence, whatever their colour;
     // metals reflect their albedo.

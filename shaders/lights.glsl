@@ -2,7 +2,12 @@
 // lighting program reads (filled by `lighting::pack_light` in src/render/lighting.rs).
 // The CPU mirror is `brdf::incident_radiance` in src/brdf.rs.
 
-// Radiance arriving at P from a light, and the unit direction L towards it.
+// A punctual light is taken to occupy 1 cm (Filament's choice): the inverse square stops
+// growing closer than that, so a light on a surface gives a finite radiance.
+const float MIN_DISTANCE2 = 1e-4;
+
+// Radiance arriving at P from a light, and the unit direction L towards it (zero when the
+// light is at P itself: it then reaches no direction, and adds nothing).
 //   kind 0 point:       color / d^2                       (pure inverse square, the paper's)
 //   kind 1 spot:        the same x smoothstep(cos outer, cos inner, cos angle to the axis)
 //   kind 2 directional: color, along -direction           (an irradiance: no falloff)
@@ -14,8 +19,8 @@ vec3 incident_radiance(int kind, vec3 position, vec3 direction, vec2 spot_cos, v
     }
     vec3 to_light = position - P;
     float distance2 = dot(to_light, to_light);
-    L = to_light * inversesqrt(distance2);
-    vec3 radiance = color / distance2;
+    L = distance2 > 0.0 ? to_light * inversesqrt(distance2) : vec3(0.0);
+    vec3 radiance = color / max(distance2, MIN_DISTANCE2);
     if (kind == 1) radiance *= smoothstep(spot_cos.x, spot_cos.y, dot(-L, direction));
     return radiance;
 }

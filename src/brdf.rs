@@ -8,6 +8,22 @@ use std::f64::consts::PI;
 /// As `MIN_ROUGHNESS` in brdf.glsl.
 pub const MIN_ROUGHNESS: f64 = 0.03;
 
+/// As `MIN_DISTANCE2` in lights.glsl: a punctual light occupies 1 cm.
+pub const MIN_DISTANCE2: f64 = 1e-4;
+
+/// The unit direction from `p` towards `light`, and the squared distance the inverse square
+/// uses (at least [`MIN_DISTANCE2`]); a zero direction when the light is at `p`.
+pub fn towards(p: DVec3, light: DVec3) -> (DVec3, f64) {
+    let to_light = light - p;
+    let d2 = to_light.length_squared();
+    let l = if d2 > 0.0 {
+        to_light / d2.sqrt()
+    } else {
+        DVec3::ZERO
+    };
+    (l, d2.max(MIN_DISTANCE2))
+}
+
 /// GGX / Trowbridge-Reitz normal distribution, α = roughness².
 pub fn d_ggx(no_h: f64, roughness: f64) -> f64 {
     let a = roughness * roughness;
@@ -61,11 +77,17 @@ pub fn surface_shading_lobes(
     roughness: f64,
 ) -> (DVec3, DVec3) {
     let roughness = roughness.clamp(MIN_ROUGHNESS, 1.0);
-    let h = (v + l).normalize();
-    let no_v = n.dot(v).max(0.0);
-    let no_l = n.dot(l).max(0.0);
-    let no_h = n.dot(h).max(0.0);
-    let vo_h = v.dot(h).max(0.0);
+    // As brdf.glsl: a vanishing V + L takes H = N, and every cosine is clamped to 0..=1.
+    let vl = v + l;
+    let h = if vl.length_squared() > 1e-12 {
+        vl.normalize()
+    } else {
+        n
+    };
+    let no_v = n.dot(v).clamp(0.0, 1.0);
+    let no_l = n.dot(l).clamp(0.0, 1.0);
+    let no_h = n.dot(h).clamp(0.0, 1.0);
+    let vo_h = v.dot(h).clamp(0.0, 1.0);
     let f0 = DVec3::splat(0.04).lerp(albedo, metalness);
     let d = d_ggx(no_h, roughness);
     let g = g_smith(no_v, no_l, roughness);
@@ -95,10 +117,8 @@ pub struct Surface {
 /// `surface_shading · light_color / distance²`, where `light_color` is colour × intensity.
 pub fn point_light(s: &Surface, eye: DVec3, light_position: DVec3, light_color: DVec3) -> DVec3 {
     let v = (eye - s.p).normalize();
-    let to_light = light_position - s.p;
-    let l = to_light.normalize();
-    surface_shading(s.n.normalize(), v, l, s.albedo, s.metalness, s.roughness) * light_color
-        / to_light.length_squared()
+    let (l, d2) = towards(s.p, light_position);
+    surface_shading(s.n.normalize(), v, l, s.albedo, s.metalness, s.roughness) * light_color / d2
 }
 
 /// GLSL's `smoothstep`.
@@ -118,9 +138,8 @@ pub fn shade(s: &Surface, eye: DVec3, light: &crate::scene::Light) -> DVec3 {
     let (l, radiance) = match light.kind {
         LightKind::Directional { direction } => (-direction.as_dvec3().normalize(), color),
         kind => {
-            let to_light = light.position.as_dvec3() - s.p;
-            let l = to_light.normalize();
-            let mut radiance = color / to_light.length_squared();
+            let (l, d2) = towards(s.p, light.position.as_dvec3());
+            let mut radiance = color / d2;
             if let LightKind::Spot {
                 direction,
                 inner_deg,
@@ -223,6 +242,43 @@ mod tests {
         assert!(s.x > 0.0);
         let (d, _) = surface_shading_lobes(n, v, l, DVec3::ONE, 0.0, 0.5);
         assert!(d.x > 0.0);
+    }
+
+    #[test]
+    fn a_light_at_the_eye_or_on_the_surface_gives_finite_shading() {
+        let n = DVec3::new(0.0, 1.0, 0.0);
+        // V = L: dot(V, H) rounds to just over 1 for many directions.
+        for i in 0..1000 {
+            let a = i as f64 * 0.0123;
+            let v = DVec3::new(a.cos(), 0.3 + (a * 1.7).sin().abs(), a.sin()).normalize();
+            let c = surface_shading(n, v, v, DVec3::splat(0.9), 0.5, 0.4);
+            assert!(c.is_finite(), "{v}: {c}");
+        }
+        // Light exactly behind the surface from the eye (V + L = 0), and at the point itself.
+        let v = DVec3::new(0.6, 0.8, 0.0);
+        assert!(surface_shading(n, v, -v, DVec3::ONE, 0.0, 0.5).is_finite());
+        let s = Surface {
+            p: DVec3::ZERO,
+            n,
+            albedo: DVec3::ONE,
+            metalness: 0.0,
+            roughness: 0.5,
+        };
+        assert!(point_light(&s, DVec3::new(0.0, 2.0, 0.0), DVec3::ZERO, DVec3::ONE).is_finite());
+        // Closer than 1 cm the inverse square stops growing.
+        let near = point_light(
+            &s,
+            DVec3::new(0.0, 2.0, 0.0),
+            DVec3::new(0.0, 1e-3, 0.0),
+            DVec3::ONE,
+        );
+        let cm = point_light(
+            &s,
+            DVec3::new(0.0, 2.0, 0.0),
+            DVec3::new(0.0, 1e-2, 0.0),
+            DVec3::ONE,
+        );
+        assert!((near - cm).length() < 1e-9 * cm.length(), "{near} {cm}");
     }
 
     #[test]

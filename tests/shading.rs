@@ -462,3 +462,27 @@ fn the_material_layer_variant_gives_the_same_luminance() {
         assert!(stats.mean <= 0.01 && p(0.99) <= 0.1, "{mode:?}: {stats}");
     }
 }
+
+#[test]
+fn a_light_at_the_eye_or_on_a_surface_gives_no_nan_and_matches_the_cpu() {
+    // pow(1 − v·h, 5) with v·h rounded over 1 gave hundreds of NaN pixels for a light at (or
+    // within 1e-2 of) the eye; a light on a surface divided by a zero distance.
+    let base = floor_and_wall(96);
+    let eye = base.camera.eye();
+    for at in [
+        eye,
+        eye + Vec3::new(0.004, -0.003, 0.002),
+        Vec3::new(0.3, 0.0, 0.2),
+    ] {
+        let mut s = base.clone();
+        s.lights = vec![Light {
+            shadow: false,
+            ..Light::point(at, Vec3::ONE, 20.0)
+        }];
+        let frame = renderer().render(&s, 0.0).unwrap();
+        assert_finite(&format!("light at {at}"), &frame.luminance);
+        if at == eye {
+            check_against_cpu(&s);
+        }
+    }
+}
