@@ -4,7 +4,7 @@ use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
 use pbr_gl::render::Inspect;
 use pbr_gl::{DeviceChoice, HeadlessRenderer, Overrides, Scene, View};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 #[derive(Parser)]
 #[command(
@@ -125,7 +125,7 @@ struct ViewArgs {
 
 fn view(args: ViewArgs) -> Result<()> {
     if let Some(p) = &args.screenshot {
-        check_extension(p, "png", "--screenshot")?;
+        pbr_gl::output::check_extension(p, "png", "--screenshot")?;
     }
     let scene = args.scene.load()?;
     let options = pbr_gl::viewer::ViewerOptions {
@@ -178,7 +178,7 @@ fn bench(args: BenchArgs) -> Result<()> {
     };
     scene.render.ssao.enabled |= args.ssao;
     if let Some(p) = &args.plot {
-        check_extension(p, "svg", "--plot")?;
+        pbr_gl::output::check_extension(p, "svg", "--plot")?;
     }
     let mut hr = HeadlessRenderer::new(args.device)?;
     let ctx = format!("{} ({})", hr.context().renderer, hr.context().device);
@@ -214,23 +214,10 @@ fn bench(args: BenchArgs) -> Result<()> {
     Ok(())
 }
 
-fn check_extension(path: &Path, ext: &str, flag: &str) -> Result<()> {
-    let ok = path
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case(ext));
-    if !ok {
-        bail!(
-            "{flag} {}: the file name must end in .{ext}",
-            path.display()
-        );
-    }
-    Ok(())
-}
-
 fn render(args: RenderArgs) -> Result<()> {
-    check_extension(&args.output, "png", "--output")?;
+    pbr_gl::output::check_extension(&args.output, "png", "--output")?;
     if let Some(h) = &args.hdr {
-        check_extension(h, "exr", "--hdr")?;
+        pbr_gl::output::check_extension(h, "exr", "--hdr")?;
     }
     let scene = args.scene.load()?;
     let what = args.view.get();

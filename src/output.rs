@@ -7,6 +7,20 @@ use crate::error::{Error, Result};
 use std::io::Write;
 use std::path::Path;
 
+/// Checks that `path` (given with the command-line flag `flag`) ends in `.ext`.
+pub fn check_extension(path: &Path, ext: &str, flag: &'static str) -> Result<()> {
+    if path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case(ext))
+    {
+        return Ok(());
+    }
+    Err(Error::Invalid {
+        what: flag,
+        message: format!("{}: the file name must end in .{ext}", path.display()),
+    })
+}
+
 /// A temporary file beside `path` holding `bytes`, synced, with the mode of the file it will
 /// replace (or 0644).
 fn stage(path: &Path, bytes: &[u8]) -> Result<tempfile::NamedTempFile> {

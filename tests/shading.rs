@@ -486,3 +486,42 @@ fn a_light_at_the_eye_or_on_a_surface_gives_no_nan_and_matches_the_cpu() {
         }
     }
 }
+
+#[test]
+fn a_mirrored_object_renders_lit_and_shadowed_as_its_mirror_image() {
+    // A UV sphere with an even number of segments is its own mirror image in x: scaled by
+    // [-1, 1, 1] it must render as the unmirrored one (it rendered inside out: its winding
+    // flipped, so the G-buffer flipped its normals and the shadow pass culled its lit faces).
+    let render = |scale: Vec3| {
+        let mut s = floor_and_wall(96);
+        s.objects.push(constant_object(
+            "ball",
+            MeshData::uv_sphere(0.5, 32, 16),
+            [0.7, 0.7, 0.7],
+            0.0,
+            0.4,
+            Transform {
+                translate: Vec3::new(0.0, 0.5, 0.0),
+                scale,
+                ..Transform::default()
+            },
+        ));
+        s.lights
+            .push(Light::point(Vec3::new(1.5, 3.0, 2.0), Vec3::ONE, 40.0));
+        renderer().render(&s, 0.0).unwrap().luminance
+    };
+    let plain = render(Vec3::ONE);
+    let mirrored = render(Vec3::new(-1.0, 1.0, 1.0));
+    let (mut diff, mut total) = (0.0f64, 0.0f64);
+    for (a, b) in plain.pixels().zip(mirrored.pixels()) {
+        for c in 0..3 {
+            diff += (a[c] - b[c]).abs() as f64;
+            total += a[c].abs() as f64;
+        }
+    }
+    println!(
+        "mirrored vs plain: relative difference {:.2e}",
+        diff / total
+    );
+    assert!(diff / total < 2e-3, "relative difference {}", diff / total);
+}

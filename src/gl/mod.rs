@@ -16,7 +16,7 @@ pub use buffer::UniformBuffer;
 pub use framebuffer::{Clear, Framebuffer};
 pub use mesh::{FullscreenTriangle, GpuMesh, Vertices};
 pub use program::{Program, Sampler, ShaderSource};
-pub use state::{Blend, Cull, DepthTest, DrawState, StencilTest};
+pub use state::{Blend, Cull, DepthTest, DrawState, FrontFace, StencilTest};
 pub use texture::{Texture, TextureDesc};
 
 use crate::error::{Error, Result};

@@ -32,6 +32,16 @@ pub enum Cull {
     Back,
 }
 
+/// Which winding, on screen, is a front face.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FrontFace {
+    /// Counter-clockwise (GL's default; meshes are wound so).
+    Ccw,
+    /// Clockwise: for an object whose transform mirrors it (a negative determinant turns its
+    /// counter-clockwise triangles clockwise).
+    Cw,
+}
+
 /// What the stencil test does in a draw.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum StencilTest {
@@ -58,6 +68,8 @@ pub struct DrawState {
     pub depth_write: bool,
     /// Faces culled.
     pub cull: Cull,
+    /// Which winding is the front (for culling and `gl_FrontFacing`).
+    pub front_face: FrontFace,
     /// Blending.
     pub blend: Blend,
     /// Stencil.
@@ -80,6 +92,7 @@ impl Default for DrawState {
             depth_test: DepthTest::Off,
             depth_write: false,
             cull: Cull::None,
+            front_face: FrontFace::Ccw,
             blend: Blend::Replace,
             stencil: StencilTest::Off,
             scissor: None,
@@ -119,6 +132,10 @@ impl DrawState {
                 DepthTest::LessEqual => gl.depth_func(glow::LEQUAL),
             }
             gl.depth_mask(self.depth_write);
+            gl.front_face(match self.front_face {
+                FrontFace::Ccw => glow::CCW,
+                FrontFace::Cw => glow::CW,
+            });
             match self.cull {
                 Cull::None => {}
                 Cull::Front => gl.cull_face(glow::FRONT),

@@ -229,6 +229,20 @@ impl Renderer {
     ) -> Result<()> {
         let s = &view.settings;
         s.validate()?;
+        view.camera.validate()?;
+        if view.lights.len() > crate::scene::MAX_LIGHTS {
+            return Err(Error::Invalid {
+                what: "lights",
+                message: format!(
+                    "{} lights: at most {} in a frame",
+                    view.lights.len(),
+                    crate::scene::MAX_LIGHTS
+                ),
+            });
+        }
+        for l in &view.lights {
+            l.validate()?;
+        }
         let mut clock = Clock::new(&self.gl, times);
         let p = &mut self.passes;
         p.gbuffer.resize(s.width, s.height, s.gbuffer)?;

@@ -207,6 +207,7 @@ impl GBufferPass {
                 depth_test: DepthTest::LessEqual,
                 depth_write: true,
                 stencil: StencilTest::Write(i as u8 + 1),
+                front_face: object.front_face,
                 ..Default::default()
             }
             .apply(&self.gl);

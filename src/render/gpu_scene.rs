@@ -28,6 +28,9 @@ pub struct GpuObject {
     pub normal_matrix: Mat3,
     /// World-space bounds (min, max).
     pub bounds: (Vec3, Vec3),
+    /// Which winding its triangles have on screen: clockwise when the model matrix mirrors
+    /// (a negative determinant), so that front faces stay front faces.
+    pub front_face: crate::gl::FrontFace,
 }
 
 impl GpuObject {
@@ -174,10 +177,28 @@ impl GpuScene {
                 let w = model.transform_point3(c);
                 bounds = (bounds.0.min(w), bounds.1.max(w));
             }
-            if !model.is_finite() || model.determinant().abs() < 1e-20 {
+            let t = &o.transform;
+            let culprit = [
+                ("translate", t.translate.is_finite()),
+                ("rotate", t.rotate_deg.is_finite()),
+                (
+                    "scale",
+                    t.scale.is_finite() && t.scale.abs().min_element() > 1e-12,
+                ),
+                (
+                    "transform",
+                    model.is_finite() && model.determinant().abs() >= 1e-20,
+                ),
+            ]
+            .into_iter()
+            .find(|(_, ok)| !ok);
+            if let Some((what, _)) = culprit {
                 return Err(Error::Invalid {
                     what: "transform",
-                    message: format!("object {:?} has a zero or non-finite scale", o.name),
+                    message: format!(
+                        "object {:?}: its {what} is not finite or collapses it ({} {} {})",
+                        o.name, t.translate, t.rotate_deg, t.scale
+                    ),
                 });
             }
             let m = &o.material;
@@ -199,6 +220,11 @@ impl GpuScene {
                 model,
                 normal_matrix: Mat3::from_mat4(model).inverse().transpose(),
                 bounds,
+                front_face: if model.determinant() < 0.0 {
+                    crate::gl::FrontFace::Cw
+                } else {
+                    crate::gl::FrontFace::Ccw
+                },
             });
         }
         let (lo, hi) = scene.bounds();

@@ -285,13 +285,18 @@ impl ShadowPass {
         settings: &ShadowSettings,
     ) -> usize {
         fb.clear(&[Clear::Depth(1.0)]);
-        Self::state(settings).apply(&self.gl);
         program.set_mat4("u_light_view_projection", view_projection);
         let mut drawn = 0;
         for object in &scene.objects {
             if !in_frustum(view_projection, object.bounds) {
                 continue;
             }
+            // A mirrored object's faces wind the other way: cull by what is front for it.
+            DrawState {
+                front_face: object.front_face,
+                ..Self::state(settings)
+            }
+            .apply(&self.gl);
             program.set_mat4("u_model", &object.model);
             object.mesh.draw();
             drawn += 1;

@@ -97,19 +97,19 @@ struct SceneFile {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct CameraFile {
-    orbit: Option<OrbitFile>,
-    eye: Option<[f32; 3]>,
-    target: Option<[f32; 3]>,
-    fov_y: Option<Positive>,
-    near: Option<Positive>,
-    far: Option<Positive>,
+    orbit: Option<Spanned<OrbitFile>>,
+    eye: Option<Spanned<Point>>,
+    target: Option<Spanned<Point>>,
+    fov_y: Option<Spanned<Positive>>,
+    near: Option<Spanned<Positive>>,
+    far: Option<Spanned<Positive>>,
 }
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct OrbitFile {
-    theta: Option<f32>,
-    phi: Option<f32>,
+    theta: Option<Finite>,
+    phi: Option<Spanned<Finite>>,
     distance: Option<Positive>,
 }
 
@@ -179,8 +179,8 @@ impl<'de> Deserialize<'de> for SsaoValue {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct BiasFile {
-    constant: Option<f32>,
-    slope: Option<f32>,
+    constant: Option<Finite>,
+    slope: Option<Finite>,
 }
 
 #[derive(Deserialize)]
@@ -193,8 +193,8 @@ struct ObjectFile {
     metalness: Option<Spanned<MapValue>>,
     roughness: Option<Spanned<MapValue>>,
     occlusion: Option<Spanned<MapValue>>,
-    translate: Option<[f32; 3]>,
-    rotate: Option<[f32; 3]>,
+    translate: Option<Point>,
+    rotate: Option<Point>,
     scale: Option<ScaleValue>,
 }
 
@@ -202,12 +202,12 @@ struct ObjectFile {
 #[serde(deny_unknown_fields)]
 struct LightFile {
     kind: Option<Spanned<String>>,
-    position: Option<[f32; 3]>,
-    direction: Option<Spanned<[f32; 3]>>,
-    inner: Option<f32>,
-    outer: Option<f32>,
+    position: Option<Point>,
+    direction: Option<Spanned<Point>>,
+    inner: Option<Spanned<Finite>>,
+    outer: Option<Spanned<Finite>>,
     color: Option<Color>,
-    intensity: Option<f32>,
+    intensity: Option<NonNegative>,
     shadow: Option<bool>,
     shadow_map_size: Option<Size>,
 }
@@ -221,13 +221,13 @@ struct LightsFile {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct OrbitRigFile {
-    count: Option<u32>,
+    count: Option<LightCount>,
     radius: Option<Positive>,
-    center: Option<[f32; 3]>,
+    center: Option<Point>,
     color: Option<Color>,
-    intensity: Option<f32>,
-    elevation: Option<f32>,
-    swing: Option<f32>,
+    intensity: Option<NonNegative>,
+    elevation: Option<Finite>,
+    swing: Option<Finite>,
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -347,6 +347,76 @@ impl<'de> Deserialize<'de> for GammaValue {
     }
 }
 
+/// A finite number (TOML has `nan` and `inf`).
+struct Finite(f32);
+
+impl<'de> Deserialize<'de> for Finite {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let v = f64::deserialize(d)?;
+        if v.is_finite() && v.abs() <= f32::MAX as f64 {
+            Ok(Finite(v as f32))
+        } else {
+            Err(de::Error::custom(format!(
+                "must be a finite number, not {v}"
+            )))
+        }
+    }
+}
+
+/// A finite number ≥ 0.
+struct NonNegative(f32);
+
+impl<'de> Deserialize<'de> for NonNegative {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let v = Finite::deserialize(d)?.0;
+        if v >= 0.0 {
+            Ok(NonNegative(v))
+        } else {
+            Err(de::Error::custom(format!("must be ≥ 0, not {v}")))
+        }
+    }
+}
+
+/// `[x, y, z]`, finite.
+struct Point([f32; 3]);
+
+impl<'de> Deserialize<'de> for Point {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let v = <[f64; 3]>::deserialize(d)?;
+        if v.iter().all(|c| c.is_finite() && c.abs() <= 1e30) {
+            Ok(Point(v.map(|c| c as f32)))
+        } else {
+            Err(de::Error::custom(format!(
+                "[{}, {}, {}]: every component must be a finite number",
+                v[0], v[1], v[2]
+            )))
+        }
+    }
+}
+
+impl Point {
+    fn vec3(&self) -> Vec3 {
+        Vec3::from_array(self.0)
+    }
+}
+
+/// The number of lights of the orbiting rig, 0..=[`MAX_LIGHTS`](crate::scene::MAX_LIGHTS).
+struct LightCount(u32);
+
+impl<'de> Deserialize<'de> for LightCount {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let v = i64::deserialize(d)?;
+        let max = crate::scene::MAX_LIGHTS as i64;
+        if (0..=max).contains(&v) {
+            Ok(LightCount(v as u32))
+        } else {
+            Err(de::Error::custom(format!(
+                "must be a whole number of lights in 0..={max}, not {v}"
+            )))
+        }
+    }
+}
+
 /// A number > 0.
 struct Positive(f32);
 
@@ -389,20 +459,46 @@ impl<'de> Deserialize<'de> for ScaleValue {
                 f.write_str("a number or [x, y, z]")
             }
             fn visit_f64<E: de::Error>(self, v: f64) -> Result<ScaleValue, E> {
-                Ok(ScaleValue(Vec3::splat(v as f32)))
+                checked_scale(Vec3::splat(v as f32)).map_err(E::custom)
             }
             fn visit_i64<E: de::Error>(self, v: i64) -> Result<ScaleValue, E> {
                 self.visit_f64(v as f64)
             }
             fn visit_seq<A: SeqAccess<'de>>(self, seq: A) -> Result<ScaleValue, A::Error> {
-                rgb_from_seq(seq).map(|c| ScaleValue(Vec3::from_array(c)))
+                checked_scale(Vec3::from_array(rgb_from_seq(seq)?)).map_err(de::Error::custom)
             }
         }
         d.deserialize_any(V)
     }
 }
 
+/// A scale must be finite and non-zero on every axis (a zero collapses the object; a negative
+/// one mirrors it, which is allowed).
+fn checked_scale(v: Vec3) -> Result<ScaleValue, String> {
+    if v.is_finite() && v.abs().min_element() > 1e-12 && v.abs().max_element() < 1e30 {
+        Ok(ScaleValue(v))
+    } else {
+        Err(format!(
+            "scale {v}: give finite, non-zero numbers (negative mirrors the object)"
+        ))
+    }
+}
+
 // ---------------------------------------------------------------------------------------------
+
+/// The key whose value starts at byte `at`, when `at` follows `key =` (or `key = [`) on its
+/// line: for naming the key in a value's error.
+fn key_before(text: &str, at: usize) -> Option<&str> {
+    let line_start = text[..at.min(text.len())].rfind('\n').map_or(0, |i| i + 1);
+    let before = &text[line_start..at.min(text.len())];
+    let eq = before.rfind('=')?;
+    let key = before[..eq].trim_end();
+    let start = key
+        .rfind(|c: char| !(c.is_ascii_alphanumeric() || c == '_' || c == '-'))
+        .map_or(0, |i| i + 1);
+    let key = &key[start..];
+    (!key.is_empty()).then_some(key)
+}
 
 /// 1-based (line, column) of byte offset `at` in `text`.
 fn line_col(text: &str, at: usize) -> (usize, usize) {
@@ -489,11 +585,16 @@ impl Ctx<'_> {
 pub(crate) fn load_text(text: &str, name: &Path, src: &dyn Source) -> Result<Scene> {
     let file: SceneFile = toml::from_str(text).map_err(|e| {
         let (line, column) = e.span().map_or((0, 0), |s| line_col(text, s.start));
+        let message = e.message().trim();
+        let message = match e.span().and_then(|s| key_before(text, s.start)) {
+            Some(key) => format!("`{key}` {message}"),
+            None => message.to_string(),
+        };
         Error::Scene {
             path: name.to_path_buf(),
             line,
             column,
-            message: e.message().trim().to_string(),
+            message,
         }
     })?;
     let mut ctx = Ctx {
@@ -513,7 +614,19 @@ pub(crate) fn load_text(text: &str, name: &Path, src: &dyn Source) -> Result<Sce
     if let Some(LightsFile { orbit: Some(o) }) = &file.lights {
         scene.orbit = Some(orbit_rig(o));
     }
-    scene.camera = camera(file.camera.as_ref());
+    scene.camera = camera(&ctx, file.camera.as_ref())?;
+    let lights = scene.lights.len() + scene.orbit.map_or(0, |o| o.count as usize);
+    if lights > super::MAX_LIGHTS {
+        return Err(ctx.err_at(
+            0..0,
+            format!(
+                "has {lights} lights ({} [[light]] and the rig's {}): at most {} in a frame",
+                scene.lights.len(),
+                scene.orbit.map_or(0, |o| o.count),
+                super::MAX_LIGHTS
+            ),
+        ));
+    }
     if needs_framing(file.camera.as_ref()) && !scene.objects.is_empty() {
         frame_scene(
             &mut scene,
@@ -555,8 +668,8 @@ impl Ctx<'_> {
             s.shadow.cull = self.word(c)?;
         }
         if let Some(b) = &r.shadow_bias {
-            s.shadow.bias_constant = b.constant.unwrap_or(0.0);
-            s.shadow.bias_slope = b.slope.unwrap_or(0.0);
+            s.shadow.bias_constant = b.constant.as_ref().map_or(0.0, |v| v.0);
+            s.shadow.bias_slope = b.slope.as_ref().map_or(0.0, |v| v.0);
         }
         if let Some(g) = &r.gbuffer {
             s.gbuffer = self.word(g)?;
@@ -617,11 +730,18 @@ impl Ctx<'_> {
     }
 
     fn object(&mut self, i: usize, o: &ObjectFile) -> Result<Object> {
-        let mesh = self.mesh(&o.mesh)?;
         let mut material = Material::default();
         if let Some(a) = &o.albedo {
             material.albedo = match a.get_ref() {
-                MapValue::Rgb(c) => ColorMap::Constant(*c),
+                MapValue::Rgb(c) if c.iter().all(|v| v.is_finite() && *v >= 0.0) => {
+                    ColorMap::Constant(*c)
+                }
+                MapValue::Rgb(c) => {
+                    return Err(self.err_at(
+                        a.span(),
+                        format!("`albedo` {c:?}: give finite values ≥ 0 (linear)"),
+                    ))
+                }
                 MapValue::Path(p) => {
                     ColorMap::Image(self.image(&Spanned::new(a.span(), p.clone()), Channels::Rgb)?)
                 }
@@ -644,6 +764,7 @@ impl Ctx<'_> {
                 *slot = self.scalar(v, what)?;
             }
         }
+        let mesh = self.mesh(&o.mesh)?;
         if material.uses_images() && !mesh.has_uvs {
             return Err(self.err_at(
                 o.mesh.span(),
@@ -664,8 +785,8 @@ impl Ctx<'_> {
             mesh,
             material,
             transform: Transform {
-                translate: o.translate.map_or(Vec3::ZERO, Vec3::from_array),
-                rotate_deg: o.rotate.map_or(Vec3::ZERO, Vec3::from_array),
+                translate: o.translate.as_ref().map_or(Vec3::ZERO, Point::vec3),
+                rotate_deg: o.rotate.as_ref().map_or(Vec3::ZERO, Point::vec3),
                 scale: o.scale.as_ref().map_or(Vec3::ONE, |s| s.0),
             },
         })
@@ -691,8 +812,8 @@ impl Ctx<'_> {
         };
         let direction = match &l.direction {
             Some(d) => {
-                let v = Vec3::from_array(*d.get_ref());
-                if v.length_squared() <= 0.0 || !v.is_finite() {
+                let v = d.get_ref().vec3();
+                if v.length_squared() <= 1e-24 || !v.is_finite() {
                     return Err(self.err_at(d.span(), "direction must be a non-zero vector"));
                 }
                 Some(v.normalize())
@@ -702,10 +823,21 @@ impl Ctx<'_> {
         let light_kind = match kind {
             "point" => LightKind::Point,
             "spot" => {
-                let outer = l.outer.unwrap_or(30.0);
-                let inner = l.inner.unwrap_or(outer * 0.8);
-                if !(0.0 < outer && outer < 89.0 && 0.0 <= inner && inner <= outer) {
-                    return Err(at("0 ≤ inner ≤ outer < 89 (degrees)"));
+                let outer = l.outer.as_ref().map_or(30.0, |o| o.get_ref().0);
+                let inner = l.inner.as_ref().map_or(outer * 0.8, |i| i.get_ref().0);
+                if !(0.0 < outer && outer < 89.0) {
+                    let span = l.outer.as_ref().map_or(kind_span.clone(), |o| o.span());
+                    return Err(self.err_at(
+                        span,
+                        format!("`outer` {outer}: a spot light's outer half angle must be above 0 and below 89 degrees"),
+                    ));
+                }
+                if !(0.0 <= inner && inner <= outer) {
+                    let span = l.inner.as_ref().map_or(kind_span.clone(), |i| i.span());
+                    return Err(self.err_at(
+                        span,
+                        format!("`inner` {inner}: give 0 ≤ inner ≤ outer ({outer}) degrees"),
+                    ));
                 }
                 LightKind::Spot {
                     direction: direction.ok_or_else(|| at("direction"))?,
@@ -725,8 +857,8 @@ impl Ctx<'_> {
                 ));
             }
         };
-        let position = match (l.position, kind) {
-            (Some(p), _) => Vec3::from_array(p),
+        let position = match (&l.position, kind) {
+            (Some(p), _) => p.vec3(),
             (None, "directional") => Vec3::ZERO,
             (None, _) => return Err(at("position")),
         };
@@ -734,7 +866,7 @@ impl Ctx<'_> {
             kind: light_kind,
             position,
             color: l.color.as_ref().map_or(Vec3::ONE, |c| c.0),
-            intensity: l.intensity.unwrap_or(50.0),
+            intensity: l.intensity.as_ref().map_or(50.0, |v| v.0),
             shadow: l.shadow.unwrap_or(true),
             shadow_map_size: l.shadow_map_size.as_ref().map(|s| s.0),
         })
@@ -744,50 +876,105 @@ impl Ctx<'_> {
 fn orbit_rig(o: &OrbitRigFile) -> OrbitRig {
     let d = OrbitRig::default();
     OrbitRig {
-        count: o.count.unwrap_or(d.count),
+        count: o.count.as_ref().map_or(d.count, |c| c.0),
         radius: o.radius.as_ref().map_or(d.radius, |r| r.0),
-        center: o.center.map_or(d.center, Vec3::from_array),
+        center: o.center.as_ref().map_or(d.center, Point::vec3),
         color: o.color.as_ref().map_or(d.color, |c| c.0),
-        intensity: o.intensity.unwrap_or(d.intensity),
-        elevation_deg: o.elevation.unwrap_or(d.elevation_deg),
-        swing_deg: o.swing.unwrap_or(d.swing_deg),
+        intensity: o.intensity.as_ref().map_or(d.intensity, |v| v.0),
+        elevation_deg: o.elevation.as_ref().map_or(d.elevation_deg, |v| v.0),
+        swing_deg: o.swing.as_ref().map_or(d.swing_deg, |v| v.0),
     }
 }
 
-/// The camera `[camera]` describes (the original's where it says nothing).
-fn camera(file: Option<&CameraFile>) -> Camera {
+/// The camera `[camera]` describes (the original's where it says nothing), checked: a finite
+/// eye and target apart from each other, 0 < fov_y < 170, near < far, |phi| ≤ 90, and not both
+/// `eye` and `orbit`.
+fn camera(ctx: &Ctx, file: Option<&CameraFile>) -> Result<Camera> {
     let mut camera = Camera::default();
     let Some(c) = file else {
-        return camera;
+        return Ok(camera);
     };
-    if let Some(v) = c.target {
-        camera.target = Vec3::from_array(v);
+    if let (Some(e), Some(_)) = (&c.eye, &c.orbit) {
+        return Err(ctx.err_at(
+            e.span(),
+            "`eye` and `orbit` both place the camera: give one of them",
+        ));
+    }
+    if let Some(v) = &c.target {
+        camera.target = v.get_ref().vec3();
     }
     if let Some(v) = &c.fov_y {
-        camera.fov_y_deg = v.0.min(179.0);
+        if v.get_ref().0 >= 170.0 {
+            return Err(ctx.err_at(
+                v.span(),
+                format!(
+                    "`fov_y` {}: give a field of view below 170 degrees",
+                    v.get_ref().0
+                ),
+            ));
+        }
+        camera.fov_y_deg = v.get_ref().0;
     }
     if let Some(v) = &c.near {
-        camera.near = v.0;
+        camera.near = v.get_ref().0;
     }
     if let Some(v) = &c.far {
-        camera.far = v.0;
+        camera.far = v.get_ref().0;
+    }
+    if camera.near >= camera.far {
+        let span = c
+            .far
+            .as_ref()
+            .or(c.near.as_ref())
+            .map_or(0..0, |v| v.span());
+        return Err(ctx.err_at(
+            span,
+            format!(
+                "`near` {} must be less than `far` {}",
+                camera.near, camera.far
+            ),
+        ));
     }
     if let Some(o) = &c.orbit {
-        camera.theta_deg = o.theta.unwrap_or(camera.theta_deg);
-        camera.phi_deg = o.phi.unwrap_or(camera.phi_deg).clamp(-90.0, 90.0);
+        let o = o.get_ref();
+        camera.theta_deg = o.theta.as_ref().map_or(camera.theta_deg, |v| v.0);
+        if let Some(phi) = &o.phi {
+            if phi.get_ref().0.abs() > 90.0 {
+                return Err(ctx.err_at(
+                    phi.span(),
+                    format!(
+                        "`phi` {}: the elevation is within ±90 degrees",
+                        phi.get_ref().0
+                    ),
+                ));
+            }
+            camera.phi_deg = phi.get_ref().0;
+        }
         if let Some(d) = &o.distance {
             camera.distance = d.0;
         }
     }
-    if let Some(e) = c.eye {
-        camera.set_eye(Vec3::from_array(e));
+    if let Some(e) = &c.eye {
+        let eye = e.get_ref().vec3();
+        if (eye - camera.target).length() < 1e-6 {
+            return Err(ctx.err_at(
+                e.span(),
+                "`eye` is at `target`: the camera would look nowhere",
+            ));
+        }
+        camera.set_eye(eye);
     }
-    camera
+    Ok(camera)
 }
 
 /// Whether the file leaves the camera's distance open (no `eye`, no orbit `distance`).
 fn needs_framing(file: Option<&CameraFile>) -> bool {
-    file.is_none_or(|c| c.eye.is_none() && c.orbit.as_ref().is_none_or(|o| o.distance.is_none()))
+    file.is_none_or(|c| {
+        c.eye.is_none()
+            && c.orbit
+                .as_ref()
+                .is_none_or(|o| o.get_ref().distance.is_none())
+    })
 }
 
 /// Frames the whole scene: the distance at which its bounds fill the view, looking at its
@@ -909,6 +1096,40 @@ mod tests {
             &DirSource(dir.path().to_path_buf())
         )
         .is_ok());
+    }
+
+    #[test]
+    fn every_number_is_checked_where_it_is_written_and_named() {
+        let obj = "[[object]]\nmesh = \"m.obj\"\n";
+        let cases: Vec<(String, usize, &str)> = vec![
+            ("[render]\nexposure = nan\n".into(), 2, "`exposure`"),
+            ("[[light]]\nposition = [0, nan, 0]\n".into(), 2, "`position`"),
+            ("[[light]]\nposition = [0, 1, 0]\nintensity = inf\n".into(), 3, "`intensity`"),
+            ("[[light]]\nposition = [0, 1, 0]\nintensity = -5\n".into(), 3, "≥ 0"),
+            ("[lights]\norbit = { intensity = nan }\n".into(), 2, "`intensity`"),
+            ("[lights]\norbit = { center = [inf, 0, 0] }\n".into(), 2, "`center`"),
+            ("[lights]\norbit = { swing = nan }\n".into(), 2, "`swing`"),
+            ("[lights]\norbit = { count = 100000 }\n".into(), 2, "0..=256"),
+            ("[camera]\neye = [nan, 0, 0]\n".into(), 2, "`eye`"),
+            ("[camera]\ntarget = [0, inf, 0]\n".into(), 2, "`target`"),
+            ("[camera]\neye = [0, 0, 0]\n".into(), 2, "at `target`"),
+            ("[camera]\nfov_y = 180\n".into(), 2, "below 170"),
+            ("[camera]\nfov_y = 179.9\n".into(), 2, "below 170"),
+            ("[camera]\nnear = 1.0\nfar = 1.0\n".into(), 3, "less than `far`"),
+            ("[camera]\nnear = 2.0\nfar = 1.0\n".into(), 3, "less than `far`"),
+            ("[camera]\norbit = { phi = 95 }\n".into(), 2, "±90"),
+            ("[camera]\norbit = { theta = 1 }\neye = [1, 2, 3]\n".into(), 3, "give one"),
+            ("[render]\nshadow_bias = { constant = nan }\n".into(), 2, "`constant`"),
+            (format!("{obj}rotate = [nan, 0, 0]\n"), 3, "`rotate`"),
+            (format!("{obj}translate = [0, 0, inf]\n"), 3, "`translate`"),
+            (format!("{obj}scale = [1, 0, 1]\n"), 3, "non-zero"),
+            (format!("{obj}albedo = [nan, 0, 0]\n"), 3, "`albedo`"),
+            ("[[light]]\nkind = \"spot\"\nposition = [0, 1, 0]\ndirection = [0, -1, 0]\ninner = 0\nouter = 0\n".into(), 6, "above 0"),
+        ];
+        for (text, line, want) in cases {
+            let (l, _, m) = scene_error(&text);
+            assert!(m.contains(want) && l == line, "{text:?}: line {l}: {m}");
+        }
     }
 
     #[test]

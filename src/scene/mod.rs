@@ -20,6 +20,11 @@ pub use settings::{
 /// At most this many objects in a scene: each is tagged by an 8-bit stencil value (0 = background).
 pub const MAX_OBJECTS: usize = 255;
 
+/// At most this many lights in a frame (fixed and the rig's together): each costs a shadow pass
+/// and a lighting pass, about 0.07 s at 1024² on llvmpipe, so 256 lights are already ~20 s a
+/// frame there.
+pub const MAX_LIGHTS: usize = 256;
+
 use crate::error::Result;
 use glam::{EulerRot, Mat4, Quat, Vec3};
 use std::path::Path;
@@ -146,6 +151,48 @@ impl Camera {
         )
     }
 
+    /// Checks the camera can see anything: a finite target, |φ| ≤ 90, a distance > 0, a field
+    /// of view in (0, 170) degrees and 0 < near < far, all finite.
+    pub fn validate(&self) -> Result<()> {
+        let bad = |message: String| {
+            Err(crate::Error::Invalid {
+                what: "camera",
+                message,
+            })
+        };
+        if !self.target.is_finite() || !self.theta_deg.is_finite() {
+            return bad(format!(
+                "target {} / theta {}: give finite values",
+                self.target, self.theta_deg
+            ));
+        }
+        if self.phi_deg.is_nan() || self.phi_deg.abs() > 90.0 {
+            return bad(format!(
+                "phi {}: the elevation is within ±90 degrees",
+                self.phi_deg
+            ));
+        }
+        if !(self.distance > 0.0 && self.distance.is_finite()) {
+            return bad(format!(
+                "distance {}: give a number > 0 (the eye is not at the target)",
+                self.distance
+            ));
+        }
+        if !(self.fov_y_deg > 0.0 && self.fov_y_deg < 170.0) {
+            return bad(format!(
+                "fov_y {}: give a field of view above 0 and below 170 degrees",
+                self.fov_y_deg
+            ));
+        }
+        if !(self.near > 0.0 && self.near < self.far && self.far.is_finite()) {
+            return bad(format!(
+                "near {} / far {}: give 0 < near < far, finite",
+                self.near, self.far
+            ));
+        }
+        Ok(())
+    }
+
     /// The distance at which a sphere of `radius` around the target fills the view vertically.
     pub fn framing_distance(&self, radius: f32, aspect: f32) -> f32 {
         let half_y = self.fov_y_deg.to_radians() / 2.0;
@@ -205,6 +252,56 @@ impl Light {
             shadow: true,
             shadow_map_size: None,
         }
+    }
+
+    /// Checks the light's numbers: finite position and colour, colour and intensity ≥ 0, a
+    /// finite unit direction, a spot's 0 ≤ inner ≤ outer < 89, a shadow map size in range.
+    pub fn validate(&self) -> Result<()> {
+        let bad = |message: String| {
+            Err(crate::Error::Invalid {
+                what: "light",
+                message,
+            })
+        };
+        if !self.position.is_finite() || !self.color.is_finite() || self.color.min_element() < 0.0 {
+            return bad(format!(
+                "position {} / color {}: give finite values, colour ≥ 0",
+                self.position, self.color
+            ));
+        }
+        if !(self.intensity >= 0.0 && self.intensity.is_finite()) {
+            return bad(format!(
+                "intensity {}: give a finite number ≥ 0",
+                self.intensity
+            ));
+        }
+        let direction = match self.kind {
+            LightKind::Point => None,
+            LightKind::Spot {
+                direction,
+                inner_deg,
+                outer_deg,
+            } => {
+                if !(0.0 < outer_deg
+                    && outer_deg < 89.0
+                    && 0.0 <= inner_deg
+                    && inner_deg <= outer_deg)
+                {
+                    return bad(format!("spot inner {inner_deg} / outer {outer_deg}: give 0 ≤ inner ≤ outer, 0 < outer < 89 degrees"));
+                }
+                Some(direction)
+            }
+            LightKind::Directional { direction } => Some(direction),
+        };
+        if let Some(d) = direction {
+            if !d.is_finite() || (d.length() - 1.0).abs() > 1e-3 {
+                return bad(format!("direction {d}: give a finite unit vector"));
+            }
+        }
+        if let Some(n) = self.shadow_map_size {
+            settings::check_size("light shadow map size", n)?;
+        }
+        Ok(())
     }
 
     /// A shadow-casting spot light at `position` pointing along `direction`.

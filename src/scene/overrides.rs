@@ -103,6 +103,12 @@ impl Overrides {
             r.ssao.enabled = self.ssao;
         }
         if let Some(n) = self.lights {
+            if n as usize > super::MAX_LIGHTS {
+                return Err(Error::Invalid {
+                    what: "setting",
+                    message: format!("--lights {n}: at most {} lights", super::MAX_LIGHTS),
+                });
+            }
             match (&mut scene.orbit, n) {
                 (_, 0) => scene.orbit = None,
                 (Some(rig), n) => rig.count = n,

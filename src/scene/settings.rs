@@ -12,7 +12,7 @@ use std::str::FromStr;
 pub const MAX_SIZE: u32 = 16384;
 
 /// Checks a size in pixels: 1..=[`MAX_SIZE`].
-pub fn check_size(what: &'static str, v: u32) -> Result<()> {
+pub(crate) fn check_size(what: &'static str, v: u32) -> Result<()> {
     if (1..=MAX_SIZE).contains(&v) {
         Ok(())
     } else {
