@@ -4,7 +4,8 @@
 //   1 position (scaled to the scene's bounds)   2 normal (n * 0.5 + 0.5)   3 uv (fract)
 //   4 albedo (as sampled, sRGB-encoded for display)   5 metalness   6 roughness   7 occlusion
 //   8 a light's shadow map (linear depth, near = white)
-//   9 luminance in false colour over [u_range.x, u_range.y] (log10), with a legend bar
+//   9 luminance in false colour over [u_range.x, u_range.y] (log10), with a legend bar;
+//     NaN or infinite pixels in magenta
 //  10 a pass's one-channel output in grey, 0 black, 1 white (e.g. the SSAO buffer)
 // The material views (4-7) are drawn per object with the stencil test, so each object's maps
 // are bound.
@@ -58,6 +59,11 @@ void main() {
             return;
         }
         vec3 L = texelFetch(u_luminance, px, 0).rgb;
+        // Non-finite luminance is a bug to see, not a colour to scale: magenta.
+        if (any(isnan(L)) || any(isinf(L))) {
+            o_color = vec4(1.0, 0.0, 1.0, 1.0);
+            return;
+        }
         float y = dot(L, vec3(0.2126, 0.7152, 0.0722)); // luminance of linear Rec. 709 RGB
         float t = (log(max(y, 1e-12)) / log(10.0) - u_range.x) / max(u_range.y - u_range.x, 1e-6);
         o_color = vec4(false_colour(t), 1.0);

@@ -16,7 +16,7 @@ pub enum Error {
     },
 
     /// A scene file is not valid TOML, has an unknown key, a wrong type or a bad value.
-    #[error("{path}:{line}:{column}: {message}")]
+    #[error("{}", at_position(path, *line, *column, message))]
     Scene {
         /// The scene file.
         path: PathBuf,
@@ -91,6 +91,15 @@ pub enum Error {
         /// Why.
         message: String,
     },
+}
+
+/// `file:line:column: message`, or `file: message` for the whole file (line 0).
+fn at_position(path: &std::path::Path, line: usize, column: usize, message: &str) -> String {
+    match (line, column) {
+        (0, _) => format!("{}: {message}", path.display()),
+        (l, 0) => format!("{}:{l}: {message}", path.display()),
+        (l, c) => format!("{}:{l}:{c}: {message}", path.display()),
+    }
 }
 
 /// The library's result type.

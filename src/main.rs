@@ -281,7 +281,16 @@ fn main() {
             .with_context(|| format!("writing the default scene into {}", out.display())),
     };
     if let Err(e) = result {
-        eprintln!("error: {e:#}");
+        // The chain, leaving out causes the message already says (a read error names its
+        // OS error itself).
+        let mut text = e.to_string();
+        for cause in e.chain().skip(1) {
+            let c = cause.to_string();
+            if !text.contains(&c) {
+                text = format!("{text}: {c}");
+            }
+        }
+        eprintln!("error: {text}");
         std::process::exit(1);
     }
 }

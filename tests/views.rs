@@ -172,3 +172,61 @@ fn shaders_reload_and_a_broken_one_keeps_the_last_good() {
         std::fs::write(dir.path().join(file), original).unwrap();
     }
 }
+
+#[test]
+fn the_luminance_view_shows_non_finite_pixels_as_such() {
+    // A NaN albedo (possible only from code: scene files refuse it) makes NaN luminance; the
+    // view marks those pixels magenta and scales the rest as before (it turned the whole frame
+    // one colour).
+    use pbr_gl::scene::{ColorMap, MeshData, Transform};
+    let mut scene = common::empty_scene(64);
+    scene.render.ambient = glam::Vec3::splat(0.3);
+    let mut bad = common::constant_object(
+        "bad",
+        MeshData::uv_sphere(0.5, 24, 12),
+        [0.5; 3],
+        0.0,
+        0.5,
+        Transform {
+            translate: glam::Vec3::new(-0.8, 0.0, 0.0),
+            ..Transform::default()
+        },
+    );
+    bad.material.albedo = ColorMap::Constant([f32::NAN, 0.5, 0.5]);
+    let good = common::constant_object(
+        "good",
+        MeshData::uv_sphere(0.5, 24, 12),
+        [0.5; 3],
+        0.0,
+        0.5,
+        Transform {
+            translate: glam::Vec3::new(0.8, 0.0, 0.0),
+            ..Transform::default()
+        },
+    );
+    scene.objects = vec![bad, good];
+    scene.camera.distance = 5.0;
+    scene.lights.push(pbr_gl::Light::point(
+        glam::Vec3::new(0.0, 2.0, 3.0),
+        glam::Vec3::ONE,
+        20.0,
+    ));
+    let mut r = common::renderer();
+    let gpu = r.renderer().upload(&scene).unwrap();
+    let shown = r
+        .renderer()
+        .inspect(
+            &gpu,
+            &View::of(&scene, 0.0),
+            Inspect::named("luminance").unwrap(),
+        )
+        .unwrap()
+        .image;
+    let magenta = shown.pixels().filter(|p| p.0 == [255, 0, 255, 255]).count();
+    let coloured = shown
+        .pixels()
+        .filter(|p| p.0 != [255, 0, 255, 255] && p[1] > 30)
+        .count();
+    assert!(magenta > 100, "{magenta} magenta pixels");
+    assert!(coloured > 100, "{coloured} scaled pixels");
+}

@@ -500,6 +500,49 @@ fn key_before(text: &str, at: usize) -> Option<&str> {
     (!key.is_empty()).then_some(key)
 }
 
+/// serde's words for types, as a scene file's author knows them: "expected i64" is "expected a
+/// whole number", a "struct CameraFile" is a table, a "sequence" a list.
+fn plain_words(message: &str) -> String {
+    let mut m = message.to_string();
+    // "expected struct OrbitFile with 3 elements" / "expected struct CameraFile"
+    while let Some(at) = m.find("expected struct ") {
+        let rest = &m[at + "expected struct ".len()..];
+        let name_end = rest
+            .find(|c: char| !c.is_ascii_alphanumeric())
+            .unwrap_or(rest.len());
+        let mut end = at + "expected struct ".len() + name_end;
+        if let Some(tail) = m[end..].strip_prefix(" with ") {
+            if let Some(e) = tail.find(" elements") {
+                end += " with ".len() + e + " elements".len();
+            }
+        }
+        m.replace_range(
+            at..end,
+            "expected a table (`{ key = value, … }` or a [section])",
+        );
+    }
+    for (from, to) in [
+        ("invalid type: ", "got "),
+        ("invalid length ", "got a list of length "),
+        ("floating point `", "the number `"),
+        ("integer `", "the whole number `"),
+        ("string \"", "the text \""),
+        ("boolean `", "the boolean `"),
+        (", expected i64", ", expected a whole number"),
+        (", expected u32", ", expected a whole number"),
+        (", expected u64", ", expected a whole number"),
+        (", expected f64", ", expected a number"),
+        (", expected f32", ", expected a number"),
+        ("got map,", "got a table,"),
+        ("got sequence,", "got a list,"),
+        ("expected a sequence", "expected a list [ … ]"),
+        ("expected a map", "expected a table"),
+    ] {
+        m = m.replace(from, to);
+    }
+    m
+}
+
 /// 1-based (line, column) of byte offset `at` in `text`.
 fn line_col(text: &str, at: usize) -> (usize, usize) {
     let at = at.min(text.len());
@@ -585,7 +628,7 @@ impl Ctx<'_> {
 pub(crate) fn load_text(text: &str, name: &Path, src: &dyn Source) -> Result<Scene> {
     let file: SceneFile = toml::from_str(text).map_err(|e| {
         let (line, column) = e.span().map_or((0, 0), |s| line_col(text, s.start));
-        let message = e.message().trim();
+        let message = plain_words(e.message().trim());
         let message = match e.span().and_then(|s| key_before(text, s.start)) {
             Some(key) => format!("`{key}` {message}"),
             None => message.to_string(),
@@ -1129,6 +1172,31 @@ mod tests {
         for (text, line, want) in cases {
             let (l, _, m) = scene_error(&text);
             assert!(m.contains(want) && l == line, "{text:?}: line {l}: {m}");
+        }
+    }
+
+    #[test]
+    fn serde_jargon_becomes_plain_words() {
+        for (text, want, not) in [
+            (
+                "[render]\nwidth = \"big\"\n",
+                "expected a whole number",
+                "i64",
+            ),
+            (
+                "[camera]\norbit = [1, 2]\n",
+                "expected a table",
+                "OrbitFile",
+            ),
+            ("camera = 5\n", "expected a table", "CameraFile"),
+            (
+                "[lights]\norbit = { count = 1.5 }\n",
+                "the number `1.5`",
+                "floating point",
+            ),
+        ] {
+            let (_, _, m) = scene_error(text);
+            assert!(m.contains(want) && !m.contains(not), "{text:?}: {m}");
         }
     }
 
