@@ -257,3 +257,63 @@ fn a_failing_second_output_leaves_the_first_untouched() {
         &["x.exr"],
     );
 }
+
+/// A PNG of a few bytes declaring 16384x16384 RGB, 8 bits, with no pixel data.
+fn huge_png_header() -> Vec<u8> {
+    fn crc32(bytes: &[u8]) -> u32 {
+        let mut c = 0xffff_ffffu32;
+        for b in bytes {
+            c ^= *b as u32;
+            for _ in 0..8 {
+                c = if c & 1 != 0 {
+                    0xedb8_8320 ^ (c >> 1)
+                } else {
+                    c >> 1
+                };
+            }
+        }
+        !c
+    }
+    let mut png = b"\x89PNG\r\n\x1a\n".to_vec();
+    let mut chunk = |kind: &[u8], data: &[u8]| {
+        png.extend((data.len() as u32).to_be_bytes());
+        let mut body = kind.to_vec();
+        body.extend(data);
+        png.extend(&body);
+        png.extend(crc32(&body).to_be_bytes());
+    };
+    let mut ihdr = Vec::new();
+    ihdr.extend(16384u32.to_be_bytes());
+    ihdr.extend(16384u32.to_be_bytes());
+    ihdr.extend([8, 2, 0, 0, 0]); // 8-bit RGB
+    chunk(b"IHDR", &ihdr);
+    chunk(b"IDAT", b"\x78\x9c\x03\x00\x00\x00\x00\x01"); // an empty zlib stream
+    chunk(b"IEND", &[]);
+    png
+}
+
+#[test]
+fn an_image_declaring_a_huge_size_is_refused_before_decoding() {
+    let dir = scene_dir();
+    std::fs::write(dir.path().join("huge.png"), huge_png_header()).unwrap();
+    let scene = dir.path().join("huge.toml");
+    std::fs::write(
+        &scene,
+        "[[object]]\nmesh = \"plane.obj\"\nalbedo = \"huge.png\"\n",
+    )
+    .unwrap();
+    let start = std::time::Instant::now();
+    fails(
+        dir.path(),
+        &[scene.to_str().unwrap()],
+        &["huge.toml:3:", "huge.png (16384x16384)", "over the budget"],
+    );
+    // Refused from the header: no 16384² decode (which took seconds and gigabytes).
+    assert!(start.elapsed().as_secs_f32() < 10.0);
+    // Render targets over the budget are refused too, naming them.
+    fails(
+        dir.path(),
+        &["--width", "16384", "--height", "16384"],
+        &["render targets at 16384x16384"],
+    );
+}

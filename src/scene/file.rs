@@ -601,6 +601,23 @@ impl Ctx<'_> {
             return Ok(img.clone());
         }
         let bytes = self.read(rel, crate::input::MAX_IMAGE_FILE_BYTES, "an image")?;
+        // The budget, from the header, before decoding: a small file may declare a huge image.
+        if let Some((w, h, sixteen)) = ImageData::peek(&bytes) {
+            let cost = super::budget::image_cost(w, h, channels == Channels::Rgb, sixteen);
+            let loaded = self
+                .images
+                .values()
+                .map(|i| {
+                    (
+                        i.name.display().to_string(),
+                        super::budget::image_cost(i.width, i.height, true, false),
+                    )
+                })
+                .collect();
+            let name = format!("{} ({w}x{h})", self.src.show(rel.get_ref()).display());
+            super::budget::check(loaded, Some((name, cost)))
+                .map_err(|m| self.err_at(rel.span(), format!("the scene {m}")))?;
+        }
         let img = ImageData::decode(self.src.show(rel.get_ref()), &bytes, channels)
             .map_err(|e| self.err_at(rel.span(), e.to_string()))?;
         self.images.insert(key, img.clone());
@@ -670,6 +687,8 @@ pub(crate) fn load_text(text: &str, name: &Path, src: &dyn Source) -> Result<Sce
             ),
         ));
     }
+    super::budget::check(super::budget::items(&scene), None)
+        .map_err(|m| ctx.err_at(0..0, format!("the scene {m}")))?;
     if needs_framing(file.camera.as_ref()) && !scene.objects.is_empty() {
         frame_scene(
             &mut scene,

@@ -100,6 +100,25 @@ impl ImageData {
         })
     }
 
+    /// The size and depth an image's header declares — (width, height, 16 bits) — without
+    /// decoding it, or `None` when the header cannot be read (decoding then says why).
+    pub fn peek(bytes: &[u8]) -> Option<(u32, u32, bool)> {
+        use image::ImageDecoder;
+        let reader = image::ImageReader::new(std::io::Cursor::new(bytes))
+            .with_guessed_format()
+            .ok()?;
+        let decoder = reader.into_decoder().ok()?;
+        let (w, h) = decoder.dimensions();
+        let sixteen = matches!(
+            decoder.color_type(),
+            image::ColorType::L16
+                | image::ColorType::La16
+                | image::ColorType::Rgb16
+                | image::ColorType::Rgba16
+        );
+        Some((w, h, sixteen))
+    }
+
     /// Reads and decodes a file.
     pub fn load(path: &Path, channels: Channels) -> Result<Self> {
         let bytes = std::fs::read(path).map_err(|source| Error::Read {

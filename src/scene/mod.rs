@@ -1,6 +1,7 @@
 //! What is rendered: objects (mesh + four maps + placement), lights, the camera and the render
 //! settings. A [`Scene`] is built in code or loaded from a TOML scene file (`docs/scene-format.md`).
 
+pub mod budget;
 mod builtin;
 mod file;
 mod image;

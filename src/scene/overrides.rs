@@ -127,6 +127,6 @@ impl Overrides {
             },
             other => other,
         })?;
-        Ok(())
+        super::budget::check_scene(scene)
     }
 }

@@ -1,0 +1,145 @@
+//! The memory budget of a scene: every texture map (its decoding on the CPU and its texture on
+//! the GPU), every mesh, the shadow maps and the render targets at the chosen size, added up and
+//! refused over [`MEMORY_BUDGET`] with the biggest items named — before an image is decoded,
+//! from its header, so that a small file declaring a huge image costs nothing.
+
+use super::{ColorMap, ImageData, Pixels, ScalarMap, Scene};
+use crate::error::{Error, Result};
+
+/// The most memory a scene may need, in bytes: 4 GiB.
+pub const MEMORY_BUDGET: u64 = 4 << 30;
+
+/// Bytes per pixel that loading and uploading a map needs at its peak: the decoder's buffer,
+/// the converted pixels, and the GPU texture with its mip chain (4/3). An RGB map is costed as
+/// albedo, the dearest (decoded on the CPU to linear floats, uploaded as half floats).
+pub fn image_cost(width: u32, height: u32, rgb: bool, sixteen: bool) -> u64 {
+    let px = width as u64 * height as u64;
+    let per_px = match (rgb, sixteen) {
+        (true, false) => 4 + 3 + 12 + 8, // RGBA8 decode, RGB8, linear f32, RGB16F + mips
+        (true, true) => 8 + 6 + 12 + 16, // RGBA16, RGB16, f32, RGB32F + mips
+        (false, false) => 4 + 1 + 2,     // RGBA8 decode, R8, R8 + mips
+        (false, true) => 8 + 2 + 3,
+    };
+    px * per_px
+}
+
+fn map_cost(img: &ImageData) -> u64 {
+    let (rgb, sixteen) = match img.pixels {
+        Pixels::R8(_) => (false, false),
+        Pixels::R16(_) => (false, true),
+        Pixels::Rgb8(_) => (true, false),
+        Pixels::Rgb16(_) => (true, true),
+    };
+    image_cost(img.width, img.height, rgb, sixteen)
+}
+
+/// Everything the scene needs memory for, named, in bytes (maps shared by objects once).
+pub fn items(scene: &Scene) -> Vec<(String, u64)> {
+    let mut items: Vec<(String, u64)> = Vec::new();
+    let mut seen = std::collections::HashSet::new();
+    for o in &scene.objects {
+        let m = &o.material;
+        let maps = [
+            match &m.albedo {
+                ColorMap::Image(i) => Some(i),
+                ColorMap::Constant(_) => None,
+            },
+            m.normal.as_ref(),
+            scalar(&m.metalness),
+            scalar(&m.roughness),
+            scalar(&m.occlusion),
+        ];
+        for img in maps.into_iter().flatten() {
+            if seen.insert(img.name.clone()) {
+                items.push((img.name.display().to_string(), map_cost(img)));
+            }
+        }
+        if seen.insert(o.mesh.name.clone()) {
+            let bytes = o.mesh.positions.len() as u64 * 48 * 2 + o.mesh.indices.len() as u64 * 8;
+            items.push((o.mesh.name.display().to_string(), bytes));
+        }
+    }
+    let r = &scene.render;
+    let px = r.width as u64 * r.height as u64;
+    // Layers a, b (RGBA32F), c (RGBA16F), depth-stencil, luminance (RGBA32F), the 8-bit target
+    // and a teaching view's, SSAO's half-resolution buffers: at most 76 bytes a pixel.
+    items.push((
+        format!("render targets at {}x{}", r.width, r.height),
+        px * 76,
+    ));
+    let lights = scene.lights.len() + scene.orbit.map_or(0, |o| o.count as usize);
+    let side = r.shadow.map_size as u64;
+    // One reused map (or cube map, six faces) per size, and the single-pass array of 16.
+    let maps = if lights == 0 { 0 } else { 6 + 16 };
+    items.push((
+        format!("shadow maps of {side}² (a cube and an array of 16)"),
+        side * side * 4 * maps,
+    ));
+    items
+}
+
+fn scalar(m: &ScalarMap) -> Option<&ImageData> {
+    match m {
+        ScalarMap::Image(i) => Some(i),
+        ScalarMap::Constant(_) => None,
+    }
+}
+
+/// Refuses `items` (plus `extra`, an item about to be loaded) over the budget, naming the
+/// three biggest.
+pub fn check(mut items: Vec<(String, u64)>, extra: Option<(String, u64)>) -> Result<(), String> {
+    items.extend(extra);
+    let total: u64 = items.iter().map(|(_, b)| b).sum();
+    if total <= MEMORY_BUDGET {
+        return Ok(());
+    }
+    items.sort_by_key(|(_, bytes)| std::cmp::Reverse(*bytes));
+    let biggest: Vec<String> = items
+        .iter()
+        .take(3)
+        .map(|(n, b)| format!("{n} ({} MiB)", b.div_ceil(1 << 20)))
+        .collect();
+    Err(format!(
+        "needs about {} MiB, over the budget of {} MiB; the biggest: {}. Scale the maps down or \
+         render smaller",
+        total.div_ceil(1 << 20),
+        MEMORY_BUDGET >> 20,
+        biggest.join(", ")
+    ))
+}
+
+/// Checks the whole scene against the budget.
+pub fn check_scene(scene: &Scene) -> Result<()> {
+    check(items(scene), None).map_err(|message| Error::Invalid {
+        what: "scene",
+        message,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_huge_declared_image_is_over_budget_and_named() {
+        let e = check(
+            Vec::new(),
+            Some(("huge.png".into(), image_cost(16384, 16384, true, false))),
+        )
+        .unwrap_err();
+        assert!(
+            e.contains("huge.png") && e.contains("over the budget"),
+            "{e}"
+        );
+        assert!(check(
+            Vec::new(),
+            Some(("ok.png".into(), image_cost(4096, 4096, true, false)))
+        )
+        .is_ok());
+        let mut s = Scene::default();
+        s.render.width = 16384;
+        s.render.height = 16384;
+        let e = check_scene(&s).unwrap_err().to_string();
+        assert!(e.contains("render targets at 16384x16384"), "{e}");
+    }
+}
