@@ -51,11 +51,31 @@ impl ImageData {
         let mut reader = image::ImageReader::new(std::io::Cursor::new(bytes))
             .with_guessed_format()
             .map_err(|e| Error::image(&name, e.to_string()))?;
-        if reader.format().is_none() {
-            return Err(Error::image(
-                &name,
-                "is not a PNG image (unrecognised contents); re-export it as PNG",
-            ));
+        match reader.format() {
+            Some(image::ImageFormat::Png) => {}
+            None => {
+                return Err(Error::image(
+                    &name,
+                    "is not a PNG image (unrecognised contents); re-export it as PNG",
+                ))
+            }
+            Some(other) => {
+                let kind = match other {
+                    image::ImageFormat::Jpeg => "a JPEG image".to_string(),
+                    image::ImageFormat::OpenExr => "an OpenEXR image".to_string(),
+                    image::ImageFormat::Hdr => "a Radiance HDR image".to_string(),
+                    other => format!(
+                        "an image in the {} format",
+                        other.extensions_str().first().unwrap_or(&"?")
+                    ),
+                };
+                return Err(Error::image(
+                    &name,
+                    format!(
+                        "is {kind}; texture maps are PNG files (8 or 16 bits): convert it to PNG"
+                    ),
+                ));
+            }
         }
         let mut limits = image::Limits::default();
         limits.max_image_width = Some(MAX_IMAGE_SIDE);
@@ -198,6 +218,25 @@ mod tests {
         )
         .unwrap();
         bytes
+    }
+
+    #[test]
+    fn other_image_formats_are_named_not_called_corrupt() {
+        let jpeg = b"\xff\xd8\xff\xe0\x00\x10JFIF\x00\x01\x01\x00\x00\x01\x00\x01\x00\x00";
+        let e = ImageData::decode("a.jpg", jpeg, Channels::Rgb).unwrap_err();
+        assert!(
+            e.to_string().contains("a JPEG image") && e.to_string().contains("PNG"),
+            "{e}"
+        );
+        let mut exr = Vec::new();
+        image::Rgba32FImage::from_pixel(2, 2, image::Rgba([0.5; 4]))
+            .write_to(
+                &mut std::io::Cursor::new(&mut exr),
+                image::ImageFormat::OpenExr,
+            )
+            .unwrap();
+        let e = ImageData::decode("a.exr", &exr, Channels::Rgb).unwrap_err();
+        assert!(e.to_string().contains("an OpenEXR image"), "{e}");
     }
 
     #[test]

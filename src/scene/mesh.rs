@@ -140,6 +140,12 @@ impl MeshData {
                 ),
             ));
         }
+        if let Some(kind) = binary_kind(bytes) {
+            return Err(Error::mesh(
+                &name,
+                format!("is not an OBJ file: it is {kind}; give a Wavefront OBJ (text) mesh"),
+            ));
+        }
         if bytes.starts_with(&[0xfe, 0xff]) || bytes.starts_with(&[0xff, 0xfe]) {
             return Err(Error::mesh(
                 &name,
@@ -152,6 +158,15 @@ impl MeshData {
             ..Default::default()
         };
         let text = sanitize_obj(bytes);
+        if let Some((line, n)) = first_non_convex_face(&text) {
+            return Err(Error::mesh(
+                &name,
+                format!(
+                    "line {line}: a face of {n} vertices is not convex, and a fan of triangles \
+                     would cover the wrong area; triangulate the mesh when exporting it"
+                ),
+            ));
+        }
         let bytes = text.as_bytes();
         // tobj is not expected to panic, but a malformed file must never take the program down.
         let parsed = std::panic::catch_unwind(|| {
@@ -417,6 +432,82 @@ impl MeshData {
 /// blanked (their names are often in Latin-1, or empty); per-vertex colours (`v x y z r g b`) are
 /// dropped, since files that give them for some vertices only are common; bytes that are not
 /// UTF-8 (names in legacy encodings) become U+FFFD — inside a number they still fail to parse.
+/// What a binary file given as a mesh is, by its first bytes (an OBJ is text).
+fn binary_kind(bytes: &[u8]) -> Option<&'static str> {
+    const MAGIC: [(&[u8], &str); 7] = [
+        (b"\x89PNG", "a PNG image"),
+        (b"\xff\xd8\xff", "a JPEG image"),
+        (b"glTF", "a binary glTF (.glb) file"),
+        (b"\x76\x2f\x31\x01", "an OpenEXR image"),
+        (b"PK\x03\x04", "a ZIP archive"),
+        (b"\x7fELF", "a program"),
+        (b"#?RADIANCE", "a Radiance HDR image"),
+    ];
+    if let Some((_, kind)) = MAGIC.iter().find(|(m, _)| bytes.starts_with(m)) {
+        return Some(kind);
+    }
+    // Text has no NUL bytes; UTF-16 (which has) is reported separately.
+    let head = &bytes[..bytes.len().min(4096)];
+    let utf16 = bytes.starts_with(&[0xfe, 0xff]) || bytes.starts_with(&[0xff, 0xfe]);
+    (!utf16 && head.contains(&0)).then_some("binary data, not text")
+}
+
+/// The first face (`f` line, 1-based, and its vertex count) with more than three vertices that
+/// is not convex: tobj triangulates every face as a fan, which is right only for convex ones.
+/// The polygon is projected on the plane of its Newell normal; convex means every turn has the
+/// same sign.
+fn first_non_convex_face(text: &str) -> Option<(usize, usize)> {
+    let mut v: Vec<Vec3> = Vec::new();
+    for (n, line) in text.lines().enumerate() {
+        let mut words = line.split_whitespace();
+        match words.next() {
+            Some("v") => {
+                let c: Vec<f32> = words.take(3).filter_map(|w| w.parse().ok()).collect();
+                v.push(if c.len() == 3 {
+                    Vec3::new(c[0], c[1], c[2])
+                } else {
+                    Vec3::ZERO
+                });
+            }
+            Some("f") => {
+                let corners: Vec<Vec3> = words
+                    .filter_map(|w| w.split('/').next()?.parse::<i64>().ok())
+                    .filter_map(|i| {
+                        let at = if i < 0 { v.len() as i64 + i } else { i - 1 };
+                        v.get(usize::try_from(at).ok()?).copied()
+                    })
+                    .collect();
+                if corners.len() > 3 && !convex(&corners) {
+                    return Some((n + 1, corners.len()));
+                }
+            }
+            _ => {}
+        }
+    }
+    None
+}
+
+fn convex(p: &[Vec3]) -> bool {
+    let k = p.len();
+    let mut normal = Vec3::ZERO;
+    for i in 0..k {
+        let (a, b) = (p[i], p[(i + 1) % k]);
+        normal += Vec3::new(
+            (a.y - b.y) * (a.z + b.z),
+            (a.z - b.z) * (a.x + b.x),
+            (a.x - b.x) * (a.y + b.y),
+        );
+    }
+    if normal.length_squared() < 1e-30 {
+        return true; // degenerate: nothing to cover either way
+    }
+    let scale = p.iter().map(|q| q.length()).fold(1.0f32, f32::max);
+    (0..k).all(|i| {
+        let (a, b, c) = (p[i], p[(i + 1) % k], p[(i + 2) % k]);
+        (b - a).cross(c - b).dot(normal) >= -1e-6 * scale * scale * normal.length()
+    })
+}
+
 fn sanitize_obj(bytes: &[u8]) -> String {
     let text = String::from_utf8_lossy(bytes);
     let mut out = String::with_capacity(text.len());
@@ -592,6 +683,30 @@ mod tests {
             assert!(n.dot(t).abs() < 1e-4, "tangent {i} not orthogonal");
             assert!(m.tangents[i][3].abs() == 1.0);
         }
+    }
+
+    #[test]
+    fn binary_files_and_non_convex_faces_are_refused_by_name() {
+        let e = MeshData::from_obj_bytes("x.obj", b"\x89PNG\r\n\x1a\n...").unwrap_err();
+        assert!(e.to_string().contains("a PNG image"), "{e}");
+        let e = MeshData::from_obj_bytes("x.obj", b"v 0 0 0\x00\x01").unwrap_err();
+        assert!(e.to_string().contains("binary data"), "{e}");
+        // A star (concave) face on line 11, a convex square on line 12.
+        let mut star = String::new();
+        for i in 0..10 {
+            let a = i as f32 * std::f32::consts::PI / 5.0;
+            let r = if i % 2 == 0 { 1.0 } else { 0.4 };
+            star += &format!("v {} {} 0\n", r * a.cos(), r * a.sin());
+        }
+        let square = "v 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\nf 11 12 13 14\n";
+        let ok = format!("{star}{square}");
+        assert!(MeshData::from_obj_bytes("sq.obj", ok.as_bytes()).is_ok());
+        let bad = format!("{star}f 1 2 3 4 5 6 7 8 9 10\n");
+        let e = MeshData::from_obj_bytes("star.obj", bad.as_bytes()).unwrap_err();
+        assert!(
+            e.to_string().contains("line 11") && e.to_string().contains("not convex"),
+            "{e}"
+        );
     }
 
     #[test]
