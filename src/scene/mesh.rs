@@ -98,6 +98,21 @@ impl MeshData {
                 "a texture coordinate is not a finite number; fix the `vt` lines",
             ));
         }
+        let mut indices = indices;
+        if let Some(given) = normals.as_ref().filter(|g| g.len() == n) {
+            if wound_against(&positions, given, &indices) {
+                // Most faces wind clockwise seen from the side their own normals face: the file
+                // was exported with the other winding. The normals say where outside is, so the
+                // faces are turned to match (the shadow pass culls by winding).
+                log::warn!(
+                    "{}: most faces are wound clockwise against their normals; turning them",
+                    name.display()
+                );
+                for f in indices.chunks_exact_mut(3) {
+                    f.swap(1, 2);
+                }
+            }
+        }
         let computed = smooth_normals(&positions, &indices);
         let normals = match normals {
             Some(given) if given.len() == n => given
@@ -432,6 +447,30 @@ impl MeshData {
 /// blanked (their names are often in Latin-1, or empty); per-vertex colours (`v x y z r g b`) are
 /// dropped, since files that give them for some vertices only are common; bytes that are not
 /// UTF-8 (names in legacy encodings) become U+FFFD — inside a number they still fail to parse.
+/// Whether most of the faces (by area) wind clockwise seen from the side their vertex normals
+/// point to.
+fn wound_against(positions: &[[f32; 3]], normals: &[[f32; 3]], indices: &[u32]) -> bool {
+    let (mut with, mut against) = (0.0f64, 0.0f64);
+    for f in indices.chunks_exact(3) {
+        let [a, b, c] = [f[0], f[1], f[2]].map(|i| v3(positions[i as usize]));
+        let face = (b - a).cross(c - a);
+        let n = [f[0], f[1], f[2]]
+            .iter()
+            .map(|&i| v3(normals[i as usize]))
+            .fold(Vec3::ZERO, |s, n| s + n);
+        let d = face.dot(n);
+        if d.is_finite() {
+            let area = face.length() as f64;
+            if d > 0.0 {
+                with += area;
+            } else if d < 0.0 {
+                against += area;
+            }
+        }
+    }
+    against > with
+}
+
 /// What a binary file given as a mesh is, by its first bytes (an OBJ is text).
 fn binary_kind(bytes: &[u8]) -> Option<&'static str> {
     const MAGIC: [(&[u8], &str); 7] = [
@@ -683,6 +722,22 @@ mod tests {
             assert!(n.dot(t).abs() < 1e-4, "tangent {i} not orthogonal");
             assert!(m.tangents[i][3].abs() == 1.0);
         }
+    }
+
+    #[test]
+    fn faces_wound_against_their_normals_are_turned() {
+        // A quad facing +Y by its normals, wound clockwise seen from +Y.
+        let p = vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 0.0, 1.0], [0.0, 0.0, 1.0]];
+        let n = vec![[0.0, 1.0, 0.0]; 4];
+        let cw = vec![0, 1, 2, 0, 2, 3];
+        let m = MeshData::from_triangles("cw", p.clone(), Some(n.clone()), None, cw).unwrap();
+        for f in m.indices.chunks_exact(3) {
+            let [a, b, c] = [f[0], f[1], f[2]].map(|i| v3(m.positions[i as usize]));
+            assert!((b - a).cross(c - a).y > 0.0, "{:?}", m.indices);
+        }
+        let ccw = vec![0, 2, 1, 0, 3, 2];
+        let m = MeshData::from_triangles("ccw", p, Some(n), None, ccw.clone()).unwrap();
+        assert_eq!(m.indices, ccw);
     }
 
     #[test]
