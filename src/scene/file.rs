@@ -643,6 +643,24 @@ impl Ctx<'_> {
 }
 
 pub(crate) fn load_text(text: &str, name: &Path, src: &dyn Source) -> Result<Scene> {
+    // Counted before parsing: a file of a million tables would take gigabytes to parse.
+    for (header, max, what) in [
+        ("[[object]]", super::MAX_OBJECTS, "objects"),
+        ("[[light]]", super::MAX_LIGHTS, "lights"),
+    ] {
+        let n = text
+            .lines()
+            .filter(|l| l.trim_start().starts_with(header))
+            .count();
+        if n > max {
+            return Err(Error::Scene {
+                path: name.to_path_buf(),
+                line: 0,
+                column: 0,
+                message: format!("has {n} {header} tables; at most {max} {what} fit in a scene"),
+            });
+        }
+    }
     let file: SceneFile = toml::from_str(text).map_err(|e| {
         let (line, column) = e.span().map_or((0, 0), |s| line_col(text, s.start));
         let message = plain_words(e.message().trim());
@@ -1192,6 +1210,17 @@ mod tests {
             let (l, _, m) = scene_error(&text);
             assert!(m.contains(want) && l == line, "{text:?}: line {l}: {m}");
         }
+    }
+
+    #[test]
+    fn too_many_tables_are_counted_before_parsing() {
+        let text = "[[object]]\nmesh = \"a.obj\"\n".repeat(100_000);
+        let start = std::time::Instant::now();
+        let (l, _, m) = scene_error(&text);
+        assert!(l == 0 && m.contains("100000 [[object]] tables"), "{m}");
+        assert!(start.elapsed().as_secs_f32() < 2.0);
+        let e = parse(&"[[light]]\nposition = [0, 1, 0]\n".repeat(300)).unwrap_err();
+        assert!(e.to_string().contains("at most 256 lights"), "{e}");
     }
 
     #[test]

@@ -727,7 +727,12 @@ mod tests {
     #[test]
     fn faces_wound_against_their_normals_are_turned() {
         // A quad facing +Y by its normals, wound clockwise seen from +Y.
-        let p = vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 0.0, 1.0], [0.0, 0.0, 1.0]];
+        let p = vec![
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [1.0, 0.0, 1.0],
+            [0.0, 0.0, 1.0],
+        ];
         let n = vec![[0.0, 1.0, 0.0]; 4];
         let cw = vec![0, 1, 2, 0, 2, 3];
         let m = MeshData::from_triangles("cw", p.clone(), Some(n.clone()), None, cw).unwrap();
