@@ -39,6 +39,8 @@ pub mod color;
 #[cfg(feature = "flip")]
 pub mod compare;
 mod error;
+#[doc(hidden)]
+pub mod fuzzing;
 pub mod gl;
 pub mod input;
 pub mod output;

@@ -3,7 +3,7 @@
 
 pub mod budget;
 mod builtin;
-mod file;
+pub(crate) mod file;
 mod image;
 mod mesh;
 mod overrides;
