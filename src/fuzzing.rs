@@ -10,7 +10,9 @@ use std::path::Path;
 /// The files a fuzzed scene may name besides its bundle's: a small mesh and a small image.
 fn fixed(rel: &str) -> Option<Vec<u8>> {
     match rel {
-        "m.obj" => Some(b"v 0 0 0\nv 1 0 0\nv 0 0 -1\nvt 0 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 3/3\n".to_vec()),
+        "m.obj" => {
+            Some(b"v 0 0 0\nv 1 0 0\nv 0 0 -1\nvt 0 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 3/3\n".to_vec())
+        }
         "t.png" => {
             let img = image::RgbImage::from_pixel(4, 4, image::Rgb([200, 100, 50]));
             crate::output::encode_png(Path::new("t.png"), &img).ok()
@@ -32,7 +34,10 @@ impl crate::scene::file::Source for Files {
             .or_else(|| fixed(rel))
             .ok_or_else(|| std::io::Error::new(std::io::ErrorKind::NotFound, "no such file"))?;
         if f.len() as u64 > limit.max(1 << 20) {
-            return Err(std::io::Error::new(std::io::ErrorKind::InvalidData, "over the limit"));
+            return Err(std::io::Error::new(
+                std::io::ErrorKind::InvalidData,
+                "over the limit",
+            ));
         }
         Ok(f)
     }

@@ -121,6 +121,9 @@ struct ViewArgs {
     /// last good shaders keep running.
     #[arg(long, value_name = "DIR", num_args = 0..=1, default_missing_value = "shaders")]
     watch_shaders: Option<PathBuf>,
+    /// Soak run (with --frames): resize every 100 frames, reload shaders every 1,000, log growth.
+    #[arg(long)]
+    soak: bool,
 }
 
 fn view(args: ViewArgs) -> Result<()> {
@@ -135,6 +138,7 @@ fn view(args: ViewArgs) -> Result<()> {
         resize: args.resize,
         view: Some(args.view.get()),
         watch_shaders: args.watch_shaders,
+        soak: args.soak,
     };
     pbr_gl::viewer::run(scene, options)?;
     Ok(())

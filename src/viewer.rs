@@ -51,6 +51,18 @@ pub struct ViewerOptions {
     pub view: Option<Inspect>,
     /// Read the shaders from this folder and reload them when a file changes.
     pub watch_shaders: Option<PathBuf>,
+    /// A soak run: a new window size every 100 frames and a shader reload every 1,000; at the
+    /// end, the growth of resident memory after the first 100 frames and of GL names is logged.
+    pub soak: bool,
+}
+
+/// What a soak run measures.
+#[derive(Clone, Copy, Debug, Default)]
+struct Soak {
+    /// Resident memory (KiB) and live GL objects after warm-up.
+    start: Option<(u64, usize)>,
+    reloads: u32,
+    resizes: u32,
 }
 
 /// Parses `--resize WIDTHxHEIGHT@FRAME` into `(frame, width, height)`.
@@ -161,6 +173,7 @@ struct App {
     frame_ms: f32,
     title_at: Option<Instant>,
     watch: Option<ShaderWatch>,
+    soak: Soak,
 }
 
 impl App {
@@ -184,6 +197,7 @@ impl App {
             frame_ms: 0.0,
             title_at: None,
             watch: options.watch_shaders.clone().map(ShaderWatch::new),
+            soak: Soak::default(),
             gl: None,
             error: None,
             scene,
@@ -355,7 +369,15 @@ impl App {
                 let _ = gl.window.request_inner_size(PhysicalSize::new(w, h));
             }
         }
+        if self.options.soak {
+            if let Err(e) = self.soak_step() {
+                return self.fail(event_loop, e);
+            }
+        }
         if self.options.frames.is_some_and(|n| self.frames >= n) {
+            if self.options.soak {
+                self.soak_report();
+            }
             if let Some(path) = self.options.screenshot.clone() {
                 if let Err(e) = self.screenshot(&path) {
                     return self.fail(event_loop, e);
@@ -363,6 +385,54 @@ impl App {
             }
             event_loop.exit();
         }
+    }
+
+    /// The soak run's events at this frame: warm-up mark, resizes, shader reloads.
+    fn soak_step(&mut self) -> Result<()> {
+        let Some(gl) = self.gl.as_mut() else {
+            return Ok(());
+        };
+        let f = self.frames;
+        if f == 100 {
+            self.soak.start = Some((
+                crate::gl::resident_kib(),
+                crate::gl::live_objects(gl.renderer.gl()),
+            ));
+        }
+        if f % 100 == 50 {
+            let k = f / 100 % 4;
+            let size = PhysicalSize::new(96 + 32 * k, 80 + 16 * (3 - k));
+            let _ = gl.window.request_inner_size(size);
+            self.soak.resizes += 1;
+        }
+        if f % 1000 == 500 {
+            gl.renderer
+                .reload_shaders(&crate::render::Shaders::builtin())?;
+            self.soak.reloads += 1;
+        }
+        Ok(())
+    }
+
+    fn soak_report(&mut self) {
+        let Some(gl) = self.gl.as_ref() else {
+            return;
+        };
+        let Some((rss0, live0)) = self.soak.start else {
+            log::warn!("soak: fewer than 100 frames, nothing measured");
+            return;
+        };
+        let live = crate::gl::live_objects(gl.renderer.gl());
+        let rss = crate::gl::resident_kib();
+        let growth = rss as f64 / rss0.max(1) as f64 - 1.0;
+        log::info!(
+            "soak: {} frames, {} resizes, {} shader reloads; resident memory {} KiB after 100 frames, {} KiB at the end ({:+.2}%); live GL objects {live0} after 100 frames, {live} at the end",
+            self.frames,
+            self.soak.resizes,
+            self.soak.reloads,
+            rss0,
+            rss,
+            growth * 100.0
+        );
     }
 
     /// Saves the final image (whatever view is shown) at window size.

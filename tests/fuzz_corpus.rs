@@ -6,9 +6,14 @@
 use std::path::Path;
 
 fn replay(target: &str, run: fn(&[u8]) -> bool) -> (usize, usize) {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/seeds").join(target);
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("fuzz/seeds")
+        .join(target);
     let (mut n, mut accepted) = (0, 0);
-    let mut files: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().path()).collect();
+    let mut files: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
     files.sort();
     for f in files {
         let bytes = std::fs::read(&f).unwrap();
@@ -32,6 +37,9 @@ fn every_seed_and_found_input_replays_without_a_panic() {
     ] {
         let (n, accepted) = replay(target, run);
         println!("{target}: {n} inputs, {accepted} accepted");
-        assert!(accepted >= min_accepted, "{target}: only {accepted} of {n} accepted");
+        assert!(
+            accepted >= min_accepted,
+            "{target}: only {accepted} of {n} accepted"
+        );
     }
 }

@@ -58,6 +58,65 @@ pub fn finish(gl: &glow::Context) {
     unsafe { gl.finish() }
 }
 
+/// The names GL would hand out next for a texture, a framebuffer and a buffer (made and deleted
+/// here): if GL objects leak, these grow. (Mesa does not reuse a deleted name at once, so the
+/// probe itself moves them by one.)
+pub fn next_names(gl: &glow::Context) -> (u32, u32, u32) {
+    use glow::HasContext;
+    // SAFETY: objects made and deleted at once on the current context.
+    unsafe {
+        let (t, f, b) = (
+            gl.create_texture(),
+            gl.create_framebuffer(),
+            gl.create_buffer(),
+        );
+        let names = (
+            t.as_ref().map_or(0, |t| t.0.get()),
+            f.as_ref().map_or(0, |f| f.0.get()),
+            b.as_ref().map_or(0, |b| b.0.get()),
+        );
+        if let Ok(t) = t {
+            gl.delete_texture(t);
+        }
+        if let Ok(f) = f {
+            gl.delete_framebuffer(f);
+        }
+        if let Ok(b) = b {
+            gl.delete_buffer(b);
+        }
+        names
+    }
+}
+
+/// How many textures, framebuffers, buffers and programs exist now: every name below the next
+/// one GL would hand out is asked about (`glIs*`). A leak makes this grow; names alone grow
+/// whenever objects are remade (a resize), since Mesa does not reuse them at once.
+pub fn live_objects(gl: &glow::Context) -> usize {
+    use glow::HasContext;
+    use std::num::NonZeroU32;
+    let (t, f, b) = next_names(gl);
+    let top = t.max(f).max(b).saturating_add(64);
+    let mut live = 0;
+    // SAFETY: queries of names on the current context; none is used otherwise.
+    unsafe {
+        for n in (1..top).filter_map(NonZeroU32::new) {
+            live += gl.is_texture(glow::NativeTexture(n)) as usize
+                + gl.is_framebuffer(glow::NativeFramebuffer(n)) as usize
+                + gl.is_buffer(glow::NativeBuffer(n)) as usize
+                + gl.is_program(glow::NativeProgram(n)) as usize;
+        }
+    }
+    live
+}
+
+/// Resident memory of this process in KiB (from /proc; 0 where there is none).
+pub fn resident_kib() -> u64 {
+    std::fs::read_to_string("/proc/self/statm")
+        .ok()
+        .and_then(|s| s.split_whitespace().nth(1)?.parse::<u64>().ok())
+        .map_or(0, |pages| pages * 4)
+}
+
 /// Describes the current context: `GL_VERSION` and `GL_RENDERER`.
 pub fn describe(gl: &glow::Context) -> (String, String) {
     use glow::HasContext;

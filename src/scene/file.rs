@@ -489,13 +489,20 @@ fn checked_scale(v: Vec3) -> Result<ScaleValue, String> {
 /// The key whose value starts at byte `at`, when `at` follows `key =` (or `key = [`) on its
 /// line: for naming the key in a value's error.
 fn key_before(text: &str, at: usize) -> Option<&str> {
-    let line_start = text[..at.min(text.len())].rfind('\n').map_or(0, |i| i + 1);
-    let before = &text[line_start..at.min(text.len())];
+    let at = at.min(text.len());
+    if !text.is_char_boundary(at) {
+        return None;
+    }
+    let line_start = text[..at].rfind('\n').map_or(0, |i| i + 1);
+    let before = &text[line_start..at];
     let eq = before.rfind('=')?;
     let key = before[..eq].trim_end();
+    // The key: the trailing run of bare-key characters (all ASCII, so byte offsets are safe).
     let start = key
-        .rfind(|c: char| !(c.is_ascii_alphanumeric() || c == '_' || c == '-'))
-        .map_or(0, |i| i + 1);
+        .char_indices()
+        .rev()
+        .find(|(_, c)| !(c.is_ascii_alphanumeric() || *c == '_' || *c == '-'))
+        .map_or(0, |(i, c)| i + c.len_utf8());
     let key = &key[start..];
     (!key.is_empty()).then_some(key)
 }
