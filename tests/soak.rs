@@ -111,3 +111,32 @@ fn renders_in_one_process_stay_finite_and_memory_stays_flat() {
         );
     }
 }
+
+#[test]
+fn shader_reloads_keep_the_number_of_gl_objects() {
+    let mut r = common::renderer();
+    let s = scene(1);
+    r.render(&s, 0.0).unwrap();
+    let shaders = pbr_gl::render::Shaders::builtin();
+    r.renderer().reload_shaders(&shaders).unwrap();
+    r.render(&s, 0.0).unwrap();
+    let live = pbr_gl::gl::live_objects(r.renderer().gl());
+    let rss0 = rss_kib();
+    let n: usize = std::env::var("PBR_GL_SOAK_RELOADS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(5);
+    for _ in 0..n {
+        r.renderer().reload_shaders(&shaders).unwrap();
+        r.render(&s, 0.0).unwrap();
+    }
+    let rss = rss_kib();
+    println!(
+        "{n} shader reloads: live GL objects {live} -> {}; resident memory {} -> {} KiB ({:.0} KiB a reload)",
+        pbr_gl::gl::live_objects(r.renderer().gl()),
+        rss0,
+        rss,
+        (rss as f64 - rss0 as f64) / n as f64
+    );
+    assert_eq!(pbr_gl::gl::live_objects(r.renderer().gl()), live);
+}

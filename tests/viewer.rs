@@ -127,3 +127,41 @@ fn every_view_runs_in_the_window() {
         );
     }
 }
+
+#[test]
+fn a_short_soak_keeps_gl_objects_and_memory_flat() {
+    if !xvfb() {
+        return;
+    }
+    // 500 frames, a new window size every 100 and a shader reload at 500 (the long run, 10,000
+    // frames, is in docs/reliability.md).
+    let o = view(&[
+        "--width", "96", "--height", "96", "--frames", "500", "--time", "0", "--soak",
+    ]);
+    let log = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{log}");
+    let line = log
+        .lines()
+        .find(|l| l.contains("soak:"))
+        .expect("a soak report");
+    let number_after = |key: &str| -> f64 {
+        let at = line.find(key).unwrap_or_else(|| panic!("{key} in {line}")) + key.len();
+        line[at..]
+            .trim_start()
+            .split(|c: char| !(c.is_ascii_digit() || c == '.' || c == '-' || c == '+'))
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap()
+    };
+    let objects = &line[line.find("live GL objects").expect("objects in the report")..];
+    let counts: Vec<f64> = objects
+        .split(|c: char| !c.is_ascii_digit())
+        .filter_map(|w| w.parse().ok())
+        .collect();
+    // "live GL objects N after 100 frames, M at the end"
+    let (before, after) = (counts[0], counts[2]);
+    assert_eq!(before, after, "GL objects leaked: {line}");
+    let growth = number_after("at the end (");
+    assert!(growth <= 5.0, "resident memory grew {growth}%: {line}");
+}

@@ -89,24 +89,34 @@ pub fn next_names(gl: &glow::Context) -> (u32, u32, u32) {
 }
 
 /// How many textures, framebuffers, buffers and programs exist now: every name below the next
-/// one GL would hand out is asked about (`glIs*`). A leak makes this grow; names alone grow
-/// whenever objects are remade (a resize), since Mesa does not reuse them at once.
+/// one GL would hand out for each kind is asked about (`glIs*`). A leak makes this grow; names
+/// alone grow whenever objects are remade (a resize), since Mesa does not reuse them at once.
 pub fn live_objects(gl: &glow::Context) -> usize {
     use glow::HasContext;
     use std::num::NonZeroU32;
     let (t, f, b) = next_names(gl);
-    let top = t.max(f).max(b).saturating_add(64);
-    let mut live = 0;
-    // SAFETY: queries of names on the current context; none is used otherwise.
+    // SAFETY: a program made and deleted at once, and queries of names on the current
+    // context; none is used otherwise.
     unsafe {
-        for n in (1..top).filter_map(NonZeroU32::new) {
-            live += gl.is_texture(glow::NativeTexture(n)) as usize
-                + gl.is_framebuffer(glow::NativeFramebuffer(n)) as usize
-                + gl.is_buffer(glow::NativeBuffer(n)) as usize
-                + gl.is_program(glow::NativeProgram(n)) as usize;
-        }
+        let p = gl.create_program().map_or(0, |p| {
+            let n = p.0.get();
+            gl.delete_program(p);
+            n
+        });
+        let names = |top: u32| (1..top.saturating_add(16)).filter_map(NonZeroU32::new);
+        names(t)
+            .filter(|&n| gl.is_texture(glow::NativeTexture(n)))
+            .count()
+            + names(f)
+                .filter(|&n| gl.is_framebuffer(glow::NativeFramebuffer(n)))
+                .count()
+            + names(b)
+                .filter(|&n| gl.is_buffer(glow::NativeBuffer(n)))
+                .count()
+            + names(p)
+                .filter(|&n| gl.is_program(glow::NativeProgram(n)))
+                .count()
     }
-    live
 }
 
 /// Resident memory of this process in KiB (from /proc; 0 where there is none).
