@@ -856,8 +856,9 @@ impl Ctx<'_> {
             return Err(self.err_at(
                 o.mesh.span(),
                 format!(
-                    "{} has no texture coordinates (`vt`), so texture maps cannot be applied: \
-                     give the mesh UVs or use constant values for this object's maps",
+                    "{} lacks texture coordinates (`vt`) on some or all of its faces, so texture \
+                     maps cannot be applied: give every face UVs, or use constant values for \
+                     this object's maps",
                     self.src.show(o.mesh.get_ref()).display()
                 ),
             ));

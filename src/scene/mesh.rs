@@ -173,15 +173,7 @@ impl MeshData {
             ..Default::default()
         };
         let text = sanitize_obj(bytes);
-        if let Some((line, n)) = first_non_convex_face(&text) {
-            return Err(Error::mesh(
-                &name,
-                format!(
-                    "line {line}: a face of {n} vertices is not convex, and a fan of triangles \
-                     would cover the wrong area; triangulate the mesh when exporting it"
-                ),
-            ));
-        }
+        check_faces(&text).map_err(|m| Error::mesh(&name, m))?;
         let bytes = text.as_bytes();
         // tobj is not expected to panic, but a malformed file must never take the program down.
         let parsed = std::panic::catch_unwind(|| {
@@ -491,12 +483,13 @@ fn binary_kind(bytes: &[u8]) -> Option<&'static str> {
     (!utf16 && head.contains(&0)).then_some("binary data, not text")
 }
 
-/// The first face (`f` line, 1-based, and its vertex count) with more than three vertices that
-/// is not convex: tobj triangulates every face as a fan, which is right only for convex ones.
-/// The polygon is projected on the plane of its Newell normal; convex means every turn has the
-/// same sign.
-fn first_non_convex_face(text: &str) -> Option<(usize, usize)> {
+/// Checks what tobj lets through: every face's texture and normal indices must exist (a `vt`
+/// index with no `vt` lines at all was accepted), and a face of more than three vertices must be
+/// convex (tobj triangulates every face as a fan, right only for convex ones; the polygon is
+/// projected on the plane of its Newell normal, and convex means every turn has one sign).
+fn check_faces(text: &str) -> std::result::Result<(), String> {
     let mut v: Vec<Vec3> = Vec::new();
+    let (mut vt, mut vn) = (0i64, 0i64);
     for (n, line) in text.lines().enumerate() {
         let mut words = line.split_whitespace();
         match words.next() {
@@ -508,22 +501,44 @@ fn first_non_convex_face(text: &str) -> Option<(usize, usize)> {
                     Vec3::ZERO
                 });
             }
+            Some("vt") => vt += 1,
+            Some("vn") => vn += 1,
             Some("f") => {
-                let corners: Vec<Vec3> = words
-                    .filter_map(|w| w.split('/').next()?.parse::<i64>().ok())
-                    .filter_map(|i| {
-                        let at = if i < 0 { v.len() as i64 + i } else { i - 1 };
-                        v.get(usize::try_from(at).ok()?).copied()
-                    })
-                    .collect();
+                let mut corners = Vec::new();
+                for w in words {
+                    let mut parts = w.split('/');
+                    let p = parts.next().and_then(|i| i.parse::<i64>().ok());
+                    for (index, count, what) in [(parts.next(), vt, "vt"), (parts.next(), vn, "vn")]
+                    {
+                        let Some(i) = index.filter(|i| !i.is_empty()) else {
+                            continue;
+                        };
+                        let i: i64 = i.parse().unwrap_or(0);
+                        if i == 0 || i > count || -i > count {
+                            return Err(format!(
+                                "line {}: the face refers to `{what}` {i}, but the file has {count} `{what}` lines before it; fix the face",
+                                n + 1
+                            ));
+                        }
+                    }
+                    let at = p.map(|i| if i < 0 { v.len() as i64 + i } else { i - 1 });
+                    if let Some(c) = at.and_then(|a| v.get(usize::try_from(a).ok()?)) {
+                        corners.push(*c);
+                    }
+                }
                 if corners.len() > 3 && !convex(&corners) {
-                    return Some((n + 1, corners.len()));
+                    return Err(format!(
+                        "line {}: a face of {} vertices is not convex, and a fan of triangles \
+                         would cover the wrong area; triangulate the mesh when exporting it",
+                        n + 1,
+                        corners.len()
+                    ));
                 }
             }
             _ => {}
         }
     }
-    None
+    Ok(())
 }
 
 fn convex(p: &[Vec3]) -> bool {
@@ -765,6 +780,13 @@ mod tests {
         let e = MeshData::from_obj_bytes("star.obj", bad.as_bytes()).unwrap_err();
         assert!(
             e.to_string().contains("line 11") && e.to_string().contains("not convex"),
+            "{e}"
+        );
+        // A texture index with no `vt` lines at all.
+        let e = MeshData::from_obj_bytes("t.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1/1 2/2 3/3\n")
+            .unwrap_err();
+        assert!(
+            e.to_string().contains("line 4") && e.to_string().contains("0 `vt`"),
             "{e}"
         );
     }
