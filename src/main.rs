@@ -236,23 +236,8 @@ fn render(args: RenderArgs) -> Result<()> {
         log::info!("{}", shown.caption);
         shown.image
     };
-    // Every output is encoded, then all are written together: a failing one leaves the
-    // others as they were.
-    let mut outputs = vec![(
-        args.output.as_path(),
-        pbr_gl::output::encode_png(&args.output, &image)?,
-    )];
-    if let Some(h) = &args.hdr {
-        outputs.push((
-            h.as_path(),
-            pbr_gl::output::encode_exr(h, &frame.luminance)?,
-        ));
-    }
-    pbr_gl::output::write_all_atomic(&outputs)?;
-    for (path, _) in &outputs {
-        log::info!("wrote {}", path.display());
-    }
-    Ok(())
+    let hdr = args.hdr.as_deref().map(|h| (h, &frame.luminance));
+    Ok(pbr_gl::output::write_render(&args.output, &image, hdr)?)
 }
 
 fn main() {

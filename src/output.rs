@@ -102,6 +102,25 @@ pub fn encode_exr(path: &Path, image: &image::Rgba32FImage) -> Result<Vec<u8>> {
     Ok(bytes)
 }
 
+/// Writes a render's outputs together: the PNG, and the luminance buffer as OpenEXR if asked.
+/// Both are encoded first, then written with [`write_all_atomic`]: a failing one leaves the
+/// other as it was.
+pub fn write_render(
+    png: &Path,
+    image: &image::RgbaImage,
+    hdr: Option<(&Path, &image::Rgba32FImage)>,
+) -> Result<()> {
+    let mut outputs = vec![(png, encode_png(png, image)?)];
+    if let Some((path, luminance)) = hdr {
+        outputs.push((path, encode_exr(path, luminance)?));
+    }
+    write_all_atomic(&outputs)?;
+    for (path, _) in &outputs {
+        log::info!("wrote {}", path.display());
+    }
+    Ok(())
+}
+
 /// Encodes an 8-bit RGBA image as PNG and writes it atomically.
 pub fn write_png(path: &Path, image: &image::RgbaImage) -> Result<()> {
     write_atomic(path, &encode_png(path, image)?)

@@ -145,28 +145,7 @@ impl MeshData {
     /// file become one mesh; `.mtl` files are ignored (materials come from the scene file).
     pub fn from_obj_bytes(name: impl Into<PathBuf>, bytes: &[u8]) -> Result<Self> {
         let name = name.into();
-        if bytes.len() > MAX_OBJ_BYTES {
-            return Err(Error::mesh(
-                &name,
-                format!(
-                    "is {} MiB, over the limit of {} MiB; decimate or split the mesh",
-                    bytes.len() >> 20,
-                    MAX_OBJ_BYTES >> 20
-                ),
-            ));
-        }
-        if let Some(kind) = binary_kind(bytes) {
-            return Err(Error::mesh(
-                &name,
-                format!("is not an OBJ file: it is {kind}; give a Wavefront OBJ (text) mesh"),
-            ));
-        }
-        if bytes.starts_with(&[0xfe, 0xff]) || bytes.starts_with(&[0xff, 0xfe]) {
-            return Err(Error::mesh(
-                &name,
-                "is UTF-16 text; OBJ files must be ASCII or UTF-8: re-save it as UTF-8",
-            ));
-        }
+        check_obj_bytes(&name, bytes)?;
         let options = tobj::LoadOptions {
             triangulate: true,
             single_index: true,
@@ -439,6 +418,33 @@ impl MeshData {
 /// blanked (their names are often in Latin-1, or empty); per-vertex colours (`v x y z r g b`) are
 /// dropped, since files that give them for some vertices only are common; bytes that are not
 /// UTF-8 (names in legacy encodings) become U+FFFD — inside a number they still fail to parse.
+/// What makes a file no OBJ at all, before parsing: its size, binary contents, UTF-16.
+fn check_obj_bytes(name: &Path, bytes: &[u8]) -> Result<()> {
+    if bytes.len() > MAX_OBJ_BYTES {
+        return Err(Error::mesh(
+            name,
+            format!(
+                "is {} MiB, over the limit of {} MiB; decimate or split the mesh",
+                bytes.len() >> 20,
+                MAX_OBJ_BYTES >> 20
+            ),
+        ));
+    }
+    if let Some(kind) = binary_kind(bytes) {
+        return Err(Error::mesh(
+            name,
+            format!("is not an OBJ file: it is {kind}; give a Wavefront OBJ (text) mesh"),
+        ));
+    }
+    if bytes.starts_with(&[0xfe, 0xff]) || bytes.starts_with(&[0xff, 0xfe]) {
+        return Err(Error::mesh(
+            name,
+            "is UTF-16 text; OBJ files must be ASCII or UTF-8: re-save it as UTF-8",
+        ));
+    }
+    Ok(())
+}
+
 /// Whether most of the faces (by area) wind clockwise seen from the side their vertex normals
 /// point to.
 fn wound_against(positions: &[[f32; 3]], normals: &[[f32; 3]], indices: &[u32]) -> bool {
