@@ -68,8 +68,15 @@ pub struct HeadlessRenderer {
 impl HeadlessRenderer {
     /// Makes a headless context on the chosen EGL device and compiles the renderer's shaders.
     pub fn new(device: DeviceChoice) -> Result<Self> {
+        let start = std::time::Instant::now();
         let context = HeadlessContext::new(device)?;
+        let made = start.elapsed();
         let renderer = Renderer::new(context.gl().clone())?;
+        log::debug!(
+            "start-up: EGL context {:.1} ms, shader programs {:.1} ms",
+            made.as_secs_f64() * 1e3,
+            (start.elapsed() - made).as_secs_f64() * 1e3
+        );
         Ok(HeadlessRenderer { renderer, context })
     }
 

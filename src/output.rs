@@ -110,11 +110,18 @@ pub fn write_render(
     image: &image::RgbaImage,
     hdr: Option<(&Path, &image::Rgba32FImage)>,
 ) -> Result<()> {
+    let start = std::time::Instant::now();
     let mut outputs = vec![(png, encode_png(png, image)?)];
     if let Some((path, luminance)) = hdr {
         outputs.push((path, encode_exr(path, luminance)?));
     }
+    let encoded = start.elapsed();
     write_all_atomic(&outputs)?;
+    log::debug!(
+        "outputs encoded in {:.1} ms, written in {:.1} ms",
+        encoded.as_secs_f64() * 1e3,
+        (start.elapsed() - encoded).as_secs_f64() * 1e3
+    );
     for (path, _) in &outputs {
         log::info!("wrote {}", path.display());
     }

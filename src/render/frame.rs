@@ -297,13 +297,23 @@ impl Renderer {
 
     /// Renders one frame and reads back the 8-bit image and the luminance buffer.
     pub fn render(&mut self, scene: &GpuScene, view: &View) -> Result<Frame> {
+        let start = std::time::Instant::now();
         self.draw(scene, view)?;
         let s = &view.settings;
+        gl::finish(&self.gl);
+        let drawn = start.elapsed();
         let luminance = self.read_luminance(s.width, s.height);
+        let read = start.elapsed();
         // 4. Tone map.
         let fb = self.tonemap(s)?;
         let image = read_rgba8(fb, s.width, s.height);
         gl::check_error(&self.gl, "reading the frame back")?;
+        log::debug!(
+            "frame {:.1} ms, luminance read back {:.1} ms, tone map and 8-bit read back {:.1} ms",
+            drawn.as_secs_f64() * 1e3,
+            (read - drawn).as_secs_f64() * 1e3,
+            (start.elapsed() - read).as_secs_f64() * 1e3
+        );
         Ok(Frame { image, luminance })
     }
 

@@ -143,6 +143,17 @@ pub struct GpuScene {
 impl GpuScene {
     /// Uploads every object of `scene`.
     pub fn new(gl: &Gl, scene: &Scene) -> Result<Self> {
+        let start = std::time::Instant::now();
+        let gpu = Self::upload(gl, scene)?;
+        log::debug!(
+            "upload: {} objects in {:.1} ms",
+            gpu.objects.len(),
+            start.elapsed().as_secs_f64() * 1e3
+        );
+        Ok(gpu)
+    }
+
+    fn upload(gl: &Gl, scene: &Scene) -> Result<Self> {
         if scene.objects.len() > crate::scene::MAX_OBJECTS {
             return Err(Error::Invalid {
                 what: "scene",

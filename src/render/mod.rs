@@ -214,7 +214,13 @@ impl Programs {
         let mut map = HashMap::new();
         for info in PASSES {
             for desc in info.programs {
+                let start = std::time::Instant::now();
                 map.insert(desc.name, shaders.program(gl, desc)?);
+                log::trace!(
+                    "program {} compiled and linked in {:.1} ms",
+                    desc.name,
+                    start.elapsed().as_secs_f64() * 1e3
+                );
             }
         }
         crate::gl::check_error(gl, "compiling the shader programs")?;

@@ -407,7 +407,14 @@ pub struct Scene {
 impl Scene {
     /// Loads a scene file; paths in it are relative to its folder.
     pub fn load(path: impl AsRef<Path>) -> Result<Self> {
-        file::load_path(path.as_ref())
+        let start = std::time::Instant::now();
+        let scene = file::load_path(path.as_ref())?;
+        log::debug!(
+            "scene {} loaded (parsed, meshes and maps decoded) in {:.1} ms",
+            path.as_ref().display(),
+            start.elapsed().as_secs_f64() * 1e3
+        );
+        Ok(scene)
     }
 
     /// Parses scene-file text; `base` is the folder its paths are relative to and `name` the
@@ -422,7 +429,13 @@ impl Scene {
 
     /// The built-in default scene (its files are compiled into the library).
     pub fn default_scene() -> Result<Self> {
-        file::load_embedded(DEFAULT_SCENE_FILES)
+        let start = std::time::Instant::now();
+        let scene = file::load_embedded(DEFAULT_SCENE_FILES)?;
+        log::debug!(
+            "default scene loaded (meshes and maps decoded) in {:.1} ms",
+            start.elapsed().as_secs_f64() * 1e3
+        );
+        Ok(scene)
     }
 
     /// All lights at time `t`: the fixed ones, then the rig's.
