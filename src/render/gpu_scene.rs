@@ -266,6 +266,19 @@ fn scalar(gl: &Gl, map: &ScalarMap) -> Result<Texture> {
 /// Uploads an image with mipmaps and trilinear filtering, repeating. `srgb`: the data is
 /// sRGB-encoded colour (albedo).
 fn upload(gl: &Gl, img: &ImageData, srgb: bool) -> Result<Texture> {
+    let start = std::time::Instant::now();
+    let texture = upload_image(gl, img, srgb);
+    log::trace!(
+        "map {} ({}x{}) uploaded in {:.1} ms",
+        img.name.display(),
+        img.width,
+        img.height,
+        start.elapsed().as_secs_f64() * 1e3
+    );
+    texture
+}
+
+fn upload_image(gl: &Gl, img: &ImageData, srgb: bool) -> Result<Texture> {
     let (w, h) = (img.width, img.height);
     let desc = |internal, format, ty| TextureDesc {
         internal_format: internal,
