@@ -235,11 +235,6 @@ impl Program {
         }
     }
 
-    /// Whether the program uses the sampler `name` (the compiler drops unused ones).
-    pub fn uses_texture(&self, name: &str) -> bool {
-        self.samplers.iter().any(|(n, _)| n == name)
-    }
-
     /// Binds `buffer` to the uniform block `name`, if the program uses it.
     pub fn block(&self, name: &str, buffer: &UniformBuffer) {
         if let Some((_, binding)) = self.blocks.iter().find(|(n, _)| n == name) {

@@ -155,8 +155,18 @@ impl Shaders {
         let mut files = Vec::new();
         for f in Self::builtin().files {
             let path = dir.join(f.name);
-            let text =
-                std::fs::read_to_string(&path).map_err(|source| Error::Read { path, source })?;
+            let bytes =
+                crate::input::read_limited(&path, 1 << 20, "a shader").map_err(|source| {
+                    Error::Read {
+                        path: path.clone(),
+                        source,
+                    }
+                })?;
+            let text = String::from_utf8(bytes).map_err(|_| Error::Shader {
+                name: f.name.to_string(),
+                stage: "read",
+                log: format!("{} is not UTF-8 text", path.display()),
+            })?;
             files.push(ShaderSource {
                 name: f.name,
                 text: text.into(),

@@ -141,10 +141,12 @@ impl ImageData {
 
     /// Reads and decodes a file.
     pub fn load(path: &Path, channels: Channels) -> Result<Self> {
-        let bytes = std::fs::read(path).map_err(|source| Error::Read {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let bytes =
+            crate::input::read_limited(path, crate::input::MAX_IMAGE_FILE_BYTES, "an image")
+                .map_err(|source| Error::Read {
+                    path: path.to_path_buf(),
+                    source,
+                })?;
         Self::decode(path, &bytes, channels)
     }
 }
