@@ -346,7 +346,6 @@ fn the_single_pass_mode_gives_the_per_light_luminance() {
 
 #[test]
 fn two_hundred_frames_create_no_gl_objects() {
-    use glow::HasContext;
     let mut s = empty_scene(32);
     s.objects = vec![floor(6.0), block("b", Vec3::ONE, Vec3::new(0.0, 0.5, 0.0))];
     s.lights = vec![
@@ -365,17 +364,7 @@ fn two_hundred_frames_create_no_gl_objects() {
     let mut r = renderer();
     let gpu = r.renderer().upload(&s).unwrap();
     // The next names GL would hand out: a leak makes them grow.
-    let probe = |r: &mut pbr_gl::HeadlessRenderer| unsafe {
-        let gl = r.renderer().gl().clone();
-        let t = gl.create_texture().unwrap();
-        let f = gl.create_framebuffer().unwrap();
-        let b = gl.create_buffer().unwrap();
-        let names = (t.0.get(), f.0.get(), b.0.get());
-        gl.delete_texture(t);
-        gl.delete_framebuffer(f);
-        gl.delete_buffer(b);
-        names
-    };
+    let probe = |r: &mut pbr_gl::HeadlessRenderer| pbr_gl::gl::next_names(r.renderer().gl());
     let view = View::of(&s, 0.0);
     r.renderer().render(&gpu, &view).unwrap();
     // Two probes in a row show what the probe itself moves (Mesa does not hand a deleted name

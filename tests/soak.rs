@@ -9,12 +9,8 @@ use glam::Vec3;
 use pbr_gl::scene::{MeshData, Transform};
 use pbr_gl::{Light, Scene};
 
-/// Resident memory of this process, in KiB (Linux; 0 elsewhere).
 fn rss_kib() -> u64 {
-    std::fs::read_to_string("/proc/self/statm")
-        .ok()
-        .and_then(|s| s.split_whitespace().nth(1)?.parse::<u64>().ok())
-        .map_or(0, |pages| pages * 4)
+    pbr_gl::gl::resident_kib()
 }
 
 /// Scene number `i`: a few objects, lights of every kind, sizes, modes and SSAO varied.

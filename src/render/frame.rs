@@ -300,7 +300,9 @@ impl Renderer {
         let start = std::time::Instant::now();
         self.draw(scene, view)?;
         let s = &view.settings;
-        gl::finish(&self.gl);
+        if log::log_enabled!(log::Level::Debug) {
+            gl::finish(&self.gl); // only to split the frame's time from the read-back's
+        }
         let drawn = start.elapsed();
         let luminance = self.read_luminance(s.width, s.height);
         let read = start.elapsed();

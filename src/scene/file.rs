@@ -568,6 +568,16 @@ struct Ctx<'a> {
 }
 
 impl Ctx<'_> {
+    /// An error about the whole file (no line: the message names no position).
+    fn whole_file(&self, message: String) -> Error {
+        Error::Scene {
+            path: self.name.to_path_buf(),
+            line: 0,
+            column: 0,
+            message,
+        }
+    }
+
     fn err_at(&self, span: std::ops::Range<usize>, message: impl Into<String>) -> Error {
         let (line, column) = line_col(self.text, span.start);
         Error::Scene {
@@ -614,12 +624,7 @@ impl Ctx<'_> {
             let loaded = self
                 .images
                 .values()
-                .map(|i| {
-                    (
-                        i.name.display().to_string(),
-                        super::budget::image_cost(i.width, i.height, true, false),
-                    )
-                })
+                .map(|i| (i.name.display().to_string(), super::budget::map_cost(i)))
                 .collect();
             let name = format!("{} ({w}x{h})", self.src.show(rel.get_ref()).display());
             super::budget::check(loaded, Some((name, cost)))
@@ -702,18 +707,15 @@ pub(crate) fn load_text(text: &str, name: &Path, src: &dyn Source) -> Result<Sce
     scene.camera = camera(&ctx, file.camera.as_ref())?;
     let lights = scene.lights.len() + scene.orbit.map_or(0, |o| o.count as usize);
     if lights > super::MAX_LIGHTS {
-        return Err(ctx.err_at(
-            0..0,
-            format!(
-                "has {lights} lights ({} [[light]] and the rig's {}): at most {} in a frame",
-                scene.lights.len(),
-                scene.orbit.map_or(0, |o| o.count),
-                super::MAX_LIGHTS
-            ),
-        ));
+        return Err(ctx.whole_file(format!(
+            "has {lights} lights ({} [[light]] and the rig's {}): at most {} in a frame",
+            scene.lights.len(),
+            scene.orbit.map_or(0, |o| o.count),
+            super::MAX_LIGHTS
+        )));
     }
     super::budget::check(super::budget::items(&scene), None)
-        .map_err(|m| ctx.err_at(0..0, format!("the scene {m}")))?;
+        .map_err(|m| ctx.whole_file(format!("the scene {m}")))?;
     if needs_framing(file.camera.as_ref()) && !scene.objects.is_empty() {
         frame_scene(
             &mut scene,
