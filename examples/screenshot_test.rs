@@ -19,31 +19,31 @@ fn main() -> anyhow::Result<()> {
     scene.camera.target = Vec3::new(0.0, 0.5, 0.0);
     scene.camera.distance = 5.0;
     scene.objects = vec![
-        Object {
-            name: "floor".into(),
-            mesh: Arc::new(MeshData::plane(4.0, 4.0, 1.0)),
-            material: Material {
+        Object::new(
+            "floor",
+            Arc::new(MeshData::plane(4.0, 4.0, 1.0)),
+            Material {
                 albedo: ColorMap::Constant([0.5, 0.5, 0.5]),
                 roughness: ScalarMap::Constant(0.8),
                 ..Material::default()
             },
-            transform: Transform::default(),
-        },
-        Object {
-            name: "copper".into(),
-            mesh: Arc::new(MeshData::uv_sphere(0.5, 48, 24)),
-            material: Material {
+            Transform::default(),
+        ),
+        Object::new(
+            "copper",
+            Arc::new(MeshData::uv_sphere(0.5, 48, 24)),
+            Material {
                 albedo: ColorMap::Constant([0.955, 0.638, 0.538]),
                 normal: None,
                 metalness: ScalarMap::Constant(1.0),
                 roughness: ScalarMap::Constant(0.3),
                 ..Material::default()
             },
-            transform: Transform {
+            Transform {
                 translate: Vec3::new(0.0, 0.5, 0.0),
                 ..Transform::default()
             },
-        },
+        ),
     ];
     scene.lights.push(Light::point(
         Vec3::new(3.0, 4.0, 2.0),

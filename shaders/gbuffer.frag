@@ -9,6 +9,7 @@ in vec3 v_position;
 in vec3 v_normal;
 in vec4 v_tangent;
 in vec2 v_uv;
+in vec4 v_color; // vertex colour: multiplies albedo (material layer) and coverage
 
 uniform sampler2D u_normal_map; // tangent space, OpenGL convention (+Y = towards growing v)
 
@@ -24,11 +25,17 @@ uniform sampler2D u_metalness;
 uniform sampler2D u_roughness;
 uniform sampler2D u_occlusion;
 
+// Alpha testing (glTF alphaMode MASK): coverage below the cutoff is cut away. Opaque objects
+// bind a coverage of 1 and a cutoff of 0.
+uniform sampler2D u_alpha;
+uniform float u_alpha_cutoff;
+
 layout(location = 0) out vec4 o_layer_a;
 layout(location = 1) out vec4 o_layer_b;
 layout(location = 2) out vec4 o_layer_c;
 
 void main() {
+    if (texture(u_alpha, v_uv).r * v_color.a < u_alpha_cutoff) discard;
     vec3 N = normalize(v_normal);
     // Seen from behind (open or double-sided meshes), shade the side that faces the camera.
     if (!gl_FrontFacing) N = -N;
@@ -41,7 +48,9 @@ void main() {
     o_layer_a = vec4(v_position, n.x);
 #if MATERIAL_LAYER
     o_layer_b = vec4(n.y, n.z, texture(u_roughness, v_uv).r, texture(u_metalness, v_uv).r);
-    o_layer_c = vec4(texture(u_albedo, v_uv).rgb, texture(u_occlusion, v_uv).r);
+    // Vertex colours reach the lighting passes only through this layer: a scene with them
+    // is drawn with it (frame.rs).
+    o_layer_c = vec4(texture(u_albedo, v_uv).rgb * v_color.rgb, texture(u_occlusion, v_uv).r);
 #else
     o_layer_b = vec4(n.y, n.z, v_uv);
 #endif

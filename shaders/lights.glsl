@@ -11,8 +11,11 @@ const float MIN_DISTANCE2 = 1e-4;
 //   kind 0 point:       color / d^2                       (pure inverse square, the paper's)
 //   kind 1 spot:        the same x smoothstep(cos outer, cos inner, cos angle to the axis)
 //   kind 2 directional: color, along -direction           (an irradiance: no falloff)
+// `range` > 0 windows the inverse square to zero at that distance (KHR_lights_punctual's
+// clamp(1 - (d/range)^4, 0, 1)^2); `squared_ramp` fades a spot by t^2 (glTF's) instead of
+// smoothstep, t linear in the cosine between the outer and the inner cone.
 vec3 incident_radiance(int kind, vec3 position, vec3 direction, vec2 spot_cos, vec3 color,
-                       vec3 P, out vec3 L) {
+                       float range, bool squared_ramp, vec3 P, out vec3 L) {
     if (kind == 2) {
         L = -direction;
         return color;
@@ -21,7 +24,20 @@ vec3 incident_radiance(int kind, vec3 position, vec3 direction, vec2 spot_cos, v
     float distance2 = dot(to_light, to_light);
     L = distance2 > 0.0 ? to_light * inversesqrt(distance2) : vec3(0.0);
     vec3 radiance = color / max(distance2, MIN_DISTANCE2);
-    if (kind == 1) radiance *= smoothstep(spot_cos.x, spot_cos.y, dot(-L, direction));
+    if (range > 0.0) {
+        float r = distance2 / (range * range);
+        float window = clamp(1.0 - r * r, 0.0, 1.0);
+        radiance *= window * window;
+    }
+    if (kind == 1) {
+        float cos_angle = dot(-L, direction);
+        if (squared_ramp) {
+            float t = clamp((cos_angle - spot_cos.x) / (spot_cos.y - spot_cos.x), 0.0, 1.0);
+            radiance *= t * t;
+        } else {
+            radiance *= smoothstep(spot_cos.x, spot_cos.y, cos_angle);
+        }
+    }
     return radiance;
 }
 
@@ -31,8 +47,9 @@ struct Light {
     vec4 direction_cos;  // xyz unit direction (spot axis / direction of travel); w cos(outer)
     vec4 color_cos;      // xyz color * intensity; w cos(inner)
     vec4 shadow;         // x mode (0 none, 1 a layer of the map array, 2 the cube map);
-                         // y layer; z filter radius in texture units; w unused
-    vec4 cube;           // x far (stored depth = distance / far); y bias in stored units
+                         // y layer; z filter radius in texture units; w range (0: none)
+    vec4 cube;           // x far (stored depth = distance / far); y bias in stored units;
+                         // z 1 for glTF's squared spot ramp, 0 for smoothstep
     mat4 shadow_vp;      // world → the light's shadow clip space (mode 1)
 };
 
@@ -45,5 +62,6 @@ layout(std140) uniform Lights {
 
 vec3 light_radiance(Light l, vec3 P, out vec3 L) {
     return incident_radiance(int(l.position_kind.w), l.position_kind.xyz, l.direction_cos.xyz,
-                             vec2(l.direction_cos.w, l.color_cos.w), l.color_cos.xyz, P, L);
+                             vec2(l.direction_cos.w, l.color_cos.w), l.color_cos.xyz,
+                             l.shadow.w, l.cube.z > 0.5, P, L);
 }

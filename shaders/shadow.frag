@@ -1,5 +1,14 @@
 #version 330 core
 // shadow.frag — nothing to compute: the depth test writes the depth of the back faces
 // (front faces are culled, which keeps lit surfaces clear of shadow acne; paper, §5).
+// Alpha-tested (glTF MASK) texels are cut away here as in the G-buffer pass, so their holes
+// let light through.
 
-void main() {}
+in vec2 v_uv;
+
+uniform sampler2D u_alpha;
+uniform float u_alpha_cutoff;
+
+void main() {
+    if (texture(u_alpha, v_uv).r < u_alpha_cutoff) discard;
+}

@@ -140,6 +140,10 @@ pub fn shade(s: &Surface, eye: DVec3, light: &crate::scene::Light) -> DVec3 {
         kind => {
             let (l, d2) = towards(s.p, light.position.as_dvec3());
             let mut radiance = color / d2;
+            if let Some(range) = light.range {
+                let r = d2 / (range as f64 * range as f64);
+                radiance *= (1.0 - r * r).clamp(0.0, 1.0).powi(2);
+            }
             if let LightKind::Spot {
                 direction,
                 inner_deg,
@@ -147,11 +151,16 @@ pub fn shade(s: &Surface, eye: DVec3, light: &crate::scene::Light) -> DVec3 {
             } = kind
             {
                 let cos = (-l).dot(direction.as_dvec3().normalize());
-                radiance *= smoothstep(
+                let (outer, inner) = (
                     (outer_deg as f64).to_radians().cos(),
                     (inner_deg as f64).to_radians().cos(),
-                    cos,
                 );
+                radiance *= match light.spot_ramp {
+                    crate::scene::SpotRamp::Smoothstep => smoothstep(outer, inner, cos),
+                    crate::scene::SpotRamp::Squared => {
+                        ((cos - outer) / (inner - outer)).clamp(0.0, 1.0).powi(2)
+                    }
+                };
             }
             (l, radiance)
         }

@@ -46,6 +46,18 @@ pub enum Error {
         message: String,
     },
 
+    /// A glTF file could not be used. `pointer` is the JSON pointer of the culprit
+    /// (`/meshes/0/primitives/1/attributes/POSITION`), empty for the whole file.
+    #[error("{}", gltf_at(path, pointer, message))]
+    Gltf {
+        /// The .gltf or .glb file.
+        path: PathBuf,
+        /// The JSON pointer of what is wrong, or empty.
+        pointer: String,
+        /// What is wrong and how to fix it.
+        message: String,
+    },
+
     /// No usable EGL / OpenGL 3.3 core context could be made.
     #[error("no usable OpenGL 3.3 core context through EGL: {0}. On Debian/Ubuntu install Mesa's EGL and drivers: `apt-get install libegl1 libegl-mesa0 libgl1-mesa-dri`.")]
     Platform(String),
@@ -102,6 +114,14 @@ fn at_position(path: &std::path::Path, line: usize, column: usize, message: &str
     }
 }
 
+fn gltf_at(path: &std::path::Path, pointer: &str, message: &str) -> String {
+    if pointer.is_empty() {
+        format!("{}: {message}", path.display())
+    } else {
+        format!("{}: {pointer}: {message}", path.display())
+    }
+}
+
 /// The library's result type.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
@@ -116,6 +136,18 @@ impl Error {
     pub(crate) fn image(path: impl Into<PathBuf>, message: impl Into<String>) -> Self {
         Error::Image {
             path: path.into(),
+            message: message.into(),
+        }
+    }
+
+    pub(crate) fn gltf(
+        path: impl Into<PathBuf>,
+        pointer: impl Into<String>,
+        message: impl Into<String>,
+    ) -> Self {
+        Error::Gltf {
+            path: path.into(),
+            pointer: pointer.into(),
             message: message.into(),
         }
     }

@@ -40,8 +40,12 @@ enum Command {
 /// The scene and what may be changed of it from the command line.
 #[derive(clap::Args)]
 struct SceneArgs {
-    /// Scene file (TOML, see docs/scene-format.md). Without one: the built-in default scene.
+    /// Scene file (TOML, see docs/scene-format.md) or glTF file (.gltf, .glb; docs/gltf.md).
+    /// Without one: the built-in default scene.
     scene: Option<PathBuf>,
+    /// Which camera of a glTF file to look through, from 0 (default: its first).
+    #[arg(long, value_name = "N")]
+    camera: Option<usize>,
     /// Time in seconds: where the orbiting lights are (render: default 0; view: freezes time).
     #[arg(long, allow_negative_numbers = true)]
     time: Option<f32>,
@@ -51,9 +55,11 @@ struct SceneArgs {
 
 impl SceneArgs {
     fn load(&self) -> Result<Scene> {
-        let mut scene = match &self.scene {
-            Some(path) => Scene::load(path)?,
-            None => Scene::default_scene().context("loading the built-in default scene")?,
+        let mut scene = match (&self.scene, self.camera) {
+            (Some(path), None) => Scene::load(path)?,
+            (Some(path), n) if pbr_gl::scene::is_gltf(path) => Scene::from_gltf(path, n)?,
+            (_, Some(_)) => bail!("--camera picks a camera of a glTF file (.gltf, .glb)"),
+            (None, None) => Scene::default_scene().context("loading the built-in default scene")?,
         };
         self.overrides.apply(&mut scene)?;
         if let Some(t) = self.time {

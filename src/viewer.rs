@@ -605,6 +605,7 @@ impl ApplicationHandler for App {
                 if let Some((x0, y0)) = self.drag {
                     let (dx, dy) = (position.x - x0, position.y - y0);
                     self.camera.theta_deg += 0.2 * dx as f32;
+                    self.camera.up = None; // orbiting is about +Y, whatever a glTF camera had
                     self.camera.phi_deg =
                         (self.camera.phi_deg + 0.2 * dy as f32).clamp(-89.0, 89.0);
                     self.drag = Some(self.cursor);

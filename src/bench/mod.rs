@@ -151,6 +151,7 @@ pub fn tiles_scene(n: u32, coverage: f32, split: bool) -> Scene {
                         translate: c,
                         ..Transform::default()
                     },
+                    placement: glam::Mat4::IDENTITY,
                 });
             } else {
                 let base = positions.len() as u32;
@@ -169,6 +170,7 @@ pub fn tiles_scene(n: u32, coverage: f32, split: bool) -> Scene {
             mesh: Arc::new(mesh),
             material,
             transform: Transform::default(),
+            placement: glam::Mat4::IDENTITY,
         });
     }
     scene.objects = objects;

@@ -14,6 +14,8 @@ pub struct Vertices<'a> {
     pub uvs: &'a [[f32; 2]],
     /// Tangents with handedness in w.
     pub tangents: &'a [[f32; 4]],
+    /// Linear RGBA vertex colours, one per vertex, or empty (white).
+    pub colors: &'a [[f32; 4]],
     /// Triangle indices.
     pub indices: &'a [u32],
 }
@@ -26,14 +28,16 @@ pub struct GpuMesh {
     vbo: glow::Buffer,
     ebo: glow::Buffer,
     index_count: i32,
+    colors: bool,
 }
 
-/// Floats per vertex: position 3, normal 3, uv 2, tangent 4 (xyz + handedness).
+/// Floats per vertex: position 3, normal 3, uv 2, tangent 4 (xyz + handedness); a mesh with
+/// vertex colours has 4 more.
 const FLOATS_PER_VERTEX: usize = 12;
 
 impl GpuMesh {
     /// Uploads a mesh (`name` for messages). Attribute locations: 0 position, 1 normal, 2 uv,
-    /// 3 tangent.
+    /// 3 tangent, 4 colour (white when the mesh has none).
     pub fn new(gl: &Gl, name: &std::path::Path, mesh: Vertices) -> Result<Self> {
         let n = mesh
             .positions
@@ -41,14 +45,19 @@ impl GpuMesh {
             .min(mesh.normals.len())
             .min(mesh.uvs.len())
             .min(mesh.tangents.len());
+        let colors = mesh.colors.len() >= n && n > 0;
+        let floats = FLOATS_PER_VERTEX + 4 * colors as usize;
         let mut data: Vec<f32> = Vec::new();
-        data.try_reserve_exact(n * FLOATS_PER_VERTEX)
+        data.try_reserve_exact(n * floats)
             .map_err(|_| Error::mesh(name, "too large to upload: out of memory"))?;
         for i in 0..n {
             data.extend_from_slice(&mesh.positions[i]);
             data.extend_from_slice(&mesh.normals[i]);
             data.extend_from_slice(&mesh.uvs[i]);
             data.extend_from_slice(&mesh.tangents[i]);
+            if colors {
+                data.extend_from_slice(&mesh.colors[i]);
+            }
         }
         // SAFETY: buffer creation and upload of slices that outlive the calls; the attribute
         // layout matches `data`.
@@ -62,6 +71,7 @@ impl GpuMesh {
                 vbo,
                 ebo,
                 index_count: mesh.indices.len() as i32,
+                colors,
             };
             gl.bind_vertex_array(Some(vao));
             gl.bind_buffer(glow::ARRAY_BUFFER, Some(vbo));
@@ -76,9 +86,14 @@ impl GpuMesh {
                 bytemuck::cast_slice(mesh.indices),
                 glow::STATIC_DRAW,
             );
-            let stride = (FLOATS_PER_VERTEX * 4) as i32;
+            let stride = (floats * 4) as i32;
             let mut offset = 0;
-            for (loc, size) in [(0u32, 3i32), (1, 3), (2, 2), (3, 4)] {
+            let attributes: &[(u32, i32)] = if colors {
+                &[(0, 3), (1, 3), (2, 2), (3, 4), (4, 4)]
+            } else {
+                &[(0, 3), (1, 3), (2, 2), (3, 4)]
+            };
+            for &(loc, size) in attributes {
                 gl.enable_vertex_attrib_array(loc);
                 gl.vertex_attrib_pointer_f32(loc, size, glow::FLOAT, false, stride, offset);
                 offset += size * 4;
@@ -89,11 +104,20 @@ impl GpuMesh {
         }
     }
 
+    /// Whether the mesh carries vertex colours.
+    pub fn has_colors(&self) -> bool {
+        self.colors
+    }
+
     /// Draws all triangles with the bound program and state.
     pub fn draw(&self) {
         // SAFETY: drawing from buffers we own with the layout set up in `new`.
         unsafe {
             self.gl.bind_vertex_array(Some(self.vao));
+            if !self.colors {
+                // A disabled array reads the current generic value: white, no tint.
+                self.gl.vertex_attrib_4_f32(4, 1.0, 1.0, 1.0, 1.0);
+            }
             self.gl
                 .draw_elements(glow::TRIANGLES, self.index_count, glow::UNSIGNED_INT, 0);
             self.gl.bind_vertex_array(None);

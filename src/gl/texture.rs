@@ -104,6 +104,24 @@ impl Texture {
         }
     }
 
+    /// Sets the filters and per-axis wrap modes (a glTF sampler's): `min` may be a mipmap
+    /// filter only when the texture was made with mipmaps.
+    pub fn set_sampling(&self, min: u32, mag: u32, wrap_s: u32, wrap_t: u32) {
+        // SAFETY: parameters of a texture this object owns, on the current context.
+        unsafe {
+            self.gl.bind_texture(self.target, Some(self.raw));
+            self.gl
+                .tex_parameter_i32(self.target, glow::TEXTURE_MIN_FILTER, min as i32);
+            self.gl
+                .tex_parameter_i32(self.target, glow::TEXTURE_MAG_FILTER, mag as i32);
+            self.gl
+                .tex_parameter_i32(self.target, glow::TEXTURE_WRAP_S, wrap_s as i32);
+            self.gl
+                .tex_parameter_i32(self.target, glow::TEXTURE_WRAP_T, wrap_t as i32);
+            self.gl.bind_texture(self.target, None);
+        }
+    }
+
     /// An unallocated DEPTH_COMPONENT32F texture object of side `size` for `target`.
     fn depth_shell(gl: &Gl, size: u32, target: u32) -> Result<Self> {
         // SAFETY: object creation only.

@@ -245,7 +245,15 @@ impl Renderer {
         }
         let mut clock = Clock::new(&self.gl, times);
         let p = &mut self.passes;
-        p.gbuffer.resize(s.width, s.height, s.gbuffer)?;
+        // Past 255 objects the stencil cannot tell them apart, and vertex colours reach the
+        // lighting only through the G-buffer: the material layer serves both (it needs no
+        // per-object lighting draws).
+        let layout = if scene.needs_material_layer() {
+            GBufferLayout::MaterialLayer
+        } else {
+            s.gbuffer
+        };
+        p.gbuffer.resize(s.width, s.height, layout)?;
         p.lighting.resize(&p.gbuffer.targets)?;
         clock.lap("setup");
 
@@ -281,6 +289,14 @@ impl Renderer {
             view,
             &mut clock,
         )?;
+        // 4. Emitted light, on top.
+        p.emissive.draw(
+            &self.programs,
+            scene,
+            p.lighting.framebuffer(),
+            &view_projection,
+        );
+        clock.lap(<super::emissive::EmissivePass as Pass>::INFO.name);
         gl::check_error(&self.gl, "drawing the frame")
     }
 
@@ -306,7 +322,7 @@ impl Renderer {
         let drawn = start.elapsed();
         let luminance = self.read_luminance(s.width, s.height);
         let read = start.elapsed();
-        // 4. Tone map.
+        // 5. Tone map.
         let fb = self.tonemap(s)?;
         let image = read_rgba8(fb, s.width, s.height);
         gl::check_error(&self.gl, "reading the frame back")?;

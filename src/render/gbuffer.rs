@@ -185,7 +185,8 @@ impl GBufferPass {
         Ok(())
     }
 
-    /// Draws every object. Depth test LEQUAL, no culling (double-sided meshes must show).
+    /// Draws every object. Depth test LEQUAL; back faces are culled only for single-sided
+    /// (glTF) materials, since OBJ meshes are often open and must show from behind.
     pub fn draw(&self, programs: &Programs, scene: &GpuScene, view_projection: &Mat4) {
         let mut clears = vec![
             Clear::Color(0, [0.0; 4]),
@@ -206,8 +207,11 @@ impl GBufferPass {
             DrawState {
                 depth_test: DepthTest::LessEqual,
                 depth_write: true,
-                stencil: StencilTest::Write(i as u8 + 1),
+                // Past 255 objects only the material layer is drawn (frame.rs), which needs
+                // "covered" alone: the tags then repeat, never 0.
+                stencil: StencilTest::Write((i % 255) as u8 + 1),
                 front_face: object.front_face,
+                cull: object.cull(),
                 ..Default::default()
             }
             .apply(&self.gl);
@@ -215,6 +219,7 @@ impl GBufferPass {
             program.set_mat3("u_normal_matrix", &object.normal_matrix);
             program.texture("u_normal_map", &object.normal);
             object.bind_maps(program);
+            object.bind_alpha(program);
             object.mesh.draw();
         }
     }

@@ -22,6 +22,14 @@ pub struct GpuObject {
     pub roughness: Texture,
     /// Ambient occlusion, first channel (1 without a map).
     pub occlusion: Texture,
+    /// Emitted radiance, linear (`None`: the object emits nothing).
+    pub emissive: Option<Texture>,
+    /// Coverage, first channel (1 without a mask); texels below `alpha_cutoff` are cut away.
+    pub alpha: Texture,
+    /// 0 for opaque objects (nothing is below it).
+    pub alpha_cutoff: f32,
+    /// Both faces are drawn; `false`: back faces are culled in the G-buffer pass.
+    pub double_sided: bool,
     /// Model matrix.
     pub model: Mat4,
     /// Inverse transpose of the model matrix's upper 3x3, for normals.
@@ -40,6 +48,21 @@ impl GpuObject {
         program.texture("u_metalness", &self.metalness);
         program.texture("u_roughness", &self.roughness);
         program.texture("u_occlusion", &self.occlusion);
+    }
+
+    /// Binds the coverage map and cutoff by the names the geometry passes test them by.
+    pub fn bind_alpha(&self, program: &crate::gl::Program) {
+        program.texture("u_alpha", &self.alpha);
+        program.set_f32("u_alpha_cutoff", self.alpha_cutoff);
+    }
+
+    /// The culling the G-buffer pass draws the object with.
+    pub fn cull(&self) -> crate::gl::Cull {
+        if self.double_sided {
+            crate::gl::Cull::None
+        } else {
+            crate::gl::Cull::Back
+        }
     }
 
     /// The pixel rectangle `[x, y, width, height]` (GL's bottom-left origin) that holds the
@@ -141,6 +164,13 @@ pub struct GpuScene {
 }
 
 impl GpuScene {
+    /// Whether the scene can only be drawn with the material-layer G-buffer: more objects than
+    /// the stencil tells apart, or vertex colours (the paper's layout has no room for them).
+    pub fn needs_material_layer(&self) -> bool {
+        self.objects.len() > crate::scene::MAX_OBJECTS
+            || self.objects.iter().any(|o| o.mesh.has_colors())
+    }
+
     /// Uploads every object of `scene`.
     pub fn new(gl: &Gl, scene: &Scene) -> Result<Self> {
         let start = std::time::Instant::now();
@@ -154,16 +184,6 @@ impl GpuScene {
     }
 
     fn upload(gl: &Gl, scene: &Scene) -> Result<Self> {
-        if scene.objects.len() > crate::scene::MAX_OBJECTS {
-            return Err(Error::Invalid {
-                what: "scene",
-                message: format!(
-                    "{} objects; at most {} fit in the 8-bit stencil",
-                    scene.objects.len(),
-                    crate::scene::MAX_OBJECTS
-                ),
-            });
-        }
         let mut meshes: HashMap<*const crate::scene::MeshData, Rc<GpuMesh>> = HashMap::new();
         let mut objects = Vec::with_capacity(scene.objects.len());
         for o in &scene.objects {
@@ -176,7 +196,7 @@ impl GpuScene {
                     m
                 }
             };
-            let model = o.transform.matrix();
+            let model = o.model_matrix();
             let (mlo, mhi) = o.mesh.bounds();
             let mut bounds = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
             for i in 0..8 {
@@ -213,21 +233,29 @@ impl GpuScene {
                 });
             }
             let m = &o.material;
+            let f = &m.factors;
+            let s = f.occlusion_strength;
             objects.push(GpuObject {
                 mesh,
-                albedo: match &m.albedo {
-                    ColorMap::Constant(c) => {
-                        constant(gl, glow::RGBA32F, glow::RGBA, &[c[0], c[1], c[2], 1.0])?
-                    }
-                    ColorMap::Image(img) => upload(gl, img, true)?,
-                },
+                albedo: color(gl, &m.albedo, f.albedo)?,
                 normal: match &m.normal {
                     None => constant(gl, glow::RGBA32F, glow::RGBA, &[0.5, 0.5, 1.0, 1.0])?,
-                    Some(img) => upload(gl, img, false)?,
+                    Some(img) => upload(gl, img, Map::Normal(f.normal_scale))?,
                 },
-                metalness: scalar(gl, &m.metalness)?,
-                roughness: scalar(gl, &m.roughness)?,
-                occlusion: scalar(gl, &m.occlusion)?,
+                metalness: scalar(gl, &m.metalness, f.metalness, 0.0)?,
+                roughness: scalar(gl, &m.roughness, f.roughness, 0.0)?,
+                occlusion: scalar(gl, &m.occlusion, s, 1.0 - s)?,
+                emissive: if m.emits() {
+                    Some(color(gl, &m.emissive, f.emissive)?)
+                } else {
+                    None
+                },
+                alpha: match &m.alpha {
+                    Some(a) => scalar(gl, &a.coverage, 1.0, 0.0)?,
+                    None => constant(gl, glow::R32F, glow::RED, &[1.0])?,
+                },
+                alpha_cutoff: m.alpha.as_ref().map_or(0.0, |a| a.cutoff),
+                double_sided: m.double_sided,
                 model,
                 normal_matrix: Mat3::from_mat4(model).inverse().transpose(),
                 bounds,
@@ -256,18 +284,49 @@ fn constant(gl: &Gl, internal: u32, format: u32, value: &[f32]) -> Result<Textur
     Texture::new(gl, desc, Some(bytemuck::cast_slice(value)))
 }
 
-fn scalar(gl: &Gl, map: &ScalarMap) -> Result<Texture> {
+/// A scalar map, each value `v` uploaded as `a · v + b` (glTF's factors and strengths).
+fn scalar(gl: &Gl, map: &ScalarMap, a: f32, b: f32) -> Result<Texture> {
     match map {
-        ScalarMap::Constant(v) => constant(gl, glow::R32F, glow::RED, &[*v]),
-        ScalarMap::Image(img) => upload(gl, img, false),
+        ScalarMap::Constant(v) => constant(gl, glow::R32F, glow::RED, &[a * v + b]),
+        ScalarMap::Image(img) => upload(gl, img, Map::Scalar(a, b)),
     }
 }
 
-/// Uploads an image with mipmaps and trilinear filtering, repeating. `srgb`: the data is
-/// sRGB-encoded colour (albedo).
-fn upload(gl: &Gl, img: &ImageData, srgb: bool) -> Result<Texture> {
+/// A colour map (sRGB-encoded when an image) times a linear `factor`.
+fn color(gl: &Gl, map: &ColorMap, factor: [f32; 3]) -> Result<Texture> {
+    match map {
+        ColorMap::Constant(c) => {
+            let c: [f32; 3] = std::array::from_fn(|k| c[k] * factor[k]);
+            constant(gl, glow::RGBA32F, glow::RGBA, &[c[0], c[1], c[2], 1.0])
+        }
+        ColorMap::Image(img) => upload(gl, img, Map::Srgb(factor)),
+    }
+}
+
+/// What an image holds, and how its values are changed on the way up.
+#[derive(Clone, Copy, PartialEq)]
+enum Map {
+    /// sRGB-encoded colour, decoded to linear and multiplied per channel.
+    Srgb([f32; 3]),
+    /// A tangent-space normal map; x and y scaled by this, renormalised.
+    Normal(f32),
+    /// One channel, uploaded as `a · v + b`.
+    Scalar(f32, f32),
+}
+
+/// Uploads an image with mipmaps, sampled as its [`crate::scene::Sampling`] says (trilinear and
+/// repeating unless a glTF sampler says otherwise).
+fn upload(gl: &Gl, img: &ImageData, map: Map) -> Result<Texture> {
     let start = std::time::Instant::now();
-    let texture = upload_image(gl, img, srgb);
+    let texture = match map {
+        Map::Srgb(f) if f != [1.0; 3] => upload_scaled_srgb(gl, img, f),
+        Map::Srgb(_) => upload_image(gl, img, true),
+        Map::Normal(scale) if scale != 1.0 => upload_scaled_normal(gl, img, scale),
+        Map::Scalar(a, b) if (a, b) != (1.0, 0.0) => upload_affine(gl, img, a, b),
+        _ => upload_image(gl, img, false),
+    }
+    .map_err(|e| Error::image(&img.name, format!("cannot be uploaded: {e}")))?;
+    apply_sampling(&texture, &img.sampling);
     log::trace!(
         "map {} ({}x{}) uploaded in {:.1} ms",
         img.name.display(),
@@ -275,7 +334,98 @@ fn upload(gl: &Gl, img: &ImageData, srgb: bool) -> Result<Texture> {
         img.height,
         start.elapsed().as_secs_f64() * 1e3
     );
-    texture
+    Ok(texture)
+}
+
+fn apply_sampling(texture: &Texture, s: &crate::scene::Sampling) {
+    use crate::scene::Wrap;
+    let wrap = |w: Wrap| match w {
+        Wrap::Repeat => glow::REPEAT,
+        Wrap::ClampToEdge => glow::CLAMP_TO_EDGE,
+        Wrap::MirroredRepeat => glow::MIRRORED_REPEAT,
+    };
+    let min = match (s.min_linear, s.min_mipmaps) {
+        (false, None) => glow::NEAREST,
+        (true, None) => glow::LINEAR,
+        (false, Some(false)) => glow::NEAREST_MIPMAP_NEAREST,
+        (true, Some(false)) => glow::LINEAR_MIPMAP_NEAREST,
+        (false, Some(true)) => glow::NEAREST_MIPMAP_LINEAR,
+        (true, Some(true)) => glow::LINEAR_MIPMAP_LINEAR,
+    };
+    let mag = if s.mag_linear {
+        glow::LINEAR
+    } else {
+        glow::NEAREST
+    };
+    texture.set_sampling(min, mag, wrap(s.wrap_u), wrap(s.wrap_v));
+}
+
+/// The image's values as floats in 0..1 (rows top-down), with its channel count.
+fn unit_floats(img: &ImageData) -> (Vec<f32>, usize) {
+    match &img.pixels {
+        Pixels::R8(p) => (p.iter().map(|&v| v as f32 / 255.0).collect(), 1),
+        Pixels::R16(p) => (p.iter().map(|&v| v as f32 / 65535.0).collect(), 1),
+        Pixels::Rgb8(p) => (p.iter().map(|&v| v as f32 / 255.0).collect(), 3),
+        Pixels::Rgb16(p) => (p.iter().map(|&v| v as f32 / 65535.0).collect(), 3),
+    }
+}
+
+/// Uploads float values (rows top-down, `n` channels) as a half-float mipmapped texture.
+fn upload_floats(gl: &Gl, img: &ImageData, values: &[f32], n: usize) -> Result<Texture> {
+    let (internal, format) = if n == 1 {
+        (glow::R16F, glow::RED)
+    } else {
+        (glow::RGB16F, glow::RGB)
+    };
+    let flipped = crate::gl::flip_rows(values, img.width as usize * n);
+    Texture::new(
+        gl,
+        TextureDesc {
+            internal_format: internal,
+            width: img.width,
+            height: img.height,
+            format,
+            ty: glow::FLOAT,
+            mipmaps: true,
+            filter: glow::LINEAR,
+            wrap: glow::REPEAT,
+        },
+        Some(bytemuck::cast_slice(&flipped)),
+    )
+}
+
+fn upload_scaled_srgb(gl: &Gl, img: &ImageData, f: [f32; 3]) -> Result<Texture> {
+    let (v, n) = unit_floats(img);
+    let lin: Vec<f32> = v
+        .iter()
+        .enumerate()
+        .map(|(i, &x)| crate::color::srgb_to_linear(x as f64) as f32 * f[i % n.max(1) % 3])
+        .collect();
+    upload_floats(gl, img, &lin, n)
+}
+
+fn upload_scaled_normal(gl: &Gl, img: &ImageData, scale: f32) -> Result<Texture> {
+    let (v, n) = unit_floats(img);
+    if n != 3 {
+        return upload_image(gl, img, false);
+    }
+    let mut out = Vec::with_capacity(v.len());
+    for c in v.chunks_exact(3) {
+        let m = Vec3::new(
+            (c[0] * 2.0 - 1.0) * scale,
+            (c[1] * 2.0 - 1.0) * scale,
+            c[2] * 2.0 - 1.0,
+        );
+        let m = m.try_normalize().unwrap_or(Vec3::Z);
+        out.extend((m * 0.5 + 0.5).to_array());
+    }
+    upload_floats(gl, img, &out, 3)
+}
+
+fn upload_affine(gl: &Gl, img: &ImageData, a: f32, b: f32) -> Result<Texture> {
+    let (v, n) = unit_floats(img);
+    let out: Vec<f32> = v.iter().map(|&x| a * x + b).collect();
+    upload_floats(gl, img, &out, n)
 }
 
 fn upload_image(gl: &Gl, img: &ImageData, srgb: bool) -> Result<Texture> {
@@ -343,5 +493,5 @@ fn upload_image(gl: &Gl, img: &ImageData, srgb: bool) -> Result<Texture> {
             Some(bytemuck::cast_slice(&crate::gl::flip_rows(p, w))),
         ),
     };
-    tex.map_err(|e| Error::image(&img.name, format!("cannot be uploaded: {e}")))
+    tex
 }

@@ -100,8 +100,13 @@ pub fn pack_light(
         position_kind: light.position.extend(kind).to_array(),
         direction_cos: direction.extend(cos_outer).to_array(),
         color_cos: (light.color * light.intensity).extend(cos_inner).to_array(),
-        shadow: [mode, layer, radius, 0.0],
-        cube: [far, bias, 0.0, 0.0],
+        shadow: [mode, layer, radius, light.range.unwrap_or(0.0)],
+        cube: [
+            far,
+            bias,
+            (light.spot_ramp == crate::scene::SpotRamp::Squared) as u32 as f32,
+            0.0,
+        ],
         shadow_vp: vp.to_cols_array(),
     }
 }

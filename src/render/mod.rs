@@ -9,7 +9,8 @@
 //! 4. per light: [`shadow`] pass into the one shadow map, then [`lighting`]: a fullscreen
 //!    Cook-Torrance pass per object (stencil-tested), added ONE/ONE into the RGBA32F luminance
 //!    buffer.
-//! 5. [`tonemap`] — luminance → 8-bit, exponential tone mapping and gamma.
+//! 5. [`emissive`] — emitting (glTF) objects drawn again, their emitted light added.
+//! 6. [`tonemap`] — luminance → 8-bit, exponential tone mapping and gamma.
 //!
 //! [`inspect`] draws the teaching views. Adding a pass: `docs/adding-a-pass.md`.
 
@@ -121,6 +122,7 @@ passes! {
         ambient::AmbientPass,
         shadow::ShadowPass,
         lighting::LightingPass,
+        emissive::EmissivePass,
         tonemap::TonemapPass,
     ],
     views: inspect::InspectPass,

@@ -298,6 +298,7 @@ impl ShadowPass {
             }
             .apply(&self.gl);
             program.set_mat4("u_model", &object.model);
+            object.bind_alpha(program);
             object.mesh.draw();
             drawn += 1;
         }

@@ -49,6 +49,11 @@ pub fn items(scene: &Scene) -> Vec<(String, u64)> {
             scalar(&m.metalness),
             scalar(&m.roughness),
             scalar(&m.occlusion),
+            match &m.emissive {
+                ColorMap::Image(i) => Some(i),
+                ColorMap::Constant(_) => None,
+            },
+            m.alpha.as_ref().and_then(|a| scalar(&a.coverage)),
         ];
         for img in maps.into_iter().flatten() {
             if seen.insert(img.name.clone()) {

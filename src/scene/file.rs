@@ -3,8 +3,8 @@
 
 use super::{
     hex_color, Camera, Channels, ColorMap, Gamma, ImageData, Light, LightKind, Material, MeshData,
-    Object, OrbitRig, RenderSettings, ScalarMap, Scene, ShadowFilter, SsaoSettings, Transform,
-    MAX_OBJECTS, MAX_SIZE,
+    Object, OrbitRig, RenderSettings, ScalarMap, Scene, ShadowFilter, SpotRamp, SsaoSettings,
+    Transform, MAX_OBJECTS, MAX_SIZE,
 };
 use crate::error::{Error, Result};
 use glam::Vec3;
@@ -187,7 +187,9 @@ struct BiasFile {
 #[serde(deny_unknown_fields)]
 struct ObjectFile {
     name: Option<String>,
-    mesh: Spanned<String>,
+    mesh: Option<Spanned<String>>,
+    gltf: Option<Spanned<String>>,
+    node: Option<Spanned<String>>,
     albedo: Option<Spanned<MapValue>>,
     normal: Option<Spanned<String>>,
     metalness: Option<Spanned<MapValue>>,
@@ -210,6 +212,8 @@ struct LightFile {
     intensity: Option<NonNegative>,
     shadow: Option<bool>,
     shadow_map_size: Option<Size>,
+    range: Option<Spanned<Positive>>,
+    falloff: Option<Spanned<String>>,
 }
 
 #[derive(Deserialize)]
@@ -812,14 +816,76 @@ impl Ctx<'_> {
             });
         }
         for (i, o) in objects.iter().enumerate() {
-            let object = self.object(i, o)?;
-            scene.objects.push(object);
+            match (&o.mesh, &o.gltf) {
+                (Some(mesh), None) => {
+                    let object = self.object(i, o, mesh)?;
+                    scene.objects.push(object);
+                }
+                (None, Some(gltf)) => self.gltf_object(o, gltf, scene)?,
+                (Some(mesh), Some(_)) => {
+                    return Err(self.err_at(
+                        mesh.span(),
+                        "give `mesh` (an OBJ file) or `gltf` (a glTF file), not both",
+                    ))
+                }
+                (None, None) => {
+                    return Err(self.whole_file(format!(
+                        "[[object]] number {} has neither `mesh` (an OBJ file) nor `gltf` (a glTF file): give one",
+                        i + 1
+                    )))
+                }
+            }
+        }
+        if scene.objects.len() > super::MAX_SCENE_OBJECTS {
+            return Err(self.whole_file(format!(
+                "makes {} objects; at most {} fit in a scene",
+                scene.objects.len(),
+                super::MAX_SCENE_OBJECTS
+            )));
         }
         Ok(())
     }
 
-    fn object(&mut self, i: usize, o: &ObjectFile) -> Result<Object> {
-        let mut material = Material::default();
+    /// A `gltf = "file"` object: the file's scene (or its node `node`), placed by the table's
+    /// transform, its materials overridden by the table's map keys.
+    fn gltf_object(
+        &mut self,
+        o: &ObjectFile,
+        rel: &Spanned<String>,
+        scene: &mut Scene,
+    ) -> Result<()> {
+        let node = o.node.as_ref().map(|n| n.get_ref().as_str());
+        let g = super::gltf::load_from(self.src, rel.get_ref(), node)?;
+        let mut overrides = Material::default();
+        self.material(o, &mut overrides)?;
+        let first = scene.objects.len();
+        scene.add_gltf_scene(g, transform_of(o));
+        for object in &mut scene.objects[first..] {
+            let m = &mut object.material;
+            if o.albedo.is_some() {
+                (m.albedo, m.factors.albedo) = (overrides.albedo.clone(), [1.0; 3]);
+            }
+            if o.normal.is_some() {
+                (m.normal, m.factors.normal_scale) = (overrides.normal.clone(), 1.0);
+            }
+            if o.metalness.is_some() {
+                (m.metalness, m.factors.metalness) = (overrides.metalness.clone(), 1.0);
+            }
+            if o.roughness.is_some() {
+                (m.roughness, m.factors.roughness) = (overrides.roughness.clone(), 1.0);
+            }
+            if o.occlusion.is_some() {
+                (m.occlusion, m.factors.occlusion_strength) = (overrides.occlusion.clone(), 1.0);
+            }
+            if let Some(name) = &o.name {
+                object.name = format!("{name}: {}", object.name);
+            }
+        }
+        Ok(())
+    }
+
+    /// The table's map keys, onto `material`.
+    fn material(&mut self, o: &ObjectFile, material: &mut Material) -> Result<()> {
         if let Some(a) = &o.albedo {
             material.albedo = match a.get_ref() {
                 MapValue::Rgb(c) if c.iter().all(|v| v.is_finite() && *v >= 0.0) => {
@@ -853,32 +919,41 @@ impl Ctx<'_> {
                 *slot = self.scalar(v, what)?;
             }
         }
-        let mesh = self.mesh(&o.mesh)?;
+        Ok(())
+    }
+
+    fn object(&mut self, i: usize, o: &ObjectFile, mesh_rel: &Spanned<String>) -> Result<Object> {
+        if let Some(n) = &o.node {
+            return Err(self.err_at(
+                n.span(),
+                "`node` picks a node of a `gltf` file; this object is an OBJ `mesh`",
+            ));
+        }
+        let mut material = Material::default();
+        self.material(o, &mut material)?;
+        let mesh = self.mesh(mesh_rel)?;
         if material.uses_images() && !mesh.has_uvs {
             return Err(self.err_at(
-                o.mesh.span(),
+                mesh_rel.span(),
                 format!(
                     "{} lacks texture coordinates (`vt`) on some or all of its faces, so texture \
                      maps cannot be applied: give every face UVs, or use constant values for \
                      this object's maps",
-                    self.src.show(o.mesh.get_ref()).display()
+                    self.src.show(mesh_rel.get_ref()).display()
                 ),
             ));
         }
         Ok(Object {
             name: o.name.clone().unwrap_or_else(|| {
-                Path::new(o.mesh.get_ref())
+                Path::new(mesh_rel.get_ref())
                     .file_stem()
                     .map(|s| s.to_string_lossy().into_owned())
                     .unwrap_or_else(|| format!("object {i}"))
             }),
             mesh,
             material,
-            transform: Transform {
-                translate: o.translate.as_ref().map_or(Vec3::ZERO, Point::vec3),
-                rotate_deg: o.rotate.as_ref().map_or(Vec3::ZERO, Point::vec3),
-                scale: o.scale.as_ref().map_or(Vec3::ONE, |s| s.0),
-            },
+            transform: transform_of(o),
+            placement: glam::Mat4::IDENTITY,
         })
     }
 
@@ -959,7 +1034,29 @@ impl Ctx<'_> {
             intensity: l.intensity.as_ref().map_or(50.0, |v| v.0),
             shadow: l.shadow.unwrap_or(true),
             shadow_map_size: l.shadow_map_size.as_ref().map(|s| s.0),
+            range: l.range.as_ref().map(|r| r.get_ref().0),
+            spot_ramp: match &l.falloff {
+                None => SpotRamp::Smoothstep,
+                Some(f) => match f.get_ref().as_str() {
+                    "smoothstep" => SpotRamp::Smoothstep,
+                    "gltf" => SpotRamp::Squared,
+                    other => {
+                        return Err(self.err_at(
+                            f.span(),
+                            format!("`falloff` {other:?}: give \"smoothstep\" (pbr-gl's) or \"gltf\" (KHR_lights_punctual's t²)"),
+                        ))
+                    }
+                },
+            },
         })
+    }
+}
+
+fn transform_of(o: &ObjectFile) -> Transform {
+    Transform {
+        translate: o.translate.as_ref().map_or(Vec3::ZERO, Point::vec3),
+        rotate_deg: o.rotate.as_ref().map_or(Vec3::ZERO, Point::vec3),
+        scale: o.scale.as_ref().map_or(Vec3::ONE, |s| s.0),
     }
 }
 
@@ -1069,7 +1166,7 @@ fn needs_framing(file: Option<&CameraFile>) -> bool {
 
 /// Frames the whole scene: the distance at which its bounds fill the view, looking at its
 /// centre when `fit_target`.
-fn frame_scene(scene: &mut Scene, fit_target: bool) {
+pub(crate) fn frame_scene(scene: &mut Scene, fit_target: bool) {
     let (lo, hi) = scene.bounds();
     if fit_target {
         scene.camera.target = (lo + hi) / 2.0;

@@ -33,6 +33,49 @@ pub struct ImageData {
     pub height: u32,
     /// The pixels.
     pub pixels: Pixels,
+    /// How the renderer samples it (repeat and trilinear unless a glTF sampler says otherwise).
+    pub sampling: Sampling,
+}
+
+/// How texture coordinates outside 0..1 are treated, per axis (glTF sampler `wrapS` / `wrapT`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Wrap {
+    /// Tile (OBJ maps, glTF's default).
+    #[default]
+    Repeat,
+    /// Hold the edge texel.
+    ClampToEdge,
+    /// Tile, every other tile mirrored.
+    MirroredRepeat,
+}
+
+/// A map's sampler: wrapping per axis and filtering.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Sampling {
+    /// Along u (`wrapS`).
+    pub wrap_u: Wrap,
+    /// Along v (`wrapT`).
+    pub wrap_v: Wrap,
+    /// Magnified texels are blended (linear) rather than the nearest taken.
+    pub mag_linear: bool,
+    /// Minified: `Some(linear)` samples mipmaps blended (`true`, trilinear) or the nearest level;
+    /// `None` samples the base level only, linearly (glTF's `LINEAR` / `NEAREST` minification).
+    pub min_mipmaps: Option<bool>,
+    /// Minified texels are blended (linear) rather than the nearest taken.
+    pub min_linear: bool,
+}
+
+impl Default for Sampling {
+    /// Repeat on both axes, trilinear.
+    fn default() -> Self {
+        Sampling {
+            wrap_u: Wrap::Repeat,
+            wrap_v: Wrap::Repeat,
+            mag_linear: true,
+            min_mipmaps: Some(true),
+            min_linear: true,
+        }
+    }
 }
 
 /// Which channels of a file a map uses.
@@ -42,17 +85,38 @@ pub enum Channels {
     Rgb,
     /// The first channel only (metalness, roughness).
     First,
+    /// One channel: 0 red, 1 green, 2 blue, 3 alpha (1 where the file has none). glTF packs
+    /// roughness in green, metalness in blue and coverage in alpha.
+    Nth(u8),
 }
 
 impl ImageData {
-    /// Decodes PNG (or any format the `image` crate was built with) bytes, keeping 8 or 16 bits.
+    /// Decodes PNG bytes, keeping 8 or 16 bits; other formats are refused by name.
     pub fn decode(name: impl Into<PathBuf>, bytes: &[u8], channels: Channels) -> Result<Self> {
-        let name = name.into();
+        Self::decode_formats(name.into(), bytes, channels, &[image::ImageFormat::Png])
+    }
+
+    /// Decodes PNG or JPEG bytes (glTF's two image formats).
+    pub fn decode_png_or_jpeg(
+        name: impl Into<PathBuf>,
+        bytes: &[u8],
+        channels: Channels,
+    ) -> Result<Self> {
+        use image::ImageFormat::{Jpeg, Png};
+        Self::decode_formats(name.into(), bytes, channels, &[Png, Jpeg])
+    }
+
+    fn decode_formats(
+        name: PathBuf,
+        bytes: &[u8],
+        channels: Channels,
+        formats: &[image::ImageFormat],
+    ) -> Result<Self> {
         let mut reader = image::ImageReader::new(std::io::Cursor::new(bytes))
             .with_guessed_format()
             .map_err(|e| Error::image(&name, e.to_string()))?;
         match reader.format() {
-            Some(image::ImageFormat::Png) => {}
+            Some(f) if formats.contains(&f) => {}
             None => {
                 return Err(Error::image(
                     &name,
@@ -111,12 +175,21 @@ impl ImageData {
                 Pixels::R8(rgba.chunks_exact(4).map(|c| c[0]).collect())
             }
             (Channels::First, true) => Pixels::R16(first_only(img.into_rgba16().into_raw(), 4)),
+            (Channels::Nth(n), false) => {
+                let rgba = img.into_rgba8().into_raw();
+                Pixels::R8(rgba.chunks_exact(4).map(|c| c[n as usize & 3]).collect())
+            }
+            (Channels::Nth(n), true) => {
+                let rgba = img.into_rgba16().into_raw();
+                Pixels::R16(rgba.chunks_exact(4).map(|c| c[n as usize & 3]).collect())
+            }
         };
         Ok(ImageData {
             name,
             width,
             height,
             pixels,
+            sampling: Sampling::default(),
         })
     }
 
@@ -183,6 +256,58 @@ pub struct Material {
     /// Ambient occlusion, 0 (closed) … 1 (open): scales the ambient term only, never the
     /// direct lights.
     pub occlusion: ScalarMap,
+    /// Light the surface emits (glTF's emissive), linear RGB radiance, sRGB-encoded when an
+    /// image: added to the luminance unshadowed. Black by default.
+    pub emissive: ColorMap,
+    /// Multipliers of the maps (glTF's factors), applied when the maps are uploaded.
+    pub factors: Factors,
+    /// Alpha testing (glTF's alphaMode MASK): texels whose coverage is below the cutoff are cut
+    /// away in the G-buffer and the shadow passes. `None`: opaque.
+    pub alpha: Option<AlphaMask>,
+    /// Both faces are drawn (always for OBJ objects; glTF's `doubleSided`). `false`: back
+    /// faces are culled.
+    pub double_sided: bool,
+}
+
+/// Multipliers of a material's maps, glTF's factors. All one (and `normal_scale` 1) leaves the
+/// maps as they are, which is what an OBJ object's material has.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Factors {
+    /// Albedo × this (glTF `baseColorFactor`, rgb; linear).
+    pub albedo: [f32; 3],
+    /// Metalness × this (`metallicFactor`).
+    pub metalness: f32,
+    /// Roughness × this (`roughnessFactor`).
+    pub roughness: f32,
+    /// The normal map's x and y × this, renormalised (`normalTexture.scale`).
+    pub normal_scale: f32,
+    /// Occlusion becomes `1 + strength · (occlusion − 1)` (`occlusionTexture.strength`).
+    pub occlusion_strength: f32,
+    /// Emissive × this (`emissiveFactor` × `KHR_materials_emissive_strength`).
+    pub emissive: [f32; 3],
+}
+
+impl Default for Factors {
+    fn default() -> Self {
+        Factors {
+            albedo: [1.0; 3],
+            metalness: 1.0,
+            roughness: 1.0,
+            normal_scale: 1.0,
+            occlusion_strength: 1.0,
+            emissive: [1.0; 3],
+        }
+    }
+}
+
+/// Alpha testing: which texels are kept.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AlphaMask {
+    /// Coverage 0..1 (glTF: the base colour's alpha × `baseColorFactor.a`, folded into
+    /// `cutoff`).
+    pub coverage: ScalarMap,
+    /// Texels with coverage below this are cut away.
+    pub cutoff: f32,
 }
 
 impl Default for Material {
@@ -193,6 +318,10 @@ impl Default for Material {
             metalness: ScalarMap::Constant(0.0),
             roughness: ScalarMap::Constant(0.5),
             occlusion: ScalarMap::Constant(1.0),
+            emissive: ColorMap::Constant([0.0; 3]),
+            factors: Factors::default(),
+            alpha: None,
+            double_sided: true,
         }
     }
 }
@@ -205,6 +334,24 @@ impl Material {
             || matches!(self.metalness, ScalarMap::Image(_))
             || matches!(self.roughness, ScalarMap::Image(_))
             || matches!(self.occlusion, ScalarMap::Image(_))
+            || matches!(self.emissive, ColorMap::Image(_))
+            || matches!(
+                self.alpha,
+                Some(AlphaMask {
+                    coverage: ScalarMap::Image(_),
+                    ..
+                })
+            )
+    }
+
+    /// Whether the surface emits light at all.
+    pub fn emits(&self) -> bool {
+        let black = |c: [f32; 3]| c.iter().all(|&v| v <= 0.0);
+        !black(self.factors.emissive)
+            && match &self.emissive {
+                ColorMap::Constant(c) => !black(*c),
+                ColorMap::Image(_) => true,
+            }
     }
 }
 

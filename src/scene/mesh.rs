@@ -29,6 +29,8 @@ pub struct MeshData {
     /// Whether the source had texture coordinates (otherwise all are zero and texture maps
     /// cannot be applied).
     pub has_uvs: bool,
+    /// Linear RGBA vertex colours (glTF's COLOR_0), multiplying the albedo; empty for none.
+    pub colors: Vec<[f32; 4]>,
 }
 
 impl MeshData {
@@ -39,6 +41,7 @@ impl MeshData {
             normals: &self.normals,
             uvs: &self.uvs,
             tangents: &self.tangents,
+            colors: &self.colors,
             indices: &self.indices,
         }
     }
@@ -138,6 +141,7 @@ impl MeshData {
             tangents,
             indices,
             has_uvs,
+            colors: Vec::new(),
         })
     }
 

@@ -4,12 +4,15 @@
 pub mod budget;
 mod builtin;
 pub(crate) mod file;
+pub mod gltf;
 mod image;
 mod mesh;
 mod overrides;
 mod settings;
 
-pub use self::image::{Channels, ColorMap, ImageData, Material, Pixels, ScalarMap};
+pub use self::image::{
+    AlphaMask, Channels, ColorMap, Factors, ImageData, Material, Pixels, Sampling, ScalarMap, Wrap,
+};
 pub use builtin::DEFAULT_SCENE_FILES;
 pub use mesh::{smooth_normals, tangent_frames, MeshData, MAX_OBJ_BYTES};
 pub use overrides::Overrides;
@@ -18,8 +21,13 @@ pub use settings::{
     SsaoSettings, MAX_SIZE,
 };
 
-/// At most this many objects in a scene: each is tagged by an 8-bit stencil value (0 = background).
+/// The paper's G-buffer tells at most this many objects apart, by an 8-bit stencil value
+/// (0 = background); a scene with more (a glTF file of many primitives) is drawn with the
+/// material-layer G-buffer, which needs no per-object lighting draws.
 pub const MAX_OBJECTS: usize = 255;
+
+/// At most this many objects in a scene loaded from files (each costs a draw per pass).
+pub const MAX_SCENE_OBJECTS: usize = 65536;
 
 /// At most this many lights in a frame (fixed and the rig's together): each costs a shadow pass
 /// and a lighting pass, about 0.07 s at 1024² on llvmpipe, so 256 lights are already ~20 s a
@@ -72,6 +80,32 @@ pub struct Object {
     pub material: Material,
     /// Its placement.
     pub transform: Transform,
+    /// Where its source file places it, applied before `transform`: a glTF node's world
+    /// matrix (any affine matrix, mirrors included); the identity for OBJ objects.
+    pub placement: Mat4,
+}
+
+impl Object {
+    /// An object placed by `transform` alone.
+    pub fn new(
+        name: impl Into<String>,
+        mesh: Arc<MeshData>,
+        material: Material,
+        transform: Transform,
+    ) -> Self {
+        Object {
+            name: name.into(),
+            mesh,
+            material,
+            transform,
+            placement: Mat4::IDENTITY,
+        }
+    }
+
+    /// The model matrix: `transform.matrix() * placement`.
+    pub fn model_matrix(&self) -> Mat4 {
+        self.transform.matrix() * self.placement
+    }
 }
 
 /// An arc-ball camera: a target, two angles and a distance. θ is the azimuth from +X towards
@@ -92,6 +126,12 @@ pub struct Camera {
     pub near: f32,
     /// Far plane distance.
     pub far: f32,
+    /// `Some(h)`: an orthographic camera whose view is `2h` world units high (glTF's `ymag` is
+    /// `h`); the field of view is then unused. `None`: perspective.
+    pub ortho_half_height: Option<f32>,
+    /// The view's up direction (a glTF camera's own +Y, so its roll is kept). `None`: +Y, or
+    /// +Z when looking straight up or down (the orbit camera's).
+    pub up: Option<Vec3>,
 }
 
 impl Default for Camera {
@@ -105,6 +145,8 @@ impl Default for Camera {
             fov_y_deg: 35.0,
             near: 0.1,
             far: 100.0,
+            ortho_half_height: None,
+            up: None,
         }
     }
 }
@@ -134,16 +176,26 @@ impl Camera {
     /// World → view matrix (right-handed, Y up).
     pub fn view(&self) -> Mat4 {
         let dir = direction(self.theta_deg, self.phi_deg);
-        let up = if dir.y.abs() > 0.9999 {
-            Vec3::Z
-        } else {
-            Vec3::Y
+        let up = match self.up {
+            Some(up) if up.cross(dir).length_squared() > 1e-8 => up,
+            _ if dir.y.abs() > 0.9999 => Vec3::Z,
+            _ => Vec3::Y,
         };
         glam::camera::rh::view::look_at_mat4(self.eye(), self.target, up)
     }
 
     /// View → clip matrix (OpenGL depth range).
     pub fn projection(&self, aspect: f32) -> Mat4 {
+        if let Some(h) = self.ortho_half_height {
+            return glam::camera::rh::proj::opengl::orthographic(
+                -h * aspect,
+                h * aspect,
+                -h,
+                h,
+                self.near,
+                self.far,
+            );
+        }
         glam::camera::rh::proj::opengl::perspective(
             self.fov_y_deg.to_radians(),
             aspect,
@@ -184,6 +236,13 @@ impl Camera {
                 "fov_y {}: give a field of view above 0 and below 170 degrees",
                 self.fov_y_deg
             ));
+        }
+        if let Some(h) = self.ortho_half_height {
+            if !(h > 0.0 && h.is_finite()) {
+                return bad(format!(
+                    "orthographic half height {h}: give a finite number > 0"
+                ));
+            }
         }
         if !(self.near > 0.0 && self.near < self.far && self.far.is_finite()) {
             return bad(format!(
@@ -240,6 +299,23 @@ pub struct Light {
     pub shadow: bool,
     /// This light's shadow map size; `None`: `[render] shadow_map_size`.
     pub shadow_map_size: Option<u32>,
+    /// Point and spot: beyond this distance no light arrives, with glTF's smooth window
+    /// `clamp(1 − (d/range)⁴, 0, 1)²` on the inverse square (KHR_lights_punctual). `None`:
+    /// the pure inverse square, unbounded (the paper's).
+    pub range: Option<f32>,
+    /// How a spot light fades between its inner and outer cone.
+    pub spot_ramp: SpotRamp,
+}
+
+/// A spot light's fade from the inner to the outer cone, in `t = (cos θ − cos outer) /
+/// (cos inner − cos outer)` clamped to 0..1.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum SpotRamp {
+    /// `smoothstep`: 3t² − 2t³ (pbr-gl's scene files).
+    #[default]
+    Smoothstep,
+    /// t², KHR_lights_punctual's recommended falloff (glTF files).
+    Squared,
 }
 
 impl Light {
@@ -252,6 +328,8 @@ impl Light {
             intensity,
             shadow: true,
             shadow_map_size: None,
+            range: None,
+            spot_ramp: SpotRamp::Smoothstep,
         }
     }
 
@@ -301,6 +379,11 @@ impl Light {
         }
         if let Some(n) = self.shadow_map_size {
             settings::check_size("light shadow map size", n)?;
+        }
+        if let Some(r) = self.range {
+            if !(r > 0.0 && r.is_finite()) {
+                return bad(format!("range {r}: give a finite distance > 0"));
+            }
         }
         Ok(())
     }
@@ -405,8 +488,12 @@ pub struct Scene {
 }
 
 impl Scene {
-    /// Loads a scene file; paths in it are relative to its folder.
+    /// Loads a scene file, or a glTF file (`.gltf` / `.glb`, as [`Scene::from_gltf`] with its
+    /// first camera); paths in a scene file are relative to its folder.
     pub fn load(path: impl AsRef<Path>) -> Result<Self> {
+        if is_gltf(path.as_ref()) {
+            return Self::from_gltf(path, None);
+        }
         let start = std::time::Instant::now();
         let scene = file::load_path(path.as_ref())?;
         log::debug!(
@@ -425,6 +512,114 @@ impl Scene {
             name.as_ref(),
             &file::DirSource(base.as_ref().to_path_buf()),
         )
+    }
+
+    /// A glTF file as a scene: its default scene (or first), its camera number `camera` (by
+    /// default its first; with none, the framing orbit camera, as for scene files), its
+    /// lights (with none, the original's rig scaled to the bounds, as the default scene has
+    /// it) and the default render settings — the image shaped by the camera's aspect ratio.
+    /// Without a camera the view is from the front (+Z, glTF's forward) and 60° round towards
+    /// +X, 20° up, framed to the bounds.
+    pub fn from_gltf(path: impl AsRef<Path>, camera: Option<usize>) -> Result<Self> {
+        let start = std::time::Instant::now();
+        let path = path.as_ref();
+        let g = gltf::load(path)?;
+        let mut scene = Scene::default();
+        scene.add_gltf_scene(g.clone(), Transform::default());
+        check_loaded(&scene, path)?;
+        let chosen = match camera {
+            Some(i) if i >= g.cameras.len() => {
+                return Err(crate::Error::gltf(
+                    path,
+                    "/cameras",
+                    format!(
+                        "--camera {i}: the file's scene places {} cameras (numbered from 0)",
+                        g.cameras.len()
+                    ),
+                ))
+            }
+            Some(i) => g.cameras.get(i),
+            None => g.cameras.first(),
+        };
+        if scene.lights.is_empty() {
+            scene.orbit = Some(rig_for(&scene));
+        }
+        match chosen {
+            Some(c) => scene.use_camera(c),
+            None => {
+                // glTF assets face +Z: a three-quarter view from the front, slightly above.
+                scene.camera = Camera {
+                    theta_deg: 60.0,
+                    phi_deg: 20.0,
+                    ..Camera::default()
+                };
+                file::frame_scene(&mut scene, true);
+            }
+        }
+        log::debug!(
+            "glTF {} loaded ({} objects, {} lights, {} cameras) in {:.1} ms",
+            path.display(),
+            scene.objects.len(),
+            scene.lights.len(),
+            g.cameras.len(),
+            start.elapsed().as_secs_f64() * 1e3
+        );
+        Ok(scene)
+    }
+
+    /// Adds a glTF file's scene (objects and lights) to this scene, placed by `transform`.
+    pub fn add_gltf(&mut self, path: impl AsRef<Path>, transform: Transform) -> Result<()> {
+        let g = gltf::load(path.as_ref())?;
+        self.add_gltf_scene(g, transform);
+        check_loaded(self, path.as_ref())
+    }
+
+    pub(crate) fn add_gltf_scene(&mut self, g: gltf::GltfScene, transform: Transform) {
+        let m = transform.matrix();
+        for mut o in g.objects {
+            o.transform = transform;
+            self.objects.push(o);
+        }
+        for mut l in g.lights {
+            l.position = m.transform_point3(l.position);
+            match &mut l.kind {
+                LightKind::Point => {}
+                LightKind::Spot { direction, .. } | LightKind::Directional { direction } => {
+                    *direction = m.transform_vector3(*direction).normalize_or(Vec3::NEG_Y);
+                }
+            }
+            self.lights.push(l);
+        }
+    }
+
+    /// Looks through a glTF camera: its projection, its eye and view direction (the orbit
+    /// target put where the view passes nearest the scene's centre), and the image shaped by
+    /// its aspect ratio at the default size's longer side.
+    fn use_camera(&mut self, c: &gltf::GltfCamera) {
+        let (lo, hi) = self.bounds();
+        let (center, radius) = ((lo + hi) / 2.0, (hi - lo).length() / 2.0);
+        let mut camera = c.camera;
+        let eye = camera.eye();
+        let forward = (camera.target - eye).normalize_or(Vec3::NEG_Z);
+        let along = (center - eye).dot(forward);
+        if along > camera.near {
+            camera.target = eye + forward * along;
+            camera.set_eye(eye);
+        }
+        camera.far = camera
+            .far
+            .min(((center - eye).length() + 2.0 * radius).max(camera.near * 10.0));
+        self.camera = camera;
+        if let Some(aspect) = c.aspect.filter(|a| a.is_finite() && *a > 0.0) {
+            let side = self.render.width.max(self.render.height) as f32;
+            let (w, h) = if aspect >= 1.0 {
+                (side, side / aspect)
+            } else {
+                (side * aspect, side)
+            };
+            self.render.width = (w.round() as u32).clamp(1, MAX_SIZE);
+            self.render.height = (h.round() as u32).clamp(1, MAX_SIZE);
+        }
     }
 
     /// The built-in default scene (its files are compiled into the library).
@@ -452,7 +647,7 @@ impl Scene {
         let mut lo = Vec3::splat(f32::INFINITY);
         let mut hi = Vec3::splat(f32::NEG_INFINITY);
         for o in &self.objects {
-            let m = o.transform.matrix();
+            let m = o.model_matrix();
             for p in &o.mesh.positions {
                 let w = m.transform_point3(Vec3::from_array(*p));
                 lo = lo.min(w);
@@ -464,6 +659,45 @@ impl Scene {
         } else {
             (lo, hi)
         }
+    }
+}
+
+/// Whether `path` names a glTF file (`.gltf` or `.glb`, any case).
+pub fn is_gltf(path: &Path) -> bool {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("gltf") || e.eq_ignore_ascii_case("glb"))
+}
+
+/// The object count and memory budget of a scene built from glTF files.
+fn check_loaded(scene: &Scene, path: &Path) -> Result<()> {
+    if scene.objects.len() > MAX_SCENE_OBJECTS {
+        return Err(crate::Error::gltf(
+            path,
+            "",
+            format!(
+                "makes {} objects (primitives × nodes); at most {MAX_SCENE_OBJECTS} fit in a scene",
+                scene.objects.len()
+            ),
+        ));
+    }
+    budget::check(budget::items(scene), None)
+        .map_err(|m| crate::Error::gltf(path, "", format!("the scene {m}")))
+}
+
+/// The default scene's rig (radius 9, elevation 35° ± 15°, 413.27 in all) moved to the scene's
+/// centre and scaled to its size: the radius 1.6 times the bounding sphere's (the default
+/// scene's proportion), the intensity by the radius squared, so the centre is lit as there.
+fn rig_for(scene: &Scene) -> OrbitRig {
+    let (lo, hi) = scene.bounds();
+    let radius = ((hi - lo).length() / 2.0).max(1e-3) * 1.6;
+    OrbitRig {
+        radius,
+        center: (lo + hi) / 2.0,
+        intensity: 413.27 * (radius / 9.0).powi(2),
+        elevation_deg: 35.0,
+        swing_deg: 15.0,
+        ..OrbitRig::default()
     }
 }
 

@@ -1,0 +1,246 @@
+//! glTF metallic-roughness materials as pbr-gl materials: each texture becomes a map (the
+//! channel glTF packs it in taken out on the CPU), each factor a [`Factors`] entry applied at
+//! upload, so the shaders stay the paper's.
+
+use super::Ctx;
+use crate::error::Result;
+use crate::scene::image::{
+    AlphaMask, Channels, ColorMap, Factors, ImageData, Material, Sampling, ScalarMap, Wrap,
+};
+use std::collections::HashMap;
+
+/// Which texture coordinates a primitive's maps read, and how they are transformed: one set
+/// per material (pbr-gl's meshes carry one), taken from the first texture in the order base
+/// colour, metallic-roughness, normal, occlusion, emissive.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct UvChoice {
+    /// TEXCOORD_n.
+    pub set: u32,
+    /// KHR_texture_transform as a 2x3 affine matrix (columns), or `None`.
+    pub transform: Option<[[f32; 2]; 3]>,
+}
+
+/// Decoded images, by (image index, channels): each decoded once.
+#[derive(Default)]
+pub struct Images {
+    decoded: HashMap<(usize, u8), ImageData>,
+}
+
+fn channel_key(c: Channels) -> u8 {
+    match c {
+        Channels::Rgb => 10,
+        Channels::First => 0,
+        Channels::Nth(n) => n,
+    }
+}
+
+fn sampling(sampler: gltf::texture::Sampler) -> Sampling {
+    use gltf::texture::{MagFilter, MinFilter, WrappingMode};
+    let wrap = |w| match w {
+        WrappingMode::Repeat => Wrap::Repeat,
+        WrappingMode::ClampToEdge => Wrap::ClampToEdge,
+        WrappingMode::MirroredRepeat => Wrap::MirroredRepeat,
+    };
+    let (min_linear, min_mipmaps) = match sampler.min_filter() {
+        None | Some(MinFilter::LinearMipmapLinear) => (true, Some(true)),
+        Some(MinFilter::Nearest) => (false, None),
+        Some(MinFilter::Linear) => (true, None),
+        Some(MinFilter::NearestMipmapNearest) => (false, Some(false)),
+        Some(MinFilter::LinearMipmapNearest) => (true, Some(false)),
+        Some(MinFilter::NearestMipmapLinear) => (false, Some(true)),
+    };
+    Sampling {
+        wrap_u: wrap(sampler.wrap_s()),
+        wrap_v: wrap(sampler.wrap_t()),
+        mag_linear: sampler.mag_filter() != Some(MagFilter::Nearest),
+        min_mipmaps,
+        min_linear,
+    }
+}
+
+impl Images {
+    /// The texture's image, `channels` of it, with the texture's sampler.
+    fn get(
+        &mut self,
+        ctx: &Ctx,
+        buffers: &[Vec<u8>],
+        texture: gltf::Texture,
+        channels: Channels,
+    ) -> Result<ImageData> {
+        let image = texture.source();
+        let key = (image.index(), channel_key(channels));
+        if let std::collections::hash_map::Entry::Vacant(slot) = self.decoded.entry(key) {
+            let bytes = super::container::image_bytes(ctx, buffers, &image)?;
+            let name = match image.source() {
+                gltf::image::Source::Uri { uri, .. } if !uri.starts_with("data:") => {
+                    ctx.src.show(&ctx.beside(uri))
+                }
+                _ => ctx.name.join(format!("images/{}", image.index())),
+            };
+            let name = match channels {
+                Channels::Nth(n @ 1..=3) => {
+                    let channel = ["red", "green", "blue", "alpha"][n as usize];
+                    std::path::PathBuf::from(format!("{} ({channel})", name.display()))
+                }
+                _ => name,
+            };
+            let decoded = ImageData::decode_png_or_jpeg(name, &bytes, channels)?;
+            slot.insert(decoded);
+        }
+        let mut img = self.decoded[&key].clone();
+        img.sampling = sampling(texture.sampler());
+        Ok(img)
+    }
+}
+
+/// A texture reference: its texture, texCoord set and transform.
+struct Ref<'a> {
+    texture: gltf::Texture<'a>,
+    uv: UvChoice,
+}
+
+fn info_ref<'a>(info: &gltf::texture::Info<'a>) -> Ref<'a> {
+    let transform = info.texture_transform();
+    let set = transform
+        .as_ref()
+        .and_then(|t| t.tex_coord())
+        .unwrap_or(info.tex_coord());
+    let transform = transform.map(|t| {
+        // uv' = T · R · S · uv (KHR_texture_transform), as three columns of a 2x3 matrix.
+        let ([ox, oy], r, [sx, sy]) = (t.offset(), t.rotation(), t.scale());
+        let (s, c) = r.sin_cos();
+        [[c * sx, s * sx], [-s * sy, c * sy], [ox, oy]]
+    });
+    Ref {
+        texture: info.texture(),
+        uv: UvChoice { set, transform },
+    }
+}
+
+/// The material of a primitive (`None`: glTF's default material), and its texture coordinates.
+pub fn convert(
+    ctx: &Ctx,
+    buffers: &[Vec<u8>],
+    images: &mut Images,
+    m: &gltf::Material,
+) -> Result<(Material, UvChoice)> {
+    let at = m.index().map_or("the default material".to_string(), |i| {
+        format!("/materials/{i}")
+    });
+    let pbr = m.pbr_metallic_roughness();
+    let base = pbr.base_color_texture().map(|i| info_ref(&i));
+    let mr = pbr.metallic_roughness_texture().map(|i| info_ref(&i));
+    let normal = m.normal_texture().map(|n| Ref {
+        texture: n.texture(),
+        uv: UvChoice {
+            set: n.tex_coord(),
+            transform: None,
+        },
+    });
+    let occlusion = m.occlusion_texture().map(|o| Ref {
+        texture: o.texture(),
+        uv: UvChoice {
+            set: o.tex_coord(),
+            transform: None,
+        },
+    });
+    let emissive = m.emissive_texture().map(|i| info_ref(&i));
+    let refs = [&base, &mr, &normal, &occlusion, &emissive];
+    let uv = refs
+        .iter()
+        .find_map(|r| r.as_ref().map(|r| r.uv))
+        .unwrap_or(UvChoice {
+            set: 0,
+            transform: None,
+        });
+    for (r, what) in refs.iter().zip([
+        "baseColor",
+        "metallicRoughness",
+        "normal",
+        "occlusion",
+        "emissive",
+    ]) {
+        if let Some(r) = r {
+            if r.uv != uv {
+                log::warn!(
+                    "{}: {at}: the {what} texture uses other texture coordinates ({:?}) than the material's first texture ({uv:?}); pbr-gl's meshes carry one set, so it reads the first's",
+                    ctx.name.display(),
+                    r.uv
+                );
+            }
+        }
+    }
+    let mut tex = |r: &Option<Ref>, channels| -> Result<Option<ImageData>> {
+        r.as_ref()
+            .map(|r| images.get(ctx, buffers, r.texture.clone(), channels))
+            .transpose()
+    };
+    let [br, bg, bb, ba] = pbr.base_color_factor();
+    let strength = m.emissive_strength().unwrap_or(1.0);
+    let ef = m.emissive_factor().map(|v| v * strength);
+    let scalar = |img: Option<ImageData>| img.map_or(ScalarMap::Constant(1.0), ScalarMap::Image);
+    let mut material = Material {
+        albedo: tex(&base, Channels::Rgb)?.map_or(ColorMap::Constant([1.0; 3]), ColorMap::Image),
+        normal: tex(&normal, Channels::Rgb)?,
+        metalness: scalar(tex(&mr, Channels::Nth(2))?),
+        roughness: scalar(tex(&mr, Channels::Nth(1))?),
+        occlusion: scalar(tex(&occlusion, Channels::First)?),
+        emissive: tex(&emissive, Channels::Rgb)?
+            .map_or(ColorMap::Constant([1.0; 3]), ColorMap::Image),
+        factors: Factors {
+            albedo: [br, bg, bb],
+            metalness: pbr.metallic_factor(),
+            roughness: pbr.roughness_factor(),
+            normal_scale: m.normal_texture().map_or(1.0, |n| n.scale()),
+            occlusion_strength: m.occlusion_texture().map_or(1.0, |o| o.strength()),
+            emissive: ef,
+        },
+        alpha: None,
+        double_sided: m.double_sided(),
+    };
+    material.alpha = alpha(
+        ctx,
+        buffers,
+        images,
+        m,
+        &at,
+        base.as_ref().map(|r| &r.texture),
+        ba,
+    )?;
+    Ok((material, uv))
+}
+
+/// alphaMode MASK (and BLEND, drawn as MASK at 0.5): the base colour texture's alpha as the
+/// coverage, the factor's alpha folded into the cutoff.
+fn alpha(
+    ctx: &Ctx,
+    buffers: &[Vec<u8>],
+    images: &mut Images,
+    m: &gltf::Material,
+    at: &str,
+    base: Option<&gltf::Texture>,
+    factor_alpha: f32,
+) -> Result<Option<AlphaMask>> {
+    let cutoff = match m.alpha_mode() {
+        gltf::material::AlphaMode::Opaque => return Ok(None),
+        gltf::material::AlphaMode::Mask => m.alpha_cutoff().unwrap_or(0.5),
+        gltf::material::AlphaMode::Blend => {
+            log::warn!(
+                "{}: {at}: alphaMode BLEND is drawn as MASK with cutoff 0.5 (deferred shading cannot blend; see docs/gltf.md)",
+                ctx.name.display()
+            );
+            0.5
+        }
+    };
+    let coverage = base
+        .map(|t| images.get(ctx, buffers, t.clone(), Channels::Nth(3)))
+        .transpose()?
+        .map_or(ScalarMap::Constant(1.0), ScalarMap::Image);
+    // coverage · factor < cutoff  ⇔  coverage < cutoff / factor.
+    let cutoff = if factor_alpha > 0.0 {
+        cutoff / factor_alpha
+    } else {
+        f32::INFINITY
+    };
+    Ok(Some(AlphaMask { coverage, cutoff }))
+}

@@ -1,0 +1,338 @@
+//! glTF 2.0 input (`.gltf` with `.bin` and images, `.gltf` with data URIs, `.glb`): the file's
+//! scene (node hierarchy, instancing, several primitives per mesh), its metallic-roughness
+//! materials, its KHR_lights_punctual lights and its cameras, as pbr-gl objects, lights and
+//! cameras. docs/gltf.md lists what is read, what partly and what not.
+//!
+//! The gltf crate parses and validates the JSON; buffers, accessors and the GLB container are
+//! read here, checked byte by byte, so that no malformed file can panic or make an allocation
+//! sized by a count nothing vouches for.
+
+mod accessor;
+mod container;
+mod extensions;
+mod material;
+mod primitive;
+
+pub use container::MAX_GLTF_FILE_BYTES;
+pub use extensions::SUPPORTED as SUPPORTED_EXTENSIONS;
+pub use primitive::mikktspace;
+
+use super::file::Source;
+use super::{Camera, Light, LightKind, Object, SpotRamp, Transform};
+use crate::error::{Error, Result};
+use glam::{Mat4, Vec3};
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// What a glTF file holds, converted.
+#[derive(Clone, Debug, Default)]
+pub struct GltfScene {
+    /// One object per primitive per node, placed by the node's world matrix.
+    pub objects: Vec<Object>,
+    /// KHR_lights_punctual lights at their nodes.
+    pub lights: Vec<Light>,
+    /// Cameras at their nodes, in node order, with their glTF aspect ratio when given.
+    pub cameras: Vec<GltfCamera>,
+}
+
+/// A glTF camera placed in the scene.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GltfCamera {
+    /// The camera's or its node's name.
+    pub name: String,
+    /// As a pbr-gl camera (its target a point along the view direction).
+    pub camera: Camera,
+    /// Width / height, when the file gives one (`aspectRatio`, or `xmag / ymag`).
+    pub aspect: Option<f32>,
+}
+
+/// Where a glTF file is read from, for messages and for the files beside it.
+pub(crate) struct Ctx<'a> {
+    /// The file as messages show it.
+    pub name: PathBuf,
+    /// Where it and the files it refers to are read from.
+    pub src: &'a dyn Source,
+    /// The file's path within `src`.
+    pub rel: String,
+}
+
+impl Ctx<'_> {
+    /// A URI relative to the glTF file, as a path within `src`.
+    fn beside(&self, uri: &str) -> String {
+        let dir = Path::new(&self.rel).parent().unwrap_or(Path::new(""));
+        dir.join(uri).to_string_lossy().into_owned()
+    }
+}
+
+/// Loads a glTF file from disk.
+pub fn load(path: &Path) -> Result<GltfScene> {
+    let dir = path.parent().unwrap_or(Path::new("")).to_path_buf();
+    let file = path
+        .file_name()
+        .map_or_else(String::new, |f| f.to_string_lossy().into_owned());
+    load_from(&super::file::DirSource(dir), &file, None)
+}
+
+/// Loads `rel` from `src`: its default scene (or its first), or only the node named `node`
+/// (with its children) when given.
+pub(crate) fn load_from(src: &dyn Source, rel: &str, node: Option<&str>) -> Result<GltfScene> {
+    let ctx = Ctx {
+        name: src.show(rel),
+        src,
+        rel: rel.to_string(),
+    };
+    let bytes = src
+        .read(rel, MAX_GLTF_FILE_BYTES, "a glTF file")
+        .map_err(|source| Error::Read {
+            path: ctx.name.clone(),
+            source,
+        })?;
+    let (json, bin) = container::split(&ctx, &bytes)?;
+    let doc = container::document(&ctx, json)?;
+    let buffers = container::buffers(&ctx, &doc, bin)?;
+    warn_skipped(&ctx, &doc);
+    let roots: Vec<gltf::Node> = match node {
+        Some(name) => match doc.nodes().find(|n| n.name() == Some(name)) {
+            Some(n) => vec![n],
+            None => {
+                let names: Vec<&str> = doc.nodes().filter_map(|n| n.name()).take(12).collect();
+                return Err(Error::gltf(
+                    &ctx.name,
+                    "/nodes",
+                    format!("has no node named {name:?}; its named nodes include {names:?}"),
+                ));
+            }
+        },
+        None => match doc.default_scene().or_else(|| doc.scenes().next()) {
+            Some(scene) => scene.nodes().collect(),
+            None => {
+                return Err(Error::gltf(
+                    &ctx.name,
+                    "/scenes",
+                    "has no scene to render; add one that lists the root nodes",
+                ))
+            }
+        },
+    };
+    let mut walk = Walk {
+        ctx: &ctx,
+        buffers: &buffers,
+        images: material::Images::default(),
+        materials: HashMap::new(),
+        meshes: HashMap::new(),
+        out: GltfScene::default(),
+    };
+    for root in roots {
+        walk.node(&root, Mat4::IDENTITY, 0)?;
+    }
+    if walk.out.objects.is_empty() {
+        return Err(Error::gltf(
+            &ctx.name,
+            "",
+            "has no triangles in its scene; nothing to render",
+        ));
+    }
+    Ok(walk.out)
+}
+
+/// Skins, morph targets and animations: the rest pose is rendered, and a warning says so.
+fn warn_skipped(ctx: &Ctx, doc: &gltf::Document) {
+    let morphs = doc
+        .meshes()
+        .filter(|m| m.primitives().any(|p| p.morph_targets().next().is_some()))
+        .count();
+    for (n, what) in [
+        (doc.skins().count(), "skins"),
+        (morphs, "meshes with morph targets"),
+        (doc.animations().count(), "animations"),
+    ] {
+        if n > 0 {
+            log::warn!(
+                "{}: {n} {what} skipped: pbr-gl renders the rest pose (node transforms as stored)",
+                ctx.name.display()
+            );
+        }
+    }
+}
+
+/// Deep hierarchies are fine; cycles are refused by validation, but the depth is bounded too.
+const MAX_DEPTH: usize = 256;
+
+struct Walk<'a, 'c> {
+    ctx: &'a Ctx<'c>,
+    buffers: &'a [Vec<u8>],
+    images: material::Images,
+    materials: HashMap<Option<usize>, (super::Material, material::UvChoice)>,
+    meshes: HashMap<(usize, usize), Option<Arc<super::MeshData>>>,
+    out: GltfScene,
+}
+
+impl Walk<'_, '_> {
+    fn node(&mut self, node: &gltf::Node, parent: Mat4, depth: usize) -> Result<()> {
+        let at = format!("/nodes/{}", node.index());
+        if depth > MAX_DEPTH {
+            return Err(Error::gltf(
+                &self.ctx.name,
+                at,
+                format!("is nested over {MAX_DEPTH} deep (a cycle?)"),
+            ));
+        }
+        let local = Mat4::from_cols_array_2d(&node.transform().matrix());
+        let world = parent * local;
+        if !world.is_finite() {
+            return Err(Error::gltf(
+                &self.ctx.name,
+                at,
+                "its transform is not finite numbers",
+            ));
+        }
+        let name = node
+            .name()
+            .map(str::to_string)
+            .unwrap_or_else(|| format!("node {}", node.index()));
+        if let Some(mesh) = node.mesh() {
+            self.mesh(&mesh, &name, world)?;
+        }
+        if let Some(light) = node.light() {
+            self.out.lights.push(convert_light(self.ctx, &light, world));
+        }
+        if let Some(camera) = node.camera() {
+            self.out.cameras.push(convert_camera(&camera, &name, world));
+        }
+        for child in node.children() {
+            self.node(&child, world, depth + 1)?;
+        }
+        Ok(())
+    }
+
+    fn mesh(&mut self, mesh: &gltf::Mesh, node_name: &str, world: Mat4) -> Result<()> {
+        if world.determinant().abs() < 1e-20 {
+            log::warn!(
+                "{}: node {node_name:?} scales its mesh to nothing; skipped",
+                self.ctx.name.display()
+            );
+            return Ok(());
+        }
+        for prim in mesh.primitives() {
+            let at = format!("/meshes/{}/primitives/{}", mesh.index(), prim.index());
+            let m = prim.material();
+            if !self.materials.contains_key(&m.index()) {
+                let converted = material::convert(self.ctx, self.buffers, &mut self.images, &m)?;
+                self.materials.insert(m.index(), converted);
+            }
+            let (material, uv) = self.materials[&m.index()].clone();
+            let key = (mesh.index(), prim.index());
+            if !self.meshes.contains_key(&key) {
+                let data = primitive::convert(
+                    self.ctx,
+                    self.buffers,
+                    &prim,
+                    &at,
+                    uv,
+                    material.normal.is_some(),
+                )?;
+                self.meshes.insert(key, data.map(Arc::new));
+            }
+            let Some(data) = self.meshes[&key].clone() else {
+                continue;
+            };
+            if material.uses_images() && !data.has_uvs {
+                return Err(Error::gltf(
+                    &self.ctx.name,
+                    format!("{at}/attributes"),
+                    format!(
+                        "has no TEXCOORD_{} but its material has textures; add texture coordinates",
+                        uv.set
+                    ),
+                ));
+            }
+            let name = match mesh.primitives().len() {
+                1 => node_name.to_string(),
+                _ => format!("{node_name} #{}", prim.index()),
+            };
+            self.out.objects.push(Object {
+                name,
+                mesh: data,
+                material,
+                transform: Transform::default(),
+                placement: world,
+            });
+        }
+        Ok(())
+    }
+}
+
+/// KHR_lights_punctual → pbr-gl: position = the node's origin, direction = its −Z. Intensity
+/// is taken 1:1 (candela for point and spot, lux for directional) as pbr-gl's intensity,
+/// whose equations are the same (E = I / d², E = I): see docs/gltf.md.
+fn convert_light(ctx: &Ctx, light: &gltf::khr_lights_punctual::Light, world: Mat4) -> Light {
+    use gltf::khr_lights_punctual::Kind;
+    let position = world.transform_point3(Vec3::ZERO);
+    let direction = world
+        .transform_vector3(Vec3::NEG_Z)
+        .normalize_or(Vec3::NEG_Y);
+    let color = Vec3::from_array(light.color());
+    let mut out = match light.kind() {
+        Kind::Point => Light::point(position, color, light.intensity()),
+        Kind::Directional => Light::directional(direction, color, light.intensity()),
+        Kind::Spot {
+            inner_cone_angle,
+            outer_cone_angle,
+        } => {
+            let outer = outer_cone_angle.to_degrees();
+            let capped = outer.clamp(0.01, 88.9);
+            if capped != outer {
+                log::warn!(
+                    "{}: /extensions/KHR_lights_punctual/lights/{}: outer cone of {outer:.1}° taken as {capped:.1}° (a spot's shadow map needs < 89°)",
+                    ctx.name.display(),
+                    light.index()
+                );
+            }
+            let inner = inner_cone_angle.to_degrees().clamp(0.0, capped);
+            let mut s = Light::spot(position, direction, inner, capped, color, light.intensity());
+            s.spot_ramp = SpotRamp::Squared;
+            s
+        }
+    };
+    if !matches!(out.kind, LightKind::Directional { .. }) {
+        out.range = light.range().filter(|r| *r > 0.0 && r.is_finite());
+    }
+    out
+}
+
+/// A glTF camera → pbr-gl's: the eye at the node's origin looking along its −Z, the target a
+/// unit ahead (the framing sets the orbit distance later when it matters), its +Y the view's
+/// up.
+fn convert_camera(camera: &gltf::Camera, node_name: &str, world: Mat4) -> GltfCamera {
+    let eye = world.transform_point3(Vec3::ZERO);
+    let forward = world
+        .transform_vector3(Vec3::NEG_Z)
+        .normalize_or(Vec3::NEG_Z);
+    let up = world.transform_vector3(Vec3::Y).normalize_or(Vec3::Y);
+    let mut c = Camera {
+        target: eye + forward,
+        up: Some(up),
+        ..Camera::default()
+    };
+    c.set_eye(eye);
+    let aspect = match camera.projection() {
+        gltf::camera::Projection::Perspective(p) => {
+            c.fov_y_deg = p.yfov().to_degrees().clamp(0.1, 169.0);
+            c.near = p.znear().max(1e-6);
+            c.far = p.zfar().unwrap_or(c.near * 1e6).max(c.near * 1.001);
+            p.aspect_ratio()
+        }
+        gltf::camera::Projection::Orthographic(o) => {
+            c.ortho_half_height = Some(o.ymag().abs().max(1e-6));
+            c.near = o.znear().max(0.0).max(1e-6);
+            c.far = o.zfar().max(c.near * 1.001);
+            (o.ymag() != 0.0).then(|| (o.xmag() / o.ymag()).abs())
+        }
+    };
+    GltfCamera {
+        name: camera.name().unwrap_or(node_name).to_string(),
+        camera: c,
+        aspect,
+    }
+}
