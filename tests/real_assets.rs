@@ -220,9 +220,39 @@ fn normal_mapped_cells_are_lit_like_their_geometric_twins() {
         return;
     };
     let board = shared.join("khronos-normal-tangent-test");
+    board_test(
+        &format!(
+            "mesh = {:?}",
+            board.join("normal_tangent_test.obj").display().to_string()
+        ),
+        &board.join("normal.png"),
+    );
+}
+
+/// The same board from the glTF original: its tangent frames are MikkTSpace's (the file has no
+/// TANGENT), computed on its own texture coordinates, turned to pbr-gl's v-up convention.
+#[test]
+fn gltf_normal_mapped_cells_are_lit_like_their_geometric_twins() {
+    let Some(shared) = shared_assets("gltf_normal_mapped_cells_are_lit_like_their_geometric_twins")
+    else {
+        return;
+    };
+    let board = shared.join("khronos-gltf/NormalTangentTest");
+    board_test(
+        &format!(
+            "gltf = {:?}\nmetalness = 0.0",
+            board.join("NormalTangentTest.gltf").display().to_string()
+        ),
+        &board.join("NormalTangentTest_Normal.png"),
+    );
+}
+
+/// Renders the board (`object`: the table's mesh or gltf key) lit from the right and from the
+/// top, with `normal` and with `normal`'s green channel flipped, and checks every cell.
+fn board_test(object: &str, normal: &Path) {
     let dir = tempfile::tempdir().unwrap();
     let flipped = dir.path().join("normal-flipped-green.png");
-    let mut map = image::open(board.join("normal.png")).unwrap().into_rgb8();
+    let mut map = image::open(normal).unwrap().into_rgb8();
     for p in map.pixels_mut() {
         p[1] = 255 - p[1];
     }
@@ -232,8 +262,7 @@ fn normal_mapped_cells_are_lit_like_their_geometric_twins() {
         let toml = format!(
             "[camera]\norbit = {{ theta = 90.0, phi = 0.0 }}\n[render]\nwidth = 512\nheight = 512\nambient = [0.0, 0.0, 0.0]\n\
              [[light]]\nkind = \"directional\"\ndirection = {light:?}\nintensity = 3.0\nshadow = false\n\
-             [[object]]\nmesh = {:?}\nalbedo = [0.8, 0.8, 0.8]\nnormal = {:?}\nroughness = 0.8\n",
-            board.join("normal_tangent_test.obj").display().to_string(),
+             [[object]]\n{object}\nalbedo = [0.8, 0.8, 0.8]\nnormal = {:?}\nroughness = 0.8\n",
             normal.display().to_string()
         );
         let scene = Scene::from_toml(&toml, "board.toml", ".").unwrap();
@@ -242,8 +271,8 @@ fn normal_mapped_cells_are_lit_like_their_geometric_twins() {
         (frame, layer_a)
     };
     let (from_right, from_top) = ([-1.0, -0.15, -0.6], [-0.15, -1.0, -0.6]);
-    let good_x = render(&board.join("normal.png"), from_right);
-    let good_y = render(&board.join("normal.png"), from_top);
+    let good_x = render(normal, from_right);
+    let good_y = render(normal, from_top);
     let bad_x = render(&flipped, from_right);
     let bad_y = render(&flipped, from_top);
     let mut caught = 0;

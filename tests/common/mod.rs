@@ -33,6 +33,7 @@ pub fn constant_object(
             ..Material::default()
         },
         transform,
+        placement: glam::Mat4::IDENTITY,
     }
 }
 
@@ -83,7 +84,7 @@ pub struct Hit {
 pub fn raycast(scene: &Scene, origin: DVec3, dir: DVec3, t_max: f64) -> Option<Hit> {
     let mut best: Option<Hit> = None;
     for (oi, o) in scene.objects.iter().enumerate() {
-        let m: DMat4 = o.transform.matrix().as_dmat4();
+        let m: DMat4 = o.model_matrix().as_dmat4();
         let world: Vec<DVec3> = o
             .mesh
             .positions

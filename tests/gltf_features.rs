@@ -1,0 +1,578 @@
+//! glTF features on a .glb this test writes itself: quads seen from above through an
+//! orthographic glTF camera, each feature switched on and off, and checked by a pixel it must
+//! change — by the amount computed here where the amount is known exactly. The malformed
+//! files after it are each run through the binary: a non-zero exit, the JSON pointer of the
+//! culprit, and no output file.
+
+mod common;
+
+use common::*;
+use serde_json::{json, Value};
+use std::path::Path;
+
+/// A .glb under construction: its JSON arrays and its binary chunk.
+#[derive(Default)]
+struct Glb {
+    bin: Vec<u8>,
+    views: Vec<Value>,
+    accessors: Vec<Value>,
+    meshes: Vec<Value>,
+    materials: Vec<Value>,
+    nodes: Vec<Value>,
+    images: Vec<Value>,
+    textures: Vec<Value>,
+    samplers: Vec<Value>,
+    lights: Vec<Value>,
+}
+
+impl Glb {
+    fn view(&mut self, bytes: &[u8]) -> usize {
+        while self.bin.len() % 4 != 0 {
+            self.bin.push(0);
+        }
+        self.views
+            .push(json!({"buffer": 0, "byteOffset": self.bin.len(), "byteLength": bytes.len()}));
+        self.bin.extend_from_slice(bytes);
+        self.views.len() - 1
+    }
+
+    fn floats(&mut self, data: &[f32], ty: &str, minmax: bool) -> usize {
+        let n = match ty {
+            "VEC2" => 2,
+            "VEC3" => 3,
+            _ => 4,
+        };
+        let view = self.view(bytemuck::cast_slice(data));
+        let mut a =
+            json!({"bufferView": view, "componentType": 5126, "count": data.len() / n, "type": ty});
+        if minmax {
+            let col = |k: usize| data.iter().skip(k).step_by(n).copied();
+            let lo: Vec<f32> = (0..n).map(|k| col(k).fold(f32::MAX, f32::min)).collect();
+            let hi: Vec<f32> = (0..n).map(|k| col(k).fold(f32::MIN, f32::max)).collect();
+            a["min"] = json!(lo);
+            a["max"] = json!(hi);
+        }
+        self.accessors.push(a);
+        self.accessors.len() - 1
+    }
+
+    /// A quad in the XZ plane facing +Y, `size` wide, centred at the origin, uv 0..`u1` x 0..1.
+    /// `indices`: component type of the indices, or 0 for a non-indexed primitive.
+    fn quad(&mut self, size: f32, u1: f32, indices: u32, extra: Value, material: usize) -> usize {
+        let h = size / 2.0;
+        // Corners: (-h,-h) (h,-h) (h,h) (-h,h) in (x, z); seen from +Y, counter-clockwise
+        // means x then -z.
+        let corners = [[-h, h], [h, h], [h, -h], [-h, -h]];
+        let uvs = [[0.0, 1.0], [u1, 1.0], [u1, 0.0], [0.0, 0.0]];
+        let order: Vec<usize> = if indices == 0 {
+            vec![0, 1, 2, 0, 2, 3]
+        } else {
+            vec![0, 1, 2, 3]
+        };
+        let p: Vec<f32> = order
+            .iter()
+            .flat_map(|&i| [corners[i][0], 0.0, corners[i][1]])
+            .collect();
+        let n: Vec<f32> = order.iter().flat_map(|_| [0.0, 1.0, 0.0]).collect();
+        let t: Vec<f32> = order.iter().flat_map(|&i| uvs[i]).collect();
+        let mut attributes = json!({
+            "POSITION": self.floats(&p, "VEC3", true),
+            "NORMAL": self.floats(&n, "VEC3", false),
+            "TEXCOORD_0": self.floats(&t, "VEC2", false),
+        });
+        for (k, v) in extra.as_object().into_iter().flatten() {
+            attributes[k] = v.clone();
+        }
+        let mut prim = json!({"attributes": attributes, "material": material});
+        let tri = [0u32, 1, 2, 0, 2, 3];
+        let bytes: Vec<u8> = match indices {
+            5121 => tri.iter().map(|&i| i as u8).collect(),
+            5123 => tri.iter().flat_map(|&i| (i as u16).to_le_bytes()).collect(),
+            5125 => tri.iter().flat_map(|&i| i.to_le_bytes()).collect(),
+            _ => Vec::new(),
+        };
+        if indices != 0 {
+            let view = self.view(&bytes);
+            self.accessors.push(
+                json!({"bufferView": view, "componentType": indices, "count": 6, "type": "SCALAR"}),
+            );
+            prim["indices"] = json!(self.accessors.len() - 1);
+        }
+        self.meshes.push(json!({"primitives": [prim]}));
+        self.meshes.len() - 1
+    }
+
+    /// A 2x1 PNG texture (left texel, right texel), sampled nearest and clamped.
+    fn texture(&mut self, left: [u8; 4], right: [u8; 4]) -> usize {
+        let img =
+            image::RgbaImage::from_fn(2, 1, |x, _| image::Rgba(if x == 0 { left } else { right }));
+        let mut png = Vec::new();
+        img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+            .unwrap();
+        let view = self.view(&png);
+        self.images
+            .push(json!({"bufferView": view, "mimeType": "image/png"}));
+        self.samplers
+            .push(json!({"magFilter": 9728, "minFilter": 9728, "wrapS": 33071, "wrapT": 33071}));
+        let i = self.images.len() - 1;
+        self.textures.push(json!({"source": i, "sampler": i}));
+        i
+    }
+
+    fn material(&mut self, m: Value) -> usize {
+        self.materials.push(m);
+        self.materials.len() - 1
+    }
+
+    fn node(&mut self, n: Value) {
+        self.nodes.push(n);
+    }
+
+    fn bytes(mut self) -> Vec<u8> {
+        while self.bin.len() % 4 != 0 {
+            self.bin.push(0);
+        }
+        let roots: Vec<usize> = (0..self.nodes.len()).collect();
+        let mut doc = json!({
+            "asset": {"version": "2.0"},
+            "extensionsUsed": ["KHR_lights_punctual", "KHR_texture_transform", "KHR_materials_emissive_strength"],
+            "scene": 0,
+            "scenes": [{"nodes": roots}],
+            "nodes": self.nodes,
+            "meshes": self.meshes,
+            "materials": self.materials,
+            "accessors": self.accessors,
+            "bufferViews": self.views,
+            "buffers": [{"byteLength": self.bin.len()}],
+            "cameras": [{"type": "orthographic", "orthographic": {"xmag": 3.0, "ymag": 3.0, "znear": 0.1, "zfar": 20.0}}],
+            "extensions": {"KHR_lights_punctual": {"lights": self.lights}},
+        });
+        if !self.images.is_empty() {
+            doc["images"] = json!(self.images);
+            doc["textures"] = json!(self.textures);
+            doc["samplers"] = json!(self.samplers);
+        }
+        let mut text = serde_json::to_vec(&doc).unwrap();
+        while text.len() % 4 != 0 {
+            text.push(b' ');
+        }
+        let total = 12 + 8 + text.len() + 8 + self.bin.len();
+        let mut out = Vec::new();
+        out.extend_from_slice(b"glTF");
+        out.extend_from_slice(&2u32.to_le_bytes());
+        out.extend_from_slice(&(total as u32).to_le_bytes());
+        out.extend_from_slice(&(text.len() as u32).to_le_bytes());
+        out.extend_from_slice(b"JSON");
+        out.extend_from_slice(&text);
+        out.extend_from_slice(&(self.bin.len() as u32).to_le_bytes());
+        out.extend_from_slice(b"BIN\0");
+        out.extend_from_slice(&self.bin);
+        out
+    }
+}
+
+/// Which features the test scene has on.
+#[derive(Clone, Copy, Default)]
+struct On {
+    transform: bool,
+    mirror: bool,
+    colors: bool,
+    emissive: bool,
+    mask: bool,
+    /// The spot light's range (`None`: no spot at all, `Some(0.0)`: a spot without range).
+    spot_range: Option<f32>,
+}
+
+/// Where each feature's quad lies (x, z centre), seen from above.
+const TRANSFORM_AT: [f32; 2] = [-2.0, -2.0];
+const MIRROR_AT: [f32; 2] = [0.0, -2.0];
+const COLORS_AT: [f32; 2] = [2.0, -2.0];
+const EMISSIVE_AT: [f32; 2] = [-2.0, 0.5];
+const MASK_AT: [f32; 2] = [0.5, 0.5];
+const SPOT_AT: [f32; 2] = [2.0, 2.0];
+const SPOT_HEIGHT: f32 = 1.5;
+
+fn scene_glb(on: On) -> Vec<u8> {
+    let mut g = Glb::default();
+    let grey = g.material(json!({"pbrMetallicRoughness": {"baseColorFactor": [0.5, 0.5, 0.5, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.9}}));
+    let floor = g.quad(6.0, 1.0, 0, json!({}), grey);
+    g.node(json!({"mesh": floor, "translation": [0.0, -0.02, 0.0]}));
+    // Texture transform: uv 0..0.5 reads the red texel; offset 0.5 moves it to the green one.
+    let rg = g.texture([255, 0, 0, 255], [0, 255, 0, 255]);
+    let mut info = json!({"index": rg});
+    if on.transform {
+        info["extensions"] = json!({"KHR_texture_transform": {"offset": [0.5, 0.0]}});
+    }
+    let m = g.material(
+        json!({"pbrMetallicRoughness": {"baseColorTexture": info, "metallicFactor": 0.0}}),
+    );
+    let q = g.quad(1.0, 0.5, 5121, json!({}), m);
+    g.node(json!({"mesh": q, "translation": [TRANSFORM_AT[0], 0.0, TRANSFORM_AT[1]]}));
+    // A single-sided white quad: mirrored by its node, it must still face up (and show).
+    let white = g.material(json!({"pbrMetallicRoughness": {"baseColorFactor": [1.0, 1.0, 1.0, 1.0], "metallicFactor": 0.0}, "doubleSided": false}));
+    let q = g.quad(1.0, 1.0, 5125, json!({}), white);
+    let scale = if on.mirror {
+        [-1.0, 1.0, 1.0]
+    } else {
+        [1.0, 1.0, 1.0]
+    };
+    g.node(json!({"mesh": q, "translation": [MIRROR_AT[0], 0.0, MIRROR_AT[1]], "scale": scale}));
+    // Vertex colours: all blue, given as a sparse accessor over no buffer view (zeros).
+    let extra = if on.colors {
+        let idx = g.view(&[0u8, 1, 2, 3]);
+        let blue: Vec<f32> = (0..4).flat_map(|_| [0.1, 0.2, 1.0, 1.0]).collect();
+        let vals = g.view(bytemuck::cast_slice(&blue));
+        g.accessors.push(json!({"componentType": 5126, "count": 4, "type": "VEC4",
+            "sparse": {"count": 4, "indices": {"bufferView": idx, "componentType": 5121}, "values": {"bufferView": vals}}}));
+        json!({"COLOR_0": g.accessors.len() - 1})
+    } else {
+        json!({})
+    };
+    let q = g.quad(1.0, 1.0, 5123, extra, white);
+    g.node(json!({"mesh": q, "translation": [COLORS_AT[0], 0.0, COLORS_AT[1]]}));
+    // Emissive (1, 0.5, 0) x strength 4, on a black surface.
+    let mut em = json!({"pbrMetallicRoughness": {"baseColorFactor": [0.0, 0.0, 0.0, 1.0], "metallicFactor": 0.0}});
+    if on.emissive {
+        em["emissiveFactor"] = json!([1.0, 0.5, 0.0]);
+        em["extensions"] = json!({"KHR_materials_emissive_strength": {"emissiveStrength": 4.0}});
+    }
+    let m = g.material(em);
+    let q = g.quad(1.0, 1.0, 5123, json!({}), m);
+    g.node(json!({"mesh": q, "translation": [EMISSIVE_AT[0], 0.0, EMISSIVE_AT[1]]}));
+    // Alpha MASK: the left texel's alpha is 0, the right's 1; white otherwise.
+    let half = g.texture([255, 255, 255, 0], [255, 255, 255, 255]);
+    let mut mm = json!({"pbrMetallicRoughness": {"baseColorTexture": {"index": half}, "metallicFactor": 0.0}});
+    if on.mask {
+        mm["alphaMode"] = json!("MASK");
+    }
+    let m = g.material(mm);
+    let q = g.quad(1.0, 1.0, 5123, json!({}), m);
+    g.node(json!({"mesh": q, "translation": [MASK_AT[0], 0.0, MASK_AT[1]]}));
+    // A directional light from above, and perhaps a spot straight down at SPOT_AT.
+    g.lights
+        .push(json!({"type": "directional", "intensity": 2.0}));
+    let h = std::f64::consts::FRAC_1_SQRT_2;
+    let down = [-h, 0.0, 0.0, h]; // −90° about X: −Z becomes −Y
+    g.node(json!({"extensions": {"KHR_lights_punctual": {"light": 0}}, "rotation": down}));
+    if let Some(range) = on.spot_range {
+        let mut spot = json!({"type": "spot", "intensity": 20.0, "spot": {"innerConeAngle": 0.3, "outerConeAngle": 0.6}});
+        if range > 0.0 {
+            spot["range"] = json!(range);
+        }
+        g.lights.push(spot);
+        g.node(json!({"extensions": {"KHR_lights_punctual": {"light": 1}}, "rotation": down, "translation": [SPOT_AT[0], SPOT_HEIGHT, SPOT_AT[1]]}));
+    }
+    // The orthographic camera 5 above the origin, looking down (screen up = −Z).
+    g.node(json!({"camera": 0, "rotation": down, "translation": [0.0, 5.0, 0.0]}));
+    g.bytes()
+}
+
+const SIZE: u32 = 240;
+
+/// The pixel that sees world (x, z): the camera's view is 6 units wide, centred at the origin.
+fn pixel([x, z]: [f32; 2]) -> (u32, u32) {
+    let f = |v: f32| (((v / 3.0 + 1.0) / 2.0) * SIZE as f32) as u32;
+    (f(x), f(z))
+}
+
+fn render(on: On) -> pbr_gl::Frame {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("features.glb");
+    std::fs::write(&path, scene_glb(on)).unwrap();
+    let mut scene = pbr_gl::Scene::from_gltf(&path, None).unwrap_or_else(|e| panic!("{e}"));
+    assert!(
+        scene.camera.ortho_half_height.is_some(),
+        "the file's orthographic camera"
+    );
+    scene.render.width = SIZE;
+    scene.render.height = SIZE;
+    let frame = renderer().render(&scene, 0.0).unwrap();
+    assert_finite("features.glb", &frame.luminance);
+    frame
+}
+
+fn lum(f: &pbr_gl::Frame, at: [f32; 2]) -> [f32; 3] {
+    let (x, y) = pixel(at);
+    let p = f.luminance.get_pixel(x, y);
+    [p[0], p[1], p[2]]
+}
+
+#[test]
+fn each_gltf_feature_changes_the_pixel_it_must() {
+    let off = render(On::default());
+    let on = render(On {
+        transform: true,
+        mirror: true,
+        colors: true,
+        emissive: true,
+        mask: true,
+        spot_range: None,
+    });
+    // Texture transform: red without, green with.
+    let (a, b) = (lum(&off, TRANSFORM_AT), lum(&on, TRANSFORM_AT));
+    assert!(
+        a[0] > 4.0 * a[1] && b[1] > 4.0 * b[0],
+        "texture transform: {a:?} → {b:?}"
+    );
+    // Mirrored node: lit exactly as unmirrored (a single-sided quad whose winding flipped
+    // would be culled, showing the darker floor).
+    let (a, b) = (lum(&off, MIRROR_AT), lum(&on, MIRROR_AT));
+    assert!(
+        (0..3).all(|k| (a[k] - b[k]).abs() <= 1e-3 * a[k].max(1e-3)),
+        "mirror: {a:?} vs {b:?}"
+    );
+    let floor = lum(&off, [-1.0, -1.0]);
+    assert!(
+        a[1] > 1.5 * floor[1],
+        "the white quad {a:?} is brighter than the floor {floor:?}"
+    );
+    // Vertex colours (a sparse accessor): white → (0.1, 0.2, 1.0) times the same light.
+    let (a, b) = (lum(&off, COLORS_AT), lum(&on, COLORS_AT));
+    for (k, c) in [0.1f32, 0.2, 1.0].iter().enumerate() {
+        assert!(
+            (b[k] / a[k] - c).abs() < 0.02,
+            "vertex colour channel {k}: {a:?} → {b:?}"
+        );
+    }
+    // Emissive: exactly (1, 0.5, 0) × 4 added, unshadowed.
+    let (a, b) = (lum(&off, EMISSIVE_AT), lum(&on, EMISSIVE_AT));
+    for (k, e) in [4.0f32, 2.0, 0.0].iter().enumerate() {
+        assert!(
+            (b[k] - a[k] - e).abs() < 1e-3,
+            "emissive channel {k}: {a:?} → {b:?}"
+        );
+    }
+    // MASK: the left half (alpha 0) is cut away, showing the floor; the right half stays.
+    let left = [MASK_AT[0] - 0.25, MASK_AT[1]];
+    let right = [MASK_AT[0] + 0.25, MASK_AT[1]];
+    let floor = lum(&off, [MASK_AT[0], MASK_AT[1] + 1.0]);
+    let (a, b) = (lum(&off, left), lum(&on, left));
+    assert!(
+        a[1] > 1.5 * floor[1],
+        "opaque: the quad's left half shows ({a:?}, floor {floor:?})"
+    );
+    assert!(
+        (b[1] - floor[1]).abs() < 0.02 * floor[1],
+        "masked: the floor shows through ({b:?}, floor {floor:?})"
+    );
+    let (a, b) = (lum(&off, right), lum(&on, right));
+    assert!(
+        (a[1] - b[1]).abs() < 1e-3 * a[1],
+        "masked: the right half stays ({a:?} → {b:?})"
+    );
+}
+
+/// KHR_lights_punctual range: glTF's window (1 − (d/range)⁴)², computed here, on the spot's
+/// light at the floor straight below it (d = 1.5 + 0.02); a range shorter than d leaves no
+/// light at all.
+#[test]
+fn a_spot_lights_range_windows_its_light_as_gltf_says() {
+    let none = render(On::default());
+    let unbounded = render(On {
+        spot_range: Some(0.0),
+        ..On::default()
+    });
+    let short = render(On {
+        spot_range: Some(1.0),
+        ..On::default()
+    });
+    let three = render(On {
+        spot_range: Some(3.0),
+        ..On::default()
+    });
+    let base = lum(&none, SPOT_AT)[1];
+    let full = lum(&unbounded, SPOT_AT)[1] - base;
+    assert!(
+        full > 0.1 * base,
+        "the spot lights the floor: {full} over {base}"
+    );
+    let cut = lum(&short, SPOT_AT)[1] - base;
+    assert!(
+        cut.abs() < 1e-4 * base,
+        "range 1 < distance: no light, got {cut}"
+    );
+    let d = (SPOT_HEIGHT + 0.02) as f64;
+    let want = (1.0 - (d / 3.0).powi(4)).powi(2);
+    let got = ((lum(&three, SPOT_AT)[1] - base) / full) as f64;
+    assert!(
+        (got - want).abs() < 0.01,
+        "range 3: {got:.4} of the light, glTF says {want:.4}"
+    );
+}
+
+/// A valid glTF (a triangle; buffer as a data URI) and its JSON, to break in one place.
+fn triangle_json() -> Value {
+    use base64::Engine;
+    let p: [f32; 9] = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0];
+    let mut bin: Vec<u8> = bytemuck::cast_slice(&p).to_vec();
+    bin.extend([0u16, 1, 2].iter().flat_map(|i| i.to_le_bytes()));
+    bin.extend([0u8; 2]);
+    let uri = format!(
+        "data:application/octet-stream;base64,{}",
+        base64::engine::general_purpose::STANDARD.encode(&bin)
+    );
+    json!({
+        "asset": {"version": "2.0"},
+        "scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}],
+        "accessors": [
+            {"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0.0, 0.0, 0.0], "max": [1.0, 1.0, 0.0]},
+            {"bufferView": 1, "componentType": 5123, "count": 3, "type": "SCALAR"}
+        ],
+        "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 36}, {"buffer": 0, "byteOffset": 36, "byteLength": 6}],
+        "buffers": [{"byteLength": 44, "uri": uri}]
+    })
+}
+
+fn run_binary(input: &Path, out: &Path) -> (bool, String) {
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_pbr-gl"))
+        .args([
+            "render",
+            input.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--width",
+            "32",
+            "--height",
+            "32",
+        ])
+        .output()
+        .unwrap();
+    (
+        o.status.success(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn malformed_gltf_files_fail_through_the_binary_naming_the_json_pointer() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out.png");
+    // The valid one renders.
+    let good = dir.path().join("good.gltf");
+    std::fs::write(&good, serde_json::to_vec(&triangle_json()).unwrap()).unwrap();
+    let (ok, err) = run_binary(&good, &out);
+    assert!(ok && out.exists(), "the valid triangle renders: {err}");
+    std::fs::remove_file(&out).unwrap();
+
+    type Edit = Box<dyn Fn(&mut Value)>;
+    let edits: Vec<(&str, Edit, &str)> = vec![
+        (
+            "out-of-range accessor",
+            Box::new(|j| j["accessors"][0]["count"] = json!(300)),
+            "/meshes/0/primitives/0/attributes/POSITION",
+        ),
+        (
+            "wrong component type",
+            Box::new(|j| j["accessors"][0]["componentType"] = json!(5125)),
+            "/meshes/0/primitives/0/attributes/POSITION",
+        ),
+        (
+            "data URI not base64",
+            Box::new(|j| {
+                j["buffers"][0]["uri"] = json!("data:application/octet-stream;base64,@@@@")
+            }),
+            "/buffers/0",
+        ),
+        (
+            "missing buffer file",
+            Box::new(|j| j["buffers"][0]["uri"] = json!("missing.bin")),
+            "/buffers/0",
+        ),
+        (
+            "missing image",
+            Box::new(|j| {
+                j["images"] = json!([{"uri": "missing.png"}]);
+                j["textures"] = json!([{"source": 0}]);
+                j["materials"] =
+                    json!([{"pbrMetallicRoughness": {"baseColorTexture": {"index": 0}}}]);
+                j["meshes"][0]["primitives"][0]["material"] = json!(0);
+            }),
+            "/images/0",
+        ),
+        (
+            "attribute index out of range",
+            Box::new(|j| j["meshes"][0]["primitives"][0]["attributes"]["POSITION"] = json!(9)),
+            "/meshes/0/primitives/0/attributes/POSITION",
+        ),
+        (
+            "unsupported required extension",
+            Box::new(|j| {
+                j["extensionsUsed"] = json!(["KHR_draco_mesh_compression"]);
+                j["extensionsRequired"] = json!(["KHR_draco_mesh_compression"]);
+            }),
+            "/extensionsRequired/0",
+        ),
+        (
+            "schema break",
+            Box::new(|j| j["meshes"][0]["primitives"][0]["mode"] = json!(99)),
+            "/meshes/0/primitives/0/mode",
+        ),
+    ];
+    for (what, edit, pointer) in &edits {
+        let mut j = triangle_json();
+        edit(&mut j);
+        let path = dir.path().join("bad.gltf");
+        std::fs::write(&path, serde_json::to_vec(&j).unwrap()).unwrap();
+        let (ok, err) = run_binary(&path, &out);
+        assert!(!ok, "{what}: must fail");
+        assert!(!out.exists(), "{what}: no output file");
+        assert!(
+            err.contains("bad.gltf") && err.contains(pointer),
+            "{what}: the message names the file and {pointer:?}:\n{err}"
+        );
+        assert!(!err.contains("panicked"), "{what}: a panic:\n{err}");
+    }
+    // An index beyond the vertices: POSITION cut to two vertices, index 2 stays.
+    let bin_bad = dir.path().join("bad.gltf");
+    let mut k = triangle_json();
+    k["accessors"][0]["count"] = json!(2);
+    std::fs::write(&bin_bad, serde_json::to_vec(&k).unwrap()).unwrap();
+    let (ok, err) = run_binary(&bin_bad, &out);
+    assert!(
+        !ok && err.contains("/meshes/0/primitives/0/indices") && err.contains("beyond"),
+        "index beyond vertices:\n{err}"
+    );
+
+    // Bad JSON and broken .glb containers.
+    let cases: Vec<(&str, Vec<u8>, &str)> = vec![
+        (
+            "bad.gltf",
+            b"{\"asset\": {\"version\": \"2.0\"".to_vec(),
+            "not valid glTF JSON",
+        ),
+        (
+            "bad.glb",
+            b"glTF\x02\x00\x00\x00\x08\x00\x00\x00".to_vec(),
+            "length",
+        ),
+        (
+            "bad.glb",
+            {
+                let mut b = b"glTF\x02\x00\x00\x00".to_vec();
+                b.extend(40u32.to_le_bytes());
+                b.extend(1000u32.to_le_bytes());
+                b.extend(b"JSON");
+                b.extend([b' '; 20]);
+                b
+            },
+            "chunk",
+        ),
+        (
+            "bad.glb",
+            b"glTF\x01\x00\x00\x00\x0c\x00\x00\x00".to_vec(),
+            "version 1",
+        ),
+    ];
+    for (name, bytes, says) in cases {
+        let path = dir.path().join(name);
+        std::fs::write(&path, bytes).unwrap();
+        let (ok, err) = run_binary(&path, &out);
+        assert!(!ok && !out.exists(), "{name}: must fail without output");
+        assert!(
+            err.contains(name) && err.contains(says),
+            "{name}: the message says {says:?}:\n{err}"
+        );
+        assert!(!err.contains("panicked"), "{name}: a panic:\n{err}");
+    }
+}
