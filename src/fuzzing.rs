@@ -64,6 +64,12 @@ pub fn png(bytes: &[u8]) -> bool {
     rgb && first
 }
 
+/// A .gltf or .glb file's bytes, with `t.png` beside it (buffers by data URI or GLB chunk).
+pub fn gltf(bytes: &[u8]) -> bool {
+    let files = Files(vec![("fuzz.gltf".into(), bytes.to_vec())]);
+    crate::scene::gltf::load_from(&files, "fuzz.gltf", None).is_ok()
+}
+
 /// What separates the files of a bundle: three ASCII record separators.
 pub const SEPARATOR: &[u8] = b"\x1e\x1e\x1e";
 

@@ -34,6 +34,7 @@ fn every_seed_and_found_input_replays_without_a_panic() {
         ("obj", obj, 2),
         ("png", png, 3),
         ("bundle", bundle, 1),
+        ("gltf", gltf, 2),
     ] {
         let (n, accepted) = replay(target, run);
         println!("{target}: {n} inputs, {accepted} accepted");

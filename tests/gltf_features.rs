@@ -576,3 +576,51 @@ fn malformed_gltf_files_fail_through_the_binary_naming_the_json_pointer() {
         assert!(!err.contains("panicked"), "{name}: a panic:\n{err}");
     }
 }
+
+/// 300 primitives (real glTF scenes have hundreds; the paper's stencil tags tell 255 apart):
+/// every quad renders in its own colour, drawn through the material-layer G-buffer.
+#[test]
+fn three_hundred_primitives_each_keep_their_material() {
+    let mut g = Glb::default();
+    let (nx, nz) = (20usize, 15usize);
+    let colour = |i: usize| {
+        [
+            0.1 + 0.8 * i as f32 / 299.0,
+            0.9 - 0.8 * i as f32 / 299.0,
+            0.3,
+        ]
+    };
+    for i in 0..nx * nz {
+        let m = g.material(json!({"pbrMetallicRoughness": {"baseColorFactor": [colour(i)[0], colour(i)[1], colour(i)[2], 1.0], "metallicFactor": 1.0, "roughnessFactor": 0.5}}));
+        let q = g.quad(0.25, 1.0, 5123, json!({}), m);
+        let (x, z) = (-2.85 + 0.3 * (i % nx) as f32, -2.1 + 0.3 * (i / nx) as f32);
+        g.node(json!({"mesh": q, "translation": [x, 0.0, z]}));
+    }
+    g.lights
+        .push(json!({"type": "directional", "intensity": 2.0}));
+    let h = std::f64::consts::FRAC_1_SQRT_2;
+    let down = [-h, 0.0, 0.0, h];
+    g.node(json!({"extensions": {"KHR_lights_punctual": {"light": 0}}, "rotation": down}));
+    g.node(json!({"camera": 0, "rotation": down, "translation": [0.0, 5.0, 0.0]}));
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("many.glb");
+    std::fs::write(&path, g.bytes()).unwrap();
+    let mut scene = pbr_gl::Scene::from_gltf(&path, None).unwrap();
+    assert_eq!(scene.objects.len(), 300);
+    scene.render.width = SIZE;
+    scene.render.height = SIZE;
+    scene.render.ambient = glam::Vec3::ZERO;
+    let frame = renderer().render(&scene, 0.0).unwrap();
+    for i in [0, 1, 150, 254, 255, 256, 299] {
+        let (x, z) = (-2.85 + 0.3 * (i % nx) as f32, -2.1 + 0.3 * (i / nx) as f32);
+        let l = lum(&frame, [x, z]);
+        let c = colour(i);
+        // Metal lit and seen from straight above (h = n, so Fresnel is F0 = albedo), the same
+        // light on every quad: the red/green ratio is the albedo's.
+        let (got, want) = (l[0] / l[1], c[0] / c[1]);
+        assert!(
+            (got / want - 1.0).abs() < 0.02,
+            "quad {i}: red/green {got:.4}, its albedo's {want:.4} ({l:?})"
+        );
+    }
+}

@@ -57,6 +57,10 @@ pub struct ObjectsReport {
     pub many: f64,
     /// 40% covered, 36 objects, no scissor.
     pub unscissored: f64,
+    /// 40% covered, 400 objects: past the stencil's 255, drawn with the material layer.
+    pub past_stencil: f64,
+    /// The G-buffer pass, ms: one object of 36 tiles, 36 objects, 400 objects.
+    pub gbuffer: [f64; 3],
 }
 
 /// A bench run's figures.
@@ -152,20 +156,32 @@ fn compare_modes(
 
 fn objects(renderer: &mut Renderer, size: u32, frames: u32) -> Result<ObjectsReport> {
     let lights = 5;
-    let mut per_light = |scene: &Scene, scissor: bool| -> Result<f64> {
+    let mut gbuffer = [0.0; 3];
+    let mut per_light = |scene: &Scene, scissor: bool, slot: Option<usize>| -> Result<f64> {
         renderer.set_object_scissor(scissor);
         let gpu = renderer.upload(scene)?;
         let view = view_with(scene, size, lights);
         let row = measure(renderer, &gpu, &view, frames);
         renderer.set_object_scissor(true);
-        Ok(row?.pass("lighting").median / lights as f64)
+        let row = row?;
+        if let Some(i) = slot {
+            gbuffer[i] = row.pass("gbuffer").median;
+        }
+        Ok(row.pass("lighting").median / lights as f64)
     };
+    let full = per_light(&tiles_scene(1, 1.0, false), true, None)?;
+    let one = per_light(&tiles_scene(6, 0.4, false), true, Some(0))?;
+    let many = per_light(&tiles_scene(6, 0.4, true), true, Some(1))?;
+    let unscissored = per_light(&tiles_scene(6, 0.4, true), false, None)?;
+    let past_stencil = per_light(&tiles_scene(20, 0.4, true), true, Some(2))?;
     Ok(ObjectsReport {
         size,
-        full: per_light(&tiles_scene(1, 1.0, false), true)?,
-        one: per_light(&tiles_scene(6, 0.4, false), true)?,
-        many: per_light(&tiles_scene(6, 0.4, true), true)?,
-        unscissored: per_light(&tiles_scene(6, 0.4, true), false)?,
+        full,
+        one,
+        many,
+        unscissored,
+        past_stencil,
+        gbuffer,
     })
 }
 
@@ -359,7 +375,18 @@ fn objects_table(s: &mut String, o: &ObjectsReport) {
     );
     let _ = writeln!(
         s,
+        "| 40% covered, 400 objects (past the stencil's 255: material layer, one draw) | {:.2} | {:.2} |",
+        o.past_stencil,
+        o.past_stencil / o.one
+    );
+    let _ = writeln!(
+        s,
         "40% coverage: shading time falls by {:.0}% against the full screen (ideal 60%)",
         100.0 * (1.0 - o.one / o.full)
+    );
+    let _ = writeln!(
+        s,
+        "G-buffer pass ms: 1 object {:.2}, 36 objects {:.2}, 400 objects {:.2}",
+        o.gbuffer[0], o.gbuffer[1], o.gbuffer[2]
     );
 }

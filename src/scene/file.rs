@@ -855,7 +855,8 @@ impl Ctx<'_> {
         scene: &mut Scene,
     ) -> Result<()> {
         let node = o.node.as_ref().map(|n| n.get_ref().as_str());
-        let g = super::gltf::load_from(self.src, rel.get_ref(), node)?;
+        let g = super::gltf::load_from(self.src, rel.get_ref(), node)
+            .map_err(|e| self.err_at(rel.span(), e.to_string()))?;
         let mut overrides = Material::default();
         self.material(o, &mut overrides)?;
         let first = scene.objects.len();

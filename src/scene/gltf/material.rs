@@ -69,7 +69,7 @@ impl Images {
     ) -> Result<ImageData> {
         let image = texture.source();
         let key = (image.index(), channel_key(channels));
-        if let std::collections::hash_map::Entry::Vacant(slot) = self.decoded.entry(key) {
+        if !self.decoded.contains_key(&key) {
             let bytes = super::container::image_bytes(ctx, buffers, &image)?;
             let name = match image.source() {
                 gltf::image::Source::Uri { uri, .. } if !uri.starts_with("data:") => {
@@ -84,8 +84,32 @@ impl Images {
                 }
                 _ => name,
             };
+            // The budget, from the header, before decoding: a small file may declare a huge
+            // image.
+            if let Some((w, h, sixteen)) = ImageData::peek(&bytes) {
+                let rgb = channels == Channels::Rgb;
+                let cost = crate::scene::budget::image_cost(w, h, rgb, sixteen);
+                let loaded = self
+                    .decoded
+                    .values()
+                    .map(|i| {
+                        (
+                            i.name.display().to_string(),
+                            crate::scene::budget::map_cost(i),
+                        )
+                    })
+                    .collect();
+                let what = format!("{} ({w}x{h})", name.display());
+                crate::scene::budget::check(loaded, Some((what, cost))).map_err(|m| {
+                    crate::Error::gltf(
+                        &ctx.name,
+                        format!("/images/{}", image.index()),
+                        format!("the scene {m}"),
+                    )
+                })?;
+            }
             let decoded = ImageData::decode_png_or_jpeg(name, &bytes, channels)?;
-            slot.insert(decoded);
+            self.decoded.insert(key, decoded);
         }
         let mut img = self.decoded[&key].clone();
         img.sampling = sampling(texture.sampler());
@@ -99,18 +123,52 @@ struct Ref<'a> {
     uv: UvChoice,
 }
 
+/// uv' = T · R · S · uv (KHR_texture_transform), as three columns of a 2x3 matrix.
+fn affine([ox, oy]: [f32; 2], rotation: f32, [sx, sy]: [f32; 2]) -> [[f32; 2]; 3] {
+    let (s, c) = rotation.sin_cos();
+    [[c * sx, s * sx], [-s * sy, c * sy], [ox, oy]]
+}
+
+/// `None` for the identity (a transform that changes nothing is no transform).
+fn non_identity(m: [[f32; 2]; 3]) -> Option<[[f32; 2]; 3]> {
+    (m != [[1.0, 0.0], [0.0, 1.0], [0.0, 0.0]]).then_some(m)
+}
+
+/// A KHR_texture_transform given as JSON (on normal and occlusion textures).
+fn json_transform(tex_coord: u32, ext: Option<&gltf::json::Value>) -> UvChoice {
+    let Some(ext) = ext else {
+        return UvChoice {
+            set: tex_coord,
+            transform: None,
+        };
+    };
+    let pair = |key: &str, default: f32| -> [f32; 2] {
+        let v = ext.get(key).and_then(|v| v.as_array());
+        let at = |i: usize| {
+            v.and_then(|a| a.get(i))
+                .and_then(|x| x.as_f64())
+                .map_or(default, |x| x as f32)
+        };
+        [at(0), at(1)]
+    };
+    let rotation = ext.get("rotation").and_then(|r| r.as_f64()).unwrap_or(0.0) as f32;
+    UvChoice {
+        set: ext
+            .get("texCoord")
+            .and_then(|t| t.as_u64())
+            .map_or(tex_coord, |t| t as u32),
+        transform: non_identity(affine(pair("offset", 0.0), rotation, pair("scale", 1.0))),
+    }
+}
+
 fn info_ref<'a>(info: &gltf::texture::Info<'a>) -> Ref<'a> {
     let transform = info.texture_transform();
     let set = transform
         .as_ref()
         .and_then(|t| t.tex_coord())
         .unwrap_or(info.tex_coord());
-    let transform = transform.map(|t| {
-        // uv' = T · R · S · uv (KHR_texture_transform), as three columns of a 2x3 matrix.
-        let ([ox, oy], r, [sx, sy]) = (t.offset(), t.rotation(), t.scale());
-        let (s, c) = r.sin_cos();
-        [[c * sx, s * sx], [-s * sy, c * sy], [ox, oy]]
-    });
+    let transform =
+        transform.and_then(|t| non_identity(affine(t.offset(), t.rotation(), t.scale())));
     Ref {
         texture: info.texture(),
         uv: UvChoice { set, transform },
@@ -130,19 +188,15 @@ pub fn convert(
     let pbr = m.pbr_metallic_roughness();
     let base = pbr.base_color_texture().map(|i| info_ref(&i));
     let mr = pbr.metallic_roughness_texture().map(|i| info_ref(&i));
+    // The gltf crate reads KHR_texture_transform on textureInfo only: on normal and
+    // occlusion textures it is read here from the extension's JSON.
     let normal = m.normal_texture().map(|n| Ref {
         texture: n.texture(),
-        uv: UvChoice {
-            set: n.tex_coord(),
-            transform: None,
-        },
+        uv: json_transform(n.tex_coord(), n.extension_value("KHR_texture_transform")),
     });
     let occlusion = m.occlusion_texture().map(|o| Ref {
         texture: o.texture(),
-        uv: UvChoice {
-            set: o.tex_coord(),
-            transform: None,
-        },
+        uv: json_transform(o.tex_coord(), o.extension_value("KHR_texture_transform")),
     });
     let emissive = m.emissive_texture().map(|i| info_ref(&i));
     let refs = [&base, &mr, &normal, &occlusion, &emissive];
