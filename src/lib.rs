@@ -47,6 +47,7 @@ pub mod output;
 pub mod platform;
 pub mod render;
 pub mod scene;
+pub mod tonemap;
 #[cfg(feature = "viewer")]
 pub mod viewer;
 

@@ -525,3 +525,43 @@ fn a_mirrored_object_renders_lit_and_shadowed_as_its_mirror_image() {
     );
     assert!(diff / total < 2e-3, "relative difference {}", diff / total);
 }
+
+/// Every tone mapper on the GPU against its CPU mirror (src/tonemap.rs), over a luminance
+/// ramp from 0.001 to 1000 (the background, whose luminance is the ambient colour), with
+/// coloured and grey inputs: within one 8-bit step (f32 on the GPU against f64).
+#[test]
+fn every_tone_mapper_matches_its_cpu_mirror() {
+    use pbr_gl::scene::ToneMapper;
+    let mut r = renderer();
+    let mut worst = 0;
+    for op in ToneMapper::WORDS
+        .iter()
+        .map(|w| w.parse::<ToneMapper>().unwrap())
+    {
+        for i in 0..=12 {
+            let l = 10f32.powf(-3.0 + 0.5 * i as f32);
+            for tint in [Vec3::ONE, Vec3::new(1.0, 0.45, 0.1)] {
+                let mut s = empty_scene(4);
+                s.render.ambient = l * tint;
+                s.render.exposure = 0.8;
+                s.render.tonemap = op;
+                s.render.white_point = 3.0;
+                let frame = r.render(&s, 0.0).unwrap();
+                let p = frame.image.get_pixel(2, 2).0;
+                let want = pbr_gl::tonemap::bytes(op, (l * tint).as_dvec3(), 0.8, 3.0, 2.2);
+                for c in 0..3 {
+                    let d = (p[c] as i32 - want[c] as i32).abs();
+                    worst = worst.max(d);
+                    assert!(
+                        d <= 1,
+                        "{op} L {}: byte {} vs the CPU's {}",
+                        l * tint[c],
+                        p[c],
+                        want[c]
+                    );
+                }
+            }
+        }
+    }
+    eprintln!("largest difference: {worst} steps");
+}

@@ -305,8 +305,7 @@ impl Renderer {
         self.passes.tonemap.draw(
             &self.programs,
             &self.passes.lighting.luminance,
-            settings.exposure,
-            settings.gamma,
+            settings,
             &self.quad,
         )
     }

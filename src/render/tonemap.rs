@@ -5,7 +5,7 @@
 use super::{Pass, PassInfo, ProgramDesc, Programs, Show, ViewDesc};
 use crate::error::Result;
 use crate::gl::{DrawState, Framebuffer, FullscreenTriangle, Gl, Texture, TextureDesc};
-use crate::scene::Gamma;
+use crate::scene::{Gamma, RenderSettings, ToneMapper};
 
 struct Target {
     color: Texture,
@@ -22,7 +22,7 @@ pub struct TonemapPass {
 impl Pass for TonemapPass {
     const INFO: PassInfo = PassInfo {
         name: "tonemap",
-        about: "luminance → 8-bit: 1 − exp(−L · exposure), then gamma",
+        about: "luminance → 8-bit: 1 − exp(−L · exposure) (or another tone mapper), then gamma",
         timed: true,
         programs: &[ProgramDesc::fullscreen("tonemap", "tonemap.frag")],
         views: &[ViewDesc {
@@ -51,10 +51,10 @@ impl TonemapPass {
         &mut self,
         programs: &Programs,
         luminance: &Texture,
-        exposure: f32,
-        gamma: Gamma,
+        settings: &RenderSettings,
         quad: &FullscreenTriangle,
     ) -> Result<&Framebuffer> {
+        let gamma = settings.gamma;
         let (w, h) = (luminance.width(), luminance.height());
         let srgb = gamma == Gamma::Srgb;
         let stale = match &self.target {
@@ -89,7 +89,19 @@ impl TonemapPass {
         let p = programs.get("tonemap");
         p.bind();
         p.texture("u_luminance", luminance);
-        p.set_f32("u_exposure", exposure);
+        p.set_f32("u_exposure", settings.exposure);
+        p.set_i32(
+            "u_operator",
+            match settings.tonemap {
+                ToneMapper::Paper => 0,
+                ToneMapper::Reinhard => 1,
+                ToneMapper::Aces => 2,
+                ToneMapper::PbrNeutral => 3,
+                ToneMapper::Agx => 4,
+                ToneMapper::Linear => 5,
+            },
+        );
+        p.set_f32("u_white", settings.white_point);
         p.set_f32(
             "u_inv_gamma",
             match gamma {

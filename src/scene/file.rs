@@ -118,7 +118,10 @@ struct OrbitFile {
 struct RenderFile {
     width: Option<Size>,
     height: Option<Size>,
-    exposure: Option<Positive>,
+    exposure: Option<Spanned<Positive>>,
+    exposure_ev: Option<Spanned<Finite>>,
+    tonemap: Option<Spanned<String>>,
+    white_point: Option<Positive>,
     gamma: Option<GammaValue>,
     ambient: Option<Color>,
     shadow_map_size: Option<Size>,
@@ -745,8 +748,34 @@ impl Ctx<'_> {
         if let Some(v) = &r.height {
             s.height = v.0;
         }
-        if let Some(v) = &r.exposure {
-            s.exposure = v.0;
+        match (&r.exposure, &r.exposure_ev) {
+            (Some(_), Some(ev)) => {
+                return Err(self.err_at(
+                    ev.span(),
+                    "`exposure` and `exposure_ev` both set the exposure: give one of them",
+                ))
+            }
+            (Some(v), None) => s.exposure = v.get_ref().0,
+            (None, Some(ev)) => {
+                let e = 2f32.powf(ev.get_ref().0);
+                if !(e > 0.0 && e.is_finite()) {
+                    return Err(self.err_at(
+                        ev.span(),
+                        format!(
+                            "`exposure_ev` {}: 2^ev must be a finite number > 0 (|ev| < 126)",
+                            ev.get_ref().0
+                        ),
+                    ));
+                }
+                s.exposure = e;
+            }
+            (None, None) => {}
+        }
+        if let Some(t) = &r.tonemap {
+            s.tonemap = self.word(t)?;
+        }
+        if let Some(w) = &r.white_point {
+            s.white_point = w.0;
         }
         if let Some(v) = &r.gamma {
             s.gamma = v.0;

@@ -18,7 +18,7 @@ pub use mesh::{smooth_normals, tangent_frames, MeshData, MAX_OBJ_BYTES};
 pub use overrides::Overrides;
 pub use settings::{
     GBufferLayout, Gamma, LightingMode, RenderSettings, ShadowCull, ShadowFilter, ShadowSettings,
-    SsaoSettings, MAX_SIZE,
+    SsaoSettings, ToneMapper, MAX_SIZE,
 };
 
 /// The paper's G-buffer tells at most this many objects apart, by an 8-bit stencil value

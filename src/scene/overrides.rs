@@ -19,8 +19,14 @@ pub struct Overrides {
     #[arg(long)]
     pub lights: Option<u32>,
     /// Exposure for tone mapping, 1 − exp(−L·exposure) (default: the scene's, 0.1).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_negative_numbers = true, conflicts_with = "exposure_ev")]
     pub exposure: Option<f32>,
+    /// Exposure in stops: the luminance times 2^EV before tone mapping.
+    #[arg(long, allow_negative_numbers = true, value_name = "EV")]
+    pub exposure_ev: Option<f32>,
+    /// Tone mapper: paper (1 − exp(−x), the default), reinhard, aces, pbr-neutral, agx, linear.
+    #[arg(long)]
+    pub tonemap: Option<super::ToneMapper>,
     /// Gamma: a number (pow(c, 1/gamma)) or "srgb" for the exact sRGB curve (default: the scene's, 2.2).
     #[arg(long)]
     pub gamma: Option<Gamma>,
@@ -76,6 +82,12 @@ impl Overrides {
         }
         if let Some(e) = self.exposure {
             r.exposure = e;
+        }
+        if let Some(ev) = self.exposure_ev {
+            r.exposure = 2f32.powf(ev);
+        }
+        if let Some(t) = self.tonemap {
+            r.tonemap = t;
         }
         if let Some(g) = self.gamma {
             r.gamma = g;

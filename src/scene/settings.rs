@@ -125,6 +125,34 @@ pub enum LightingMode {
 
 words!(LightingMode, "lighting", { PerLight => "per-light", SinglePass => "single-pass" });
 
+/// The tone-mapping operator of the final pass, applied to `L · exposure` (CPU mirror:
+/// `crate::tonemap`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum ToneMapper {
+    /// The paper's: `1 − exp(−x)`.
+    #[default]
+    Paper,
+    /// Reinhard et al. 2002, extended (their eq. 4), per channel: `x (1 + x / w²) / (1 + x)`,
+    /// `w` the white point (`white_point`), which maps to 1.
+    Reinhard,
+    /// The ACES filmic curve as fitted by Narkowicz (2015):
+    /// `x (2.51 x + 0.03) / (x (2.43 x + 0.59) + 0.14)`, clamped.
+    Aces,
+    /// Khronos PBR Neutral (2024): colours below 0.76 pass (less a 0.04 offset), highlights are
+    /// compressed and desaturated.
+    PbrNeutral,
+    /// AgX (Troy Sobotka), in Benjamin Wrensch's minimal form (2024): inset matrix, log2
+    /// encoding over [−12.47, 4.03] EV, the sigmoid's polynomial fit, outset, 2.2 power.
+    Agx,
+    /// Clamp to 0..1.
+    Linear,
+}
+
+words!(ToneMapper, "tone mapper", {
+    Paper => "paper", Reinhard => "reinhard", Aces => "aces", PbrNeutral => "pbr-neutral",
+    Agx => "agx", Linear => "linear"
+});
+
 /// What the G-buffer holds.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum GBufferLayout {
@@ -295,8 +323,12 @@ pub struct RenderSettings {
     pub width: u32,
     /// Output height in pixels.
     pub height: u32,
-    /// Tone mapping: `1 − exp(−L · exposure)`.
+    /// The multiplier of the luminance before tone mapping (`2^exposure_ev` in scene files).
     pub exposure: f32,
+    /// The tone-mapping operator (default the paper's, `1 − exp(−L · exposure)`).
+    pub tonemap: ToneMapper,
+    /// Reinhard's white point: the exposed value that maps to 1.
+    pub white_point: f32,
     /// Output encoding.
     pub gamma: Gamma,
     /// Ambient light (linear RGB): adds `ambient · albedo` to every covered pixel; the background.
@@ -318,6 +350,8 @@ impl Default for RenderSettings {
             width: 1024,
             height: 1024,
             exposure: 0.1,
+            tonemap: ToneMapper::Paper,
+            white_point: 4.0,
             gamma: Gamma::Power(2.2),
             ambient: hex_color("4d479b").expect("valid hex"),
             shadow: ShadowSettings::default(),
@@ -337,6 +371,12 @@ impl RenderSettings {
         check_size("shadow map size", self.shadow.map_size)?;
         if !(self.exposure > 0.0 && self.exposure.is_finite()) {
             return invalid("exposure", format!("{}: give a number > 0", self.exposure));
+        }
+        if !(self.white_point > 0.0 && self.white_point.is_finite()) {
+            return invalid(
+                "white point",
+                format!("{}: give a number > 0", self.white_point),
+            );
         }
         if let Gamma::Power(g) = self.gamma {
             if !(g > 0.0 && g.is_finite()) {
