@@ -11,6 +11,7 @@ uniform float u_exposure;
 uniform float u_inv_gamma; // 1/gamma; 1.0 when the target encodes sRGB itself
 uniform int u_operator;    // 0 paper, 1 reinhard, 2 aces, 3 pbr-neutral, 4 agx, 5 linear
 uniform float u_white;     // Reinhard's white point
+uniform int u_samples;     // supersampling: k x k luminance texels per output pixel (1: none)
 
 out vec4 o_color;
 
@@ -74,7 +75,16 @@ vec3 tone_map(vec3 x) {
 }
 
 void main() {
-    vec3 L = texelFetch(u_luminance, ivec2(gl_FragCoord.xy), 0).rgb;
-    vec3 c = clamp(tone_map(L * u_exposure), 0.0, 1.0);
+    // Each sample tone-mapped, then averaged: the box filter works on display values, so one
+    // very bright sample cannot whiten its whole pixel.
+    ivec2 base = ivec2(gl_FragCoord.xy) * u_samples;
+    vec3 c = vec3(0.0);
+    for (int j = 0; j < u_samples; ++j) {
+        for (int i = 0; i < u_samples; ++i) {
+            vec3 L = texelFetch(u_luminance, base + ivec2(i, j), 0).rgb;
+            c += clamp(tone_map(L * u_exposure), 0.0, 1.0);
+        }
+    }
+    c /= float(u_samples * u_samples);
     o_color = vec4(pow(c, vec3(u_inv_gamma)), 1.0);
 }

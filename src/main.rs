@@ -179,6 +179,9 @@ struct BenchArgs {
     /// Turn screen-space ambient occlusion on (to measure its pass).
     #[arg(long)]
     ssao: bool,
+    /// Antialiasing to measure: fxaa (in the tonemap column) or ssaa2/4/8 (every pass).
+    #[arg(long)]
+    aa: Option<pbr_gl::scene::Antialiasing>,
 }
 
 fn bench(args: BenchArgs) -> Result<()> {
@@ -187,6 +190,7 @@ fn bench(args: BenchArgs) -> Result<()> {
         None => Scene::default_scene()?,
     };
     scene.render.ssao.enabled |= args.ssao;
+    scene.render.aa = args.aa.unwrap_or(scene.render.aa);
     if let Some(p) = &args.plot {
         pbr_gl::output::check_extension(p, "svg", "--plot")?;
     }

@@ -253,7 +253,9 @@ impl Renderer {
         } else {
             s.gbuffer
         };
-        p.gbuffer.resize(s.width, s.height, layout)?;
+        // Supersampling: every pass at k x k the pixels; the tone-map pass averages them.
+        let k = s.aa.factor();
+        p.gbuffer.resize(s.width * k, s.height * k, layout)?;
         p.lighting.resize(&p.gbuffer.targets)?;
         clock.lap("setup");
 
@@ -300,14 +302,18 @@ impl Renderer {
         gl::check_error(&self.gl, "drawing the frame")
     }
 
-    /// The final pass alone, into its 8-bit target (for timing; `render` also reads back).
+    /// The final pass alone, into its 8-bit target, then FXAA when it is on (for timing;
+    /// `render` also reads back).
     pub fn tonemap(&mut self, settings: &RenderSettings) -> Result<&Framebuffer> {
-        self.passes.tonemap.draw(
-            &self.programs,
-            &self.passes.lighting.luminance,
-            settings,
-            &self.quad,
-        )
+        let p = &mut self.passes;
+        p.tonemap
+            .draw(&self.programs, &p.lighting.luminance, settings, &self.quad)?;
+        if settings.aa != crate::scene::Antialiasing::Fxaa {
+            return Ok(p.tonemap.framebuffer().expect("drawn above"));
+        }
+        let image = p.tonemap.color().expect("drawn above");
+        let srgb = settings.gamma == crate::scene::Gamma::Srgb;
+        p.fxaa.draw(&self.programs, image, srgb, &self.quad)
     }
 
     /// Renders one frame and reads back the 8-bit image and the luminance buffer.
@@ -319,7 +325,7 @@ impl Renderer {
             gl::finish(&self.gl); // only to split the frame's time from the read-back's
         }
         let drawn = start.elapsed();
-        let luminance = self.read_luminance(s.width, s.height);
+        let luminance = self.read_luminance_resolved(s);
         let read = start.elapsed();
         // 5. Tone map.
         let fb = self.tonemap(s)?;
@@ -362,8 +368,14 @@ impl Renderer {
                 view.lights.len()
             ),
         });
-        let s = view.settings;
         let show = what.desc().show;
+        // The teaching views show the buffers as they are: supersampling only for the images.
+        let mut plain = view.clone();
+        if !matches!(show, Show::Final | Show::LightAlone) {
+            plain.settings.aa = crate::scene::Antialiasing::None;
+        }
+        let view = &plain;
+        let s = view.settings;
         match show {
             Show::Final => {
                 self.draw(scene, view)?;
@@ -494,6 +506,29 @@ impl Renderer {
             scissor: self.scissor,
         };
         self.inspect.draw(&self.programs, show, &objects, source)
+    }
+
+    /// The luminance buffer at the image's size: with supersampling, each pixel the mean of
+    /// its k x k samples.
+    fn read_luminance_resolved(&self, s: &RenderSettings) -> image::Rgba32FImage {
+        let k = s.aa.factor();
+        let full = self.read_luminance(s.width * k, s.height * k);
+        if k == 1 {
+            return full;
+        }
+        let n = (k * k) as f32;
+        image::Rgba32FImage::from_fn(s.width, s.height, |x, y| {
+            let mut sum = [0f32; 4];
+            for j in 0..k {
+                for i in 0..k {
+                    let p = full.get_pixel(x * k + i, y * k + j);
+                    for c in 0..4 {
+                        sum[c] += p[c];
+                    }
+                }
+            }
+            image::Rgba(sum.map(|v| v / n))
+        })
     }
 
     fn read_luminance(&self, w: u32, h: u32) -> image::Rgba32FImage {

@@ -10,7 +10,9 @@
 //!    Cook-Torrance pass per object (stencil-tested), added ONE/ONE into the RGBA32F luminance
 //!    buffer.
 //! 5. [`emissive`] — emitting (glTF) objects drawn again, their emitted light added.
-//! 6. [`tonemap`] — luminance → 8-bit, exponential tone mapping and gamma.
+//! 6. [`tonemap`] — luminance → 8-bit, exponential tone mapping and gamma (averaging the
+//!    samples of a supersampled frame).
+//! 7. [`fxaa`] — (optional) FXAA on the 8-bit image.
 //!
 //! [`inspect`] draws the teaching views. Adding a pass: `docs/adding-a-pass.md`.
 
@@ -124,6 +126,7 @@ passes! {
         lighting::LightingPass,
         emissive::EmissivePass,
         tonemap::TonemapPass,
+        fxaa::FxaaPass,
     ],
     views: inspect::InspectPass,
 }

@@ -41,6 +41,11 @@ impl Pass for TonemapPass {
 }
 
 impl TonemapPass {
+    /// The 8-bit image of the last draw, if any.
+    pub fn color(&self) -> Option<&Texture> {
+        self.target.as_ref().map(|t| &t.color)
+    }
+
     /// The target of the last draw, if any.
     pub fn framebuffer(&self) -> Option<&Framebuffer> {
         self.target.as_ref().map(|t| &t.framebuffer)
@@ -55,7 +60,7 @@ impl TonemapPass {
         quad: &FullscreenTriangle,
     ) -> Result<&Framebuffer> {
         let gamma = settings.gamma;
-        let (w, h) = (luminance.width(), luminance.height());
+        let (w, h) = (settings.width, settings.height);
         let srgb = gamma == Gamma::Srgb;
         let stale = match &self.target {
             Some(t) => (t.color.width(), t.color.height(), t.srgb) != (w, h, srgb),
@@ -67,11 +72,10 @@ impl TonemapPass {
             } else {
                 glow::RGBA8
             };
-            let color = Texture::new(
-                &self.gl,
-                TextureDesc::target(format, glow::RGBA, glow::UNSIGNED_BYTE, w, h),
-                None,
-            )?;
+            // Bilinear, for the FXAA pass's half-texel samples (a blit or a read ignores it).
+            let mut desc = TextureDesc::target(format, glow::RGBA, glow::UNSIGNED_BYTE, w, h);
+            desc.filter = glow::LINEAR;
+            let color = Texture::new(&self.gl, desc, None)?;
             let framebuffer = Framebuffer::new(&self.gl, &[&color], None)?;
             self.target = Some(Target {
                 color,
@@ -102,6 +106,7 @@ impl TonemapPass {
             },
         );
         p.set_f32("u_white", settings.white_point);
+        p.set_i32("u_samples", settings.aa.factor() as i32);
         p.set_f32(
             "u_inv_gamma",
             match gamma {

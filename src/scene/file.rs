@@ -122,6 +122,7 @@ struct RenderFile {
     exposure_ev: Option<Spanned<Finite>>,
     tonemap: Option<Spanned<String>>,
     white_point: Option<Positive>,
+    aa: Option<Spanned<String>>,
     gamma: Option<GammaValue>,
     ambient: Option<Color>,
     shadow_map_size: Option<Size>,
@@ -776,6 +777,9 @@ impl Ctx<'_> {
         }
         if let Some(w) = &r.white_point {
             s.white_point = w.0;
+        }
+        if let Some(a) = &r.aa {
+            s.aa = self.word(a)?;
         }
         if let Some(v) = &r.gamma {
             s.gamma = v.0;

@@ -27,6 +27,9 @@ pub struct Overrides {
     /// Tone mapper: paper (1 − exp(−x), the default), reinhard, aces, pbr-neutral, agx, linear.
     #[arg(long)]
     pub tonemap: Option<super::ToneMapper>,
+    /// Antialiasing: none (the default), fxaa, ssaa2, ssaa4 or ssaa8 (supersampling).
+    #[arg(long)]
+    pub aa: Option<super::Antialiasing>,
     /// Gamma: a number (pow(c, 1/gamma)) or "srgb" for the exact sRGB curve (default: the scene's, 2.2).
     #[arg(long)]
     pub gamma: Option<Gamma>,
@@ -88,6 +91,9 @@ impl Overrides {
         }
         if let Some(t) = self.tonemap {
             r.tonemap = t;
+        }
+        if let Some(a) = self.aa {
+            r.aa = a;
         }
         if let Some(g) = self.gamma {
             r.gamma = g;

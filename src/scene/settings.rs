@@ -153,6 +153,38 @@ words!(ToneMapper, "tone mapper", {
     Agx => "agx", Linear => "linear"
 });
 
+/// Antialiasing of the final image (beyond the paper; default none).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Antialiasing {
+    /// None: the paper's frame.
+    #[default]
+    None,
+    /// FXAA (Lottes' FXAA 3.11, quality preset 12's search, on the tone-mapped image).
+    Fxaa,
+    /// Supersampling: every pass at 2 × 2 the pixels, tone-mapped, then averaged.
+    Ssaa2,
+    /// Supersampling at 4 × 4.
+    Ssaa4,
+    /// Supersampling at 8 × 8 (a reference for the others).
+    Ssaa8,
+}
+
+words!(Antialiasing, "antialiasing", {
+    None => "none", Fxaa => "fxaa", Ssaa2 => "ssaa2", Ssaa4 => "ssaa4", Ssaa8 => "ssaa8"
+});
+
+impl Antialiasing {
+    /// The supersampling factor per axis (1 without supersampling).
+    pub fn factor(self) -> u32 {
+        match self {
+            Antialiasing::Ssaa2 => 2,
+            Antialiasing::Ssaa4 => 4,
+            Antialiasing::Ssaa8 => 8,
+            Antialiasing::None | Antialiasing::Fxaa => 1,
+        }
+    }
+}
+
 /// What the G-buffer holds.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum GBufferLayout {
@@ -329,6 +361,8 @@ pub struct RenderSettings {
     pub tonemap: ToneMapper,
     /// Reinhard's white point: the exposed value that maps to 1.
     pub white_point: f32,
+    /// Antialiasing of the final image.
+    pub aa: Antialiasing,
     /// Output encoding.
     pub gamma: Gamma,
     /// Ambient light (linear RGB): adds `ambient · albedo` to every covered pixel; the background.
@@ -352,6 +386,7 @@ impl Default for RenderSettings {
             exposure: 0.1,
             tonemap: ToneMapper::Paper,
             white_point: 4.0,
+            aa: Antialiasing::None,
             gamma: Gamma::Power(2.2),
             ambient: hex_color("4d479b").expect("valid hex"),
             shadow: ShadowSettings::default(),
@@ -371,6 +406,20 @@ impl RenderSettings {
         check_size("shadow map size", self.shadow.map_size)?;
         if !(self.exposure > 0.0 && self.exposure.is_finite()) {
             return invalid("exposure", format!("{}: give a number > 0", self.exposure));
+        }
+        let k = self.aa.factor();
+        if self.width * k > MAX_SIZE || self.height * k > MAX_SIZE {
+            return invalid(
+                "antialiasing",
+                format!(
+                    "{}: {}x{} supersampled is {}x{}, over {MAX_SIZE}: use a smaller factor or size",
+                    self.aa,
+                    self.width,
+                    self.height,
+                    self.width * k,
+                    self.height * k
+                ),
+            );
         }
         if !(self.white_point > 0.0 && self.white_point.is_finite()) {
             return invalid(

@@ -57,12 +57,17 @@ pub fn empty_scene(size: u32) -> Scene {
 
 /// A ray through the centre of pixel (x, y) (x right, y down, as in the read-back image).
 pub fn pixel_ray(scene: &Scene, x: u32, y: u32) -> (DVec3, DVec3) {
+    subpixel_ray(scene, x as f64 + 0.5, y as f64 + 0.5)
+}
+
+/// A ray through the point (x, y) of the image, in pixels from its top-left corner.
+pub fn subpixel_ray(scene: &Scene, x: f64, y: f64) -> (DVec3, DVec3) {
     let (w, h) = (scene.render.width as f64, scene.render.height as f64);
     let c = &scene.camera;
     let vp = (c.projection((w / h) as f32) * c.view()).as_dmat4();
     let inv = vp.inverse();
-    let ndc_x = (x as f64 + 0.5) / w * 2.0 - 1.0;
-    let ndc_y = 1.0 - (y as f64 + 0.5) / h * 2.0;
+    let ndc_x = x / w * 2.0 - 1.0;
+    let ndc_y = 1.0 - y / h * 2.0;
     let unproject = |z: f64| {
         let p = inv * DVec4::new(ndc_x, ndc_y, z, 1.0);
         p.truncate() / p.w

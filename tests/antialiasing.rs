@@ -1,0 +1,181 @@
+//! Antialiasing (`[render] aa`): on a high-contrast silhouette the edge pixels come closer to
+//! their exact coverage (computed on the CPU) with FXAA and closer still with supersampling;
+//! SSAA4 is within a small FLIP distance of SSAA8; FXAA blurs sharp interior texture detail
+//! only a little.
+
+mod common;
+
+use common::*;
+use glam::Vec3;
+use pbr_gl::scene::{Antialiasing, ColorMap, ImageData, MeshData, Pixels, Transform};
+use pbr_gl::{Light, Scene};
+
+/// A white square turned 17° about the view axis, on black, seen from above, its lit face
+/// tone-mapped to pure white, no gamma.
+fn silhouette(aa: Antialiasing) -> Scene {
+    let mut s = empty_scene(160);
+    s.camera.theta_deg = 90.0;
+    s.camera.phi_deg = 90.0;
+    s.camera.distance = 6.0;
+    s.render.tonemap = pbr_gl::scene::ToneMapper::Linear;
+    s.render.exposure = 50.0;
+    // Gamma 1: a byte is the fraction of light, comparable with the coverage.
+    s.render.gamma = pbr_gl::scene::Gamma::Power(1.0);
+    s.render.aa = aa;
+    s.objects.push(constant_object(
+        "square",
+        MeshData::plane(2.0, 2.0, 1.0),
+        [1.0; 3],
+        0.0,
+        1.0,
+        Transform {
+            rotate_deg: Vec3::new(0.0, 17.0, 0.0),
+            ..Transform::default()
+        },
+    ));
+    s.lights
+        .push(Light::directional(Vec3::NEG_Y, Vec3::ONE, 1.0));
+    s
+}
+
+/// Each pixel's exact coverage by the square, from 16 x 16 rays per pixel against the plane,
+/// computed here on the CPU.
+fn coverage(scene: &Scene) -> Vec<f64> {
+    let (w, h) = (scene.render.width, scene.render.height);
+    let (sin, cos) = 17f64.to_radians().sin_cos();
+    let mut out = Vec::with_capacity((w * h) as usize);
+    for y in 0..h {
+        for x in 0..w {
+            let mut inside = 0;
+            for j in 0..16 {
+                for i in 0..16 {
+                    let (fx, fy) = (
+                        x as f64 + (i as f64 + 0.5) / 16.0,
+                        y as f64 + (j as f64 + 0.5) / 16.0,
+                    );
+                    let (o, d) = subpixel_ray(scene, fx, fy);
+                    let p = o + d * (-o.y / d.y);
+                    // Into the square's frame: undo its rotation about Y.
+                    let (u, v) = (cos * p.x - sin * p.z, sin * p.x + cos * p.z);
+                    inside += (u.abs() <= 1.0 && v.abs() <= 1.0) as u32;
+                }
+            }
+            out.push(inside as f64 / 256.0);
+        }
+    }
+    out
+}
+
+/// Mean |pixel − exact coverage| over the edge pixels (coverage strictly between 0 and 1).
+fn edge_error(img: &image::RgbaImage, coverage: &[f64]) -> f64 {
+    let (mut sum, mut n) = (0.0, 0.0);
+    for (p, &c) in img.pixels().zip(coverage) {
+        if c > 0.0 && c < 1.0 {
+            sum += (p[1] as f64 / 255.0 - c).abs();
+            n += 1.0;
+        }
+    }
+    assert!(n > 100.0, "{n} edge pixels");
+    sum / n
+}
+
+/// The silhouette's edge pixels against their exact coverage: without antialiasing a pixel is
+/// all in or all out (error about 1/4); FXAA's blend brings it closer, supersampling closer
+/// still (SSAA4 within 0.02 on average: 16 samples and the 8-bit step).
+#[test]
+fn edge_pixels_approach_their_exact_coverage_with_fxaa_and_more_with_supersampling() {
+    let mut r = renderer();
+    let exact = coverage(&silhouette(Antialiasing::None));
+    let mut error = |aa| edge_error(&r.render(&silhouette(aa), 0.0).unwrap().image, &exact);
+    let (none, fxaa, ssaa2, ssaa4) = (
+        error(Antialiasing::None),
+        error(Antialiasing::Fxaa),
+        error(Antialiasing::Ssaa2),
+        error(Antialiasing::Ssaa4),
+    );
+    eprintln!("edge pixels, mean |value − coverage|: none {none:.4}, fxaa {fxaa:.4}, ssaa2 {ssaa2:.4}, ssaa4 {ssaa4:.4}");
+    assert!(none > 0.15, "no AA: all or nothing: {none}");
+    assert!(fxaa < 0.8 * none, "FXAA: {fxaa} vs none {none}");
+    // Measured: none 0.21, FXAA 0.068, SSAA2 0.065, SSAA4 0.019.
+    assert!(
+        ssaa2 < 0.5 * none && ssaa4 < 0.5 * ssaa2,
+        "SSAA: 2 {ssaa2}, 4 {ssaa4}"
+    );
+    assert!(ssaa4 < 0.5 * fxaa, "SSAA4 {ssaa4} beats FXAA {fxaa}");
+}
+
+#[test]
+fn ssaa4_is_close_to_ssaa8() {
+    let mut r = renderer();
+    let mut scene = Scene::default_scene().unwrap();
+    scene.render.width = 160;
+    scene.render.height = 160;
+    let mut image = |aa| {
+        scene.render.aa = aa;
+        r.render(&scene, 0.0).unwrap().image
+    };
+    let (none, ssaa4, ssaa8) = (
+        image(Antialiasing::None),
+        image(Antialiasing::Ssaa4),
+        image(Antialiasing::Ssaa8),
+    );
+    let (near, _, _) = pbr_gl::compare::flip(&ssaa8, &ssaa4).unwrap();
+    let (far, _, _) = pbr_gl::compare::flip(&ssaa8, &none).unwrap();
+    eprintln!("against SSAA8: SSAA4 {near}\n              none  {far}");
+    assert!(
+        near.mean < 0.02 && near.mean < far.mean / 2.0,
+        "SSAA4 vs SSAA8: {near}; none: {far}"
+    );
+}
+
+/// A screen-filling quad with an 8-texel checker magnified to 4 pixels a square: FXAA must
+/// keep it (mean change under 3% of full scale), since its edges are texture, not geometry.
+#[test]
+fn fxaa_keeps_sharp_interior_texture_detail() {
+    let mut s = empty_scene(128);
+    s.camera.theta_deg = 90.0;
+    s.camera.phi_deg = 90.0;
+    s.camera.distance = 3.0;
+    s.render.ambient = Vec3::ONE;
+    s.render.tonemap = pbr_gl::scene::ToneMapper::Linear;
+    s.render.exposure = 1.0;
+    let side = 32u32;
+    let pixels: Vec<u8> = (0..side * side)
+        .flat_map(|i| {
+            let (x, y) = (i % side, i / side);
+            let v = if (x / 2 + y / 2) % 2 == 0 { 230 } else { 20 };
+            [v, v, v]
+        })
+        .collect();
+    let mut o = constant_object(
+        "checker",
+        MeshData::plane(4.0, 4.0, 1.0),
+        [1.0; 3],
+        0.0,
+        1.0,
+        Transform::default(),
+    );
+    o.material.albedo = ColorMap::Image(ImageData {
+        name: "checker".into(),
+        width: side,
+        height: side,
+        pixels: Pixels::Rgb8(pixels),
+        sampling: pbr_gl::scene::Sampling::default(),
+    });
+    s.objects.push(o);
+    let mut r = renderer();
+    let plain = r.render(&s, 0.0).unwrap().image;
+    s.render.aa = Antialiasing::Fxaa;
+    let fxaa = r.render(&s, 0.0).unwrap().image;
+    let diff: f64 = plain
+        .pixels()
+        .zip(fxaa.pixels())
+        .map(|(a, b)| (a[1] as f64 - b[1] as f64).abs() / 255.0)
+        .sum::<f64>()
+        / (128.0 * 128.0);
+    let contrast = plain.pixels().map(|p| p[1]).max().unwrap() as i32
+        - plain.pixels().map(|p| p[1]).min().unwrap() as i32;
+    eprintln!("FXAA on texture detail: mean change {diff:.4} of full scale (contrast {contrast})");
+    assert!(contrast > 150, "the checker shows: contrast {contrast}");
+    assert!(diff < 0.03, "FXAA blurs the texture: mean change {diff:.4}");
+}
