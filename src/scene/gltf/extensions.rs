@@ -39,6 +39,44 @@ pub fn check(ctx: &Ctx, root: &mut gltf::json::Root) -> Result<()> {
             );
         }
     }
+    // Unchecked by the crate's validation, unwrapped by its API (found by fuzzing): an image
+    // with neither a URI nor a buffer view, or a buffer view and no MIME type.
+    for (i, image) in root.images.iter().enumerate() {
+        let problem = match (&image.uri, &image.buffer_view, &image.mime_type) {
+            (None, None, _) => Some("has neither `uri` nor `bufferView`: give one"),
+            (Some(_), Some(_), _) => Some("has both `uri` and `bufferView`: give one"),
+            (None, Some(_), None) => {
+                Some("has a `bufferView` but no `mimeType` (glTF requires one)")
+            }
+            _ => None,
+        };
+        if let Some(problem) = problem {
+            return Err(Error::gltf(&ctx.name, format!("/images/{i}"), problem));
+        }
+    }
+    let lights = root
+        .extensions
+        .as_ref()
+        .and_then(|e| e.khr_lights_punctual.as_ref())
+        .map_or(0, |l| l.lights.len());
+    for (i, node) in root.nodes.iter().enumerate() {
+        let light = node
+            .extensions
+            .as_ref()
+            .and_then(|e| e.khr_lights_punctual.as_ref());
+        if let Some(l) = light {
+            if l.light.value() >= lights {
+                return Err(Error::gltf(
+                    &ctx.name,
+                    format!("/nodes/{i}/extensions/KHR_lights_punctual/light"),
+                    format!(
+                        "refers to light {} but the file defines {lights}",
+                        l.light.value()
+                    ),
+                ));
+            }
+        }
+    }
     // The crate's primitive validation indexes `accessors` by POSITION before checking it.
     for (m, mesh) in root.meshes.iter().enumerate() {
         for (p, prim) in mesh.primitives.iter().enumerate() {
