@@ -72,3 +72,25 @@ vec3 surface_shading(vec3 N, vec3 V, vec3 L, vec3 albedo, float metalness, float
 
     return (kD * Fd_Lambert(albedo) + specular) * NoL;
 }
+
+// Blinn-Phong, beyond the paper: the model it argues against, for the comparison
+// ([render] shading = "phong"). Its parameters are converted from the metalness workflow —
+// diffuse colour albedo * (1 - metalness), specular colour F0 = mix(0.04, albedo, metalness),
+// shininess n = 2 / alpha^2 - 2 with alpha = roughness^2 (the Blinn-Phong exponent matching a
+// Beckmann lobe of that width, Walter et al. 2007) — and the lobe normalised by (n + 8) / (8 pi)
+// (Akenine-Moller et al., Real-Time Rendering), so that highlights are as bright. What it lacks
+// is the point: no Fresnel (the specular colour is the same at every angle) and no energy split
+// (diffuse is not reduced by what the specular reflects). Mirrored by brdf::phong_shading.
+vec3 phong_shading(vec3 N, vec3 V, vec3 L, vec3 albedo, float metalness, float roughness) {
+    roughness = clamp(roughness, MIN_ROUGHNESS, 1.0);
+    float alpha = roughness * roughness;
+    float n = 2.0 / (alpha * alpha) - 2.0;
+    vec3 VL = V + L;
+    float VL2 = dot(VL, VL);
+    vec3 H = VL2 > 1e-12 ? VL * inversesqrt(VL2) : N;
+    float NoL = clamp(dot(N, L), 0.0, 1.0);
+    float NoH = clamp(dot(N, H), 0.0, 1.0);
+    vec3 diffuse = albedo * (1.0 - metalness) / PI;
+    vec3 specular = mix(vec3(0.04), albedo, metalness) * (n + 8.0) / (8.0 * PI) * pow(NoH, n);
+    return (diffuse + specular) * NoL;
+}

@@ -18,6 +18,7 @@ uniform samplerCubeShadow u_shadow_cube;    // a point light's cube map (per-lig
 uniform int u_light_count;
 uniform int u_filter_taps;                  // 1: one hardware comparison; more: a Poisson disk
 uniform vec3 u_camera_position;
+uniform int u_shading;                      // 0 the paper's PBR, 1 Blinn-Phong (the comparison)
 
 out vec4 o_luminance;
 
@@ -45,7 +46,9 @@ void main() {
     for (int i = 0; i < min(u_light_count, MAX_LIGHTS); i++) {
         vec3 L;
         vec3 radiance = light_radiance(u_lights[i], s.P, L);
-        vec3 Lo = surface_shading(s.N, V, L, m.albedo, m.metalness, m.roughness) * radiance;
+        vec3 Lo = (u_shading == 1
+                   ? phong_shading(s.N, V, L, m.albedo, m.metalness, m.roughness)
+                   : surface_shading(s.N, V, L, m.albedo, m.metalness, m.roughness)) * radiance;
         sum += Lo * shadow_visibility(u_lights[i], s.P, rot);
     }
     o_luminance = vec4(sum, 1.0);

@@ -67,6 +67,27 @@ pub fn surface_shading(
     diffuse + specular
 }
 
+/// Blinn-Phong with parameters converted from the metalness workflow, as `phong_shading` in
+/// brdf.glsl (which says where each conversion comes from): (diffuse, specular), each × NoL.
+pub fn phong_shading(
+    n: DVec3,
+    v: DVec3,
+    l: DVec3,
+    albedo: DVec3,
+    metalness: f64,
+    roughness: f64,
+) -> (DVec3, DVec3) {
+    let alpha = roughness.clamp(MIN_ROUGHNESS, 1.0).powi(2);
+    let exponent = 2.0 / (alpha * alpha) - 2.0;
+    let h = (v + l).try_normalize().unwrap_or(n);
+    let nol = n.dot(l).clamp(0.0, 1.0);
+    let noh = n.dot(h).clamp(0.0, 1.0);
+    let diffuse = albedo * (1.0 - metalness) / PI;
+    let f0 = DVec3::splat(0.04).lerp(albedo, metalness);
+    let specular = f0 * (exponent + 8.0) / (8.0 * PI) * noh.powf(exponent);
+    (diffuse * nol, specular * nol)
+}
+
 /// The two terms of [`surface_shading`] apart: (diffuse, specular), each already × NoL.
 pub fn surface_shading_lobes(
     n: DVec3,

@@ -39,6 +39,7 @@ pub mod color;
 #[cfg(feature = "flip")]
 pub mod compare;
 mod error;
+pub mod figure;
 #[doc(hidden)]
 pub mod fuzzing;
 pub mod gl;

@@ -29,6 +29,16 @@ enum Command {
     View(ViewArgs),
     /// Time frames and passes headless (glFinish + wall clock), and print a table.
     Bench(BenchArgs),
+    /// Draw a figure: `consistency` — the paper's claim, PBR and Phong under five light colours.
+    Figure {
+        /// Which figure (consistency).
+        figure: pbr_gl::figure::Figure,
+        /// Scene file (default: the built-in default scene).
+        scene: Option<PathBuf>,
+        /// Output PNG.
+        #[arg(short, long)]
+        output: PathBuf,
+    },
     /// Rewrite the default scene's files (meshes, textures, scene.toml) from the generator.
     GenerateAssets {
         /// Folder to write into.
@@ -202,20 +212,7 @@ fn bench(args: BenchArgs) -> Result<()> {
         frames: args.frames,
         objects: args.objects,
     };
-    let bar = indicatif::ProgressBar::new(0);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} {msg}")
-            .expect("a valid template"),
-    );
-    let report = pbr_gl::bench::run(hr.renderer(), ctx, &scene, &options, &mut |step, total| {
-        if step.is_empty() {
-            bar.set_length(total);
-        } else {
-            bar.inc(1);
-            bar.set_message(step.to_string());
-        }
-    })?;
-    bar.finish_and_clear();
+    let report = pbr_gl::bench::run_with_bar(hr.renderer(), ctx, &scene, &options)?;
     if args.csv {
         print!("{}", report.csv());
     } else {
@@ -276,6 +273,11 @@ fn main() {
         Command::Render(args) => render(args),
         Command::Bench(args) => bench(args),
         Command::View(args) => view(args),
+        Command::Figure {
+            figure,
+            scene,
+            output,
+        } => pbr_gl::figure::write(figure, scene.as_deref(), &output).map_err(Into::into),
         Command::GenerateAssets { out } => pbr_gl::assets::write_default_scene(&out)
             .with_context(|| format!("writing the default scene into {}", out.display())),
     };

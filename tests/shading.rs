@@ -6,7 +6,7 @@ mod common;
 use common::*;
 use glam::{DVec3, Vec3};
 use pbr_gl::brdf;
-use pbr_gl::scene::{MeshData, OrbitRig, Transform};
+use pbr_gl::scene::{MeshData, OrbitRig, Shading, Transform};
 use pbr_gl::{Gamma, Light, Scene};
 
 /// A floor (dielectric) and a back wall (metal), flat and of constant material.
@@ -97,12 +97,21 @@ fn check_against_cpu(scene: &Scene) {
                     metalness: metal,
                     roughness: rough,
                 };
-                cpu += brdf::point_light(
-                    &surface,
-                    eye,
-                    l.position.as_dvec3(),
-                    (l.color * l.intensity).as_dvec3(),
-                );
+                cpu += match scene.render.shading {
+                    Shading::Pbr => brdf::point_light(
+                        &surface,
+                        eye,
+                        l.position.as_dvec3(),
+                        (l.color * l.intensity).as_dvec3(),
+                    ),
+                    Shading::Phong => {
+                        let (dir, d2) = brdf::towards(hit.p, l.position.as_dvec3());
+                        let v = (eye - hit.p).normalize();
+                        let (diffuse, specular) =
+                            brdf::phong_shading(hit.n.normalize(), v, dir, albedo, metal, rough);
+                        (diffuse + specular) * (l.color * l.intensity).as_dvec3() / d2
+                    }
+                };
             }
             let err = (gpu - cpu).abs();
             let tol = cpu.abs() * 1e-3 + DVec3::splat(1e-5);
@@ -125,6 +134,19 @@ fn check_against_cpu(scene: &Scene) {
 #[test]
 fn one_light_matches_the_cpu_mirror_at_every_covered_pixel() {
     let mut s = floor_and_wall(96);
+    s.lights.push(Light::point(
+        Vec3::new(1.0, 2.5, 1.5),
+        Vec3::new(1.0, 0.9, 0.8),
+        20.0,
+    ));
+    check_against_cpu(&s);
+}
+
+/// The Blinn-Phong comparison mode against its CPU mirror (`brdf::phong_shading`).
+#[test]
+fn phong_mode_matches_its_cpu_mirror_at_every_covered_pixel() {
+    let mut s = floor_and_wall(96);
+    s.render.shading = Shading::Phong;
     s.lights.push(Light::point(
         Vec3::new(1.0, 2.5, 1.5),
         Vec3::new(1.0, 0.9, 0.8),

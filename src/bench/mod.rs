@@ -5,7 +5,7 @@ mod plot;
 mod report;
 
 pub use plot::svg_plot;
-pub use report::{run, BenchOptions, Comparison, ObjectsReport, Report};
+pub use report::{run, run_with_bar, BenchOptions, Comparison, ObjectsReport, Report};
 
 use crate::error::Result;
 use crate::render::{PassTimes, Renderer, View};

@@ -78,6 +78,30 @@ pub struct Report {
     pub objects: Option<ObjectsReport>,
 }
 
+/// As [`run`], with a progress bar on the terminal.
+pub fn run_with_bar(
+    renderer: &mut Renderer,
+    context: String,
+    scene: &Scene,
+    options: &BenchOptions,
+) -> Result<Report> {
+    let bar = indicatif::ProgressBar::new(0);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} {msg}")
+            .expect("a valid template"),
+    );
+    let report = run(renderer, context, scene, options, &mut |step, total| {
+        if step.is_empty() {
+            bar.set_length(total);
+        } else {
+            bar.inc(1);
+            bar.set_message(step.to_string());
+        }
+    });
+    bar.finish_and_clear();
+    report
+}
+
 /// Measures `scene` with the options; `progress` hears each step's name as it starts, and
 /// the count of steps first (as `""`, with the total in the second argument).
 pub fn run(

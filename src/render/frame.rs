@@ -620,7 +620,7 @@ fn draw_lights(
                 array: shadow.array_ref(),
                 cube: None,
             };
-            lighting.draw(programs, objects, eye, &packed, maps, &s.shadow);
+            lighting.draw(programs, objects, eye, &packed, maps, s);
             clock.lap(<LightingPass as Pass>::INFO.name);
         }
     }
@@ -654,7 +654,7 @@ fn draw_lights(
             _ => (LightShadow::None, ShadowMaps::default()),
         };
         let packed = [pack_light(light, sh, size, &s.shadow)];
-        lighting.draw(programs, objects, eye, &packed, maps, &s.shadow);
+        lighting.draw(programs, objects, eye, &packed, maps, s);
         clock.lap(<LightingPass as Pass>::INFO.name);
     }
     Ok(())

@@ -21,7 +21,8 @@ impl Pass for FxaaPass {
     const INFO: PassInfo = PassInfo {
         name: "fxaa",
         about: "FXAA 3.11 on the tone-mapped image (when aa = \"fxaa\")",
-        timed: true,
+        // Drawn by `Renderer::tonemap`, after the timed frame: its time is in "tonemap".
+        timed: false,
         programs: &[ProgramDesc::fullscreen("fxaa", "fxaa.frag")],
         views: &[],
     };

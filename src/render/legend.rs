@@ -1,5 +1,5 @@
-//! Numbers on the false-colour legend, drawn into the read-back image with a 3x5 pixel font
-//! (no font files, no text library: the picture stays reproducible).
+//! Numbers on the false-colour legend (and the figures' labels), drawn into the read-back image
+//! with a 3x5 pixel font (no font files, no text library: the picture stays reproducible).
 
 /// Glyphs, 3 columns x 5 rows, one bit per pixel, rows top-down.
 fn glyph(c: char) -> Option<[u8; 5]> {
@@ -18,6 +18,38 @@ fn glyph(c: char) -> Option<[u8; 5]> {
         '-' => [0b000, 0b000, 0b111, 0b000, 0b000],
         'e' => [0b000, 0b111, 0b111, 0b100, 0b111],
         '+' => [0b000, 0b010, 0b111, 0b010, 0b000],
+        'A' => [0b010, 0b101, 0b111, 0b101, 0b101],
+        'B' => [0b110, 0b101, 0b110, 0b101, 0b110],
+        'C' => [0b011, 0b100, 0b100, 0b100, 0b011],
+        'D' => [0b110, 0b101, 0b101, 0b101, 0b110],
+        'E' => [0b111, 0b100, 0b110, 0b100, 0b111],
+        'F' => [0b111, 0b100, 0b110, 0b100, 0b100],
+        'G' => [0b011, 0b100, 0b101, 0b101, 0b011],
+        'H' => [0b101, 0b101, 0b111, 0b101, 0b101],
+        'I' => [0b111, 0b010, 0b010, 0b010, 0b111],
+        'J' => [0b001, 0b001, 0b001, 0b101, 0b010],
+        'K' => [0b101, 0b101, 0b110, 0b101, 0b101],
+        'L' => [0b100, 0b100, 0b100, 0b100, 0b111],
+        'M' => [0b101, 0b111, 0b111, 0b101, 0b101],
+        'N' => [0b110, 0b101, 0b101, 0b101, 0b101],
+        'O' => [0b010, 0b101, 0b101, 0b101, 0b010],
+        'P' => [0b110, 0b101, 0b110, 0b100, 0b100],
+        'Q' => [0b010, 0b101, 0b101, 0b110, 0b011],
+        'R' => [0b110, 0b101, 0b110, 0b101, 0b101],
+        'S' => [0b011, 0b100, 0b010, 0b001, 0b110],
+        'T' => [0b111, 0b010, 0b010, 0b010, 0b010],
+        'U' => [0b101, 0b101, 0b101, 0b101, 0b111],
+        'V' => [0b101, 0b101, 0b101, 0b101, 0b010],
+        'W' => [0b101, 0b101, 0b111, 0b111, 0b101],
+        'X' => [0b101, 0b101, 0b010, 0b101, 0b101],
+        'Y' => [0b101, 0b101, 0b010, 0b010, 0b010],
+        'Z' => [0b111, 0b001, 0b010, 0b100, 0b111],
+        ':' => [0b000, 0b010, 0b000, 0b010, 0b000],
+        '(' => [0b010, 0b100, 0b100, 0b100, 0b010],
+        ')' => [0b010, 0b001, 0b001, 0b001, 0b010],
+        '/' => [0b001, 0b001, 0b010, 0b100, 0b100],
+        '#' => [0b101, 0b111, 0b101, 0b111, 0b101],
+        'x' => [0b000, 0b101, 0b010, 0b101, 0b000],
         _ => return None,
     })
 }
@@ -26,7 +58,7 @@ fn glyph(c: char) -> Option<[u8; 5]> {
 pub fn draw_text(img: &mut image::RgbaImage, x: i64, y: i64, text: &str, scale: i64) {
     let mut cx = x;
     for c in text.chars() {
-        if let Some(rows) = glyph(c) {
+        if let Some(rows) = glyph(c).or_else(|| glyph(c.to_ascii_uppercase())) {
             for (r, bits) in rows.iter().enumerate() {
                 for col in 0..3 {
                     if bits & (0b100 >> col) == 0 {

@@ -226,8 +226,9 @@ impl LightingPass {
         eye: Vec3,
         lights: &[GpuLight],
         maps: ShadowMaps,
-        settings: &ShadowSettings,
+        render: &crate::scene::RenderSettings,
     ) {
+        let settings = &render.shadow;
         assert!(lights.len() <= LOOP_LIGHTS, "at most {LOOP_LIGHTS} lights a pass");
         self.lights.write(bytemuck::cast_slice(lights));
         let p = programs.get(match (lights.len(), self.floor) {
@@ -241,6 +242,10 @@ impl LightingPass {
         p.block("Lights", &self.lights);
         p.set_i32("u_light_count", lights.len() as i32);
         p.set_vec3("u_camera_position", eye);
+        p.set_i32(
+            "u_shading",
+            (render.shading == crate::scene::Shading::Phong) as i32,
+        );
         p.set_i32(
             "u_filter_taps",
             match settings.filter {

@@ -18,7 +18,7 @@
 
 mod frame;
 mod gpu_scene;
-mod legend;
+pub(crate) mod legend;
 mod views;
 
 pub use frame::{luminance_range, Frame, Inspected, PassTimes, Renderer, View};

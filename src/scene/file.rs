@@ -123,6 +123,7 @@ struct RenderFile {
     tonemap: Option<Spanned<String>>,
     white_point: Option<Positive>,
     aa: Option<Spanned<String>>,
+    shading: Option<Spanned<String>>,
     gamma: Option<GammaValue>,
     ambient: Option<Color>,
     shadow_map_size: Option<Size>,
@@ -780,6 +781,9 @@ impl Ctx<'_> {
         }
         if let Some(a) = &r.aa {
             s.aa = self.word(a)?;
+        }
+        if let Some(m) = &r.shading {
+            s.shading = self.word(m)?;
         }
         if let Some(v) = &r.gamma {
             s.gamma = v.0;

@@ -17,8 +17,8 @@ pub use builtin::DEFAULT_SCENE_FILES;
 pub use mesh::{smooth_normals, tangent_frames, MeshData, MAX_OBJ_BYTES};
 pub use overrides::Overrides;
 pub use settings::{
-    Antialiasing, GBufferLayout, Gamma, LightingMode, RenderSettings, ShadowCull, ShadowFilter,
-    ShadowSettings, SsaoSettings, ToneMapper, MAX_SIZE,
+    Antialiasing, GBufferLayout, Gamma, LightingMode, RenderSettings, Shading, ShadowCull,
+    ShadowFilter, ShadowSettings, SsaoSettings, ToneMapper, MAX_SIZE,
 };
 
 /// The paper's G-buffer tells at most this many objects apart, by an 8-bit stencil value

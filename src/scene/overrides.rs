@@ -30,6 +30,10 @@ pub struct Overrides {
     /// Antialiasing: none (the default), fxaa, ssaa2, ssaa4 or ssaa8 (supersampling).
     #[arg(long)]
     pub aa: Option<super::Antialiasing>,
+    /// Shading model: pbr (the paper's Cook-Torrance, the default) or phong (Blinn-Phong with
+    /// converted parameters, for the paper's comparison).
+    #[arg(long)]
+    pub shading: Option<super::Shading>,
     /// Gamma: a number (pow(c, 1/gamma)) or "srgb" for the exact sRGB curve (default: the scene's, 2.2).
     #[arg(long)]
     pub gamma: Option<Gamma>,
@@ -94,6 +98,9 @@ impl Overrides {
         }
         if let Some(a) = self.aa {
             r.aa = a;
+        }
+        if let Some(m) = self.shading {
+            r.shading = m;
         }
         if let Some(g) = self.gamma {
             r.gamma = g;

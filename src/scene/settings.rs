@@ -153,6 +153,19 @@ words!(ToneMapper, "tone mapper", {
     Agx => "agx", Linear => "linear"
 });
 
+/// The shading model of the lighting pass.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Shading {
+    /// The paper's Cook-Torrance, metalness workflow.
+    #[default]
+    Pbr,
+    /// Normalised Blinn-Phong with parameters converted from the metalness-workflow material
+    /// (`brdf::phong_shading`): the model the paper argues against, for the comparison.
+    Phong,
+}
+
+words!(Shading, "shading", { Pbr => "pbr", Phong => "phong" });
+
 /// Antialiasing of the final image (beyond the paper; default none).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Antialiasing {
@@ -363,6 +376,8 @@ pub struct RenderSettings {
     pub white_point: f32,
     /// Antialiasing of the final image.
     pub aa: Antialiasing,
+    /// The lighting pass's shading model (the paper's PBR by default).
+    pub shading: Shading,
     /// Output encoding.
     pub gamma: Gamma,
     /// Ambient light (linear RGB): adds `ambient · albedo` to every covered pixel; the background.
@@ -387,6 +402,7 @@ impl Default for RenderSettings {
             tonemap: ToneMapper::Paper,
             white_point: 4.0,
             aa: Antialiasing::None,
+            shading: Shading::Pbr,
             gamma: Gamma::Power(2.2),
             ambient: hex_color("4d479b").expect("valid hex"),
             shadow: ShadowSettings::default(),
