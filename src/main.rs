@@ -1,9 +1,9 @@
 //! `pbr-gl`: render a scene headless to PNG, or regenerate the default scene's assets.
 
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use pbr_gl::render::Inspect;
-use pbr_gl::{DeviceChoice, HeadlessRenderer, Overrides, Scene, View};
+use pbr_gl::{DeviceChoice, HeadlessRenderer, Scene, View};
 use std::path::PathBuf;
 
 #[derive(Parser)]
@@ -47,40 +47,6 @@ enum Command {
     },
 }
 
-/// The scene and what may be changed of it from the command line.
-#[derive(clap::Args)]
-struct SceneArgs {
-    /// Scene file (TOML, see docs/scene-format.md) or glTF file (.gltf, .glb; docs/gltf.md).
-    /// Without one: the built-in default scene.
-    scene: Option<PathBuf>,
-    /// Which camera of a glTF file to look through, from 0 (default: its first).
-    #[arg(long, value_name = "N")]
-    camera: Option<usize>,
-    /// Time in seconds: where the orbiting lights are (render: default 0; view: freezes time).
-    #[arg(long, allow_negative_numbers = true)]
-    time: Option<f32>,
-    #[command(flatten)]
-    overrides: Overrides,
-}
-
-impl SceneArgs {
-    fn load(&self) -> Result<Scene> {
-        let mut scene = match (&self.scene, self.camera) {
-            (Some(path), None) => Scene::load(path)?,
-            (Some(path), n) if pbr_gl::scene::is_gltf(path) => Scene::from_gltf(path, n)?,
-            (_, Some(_)) => bail!("--camera picks a camera of a glTF file (.gltf, .glb)"),
-            (None, None) => Scene::default_scene().context("loading the built-in default scene")?,
-        };
-        self.overrides.apply(&mut scene)?;
-        if let Some(t) = self.time {
-            if !t.is_finite() {
-                bail!("--time {t}: give a finite number of seconds");
-            }
-        }
-        Ok(scene)
-    }
-}
-
 /// The teaching view to show.
 #[derive(clap::Args)]
 struct ViewChoice {
@@ -103,7 +69,7 @@ impl ViewChoice {
 #[derive(clap::Args)]
 struct RenderArgs {
     #[command(flatten)]
-    scene: SceneArgs,
+    scene: pbr_gl::scene::SceneChoice,
     /// Output PNG (8-bit RGBA, after tone mapping and gamma). Written atomically.
     #[arg(short, long)]
     output: PathBuf,
@@ -120,7 +86,7 @@ struct RenderArgs {
 #[derive(clap::Args)]
 struct ViewArgs {
     #[command(flatten)]
-    scene: SceneArgs,
+    scene: pbr_gl::scene::SceneChoice,
     #[command(flatten)]
     view: ViewChoice,
     /// Stop after this many frames (with --screenshot: save the final image first).

@@ -317,3 +317,29 @@ fn an_image_declaring_a_huge_size_is_refused_before_decoding() {
         &["render targets at 16384x16384"],
     );
 }
+
+#[test]
+fn the_material_sweep_renders_by_name_and_names_conflict_with_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("spheres.png");
+    let o = pbr_gl()
+        .args([
+            "render", "--scene", "spheres", "--width", "64", "--height", "64", "-o",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(image::open(&out).unwrap().width(), 64);
+    let o = pbr_gl()
+        .args(["render", "scene.toml", "--scene", "spheres", "-o"])
+        .arg(dir.path().join("x.png"))
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("--scene") && !dir.path().join("x.png").exists(),
+        "{err}"
+    );
+}

@@ -587,3 +587,49 @@ fn every_tone_mapper_matches_its_cpu_mirror() {
     }
     eprintln!("largest difference: {worst} steps");
 }
+
+/// The built-in material sweep (`--scene spheres`): metalness grows to the right and
+/// roughness downwards, and it shows — a smooth metal's highlights stand far above its mean,
+/// the rough dielectric at the bottom left is nearly flat. (Spheres are not
+/// checked pixel by pixel against the CPU mirror: its ray caster sees the flat triangles, the
+/// GPU the interpolated normals; the flat-surface tests above do that.)
+#[test]
+fn the_material_sweep_runs_from_dielectric_to_metal_and_smooth_to_rough() {
+    use pbr_gl::scene::ScalarMap;
+    let mut s = Scene::spheres();
+    assert_eq!(s.objects.len(), 49);
+    let value = |m: &ScalarMap| match m {
+        ScalarMap::Constant(v) => *v,
+        ScalarMap::Image(_) => panic!("constant maps"),
+    };
+    for (i, o) in s.objects.iter().enumerate() {
+        let (row, col) = ((i / 7) as f32, (i % 7) as f32);
+        assert!((value(&o.material.metalness) - col / 6.0).abs() < 1e-6);
+        assert!((value(&o.material.roughness) - row / 6.0).abs() < 1e-6);
+    }
+    s.render.width = 224;
+    s.render.height = 224;
+    let frame = renderer().render(&s, 0.0).unwrap();
+    // A sphere's highlight contrast: its brightest pixel over its mean (red channel).
+    let contrast = |i: usize| {
+        let c = s.objects[i].transform.translate.as_dvec3();
+        let (mut best, mut sum, mut n) = (0f32, 0f32, 0f32);
+        for y in 0..224 {
+            for x in 0..224 {
+                let (o, d) = pixel_ray(&s, x, y);
+                if (o + d * (c - o).dot(d) - c).length() < 0.35 {
+                    let v = frame.luminance.get_pixel(x, y)[0];
+                    (best, sum, n) = (best.max(v), sum + v, n + 1.0);
+                }
+            }
+        }
+        best / (sum / n)
+    };
+    // Row 1 (roughness 1/6): row 0's mirror-like highlights are smaller than a pixel here.
+    let (smooth_metal, rough_dielectric) = (contrast(13), contrast(42));
+    eprintln!("highlight contrast: smooth metal {smooth_metal:.2}, rough dielectric {rough_dielectric:.2}");
+    assert!(
+        smooth_metal > 3.0 * rough_dielectric,
+        "{smooth_metal} vs {rough_dielectric}"
+    );
+}

@@ -15,7 +15,7 @@ pub use self::image::{
 };
 pub use builtin::DEFAULT_SCENE_FILES;
 pub use mesh::{smooth_normals, tangent_frames, MeshData, MAX_OBJ_BYTES};
-pub use overrides::Overrides;
+pub use overrides::{BuiltinScene, Overrides, SceneChoice};
 pub use settings::{
     Antialiasing, GBufferLayout, Gamma, LightingMode, RenderSettings, Shading, ShadowCull,
     ShadowFilter, ShadowSettings, SsaoSettings, ToneMapper, MAX_SIZE,
@@ -620,6 +620,51 @@ impl Scene {
             self.render.width = (w.round() as u32).clamp(1, MAX_SIZE);
             self.render.height = (h.round() as u32).clamp(1, MAX_SIZE);
         }
+    }
+
+    /// The material sweep: a 7 x 7 grid of spheres, metalness 0 → 1 from left to right and
+    /// roughness 0 → 1 from top to bottom (each clamped to the shader's 0.03 minimum), albedo
+    /// (0.5, 0, 0) as LearnOpenGL's lighting chapter, four white point lights in front, a dark
+    /// ambient, exposure 1; seen from the front.
+    pub fn spheres() -> Self {
+        let mesh = Arc::new(MeshData::uv_sphere(0.4, 48, 24));
+        let mut scene = Scene::default();
+        for row in 0..7 {
+            for col in 0..7 {
+                let material = Material {
+                    albedo: ColorMap::Constant([0.5, 0.0, 0.0]),
+                    metalness: ScalarMap::Constant(col as f32 / 6.0),
+                    roughness: ScalarMap::Constant(row as f32 / 6.0),
+                    ..Material::default()
+                };
+                let transform = Transform {
+                    translate: Vec3::new((col as f32 - 3.0) * 1.0, (3.0 - row as f32) * 1.0, 0.0),
+                    ..Transform::default()
+                };
+                let name = format!(
+                    "metalness {:.2}, roughness {:.2}",
+                    col as f32 / 6.0,
+                    row as f32 / 6.0
+                );
+                scene
+                    .objects
+                    .push(Object::new(name, mesh.clone(), material, transform));
+            }
+        }
+        for (x, y) in [(-4.0, 4.0), (4.0, 4.0), (-4.0, -4.0), (4.0, -4.0)] {
+            let mut l = Light::point(Vec3::new(x, y, 6.0), Vec3::ONE, 150.0);
+            l.shadow = false;
+            scene.lights.push(l);
+        }
+        scene.render.ambient = Vec3::splat(0.03);
+        scene.render.exposure = 1.0;
+        scene.camera = Camera {
+            theta_deg: 90.0,
+            phi_deg: 0.0,
+            ..Camera::default()
+        };
+        file::frame_scene(&mut scene, true);
+        scene
     }
 
     /// The built-in default scene (its files are compiled into the library).

@@ -155,3 +155,61 @@ impl Overrides {
         super::budget::check_scene(scene)
     }
 }
+
+/// The scenes built into the program, by name (`--scene NAME`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum BuiltinScene {
+    /// The default scene: a stone floor and five of the paper's materials.
+    Default,
+    /// A 7 x 7 grid of spheres, metalness across (0 → 1), roughness down (0 → 1), under four
+    /// lights: the material sweep of LearnOpenGL's lighting chapter.
+    Spheres,
+}
+
+/// The scene the command line names, and what it changes of it (`pbr-gl render|view`).
+#[derive(Clone, Debug, Default, clap::Args)]
+pub struct SceneChoice {
+    /// Scene file (TOML, see docs/scene-format.md) or glTF file (.gltf, .glb; docs/gltf.md).
+    /// Without one: the built-in default scene.
+    pub scene: Option<std::path::PathBuf>,
+    /// A built-in scene instead of a file: default, or spheres (the material sweep).
+    #[arg(long = "scene", value_name = "NAME", conflicts_with = "scene")]
+    pub builtin: Option<BuiltinScene>,
+    /// Which camera of a glTF file to look through, from 0 (default: its first).
+    #[arg(long, value_name = "N")]
+    pub camera: Option<usize>,
+    /// Time in seconds: where the orbiting lights are (render: default 0; view: freezes time).
+    #[arg(long, allow_negative_numbers = true)]
+    pub time: Option<f32>,
+    /// What to change of the scene's settings.
+    #[command(flatten)]
+    pub overrides: Overrides,
+}
+
+impl SceneChoice {
+    /// Loads the scene and applies the overrides.
+    pub fn load(&self) -> Result<Scene> {
+        let bad = |message: String| Error::Invalid {
+            what: "command line",
+            message,
+        };
+        let mut scene = match (&self.scene, self.camera) {
+            (Some(path), None) => Scene::load(path)?,
+            (Some(path), n) if super::is_gltf(path) => Scene::from_gltf(path, n)?,
+            (_, Some(_)) => {
+                return Err(bad(
+                    "--camera picks a camera of a glTF file (.gltf, .glb)".into()
+                ))
+            }
+            (None, None) => match self.builtin.unwrap_or(BuiltinScene::Default) {
+                BuiltinScene::Default => Scene::default_scene()?,
+                BuiltinScene::Spheres => Scene::spheres(),
+            },
+        };
+        self.overrides.apply(&mut scene)?;
+        if let Some(t) = self.time.filter(|t| !t.is_finite()) {
+            return Err(bad(format!("--time {t}: give a finite number of seconds")));
+        }
+        Ok(scene)
+    }
+}
