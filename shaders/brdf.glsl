@@ -39,9 +39,19 @@ vec3 Fd_Lambert(vec3 albedo) {
     return albedo / PI;
 }
 
-// Outgoing radiance per unit incoming radiance, f(l, v) * NoL, for one light direction.
-// N, V, L are unit vectors; V and L point away from the surface.
-vec3 surface_shading(vec3 N, vec3 V, vec3 L, vec3 albedo, float metalness, float roughness) {
+// Every factor of the paper's BRDF for one light direction (the BRDF term views show these,
+// `--view brdf-d` and so on): N, V, L are unit vectors; V and L point away from the surface.
+struct BrdfTerms {
+    float D;       // distribution
+    float G;       // geometry (masking-shadowing)
+    vec3 F;        // Fresnel
+    vec3 kD;       // diffuse weight: what the specular did not reflect, none for metals
+    vec3 diffuse;  // kD * albedo / pi
+    vec3 specular; // D G F / (4 NoV NoL + 0.001)
+    float NoL;     // the cosine of the light's incidence
+};
+
+BrdfTerms brdf_terms(vec3 N, vec3 V, vec3 L, vec3 albedo, float metalness, float roughness) {
     roughness = clamp(roughness, MIN_ROUGHNESS, 1.0);
     // V + L vanishes when the light is exactly behind the surface from the eye: then nothing
     // is reflected (NoL or NoV is 0), and any unit H keeps the terms finite.
@@ -59,18 +69,23 @@ vec3 surface_shading(vec3 N, vec3 V, vec3 L, vec3 albedo, float metalness, float
     // metals reflect their albedo.
     vec3 F0 = mix(vec3(0.04), albedo, metalness);
 
-    float D = D_GGX(NoH, roughness);
-    float G = G_Smith(NoV, NoL, roughness);
-    vec3 F = F_Schlick(VoH, F0);
-
+    BrdfTerms t;
+    t.D = D_GGX(NoH, roughness);
+    t.G = G_Smith(NoV, NoL, roughness);
+    t.F = F_Schlick(VoH, F0);
     // kS is equal to Fresnel: what is reflected is not scattered. Metals scatter nothing.
-    vec3 kS = F;
-    vec3 kD = (vec3(1.0) - kS) * (1.0 - metalness);
-
+    t.kD = (vec3(1.0) - t.F) * (1.0 - metalness);
+    t.diffuse = t.kD * Fd_Lambert(albedo);
     // The 0.001 keeps the denominator finite at grazing angles (the original program's value).
-    vec3 specular = D * G * F / (4.0 * NoV * NoL + 0.001);
+    t.specular = t.D * t.G * t.F / (4.0 * NoV * NoL + 0.001);
+    t.NoL = NoL;
+    return t;
+}
 
-    return (kD * Fd_Lambert(albedo) + specular) * NoL;
+// Outgoing radiance per unit incoming radiance, f(l, v) * NoL, for one light direction.
+vec3 surface_shading(vec3 N, vec3 V, vec3 L, vec3 albedo, float metalness, float roughness) {
+    BrdfTerms t = brdf_terms(N, V, L, albedo, metalness, roughness);
+    return (t.diffuse + t.specular) * t.NoL;
 }
 
 // Blinn-Phong, beyond the paper: the model it argues against, for the comparison

@@ -22,6 +22,14 @@ uniform int u_shading;                      // 0 the paper's PBR, 1 Blinn-Phong 
 
 out vec4 o_luminance;
 
+// The BRDF term views (`--view brdf-d` ...) compile this file with TERM_VIEW 1 and MAX_LIGHTS 1:
+// instead of the light's radiance, one factor of brdf_terms for it, unshadowed: 1 D, 2 G,
+// 3 F, 4 kD, 5 diffuse (kD albedo / pi), 6 specular (D G F / (4 NoV NoL)), 7 NoL.
+#ifndef TERM_VIEW
+#define TERM_VIEW 0
+#endif
+uniform int u_term;
+
 float shadow_visibility(Light l, vec3 P, mat2 rot) {
     int mode = int(l.shadow.x);
     if (mode == 1) {
@@ -42,6 +50,16 @@ void main() {
     vec3 V = normalize(u_camera_position - s.P);
     mat2 rot = disk_rotation();
 
+#if TERM_VIEW
+    vec3 L_term;
+    light_radiance(u_lights[0], s.P, L_term);
+    BrdfTerms t = brdf_terms(s.N, V, L_term, m.albedo, m.metalness, m.roughness);
+    vec3 term = u_term == 1 ? vec3(t.D) : u_term == 2 ? vec3(t.G) : u_term == 3 ? t.F
+              : u_term == 4 ? t.kD : u_term == 5 ? t.diffuse : u_term == 6 ? t.specular
+              : vec3(t.NoL);
+    o_luminance = vec4(term, 1.0);
+    return;
+#endif
     vec3 sum = vec3(0.0);
     for (int i = 0; i < min(u_light_count, MAX_LIGHTS); i++) {
         vec3 L;

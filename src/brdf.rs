@@ -88,15 +88,28 @@ pub fn phong_shading(
     (diffuse * nol, specular * nol)
 }
 
-/// The two terms of [`surface_shading`] apart: (diffuse, specular), each already × NoL.
-pub fn surface_shading_lobes(
-    n: DVec3,
-    v: DVec3,
-    l: DVec3,
-    albedo: DVec3,
-    metalness: f64,
-    roughness: f64,
-) -> (DVec3, DVec3) {
+/// Every factor of the BRDF for one light direction, as `BrdfTerms` in brdf.glsl (the BRDF
+/// term views show these).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Terms {
+    /// Distribution.
+    pub d: f64,
+    /// Geometry (masking-shadowing).
+    pub g: f64,
+    /// Fresnel.
+    pub f: DVec3,
+    /// Diffuse weight (1 − F)(1 − metalness).
+    pub k_d: DVec3,
+    /// kD · albedo / π.
+    pub diffuse: DVec3,
+    /// D G F / (4 NoV NoL + 0.001).
+    pub specular: DVec3,
+    /// The light's incidence cosine.
+    pub no_l: f64,
+}
+
+/// The BRDF's factors, as `brdf_terms` in brdf.glsl.
+pub fn terms(n: DVec3, v: DVec3, l: DVec3, albedo: DVec3, metalness: f64, roughness: f64) -> Terms {
     let roughness = roughness.clamp(MIN_ROUGHNESS, 1.0);
     // As brdf.glsl: a vanishing V + L takes H = N, and every cosine is clamped to 0..=1.
     let vl = v + l;
@@ -113,10 +126,29 @@ pub fn surface_shading_lobes(
     let d = d_ggx(no_h, roughness);
     let g = g_smith(no_v, no_l, roughness);
     let f = f_schlick(vo_h, f0);
-    let k_s = f;
-    let k_d = (DVec3::ONE - k_s) * (1.0 - metalness);
-    let specular = d * g * f / (4.0 * no_v * no_l + 0.001);
-    (k_d * fd_lambert(albedo) * no_l, specular * no_l)
+    let k_d = (DVec3::ONE - f) * (1.0 - metalness);
+    Terms {
+        d,
+        g,
+        f,
+        k_d,
+        diffuse: k_d * fd_lambert(albedo),
+        specular: d * g * f / (4.0 * no_v * no_l + 0.001),
+        no_l,
+    }
+}
+
+/// The two terms of [`surface_shading`] apart: (diffuse, specular), each already × NoL.
+pub fn surface_shading_lobes(
+    n: DVec3,
+    v: DVec3,
+    l: DVec3,
+    albedo: DVec3,
+    metalness: f64,
+    roughness: f64,
+) -> (DVec3, DVec3) {
+    let t = terms(n, v, l, albedo, metalness, roughness);
+    (t.diffuse * t.no_l, t.specular * t.no_l)
 }
 
 /// A surface point as the lighting pass sees it: position, normal and the three material values.

@@ -633,3 +633,81 @@ fn the_material_sweep_runs_from_dielectric_to_metal_and_smooth_to_rough() {
         "{smooth_metal} vs {rough_dielectric}"
     );
 }
+
+/// The BRDF term views hold the exact factors the lighting shader computes: on the flat floor
+/// and wall, every covered pixel's D, G, F, kD, diffuse, specular and n·l for light 0 against
+/// `brdf::terms` on the CPU (from the ray-cast hit), and the unit-range views' bytes are the
+/// values themselves.
+#[test]
+fn brdf_term_views_hold_the_cpu_mirrors_terms() {
+    use pbr_gl::render::Inspect;
+    let mut s = floor_and_wall(64);
+    s.lights.push(Light::point(
+        Vec3::new(1.0, 2.5, 1.5),
+        Vec3::new(1.0, 0.9, 0.8),
+        20.0,
+    ));
+    let mut r = renderer();
+    let gpu = r.renderer().upload(&s).unwrap();
+    let view = pbr_gl::View::of(&s, 0.0);
+    let eye = s.camera.eye().as_dvec3();
+    let light = s.lights[0].position.as_dvec3();
+    let names = [
+        "brdf-d",
+        "brdf-g",
+        "brdf-f",
+        "brdf-kd",
+        "brdf-diffuse",
+        "brdf-specular",
+        "ndotl",
+    ];
+    let mut compared = 0;
+    for (k, name) in names.iter().enumerate() {
+        let shown = r
+            .renderer()
+            .inspect(&gpu, &view, Inspect::named(name).unwrap())
+            .unwrap();
+        let buffer = r.renderer().read_luminance(64, 64);
+        let (layer_a, _) = r.renderer().read_gbuffer();
+        for y in 0..64 {
+            for x in 0..64 {
+                let (o, d) = pixel_ray(&s, x, y);
+                let Some(hit) = raycast(&s, o, d, 1e9) else {
+                    continue;
+                };
+                let g = layer_a.get_pixel(x, y).0;
+                if (DVec3::new(g[0] as f64, g[1] as f64, g[2] as f64) - hit.p).length() > 1e-3 {
+                    continue; // a silhouette pixel
+                }
+                let (albedo, metal, rough) = albedo_metal_rough(&s, hit.object);
+                let (l, _) = brdf::towards(hit.p, light);
+                let t = brdf::terms(hit.n, (eye - hit.p).normalize(), l, albedo, metal, rough);
+                let want = [
+                    DVec3::splat(t.d),
+                    DVec3::splat(t.g),
+                    t.f,
+                    t.k_d,
+                    t.diffuse,
+                    t.specular,
+                    DVec3::splat(t.no_l),
+                ][k];
+                let p = buffer.get_pixel(x, y).0;
+                let got = DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64);
+                assert!(
+                    (got - want).abs().max_element() <= 1e-3 * want.max_element() + 1e-6,
+                    "{name} at {x},{y}: GPU {got} vs CPU {want}"
+                );
+                if matches!(k, 1 | 2 | 3 | 6) {
+                    let byte = shown.image.get_pixel(x, y)[0] as f64;
+                    assert!(
+                        (byte - 255.0 * want.x.clamp(0.0, 1.0)).abs() <= 1.0,
+                        "{name} byte at {x},{y}: {byte} vs {}",
+                        255.0 * want.x
+                    );
+                }
+                compared += 1;
+            }
+        }
+    }
+    assert!(compared > 7 * 1000, "{compared} pixels compared");
+}

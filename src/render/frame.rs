@@ -406,6 +406,7 @@ impl Renderer {
                 Ok((fb, caption, Some(range)))
             }
             Show::ShadowMap => self.present_shadow(scene, view, k, light?),
+            Show::Term(term) => self.present_term(scene, view, what, light?, term),
             Show::Surface(_) => {
                 // The G-buffer and material views read the paper's layout (uv in layer b).
                 let mut bare = View {
@@ -437,6 +438,58 @@ impl Renderer {
                 Ok((fb, caption, None))
             }
         }
+    }
+
+    /// A BRDF term view: the frame's G-buffer, then light k's term over the luminance buffer,
+    /// shown as it is (unit-range terms) or in false colour with a legend.
+    fn present_term(
+        &mut self,
+        scene: &GpuScene,
+        view: &View,
+        what: Inspect,
+        light: Light,
+        term: i32,
+    ) -> Result<(&Framebuffer, String, Option<Vec2>)> {
+        let s = view.settings;
+        self.draw(scene, view)?;
+        let passes = &self.passes;
+        let objects = ObjectDraws {
+            scene,
+            gbuffer: &passes.gbuffer.targets,
+            view_projection: view.view_projection(),
+            view: view.camera.view(),
+            quad: &self.quad,
+            scissor: self.scissor,
+        };
+        let packed = pack_light(&light, LightShadow::None, 1, &s.shadow);
+        let lighting = &passes.lighting;
+        lighting
+            .framebuffer()
+            .clear(&[crate::gl::Clear::Color(0, [0.0; 4])]);
+        lighting.draw_term(&self.programs, &objects, view.camera.eye(), &packed, term);
+        let about = what
+            .desc()
+            .about
+            .replace("light K", &format!("light {}", what.light));
+        if matches!(term, 2 | 3 | 4 | 7) {
+            // As it is: linear, no gamma, one byte step = 1/255.
+            let mut plain = s;
+            plain.tonemap = crate::scene::ToneMapper::Linear;
+            plain.exposure = 1.0;
+            plain.gamma = crate::scene::Gamma::Power(1.0);
+            plain.aa = crate::scene::Antialiasing::None;
+            return Ok((self.tonemap(&plain)?, about, None));
+        }
+        let range = luminance_range(&self.read_luminance(s.width, s.height));
+        let caption = format!(
+            "{about}: from {:.3e} (blue) to {:.3e} (red)",
+            10f32.powf(range.x),
+            10f32.powf(range.y)
+        );
+        let fb = self.draw_view(scene, view, Show::Luminance, |passes| {
+            Ok(Source::Luminance(&passes.lighting.luminance, range))
+        })?;
+        Ok((fb, caption, Some(range)))
     }
 
     fn present_shadow(
@@ -531,7 +584,9 @@ impl Renderer {
         })
     }
 
-    fn read_luminance(&self, w: u32, h: u32) -> image::Rgba32FImage {
+    /// The luminance buffer as the last pass left it, at `w` x `h` (the frame's own size
+    /// without supersampling), rows top-down: after a BRDF term view, that term's values.
+    pub fn read_luminance(&self, w: u32, h: u32) -> image::Rgba32FImage {
         let mut luminance = vec![0f32; (w * h * 4) as usize];
         self.passes.lighting.framebuffer().read(
             0,

@@ -152,6 +152,12 @@ impl Pass for LightingPass {
                 defines: &["MAX_LIGHTS 16"],
             },
             ProgramDesc::fullscreen("floor", "floor.frag"),
+            ProgramDesc {
+                name: "lighting_terms",
+                vertex: "fullscreen.vert",
+                fragment: "lighting.frag",
+                defines: &["MAX_LIGHTS 1", "TERM_VIEW 1"],
+            },
         ],
         views: &[
             ViewDesc {
@@ -163,6 +169,41 @@ impl Pass for LightingPass {
                 name: "luminance",
                 about: "the luminance buffer in false colour, log scale, with a legend",
                 show: Show::Luminance,
+            },
+            ViewDesc {
+                name: "brdf-d",
+                about: "light K's distribution term D (GGX), false colour, log scale",
+                show: Show::Term(1),
+            },
+            ViewDesc {
+                name: "brdf-g",
+                about: "light K's geometry term G (Smith-Schlick), 0 black … 1 white",
+                show: Show::Term(2),
+            },
+            ViewDesc {
+                name: "brdf-f",
+                about: "light K's Fresnel term F (Schlick), as colour, 0 … 1",
+                show: Show::Term(3),
+            },
+            ViewDesc {
+                name: "brdf-kd",
+                about: "light K's diffuse weight kD = (1 − F)(1 − metalness), as colour, 0 … 1",
+                show: Show::Term(4),
+            },
+            ViewDesc {
+                name: "brdf-diffuse",
+                about: "light K's diffuse lobe kD · albedo / π, false colour, log scale",
+                show: Show::Term(5),
+            },
+            ViewDesc {
+                name: "brdf-specular",
+                about: "light K's specular lobe D G F / (4 n·v n·l), false colour, log scale",
+                show: Show::Term(6),
+            },
+            ViewDesc {
+                name: "ndotl",
+                about: "light K's incidence cosine n·l, 0 black … 1 white",
+                show: Show::Term(7),
             },
         ],
     };
@@ -215,6 +256,28 @@ impl LightingPass {
     /// The luminance framebuffer (the ambient pass clears it; read back for `--hdr`).
     pub fn framebuffer(&self) -> &Framebuffer {
         &self.framebuffer
+    }
+
+    /// Writes one factor of the BRDF for `light` (`term`, as `lighting.frag`'s TERM_VIEW
+    /// numbers it) on every object's pixels, replacing the luminance buffer's contents there.
+    pub fn draw_term(
+        &self,
+        programs: &Programs,
+        objects: &ObjectDraws,
+        eye: Vec3,
+        light: &GpuLight,
+        term: i32,
+    ) {
+        self.lights.write(bytemuck::cast_slice(std::slice::from_ref(light)));
+        let p = programs.get("lighting_terms");
+        self.framebuffer.bind();
+        p.bind();
+        objects.gbuffer.bind(p);
+        p.block("Lights", &self.lights);
+        p.set_i32("u_light_count", 1);
+        p.set_vec3("u_camera_position", eye);
+        p.set_i32("u_term", term);
+        objects.draw(&self.gl, p, Blend::Replace);
     }
 
     /// Adds `lights` (at most [`LOOP_LIGHTS`]; one in the paper's frame) on every object's

@@ -17,6 +17,10 @@ pub enum Show {
     /// `inspect.frag` mode N over the G-buffer, drawn per object (its maps bound), in the
     /// paper's G-buffer layout.
     Surface(i32),
+    /// One factor of the BRDF for light k (`lighting.frag`'s TERM_VIEW number): the exact value
+    /// the lighting shader computes. Unit-range factors (G, F, kD, n·l) shown as they are, 0
+    /// black … 1 white; unbounded ones (D and the two lobes) in false colour, log scale.
+    Term(i32),
     /// A pass's one-channel output of that name ([`super::Pass::output`]) in grey, 0 black,
     /// 1 white.
     Grey(&'static str),
@@ -36,7 +40,10 @@ pub struct ViewDesc {
 impl ViewDesc {
     /// Whether the view is of one light (`--light K`).
     pub fn per_light(&self) -> bool {
-        matches!(self.show, Show::LightAlone | Show::ShadowMap)
+        matches!(
+            self.show,
+            Show::LightAlone | Show::ShadowMap | Show::Term(_)
+        )
     }
 }
 
