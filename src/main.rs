@@ -76,6 +76,9 @@ struct RenderArgs {
     /// Also write the luminance buffer before tone mapping (linear RGBA floats) as OpenEXR.
     #[arg(long, value_name = "OUT.exr")]
     hdr: Option<PathBuf>,
+    /// Also write every view of the frame (every pass's buffers, the BRDF terms) as PNGs here.
+    #[arg(long, value_name = "DIR")]
+    dump_passes: Option<PathBuf>,
     /// EGL device: software (Mesa llvmpipe, reproducible), hardware (a GPU), or auto.
     #[arg(long, default_value_t = DeviceChoice::Software)]
     device: DeviceChoice,
@@ -209,6 +212,9 @@ fn render(args: RenderArgs) -> Result<()> {
         log::info!("{}", shown.caption);
         shown.image
     };
+    if let Some(dir) = &args.dump_passes {
+        pbr_gl::render::dump_views(renderer.renderer(), &gpu, &view, dir)?;
+    }
     let hdr = args.hdr.as_deref().map(|h| (h, &frame.luminance));
     Ok(pbr_gl::output::write_render(&args.output, &image, hdr)?)
 }

@@ -343,3 +343,24 @@ fn the_material_sweep_renders_by_name_and_names_conflict_with_files() {
         "{err}"
     );
 }
+
+#[test]
+fn dump_passes_writes_every_view_it_can_make() {
+    let dir = tempfile::tempdir().unwrap();
+    let dump = dir.path().join("handout");
+    let o = pbr_gl()
+        .args(["render", "--width", "48", "--height", "48", "-o"])
+        .arg(dir.path().join("final.png"))
+        .arg("--dump-passes")
+        .arg(&dump)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let names = pbr_gl::render::Inspect::names();
+    for name in &names {
+        let file = dump.join(format!("{name}.png"));
+        // Without SSAO the frame has no ao buffer: that one view is skipped.
+        assert_eq!(file.exists(), *name != "ao", "{}", file.display());
+    }
+    assert!(names.len() >= 18);
+}

@@ -23,7 +23,7 @@ mod views;
 
 pub use frame::{luminance_range, Frame, Inspected, PassTimes, Renderer, View};
 pub use gpu_scene::{GpuObject, GpuScene};
-pub use views::{Inspect, Show, ViewDesc};
+pub use views::{dump as dump_views, Inspect, Show, ViewDesc};
 
 use crate::error::{Error, Result};
 use crate::gl::{Gl, Program, ShaderSource, Texture};

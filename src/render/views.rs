@@ -153,3 +153,32 @@ mod tests {
         assert!(Inspect::named("nope").is_none());
     }
 }
+
+/// Writes every view of the frame of `view` into `dir` as `NAME.png` (per-light views of
+/// light 0, false colour with its legend), for a handout; a view this frame cannot make (`ao`
+/// with SSAO off, `shadow` for a cube-map light) is skipped with a log line. Returns the files
+/// written.
+pub fn dump(
+    renderer: &mut super::Renderer,
+    scene: &super::GpuScene,
+    view: &super::View,
+    dir: &std::path::Path,
+) -> crate::Result<Vec<std::path::PathBuf>> {
+    std::fs::create_dir_all(dir).map_err(|e| crate::Error::write(dir, e))?;
+    let mut written = Vec::new();
+    for what in Inspect::all() {
+        match renderer.inspect(scene, view, what) {
+            Ok(shown) => {
+                let path = dir.join(format!("{}.png", what.name()));
+                crate::output::write_render(&path, &shown.image, None)?;
+                log::info!("{}: {}", path.display(), shown.caption);
+                written.push(path);
+            }
+            Err(e @ crate::Error::Invalid { .. }) => {
+                log::info!("{}: skipped ({e})", what.name());
+            }
+            Err(e) => return Err(e),
+        }
+    }
+    Ok(written)
+}
