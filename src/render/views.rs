@@ -126,34 +126,6 @@ impl std::fmt::Display for Inspect {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn every_view_is_declared_once_and_final_comes_first() {
-        let names = Inspect::names();
-        assert_eq!(names[0], "final");
-        let mut sorted = names.clone();
-        sorted.sort();
-        sorted.dedup();
-        assert_eq!(sorted.len(), names.len(), "{names:?}");
-        for n in [
-            "position",
-            "normal",
-            "uv",
-            "albedo",
-            "shadow",
-            "light",
-            "luminance",
-            "ao",
-        ] {
-            assert!(Inspect::named(n).is_some(), "{n}");
-        }
-        assert!(Inspect::named("nope").is_none());
-    }
-}
-
 /// Writes every view of the frame of `view` into `dir` as `NAME.png` (per-light views of
 /// light 0, false colour with its legend), for a handout; a view this frame cannot make (`ao`
 /// with SSAO off, `shadow` for a cube-map light) is skipped with a log line. Returns the files
@@ -181,4 +153,32 @@ pub fn dump(
         }
     }
     Ok(written)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_view_is_declared_once_and_final_comes_first() {
+        let names = Inspect::names();
+        assert_eq!(names[0], "final");
+        let mut sorted = names.clone();
+        sorted.sort();
+        sorted.dedup();
+        assert_eq!(sorted.len(), names.len(), "{names:?}");
+        for n in [
+            "position",
+            "normal",
+            "uv",
+            "albedo",
+            "shadow",
+            "light",
+            "luminance",
+            "ao",
+        ] {
+            assert!(Inspect::named(n).is_some(), "{n}");
+        }
+        assert!(Inspect::named("nope").is_none());
+    }
 }
