@@ -44,11 +44,9 @@ fn sh_commands(text: &str) -> Vec<String> {
         lines.push(format!("{pending}{line}").trim().to_string());
         pending.clear();
     }
-    let (mut out, mut vars, mut pending_loop): (
-        Vec<String>,
-        Vec<(String, String)>,
-        Option<(String, Vec<String>)>,
-    ) = (Vec::new(), Vec::new(), None);
+    let mut out: Vec<String> = Vec::new();
+    let mut vars: Vec<(String, String)> = Vec::new();
+    let mut pending_loop: Option<(String, Vec<String>)> = None;
     for line in lines {
         let mut line = line;
         for (name, value) in &vars {
