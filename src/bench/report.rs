@@ -159,7 +159,8 @@ fn compare_modes(
     lights: u32,
     frames: u32,
 ) -> Result<Comparison> {
-    let view = view_with(scene, size, lights);
+    let mut view = view_with(scene, size, lights);
+    view.settings.lighting = LightingMode::PerLight;
     let paper = measure(renderer, gpu, &view, frames)?;
     renderer.set_floor(true);
     let floor = measure(renderer, gpu, &view, frames);

@@ -139,7 +139,7 @@ pub fn schedule(lights: &[Light], mode: LightingMode, center: Vec3, radius: f32)
             looped: Vec::new(),
             single: planned.collect(),
         },
-        LightingMode::SinglePass => {
+        LightingMode::SinglePass | LightingMode::Auto => {
             let (looped, single) =
                 planned.partition(|(_, p)| !matches!(p, ShadowProjection::Cube { .. }));
             LightSchedule { looped, single }

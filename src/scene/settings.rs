@@ -112,9 +112,14 @@ pub enum ShadowCull {
 
 words!(ShadowCull, "shadow cull", { Front => "front", Back => "back", None => "none" });
 
-/// How the lights' contributions are computed.
+/// How the lights' contributions are computed. Every mode gives the same luminance within
+/// float error (`tests/lights.rs`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum LightingMode {
+    /// The fastest mode, as measured (docs/performance.md): the single-pass loop, which was
+    /// level with the per-light passes at one light and up to 1.9x faster from five on, at
+    /// 512² and 1024² on llvmpipe. The default.
+    Auto,
     /// The paper's: per light a shadow pass and a lighting pass, added into the luminance buffer.
     PerLight,
     /// All the 2D shadow maps of up to 16 lights in one texture array, then one lighting pass that
@@ -123,7 +128,9 @@ pub enum LightingMode {
     SinglePass,
 }
 
-words!(LightingMode, "lighting", { PerLight => "per-light", SinglePass => "single-pass" });
+words!(LightingMode, "lighting", {
+    Auto => "auto", PerLight => "per-light", SinglePass => "single-pass"
+});
 
 /// The tone-mapping operator of the final pass, applied to `L · exposure` (CPU mirror:
 /// `crate::tonemap`).
@@ -406,7 +413,7 @@ impl Default for RenderSettings {
             gamma: Gamma::Power(2.2),
             ambient: hex_color("4d479b").expect("valid hex"),
             shadow: ShadowSettings::default(),
-            lighting: LightingMode::PerLight,
+            lighting: LightingMode::Auto,
             gbuffer: GBufferLayout::Paper,
             ssao: SsaoSettings::default(),
         }
