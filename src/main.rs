@@ -204,9 +204,16 @@ fn render(args: RenderArgs) -> Result<()> {
     let mut renderer = HeadlessRenderer::new(args.device)?;
     let gpu = renderer.renderer().upload(&scene)?;
     let view = View::of(&scene, args.scene.time.unwrap_or(0.0));
-    let frame = renderer.renderer().render(&gpu, &view)?;
+    // The float luminance is read back only when --hdr writes it.
+    let (image, luminance) = match &args.hdr {
+        Some(_) => {
+            let frame = renderer.renderer().render(&gpu, &view)?;
+            (frame.image, Some(frame.luminance))
+        }
+        None => (renderer.renderer().render_image(&gpu, &view)?, None),
+    };
     let image = if what == Inspect::FINAL {
-        frame.image
+        image
     } else {
         let shown = renderer.renderer().inspect(&gpu, &view, what)?;
         log::info!("{}", shown.caption);
@@ -215,7 +222,7 @@ fn render(args: RenderArgs) -> Result<()> {
     if let Some(dir) = &args.dump_passes {
         pbr_gl::render::dump_views(renderer.renderer(), &gpu, &view, dir)?;
     }
-    let hdr = args.hdr.as_deref().map(|h| (h, &frame.luminance));
+    let hdr = args.hdr.as_deref().zip(luminance.as_ref());
     Ok(pbr_gl::output::write_render(&args.output, &image, hdr)?)
 }
 

@@ -316,6 +316,17 @@ impl Renderer {
         p.fxaa.draw(&self.programs, image, srgb, &self.quad)
     }
 
+    /// Renders one frame and reads back only the 8-bit image (no float luminance read-back:
+    /// what a screenshot needs).
+    pub fn render_image(&mut self, scene: &GpuScene, view: &View) -> Result<image::RgbaImage> {
+        self.draw(scene, view)?;
+        let s = &view.settings;
+        let fb = self.tonemap(s)?;
+        let image = read_rgba8(fb, s.width, s.height);
+        gl::check_error(&self.gl, "reading the frame back")?;
+        Ok(image)
+    }
+
     /// Renders one frame and reads back the 8-bit image and the luminance buffer.
     pub fn render(&mut self, scene: &GpuScene, view: &View) -> Result<Frame> {
         let start = std::time::Instant::now();
