@@ -39,6 +39,37 @@ impl TextureDesc {
     }
 }
 
+/// "creating a 1024x1024 RGBA32F texture (16 MiB)", for error messages.
+fn describe(desc: &TextureDesc) -> String {
+    let (name, bytes) = match desc.internal_format {
+        glow::RGBA32F => ("RGBA32F", 16),
+        glow::RGB32F => ("RGB32F", 12),
+        glow::RGBA16F => ("RGBA16F", 8),
+        glow::RGB16F => ("RGB16F", 6),
+        glow::R32F => ("R32F", 4),
+        glow::R16F => ("R16F", 2),
+        glow::RGBA8 => ("RGBA8", 4),
+        glow::SRGB8_ALPHA8 => ("SRGB8_ALPHA8", 4),
+        glow::RGB8 => ("RGB8", 3),
+        glow::RGB16 => ("RGB16", 6),
+        glow::R8 => ("R8", 1),
+        glow::R16 => ("R16", 2),
+        glow::DEPTH24_STENCIL8 => ("DEPTH24_STENCIL8", 4),
+        glow::DEPTH_COMPONENT32F => ("DEPTH_COMPONENT32F", 4),
+        _ => ("", 4),
+    };
+    let mut total = desc.width as u64 * desc.height as u64 * bytes;
+    if desc.mipmaps {
+        total = total * 4 / 3;
+    }
+    format!(
+        "creating a {}x{} {name} texture ({} MiB)",
+        desc.width,
+        desc.height,
+        total.div_ceil(1 << 20)
+    )
+}
+
 /// An owned `GL_TEXTURE_2D` (or, from [`Texture::new_cube_depth`], `GL_TEXTURE_CUBE_MAP`).
 pub struct Texture {
     gl: Gl,
@@ -99,7 +130,7 @@ impl Texture {
                 desc,
                 target: glow::TEXTURE_2D,
             };
-            super::check_error(gl, "creating a texture")?;
+            super::check_error(gl, &describe(&desc))?;
             Ok(texture)
         }
     }

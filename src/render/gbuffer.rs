@@ -29,6 +29,17 @@ static GENERATION: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::
 
 impl GBuffer {
     fn new(gl: &Gl, width: u32, height: u32, layout: GBufferLayout) -> Result<Self> {
+        Self::allocate(gl, width, height, layout).map_err(|e| match e {
+            crate::Error::Gl(m) => crate::Error::Gl(format!(
+                "the G-buffer at {width}x{height} ({} MiB with the luminance buffer): {m}; \
+                 render smaller (--width, --height) or with less supersampling (--aa)",
+                (width as u64 * height as u64 * 52).div_ceil(1 << 20)
+            )),
+            other => other,
+        })
+    }
+
+    fn allocate(gl: &Gl, width: u32, height: u32, layout: GBufferLayout) -> Result<Self> {
         let layer = || {
             Texture::new(
                 gl,
