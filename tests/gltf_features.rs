@@ -624,3 +624,134 @@ fn three_hundred_primitives_each_keep_their_material() {
         );
     }
 }
+
+/// KHR_mesh_quantization (SHORT positions, scaled by the node), a mesh of two primitives with
+/// their own materials, instancing (one mesh, two nodes, uploaded once), a JPEG texture, and a
+/// scene file's `node = "Name"` picking one node.
+#[test]
+fn quantized_instanced_two_primitive_mesh_with_a_jpeg_and_node_selection() {
+    let mut g = Glb::default();
+    let red = g.material(json!({"pbrMetallicRoughness": {"baseColorFactor": [0.9, 0.05, 0.05, 1.0], "metallicFactor": 0.0}}));
+    let jpeg = {
+        let img = image::RgbImage::from_pixel(8, 8, image::Rgb([20, 220, 30]));
+        let mut bytes = Vec::new();
+        img.write_to(
+            &mut std::io::Cursor::new(&mut bytes),
+            image::ImageFormat::Jpeg,
+        )
+        .unwrap();
+        bytes
+    };
+    let view = g.view(&jpeg);
+    g.images
+        .push(json!({"bufferView": view, "mimeType": "image/jpeg"}));
+    g.samplers.push(json!({}));
+    g.textures.push(json!({"source": 0, "sampler": 0}));
+    let green = g.material(
+        json!({"pbrMetallicRoughness": {"baseColorTexture": {"index": 0}, "metallicFactor": 0.0}}),
+    );
+    // Primitive A: SHORT positions (±50, the node scales by 0.01), float normals.
+    let corners: [[i16; 3]; 4] = [[-50, 0, 50], [50, 0, 50], [50, 0, -50], [-50, 0, -50]];
+    let bytes: Vec<u8> = corners
+        .iter()
+        .flat_map(|c| c.iter().flat_map(|v| v.to_le_bytes()).chain([0, 0]))
+        .collect();
+    let pv = g.view(&bytes);
+    g.views[pv]["byteStride"] = json!(8);
+    g.accessors.push(json!({"bufferView": pv, "componentType": 5122, "count": 4, "type": "VEC3", "min": [-50, 0, -50], "max": [50, 0, 50]}));
+    let pos_a = g.accessors.len() - 1;
+    let normals: Vec<f32> = (0..4).flat_map(|_| [0.0, 1.0, 0.0]).collect();
+    let nrm = g.floats(&normals, "VEC3", false);
+    let idx = g.view(&[0u8, 1, 2, 0, 2, 3]);
+    g.accessors
+        .push(json!({"bufferView": idx, "componentType": 5121, "count": 6, "type": "SCALAR"}));
+    let idx_a = g.accessors.len() - 1;
+    // Primitive B: floats, 110 units (1.1 after scaling) along +X, with uvs for the JPEG.
+    let pb: Vec<f32> = [[-50.0, 50.0], [50.0, 50.0], [50.0, -50.0], [-50.0, -50.0]]
+        .iter()
+        .flat_map(|[x, z]| [x + 110.0, 0.0, *z])
+        .collect();
+    let pos_b = g.floats(&pb, "VEC3", true);
+    let uv = g.floats(&[0.0, 1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0], "VEC2", false);
+    g.meshes.push(json!({"primitives": [
+        {"attributes": {"POSITION": pos_a, "NORMAL": nrm}, "indices": idx_a, "material": red},
+        {"attributes": {"POSITION": pos_b, "NORMAL": nrm, "TEXCOORD_0": uv}, "indices": idx_a, "material": green},
+    ]}));
+    let mesh = g.meshes.len() - 1;
+    g.node(json!({"name": "left", "mesh": mesh, "translation": [-1.0, 0.0, -1.5], "scale": [0.01, 0.01, 0.01]}));
+    g.node(json!({"name": "right", "mesh": mesh, "translation": [-1.0, 0.0, 1.5], "scale": [0.01, 0.01, 0.01]}));
+    g.lights
+        .push(json!({"type": "directional", "intensity": 2.0}));
+    let h = std::f64::consts::FRAC_1_SQRT_2;
+    let down = [-h, 0.0, 0.0, h];
+    g.node(json!({"extensions": {"KHR_lights_punctual": {"light": 0}}, "rotation": down}));
+    g.node(json!({"camera": 0, "rotation": down, "translation": [0.0, 5.0, 0.0]}));
+    let mut bytes = g.bytes();
+    // Declare the quantization as required, as such files do (the JSON chunk is padded).
+    let text = String::from_utf8_lossy(&bytes[20..]).into_owned();
+    assert!(text.contains("\"extensionsUsed\":["));
+    let patched = text.replacen("\"extensionsUsed\":[", "\"extensionsRequired\":[\"KHR_mesh_quantization\"],\"extensionsUsed\":[\"KHR_mesh_quantization\",", 1);
+    let json_len = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
+    let json: String = patched
+        .chars()
+        .take(json_len + patched.len() - text.len())
+        .collect();
+    let mut json = json.into_bytes();
+    while json.len() % 4 != 0 {
+        json.push(b' ');
+    }
+    let bin = bytes[20 + json_len..].to_vec();
+    bytes = b"glTF".to_vec();
+    bytes.extend(2u32.to_le_bytes());
+    bytes.extend(((12 + 8 + json.len() + bin.len()) as u32).to_le_bytes());
+    bytes.extend((json.len() as u32).to_le_bytes());
+    bytes.extend(b"JSON");
+    bytes.extend(&json);
+    bytes.extend(&bin);
+
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("parts.glb");
+    std::fs::write(&path, &bytes).unwrap();
+    let mut scene = pbr_gl::Scene::from_gltf(&path, None).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(scene.objects.len(), 4, "2 nodes x 2 primitives");
+    assert!(
+        std::sync::Arc::ptr_eq(&scene.objects[0].mesh, &scene.objects[2].mesh),
+        "instanced: one mesh"
+    );
+    scene.render.width = SIZE;
+    scene.render.height = SIZE;
+    let frame = renderer().render(&scene, 0.0).unwrap();
+    for z in [-1.5, 1.5] {
+        let a = lum(&frame, [-1.0, z]);
+        let b = lum(&frame, [0.1, z]);
+        assert!(
+            a[0] > 5.0 * a[1],
+            "primitive A (quantized, red) at z {z}: {a:?}"
+        );
+        assert!(
+            b[1] > 3.0 * b[0],
+            "primitive B (JPEG, green) at z {z}: {b:?}"
+        );
+    }
+    let toml = format!(
+        "[[object]]\ngltf = {:?}\nnode = \"right\"\n",
+        path.display().to_string()
+    );
+    let one = pbr_gl::Scene::from_toml(&toml, "node.toml", ".").unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(
+        one.objects.len(),
+        2,
+        "node = \"right\": its two primitives only"
+    );
+    let bad = format!(
+        "[[object]]\ngltf = {:?}\nnode = \"middle\"\n",
+        path.display().to_string()
+    );
+    let e = pbr_gl::Scene::from_toml(&bad, "node.toml", ".")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("node.toml:2") && e.contains("\"middle\"") && e.contains("right"),
+        "{e}"
+    );
+}

@@ -39,9 +39,7 @@ pub fn check_error(gl: &glow::Context, what: &str) -> Result<()> {
         glow::INVALID_VALUE => "GL_INVALID_VALUE",
         glow::INVALID_OPERATION => "GL_INVALID_OPERATION",
         glow::INVALID_FRAMEBUFFER_OPERATION => "GL_INVALID_FRAMEBUFFER_OPERATION",
-        glow::OUT_OF_MEMORY => {
-            "GL_OUT_OF_MEMORY (the device could not allocate it)"
-        }
+        glow::OUT_OF_MEMORY => "GL_OUT_OF_MEMORY (the device could not allocate it)",
         _ => "unknown GL error",
     };
     // Drain the rest so the next check starts clean.
