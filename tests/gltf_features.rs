@@ -755,3 +755,83 @@ fn quantized_instanced_two_primitive_mesh_with_a_jpeg_and_node_selection() {
         "{e}"
     );
 }
+
+/// occlusionTexture.strength and normalTexture.scale, applied on upload: lit by the ambient
+/// term alone, a quad whose occlusion map is black shows 1 − strength of the ambient; a
+/// normal map scaled to 0 is flat, so its quad is lit exactly as one without the map, and at
+/// scale 1 it is not.
+#[test]
+fn occlusion_strength_and_normal_scale_do_what_gltf_says() {
+    let mut g = Glb::default();
+    let black = g.texture([0, 0, 0, 255], [0, 0, 0, 255]);
+    // A tilted normal: (0.6, 0, 0.8) encoded.
+    let tilted = g.texture([204, 128, 230, 255], [204, 128, 230, 255]);
+    let at = [
+        [-2.0, -2.0],
+        [0.0, -2.0],
+        [2.0, -2.0],
+        [-2.0, 1.0],
+        [0.0, 1.0],
+        [2.0, 1.0],
+    ];
+    let materials = [
+        json!({"pbrMetallicRoughness": {"metallicFactor": 0.0}}),
+        json!({"pbrMetallicRoughness": {"metallicFactor": 0.0}, "occlusionTexture": {"index": black, "strength": 1.0}}),
+        json!({"pbrMetallicRoughness": {"metallicFactor": 0.0}, "occlusionTexture": {"index": black, "strength": 0.5}}),
+        json!({"pbrMetallicRoughness": {"metallicFactor": 0.0, "roughnessFactor": 0.8}}),
+        json!({"pbrMetallicRoughness": {"metallicFactor": 0.0, "roughnessFactor": 0.8}, "normalTexture": {"index": tilted, "scale": 0.0}}),
+        json!({"pbrMetallicRoughness": {"metallicFactor": 0.0, "roughnessFactor": 0.8}, "normalTexture": {"index": tilted, "scale": 1.0}}),
+    ];
+    for (m, [x, z]) in materials.into_iter().zip(at) {
+        let m = g.material(m);
+        let q = g.quad(1.0, 1.0, 5123, json!({}), m);
+        g.node(json!({"mesh": q, "translation": [x, 0.0, z]}));
+    }
+    let h = std::f64::consts::FRAC_1_SQRT_2;
+    g.node(json!({"camera": 0, "rotation": [-h, 0.0, 0.0, h], "translation": [0.0, 5.0, 0.0]}));
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("maps.glb");
+    std::fs::write(&path, g.bytes()).unwrap();
+    let mut scene = pbr_gl::Scene::from_gltf(&path, None).unwrap();
+    scene.render.width = SIZE;
+    scene.render.height = SIZE;
+    // Ambient only.
+    scene.orbit = None;
+    scene.lights.clear();
+    scene.render.ambient = glam::Vec3::ONE;
+    let ambient = renderer().render(&scene, 0.0).unwrap();
+    let (open, closed, half) = (
+        lum(&ambient, at[0])[1],
+        lum(&ambient, at[1])[1],
+        lum(&ambient, at[2])[1],
+    );
+    assert!(
+        open > 0.1 && closed.abs() < 1e-6,
+        "strength 1: occlusion 0 ({open} → {closed})"
+    );
+    assert!(
+        (half / open - 0.5).abs() < 1e-3,
+        "strength 0.5: half the ambient ({half} of {open})"
+    );
+    // One light at a slant: the tilted normal changes the shading; scale 0 does not.
+    scene.render.ambient = glam::Vec3::ZERO;
+    scene.lights.push(pbr_gl::Light::directional(
+        glam::Vec3::new(-0.6, -0.8, 0.0),
+        glam::Vec3::ONE,
+        2.0,
+    ));
+    let lit = renderer().render(&scene, 0.0).unwrap();
+    let (flat, zero, one) = (
+        lum(&lit, at[3])[1],
+        lum(&lit, at[4])[1],
+        lum(&lit, at[5])[1],
+    );
+    assert!(
+        (zero / flat - 1.0).abs() < 0.01,
+        "scale 0 is flat: {zero} vs {flat}"
+    );
+    assert!(
+        (one / flat - 1.0).abs() > 0.1,
+        "scale 1 tilts the normal: {one} vs {flat}"
+    );
+}
