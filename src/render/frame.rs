@@ -134,6 +134,13 @@ pub struct LightSchedule {
 /// shadow needs a cube map, which keep passes of their own.
 pub fn schedule(lights: &[Light], mode: LightingMode, center: Vec3, radius: f32) -> LightSchedule {
     let planned = lights.iter().map(|l| (*l, plan(l, center, radius)));
+    // Auto: one light is cheaper in the paper's pass (measured 0.72x for the loop on the peer
+    // scene at 1024², both runs); from two on, the loop (docs/performance.md).
+    let mode = match mode {
+        LightingMode::Auto if lights.len() <= 1 => LightingMode::PerLight,
+        LightingMode::Auto => LightingMode::SinglePass,
+        other => other,
+    };
     match mode {
         LightingMode::PerLight => LightSchedule {
             looped: Vec::new(),

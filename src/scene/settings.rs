@@ -116,9 +116,9 @@ words!(ShadowCull, "shadow cull", { Front => "front", Back => "back", None => "n
 /// float error (`tests/lights.rs`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum LightingMode {
-    /// The fastest mode, as measured (docs/performance.md): the single-pass loop, which was
-    /// level with the per-light passes at one light and up to 1.9x faster from five on, at
-    /// 512² and 1024² on llvmpipe. The default.
+    /// The fastest mode, as measured (docs/performance.md): the paper's per-light pass for one
+    /// light (the loop measured 0.72x there on the peer scene), the single-pass loop from two
+    /// lights on (up to 1.9x faster from five). The default.
     Auto,
     /// The paper's: per light a shadow pass and a lighting pass, added into the luminance buffer.
     PerLight,
