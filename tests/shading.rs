@@ -711,3 +711,41 @@ fn brdf_term_views_hold_the_cpu_mirrors_terms() {
     }
     assert!(compared > 7 * 1000, "{compared} pixels compared");
 }
+
+/// The `ambient` view is the ambient term alone: with no AO, every covered pixel's luminance
+/// is `ambient · albedo` (the CPU's), whatever the lights.
+#[test]
+fn the_ambient_view_is_ambient_times_albedo() {
+    let mut s = floor_and_wall(48);
+    s.render.ambient = Vec3::new(0.2, 0.3, 0.4);
+    s.lights
+        .push(Light::point(Vec3::new(1.0, 2.5, 1.5), Vec3::ONE, 20.0));
+    let mut r = renderer();
+    let gpu = r.renderer().upload(&s).unwrap();
+    let view = pbr_gl::View::of(&s, 0.0);
+    r.renderer()
+        .inspect(
+            &gpu,
+            &view,
+            pbr_gl::render::Inspect::named("ambient").unwrap(),
+        )
+        .unwrap();
+    let lum = r.renderer().read_luminance(48, 48);
+    let mut n = 0;
+    for y in 0..48 {
+        for x in 0..48 {
+            let (o, d) = pixel_ray(&s, x, y);
+            let Some(hit) = raycast(&s, o, d, 1e9) else {
+                continue;
+            };
+            let (albedo, _, _) = albedo_metal_rough(&s, hit.object);
+            let want = s.render.ambient.as_dvec3() * albedo;
+            let p = lum.get_pixel(x, y).0;
+            let got = DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64);
+            if (got - want).abs().max_element() < 1e-5 {
+                n += 1;
+            }
+        }
+    }
+    assert!(n > 1500, "{n} pixels are ambient · albedo");
+}

@@ -4,7 +4,7 @@
 //! pass. Drawn once per object with a stencil test, so that object's maps are the ones bound.
 
 use super::gpu_scene::ObjectDraws;
-use super::{Pass, PassInfo, ProgramDesc, Programs};
+use super::{Pass, PassInfo, ProgramDesc, Programs, Show, ViewDesc};
 use crate::error::Result;
 use crate::gl::{Blend, Clear, Framebuffer, Gl, Texture};
 use glam::Vec3;
@@ -20,7 +20,11 @@ impl Pass for AmbientPass {
         about: "the ambient term, ambient · albedo · ambient occlusion, and the background",
         timed: true,
         programs: &[ProgramDesc::fullscreen("ambient", "ambient.frag")],
-        views: &[],
+        views: &[ViewDesc {
+            name: "ambient",
+            about: "the ambient term alone (no lights): ambient · albedo · occlusion, tone-mapped",
+            show: Show::AmbientAlone,
+        }],
     };
 
     fn new(gl: &Gl) -> Result<Self> {

@@ -389,7 +389,7 @@ impl Renderer {
         let show = what.desc().show;
         // The teaching views show the buffers as they are: supersampling only for the images.
         let mut plain = view.clone();
-        if !matches!(show, Show::Final | Show::LightAlone) {
+        if !matches!(show, Show::Final | Show::LightAlone | Show::AmbientAlone) {
             plain.settings.aa = crate::scene::Antialiasing::None;
         }
         let view = &plain;
@@ -408,6 +408,15 @@ impl Renderer {
                 alone.settings.ambient = Vec3::ZERO;
                 self.draw(scene, &alone)?;
                 let caption = format!("light {k} alone (no ambient), tone-mapped");
+                Ok((self.tonemap(&s)?, caption, None))
+            }
+            Show::AmbientAlone => {
+                let bare = View {
+                    lights: Vec::new(),
+                    ..view.clone()
+                };
+                self.draw(scene, &bare)?;
+                let caption = "the ambient term alone (no lights), tone-mapped".to_string();
                 Ok((self.tonemap(&s)?, caption, None))
             }
             Show::Luminance => {

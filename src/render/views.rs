@@ -10,6 +10,8 @@ pub enum Show {
     Final,
     /// The tone-mapped frame of light k alone, without ambient.
     LightAlone,
+    /// The tone-mapped frame without any light: the ambient term (and emission) alone.
+    AmbientAlone,
     /// The luminance buffer in false colour (log scale), with a legend bar.
     Luminance,
     /// Light k's 2D shadow map as linear depth, near = white.
