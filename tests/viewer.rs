@@ -3,6 +3,8 @@
 //! Without xvfb-run these tests say they are skipped — unless `PBR_GL_REQUIRE_XVFB=1` (set by
 //! `.ci/run`), which makes its absence a failure.
 
+mod common;
+
 use std::path::Path;
 use std::process::Command;
 
@@ -164,4 +166,49 @@ fn a_short_soak_keeps_gl_objects_and_memory_flat() {
     assert_eq!(before, after, "GL objects leaked: {line}");
     let growth = number_after("at the end (");
     assert!(growth <= 5.0, "resident memory grew {growth}%: {line}");
+}
+
+/// `pbr-gl view` takes glTF files (and the built-in sweep) as `render` does: the Khronos
+/// Avocado through its first (framing) camera, ten frames and a screenshot that matches the
+/// headless render of the same file.
+#[test]
+fn the_viewer_opens_a_gltf_file_and_matches_its_headless_render() {
+    if !xvfb() {
+        return;
+    }
+    let Some(shared) =
+        common::shared_assets("the_viewer_opens_a_gltf_file_and_matches_its_headless_render")
+    else {
+        return;
+    };
+    let file = shared.join("khronos-gltf/Avocado/Avocado.gltf");
+    let dir = tempfile::tempdir().unwrap();
+    let shot = dir.path().join("avocado-window.png");
+    let size = ["--width", "128", "--height", "128"];
+    let mut args = vec![file.to_str().unwrap()];
+    args.extend(size);
+    args.extend([
+        "--frames",
+        "10",
+        "--time",
+        "0",
+        "--screenshot",
+        shot.to_str().unwrap(),
+    ]);
+    let o = view(&args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = dir.path().join("avocado-headless.png");
+    let r = Command::new(env!("CARGO_BIN_EXE_pbr-gl"))
+        .arg("render")
+        .arg(&file)
+        .args(size)
+        .args(["--time", "0", "-o"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    matches(
+        &image::open(&shot).unwrap().into_rgba8(),
+        &image::open(&out).unwrap().into_rgba8(),
+    );
 }
