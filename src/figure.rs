@@ -75,19 +75,64 @@ pub fn consistency(
 pub enum Figure {
     /// The paper's claim: PBR and Phong under five light colours.
     Consistency,
+    /// Every tone mapper on a luminance ramp from 0.001 to 1000 (exposure 1, gamma 2.2).
+    Tonemap,
+}
+
+/// A ramp of luminance from 10⁻³ to 10³ (log scale, left to right) through every tone mapper,
+/// one band each, labelled, with decade ticks: the bytes of `tonemap::bytes` (the CPU mirror
+/// the tests hold the GPU to, within one 8-bit step), exposure 1, white point 4, gamma 2.2.
+pub fn tonemap_ramp(width: u32) -> image::RgbaImage {
+    use crate::scene::ToneMapper;
+    let (label_w, band, gap) = (112u32, 28u32, 4u32);
+    let ops: Vec<ToneMapper> = ToneMapper::WORDS
+        .iter()
+        .map(|w| w.parse().expect("a listed word"))
+        .collect();
+    let height = 16 + ops.len() as u32 * (band + gap);
+    let mut out =
+        image::RgbaImage::from_pixel(label_w + width, height, image::Rgba([24, 24, 28, 255]));
+    for d in 0..=6 {
+        let x = label_w + (d as f32 / 6.0 * (width - 1) as f32) as u32;
+        let label = format!("1e{}", d - 3);
+        let w = label.len() as i64 * 8;
+        let left = (x as i64 - w / 2).min((label_w + width) as i64 - w);
+        draw_text(&mut out, left, 3, &label, 2);
+    }
+    for (row, op) in ops.iter().enumerate() {
+        let y0 = 16 + row as u32 * (band + gap);
+        draw_text(
+            &mut out,
+            4,
+            (y0 + band / 2) as i64 - 5,
+            &op.to_string().to_uppercase(),
+            2,
+        );
+        for x in 0..width {
+            let l = 10f64.powf(-3.0 + 6.0 * x as f64 / (width - 1) as f64);
+            let [r, g, b] = crate::tonemap::bytes(*op, glam::DVec3::splat(l), 1.0, 4.0, 2.2);
+            for y in y0..y0 + band {
+                out.put_pixel(label_w + x, y, image::Rgba([r, g, b, 255]));
+            }
+        }
+    }
+    out
 }
 
 /// Draws `figure` of `scene` (the default scene without one) headless on Mesa's software
 /// device, and writes it to `out` (PNG, atomically).
 pub fn write(figure: Figure, scene: Option<&std::path::Path>, out: &std::path::Path) -> Result<()> {
     crate::output::check_extension(out, "png", "--output")?;
-    let scene = match scene {
-        Some(p) => Scene::load(p)?,
-        None => Scene::default_scene()?,
-    };
-    let mut hr = HeadlessRenderer::new(crate::DeviceChoice::Software)?;
     let image = match figure {
-        Figure::Consistency => consistency(&mut hr, &scene, 192)?,
+        Figure::Consistency => {
+            let scene = match scene {
+                Some(p) => Scene::load(p)?,
+                None => Scene::default_scene()?,
+            };
+            let mut hr = HeadlessRenderer::new(crate::DeviceChoice::Software)?;
+            consistency(&mut hr, &scene, 192)?
+        }
+        Figure::Tonemap => tonemap_ramp(512),
     };
     crate::output::write_render(out, &image, None)?;
     log::info!("wrote {}", out.display());

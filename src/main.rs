@@ -29,9 +29,10 @@ enum Command {
     View(ViewArgs),
     /// Time frames and passes headless (glFinish + wall clock), and print a table.
     Bench(BenchArgs),
-    /// Draw a figure: `consistency` — the paper's claim, PBR and Phong under five light colours.
+    /// Draw a figure: `consistency` (the paper's claim, PBR and Phong under five light colours)
+    /// or `tonemap` (every tone mapper on a luminance ramp from 0.001 to 1000).
     Figure {
-        /// Which figure (consistency).
+        /// Which figure: consistency or tonemap.
         figure: pbr_gl::figure::Figure,
         /// Scene file (default: the built-in default scene).
         scene: Option<PathBuf>,
