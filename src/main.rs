@@ -159,6 +159,10 @@ struct BenchArgs {
     /// Turn screen-space ambient occlusion on (to measure its pass).
     #[arg(long)]
     ssao: bool,
+    /// Instead of the table: N renders of different 256² scenes through one reused renderer
+    /// (upload + frame + read-back each), the screenshot-test use.
+    #[arg(long, value_name = "N")]
+    screenshots: Option<u32>,
     /// Antialiasing to measure: fxaa (in the tonemap column) or ssaa2/4/8 (every pass).
     #[arg(long)]
     aa: Option<pbr_gl::scene::Antialiasing>,
@@ -176,6 +180,11 @@ fn bench(args: BenchArgs) -> Result<()> {
     }
     let mut hr = HeadlessRenderer::new(args.device)?;
     let ctx = format!("{} ({})", hr.context().renderer, hr.context().device);
+    if let Some(n) = args.screenshots {
+        let (stat, mean) = pbr_gl::bench::screenshots(hr.renderer(), n, 256)?;
+        println!("{n} renders of different 256² scenes on {ctx}: mean {mean:.1} ms, median {:.1} [{:.1}-{:.1}]", stat.median, stat.min, stat.max);
+        return Ok(());
+    }
     let options = pbr_gl::bench::BenchOptions {
         lights: args.lights,
         sizes: args.size,

@@ -192,6 +192,34 @@ pub fn slope(points: &[(f64, f64)]) -> f64 {
     cov / var
 }
 
+/// Screenshot throughput through the library: `n` different `size`² scenes (the material sweep,
+/// each with its own light colour, exposure and camera angle) rendered by one reused renderer —
+/// upload, frame, 8-bit read-back — as a screenshot-test suite would. Returns the per-render
+/// statistics (ms) and the mean.
+pub fn screenshots(renderer: &mut Renderer, n: u32, size: u32) -> Result<(Stat, f64)> {
+    let base = Scene::spheres();
+    let mut times = Vec::with_capacity(n as usize);
+    for i in 0..n {
+        let mut s = base.clone();
+        let t = i as f32 / n.max(1) as f32;
+        s.render.width = size;
+        s.render.height = size;
+        s.render.exposure = 0.5 + t;
+        s.camera.theta_deg = 70.0 + 40.0 * t;
+        for l in &mut s.lights {
+            l.color = glam::Vec3::new(1.0, 1.0 - 0.5 * t, 0.5 + 0.5 * t);
+        }
+        let start = std::time::Instant::now();
+        let gpu = renderer.upload(&s)?;
+        let view = View::of(&s, 0.0);
+        let image = renderer.render_image(&gpu, &view)?;
+        times.push(start.elapsed().as_secs_f64());
+        debug_assert_eq!(image.width(), size);
+    }
+    let mean = times.iter().sum::<f64>() / times.len().max(1) as f64 * 1e3;
+    Ok((Stat::of(&mut times), mean))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
