@@ -228,6 +228,60 @@ impl Texture {
         }
     }
 
+    /// An RGB16F 2D array of `layers` images of `width` x `height` (RGB f32 data, layer after
+    /// layer, rows as given), bilinear, repeating across, clamped down: the environment's
+    /// prefiltered radiance.
+    pub fn new_rgb_array(
+        gl: &Gl,
+        width: u32,
+        height: u32,
+        layers: u32,
+        data: &[f32],
+    ) -> Result<Self> {
+        let mut desc = TextureDesc::target(glow::RGB16F, glow::RGB, glow::FLOAT, width, height);
+        desc.filter = glow::LINEAR;
+        // SAFETY: object creation and an upload of `data`, which outlives the call; its length
+        // is checked against the size first.
+        unsafe {
+            if data.len() != (width * height * layers * 3) as usize {
+                return Err(Error::Gl(format!(
+                    "array data of {} floats for {width}x{height}x{layers} RGB",
+                    data.len()
+                )));
+            }
+            let raw = gl.create_texture().map_err(Error::Gl)?;
+            let t = glow::TEXTURE_2D_ARRAY;
+            gl.bind_texture(t, Some(raw));
+            gl.pixel_store_i32(glow::UNPACK_ALIGNMENT, 1);
+            gl.tex_image_3d(
+                t,
+                0,
+                glow::RGB16F as i32,
+                width as i32,
+                height as i32,
+                layers as i32,
+                0,
+                glow::RGB,
+                glow::FLOAT,
+                glow::PixelUnpackData::Slice(Some(bytemuck::cast_slice(data))),
+            );
+            gl.tex_parameter_i32(t, glow::TEXTURE_MIN_FILTER, glow::LINEAR as i32);
+            gl.tex_parameter_i32(t, glow::TEXTURE_MAG_FILTER, glow::LINEAR as i32);
+            gl.tex_parameter_i32(t, glow::TEXTURE_WRAP_S, glow::REPEAT as i32);
+            gl.tex_parameter_i32(t, glow::TEXTURE_WRAP_T, glow::CLAMP_TO_EDGE as i32);
+            gl.tex_parameter_i32(t, glow::TEXTURE_MAX_LEVEL, 0);
+            gl.bind_texture(t, None);
+            let texture = Texture {
+                gl: gl.clone(),
+                raw,
+                desc,
+                target: t,
+            };
+            super::check_error(gl, "creating the environment's prefiltered array")?;
+            Ok(texture)
+        }
+    }
+
     /// The GL target: `TEXTURE_2D` or `TEXTURE_CUBE_MAP`.
     pub fn target(&self) -> u32 {
         self.target

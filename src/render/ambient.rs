@@ -33,7 +33,7 @@ impl Pass for AmbientPass {
 }
 
 impl AmbientPass {
-    /// Clears `target` to `ambient` and writes the ambient term on every object's pixels,
+    /// Clears `target` to `background` and writes the ambient term on every object's pixels,
     /// darkened by `ssao` (the SSAO pass's half-resolution result, and its radius) when it ran.
     pub fn draw(
         &self,
@@ -42,8 +42,10 @@ impl AmbientPass {
         target: &Framebuffer,
         ssao: Option<(&Texture, f32)>,
         ambient: Vec3,
+        background: Vec3,
     ) {
-        target.clear(&[Clear::Color(0, [ambient.x, ambient.y, ambient.z, 1.0])]);
+        let b = background;
+        target.clear(&[Clear::Color(0, [b.x, b.y, b.z, 1.0])]);
         let p = programs.get("ambient");
         p.bind();
         objects.gbuffer.bind(p);

@@ -287,9 +287,21 @@ impl Renderer {
         // 3. The ambient term, then per light: shadow pass, lighting pass (added).
         let target = p.lighting.framebuffer();
         let ssao = p.ssao.result().map(|t| (t, s.ssao.radius));
+        // With an environment, its diffuse light replaces the flat ambient term unless the
+        // scene keeps both.
+        let ambient = match &scene.environment {
+            Some(env) if !env.keep_ambient => Vec3::ZERO,
+            _ => s.ambient,
+        };
         p.ambient
-            .draw(&self.programs, &objects, target, ssao, s.ambient);
+            .draw(&self.programs, &objects, target, ssao, ambient, s.ambient);
         clock.lap(<super::ambient::AmbientPass as Pass>::INFO.name);
+        if let Some(env) = &scene.environment {
+            let eye = view.camera.eye();
+            p.environment
+                .draw(&self.programs, &objects, target, env, eye, &view_projection);
+        }
+        clock.lap(<super::environment::EnvironmentPass as Pass>::INFO.name);
         draw_lights(
             &self.programs,
             &mut p.shadow,

@@ -161,6 +161,8 @@ pub struct GpuScene {
     pub center: Vec3,
     /// Radius of the scene's bounding sphere.
     pub radius: f32,
+    /// The environment's maps, when the scene has one.
+    pub environment: Option<super::environment::GpuEnvironment>,
 }
 
 impl GpuScene {
@@ -269,10 +271,16 @@ impl GpuScene {
         let (lo, hi) = scene.bounds();
         let center = (lo + hi) / 2.0;
         let radius = ((hi - lo).length() / 2.0).max(1e-3);
+        let environment = scene
+            .environment
+            .as_ref()
+            .map(|e| super::environment::GpuEnvironment::new(gl, e))
+            .transpose()?;
         Ok(GpuScene {
             objects,
             center,
             radius,
+            environment,
         })
     }
 }

@@ -6,6 +6,7 @@
 //! 2. [`ssao`] — (optional) screen-space ambient occlusion from the G-buffer.
 //! 3. [`ambient`] — the luminance buffer cleared to the ambient colour, `ambient · albedo · ao`
 //!    on every object's pixels.
+//!    [`environment`] — (optional) light from an environment map, added, and its background.
 //! 4. per light: [`shadow`] pass into the one shadow map, then [`lighting`]: a fullscreen
 //!    Cook-Torrance pass per object (stencil-tested), added ONE/ONE into the RGBA32F luminance
 //!    buffer.
@@ -122,6 +123,7 @@ passes! {
         gbuffer::GBufferPass,
         ssao::SsaoPass,
         ambient::AmbientPass,
+        environment::EnvironmentPass,
         shadow::ShadowPass,
         lighting::LightingPass,
         emissive::EmissivePass,

@@ -92,6 +92,20 @@ struct SceneFile {
     #[serde(default)]
     light: Vec<LightFile>,
     lights: Option<LightsFile>,
+    environment: Option<Spanned<EnvironmentFile>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct EnvironmentFile {
+    map: Option<Spanned<String>>,
+    generated: Option<Spanned<String>>,
+    sun: Option<Spanned<Point>>,
+    color: Option<Color>,
+    intensity: Option<NonNegative>,
+    rotation: Option<Finite>,
+    background: Option<Spanned<String>>,
+    keep_ambient: Option<bool>,
 }
 
 #[derive(Deserialize)]
@@ -713,6 +727,9 @@ pub(crate) fn load_text(text: &str, name: &Path, src: &dyn Source) -> Result<Sce
     if let Some(LightsFile { orbit: Some(o) }) = &file.lights {
         scene.orbit = Some(orbit_rig(o));
     }
+    if let Some(e) = &file.environment {
+        scene.environment = Some(ctx.environment(e)?);
+    }
     scene.camera = camera(&ctx, file.camera.as_ref())?;
     let lights = scene.lights.len() + scene.orbit.map_or(0, |o| o.count as usize);
     if lights > super::MAX_LIGHTS {
@@ -992,6 +1009,66 @@ impl Ctx<'_> {
             material,
             transform: transform_of(o),
             placement: glam::Mat4::IDENTITY,
+        })
+    }
+
+    /// `[environment]`: a map or a generated one, and how it is used.
+    fn environment(&self, e: &Spanned<EnvironmentFile>) -> Result<super::environment::Environment> {
+        use super::environment::{EnvBackground, EnvImage, EnvSource, Environment};
+        let f = e.get_ref();
+        let source = match (&f.map, &f.generated) {
+            (Some(_), Some(g)) => {
+                return Err(self.err_at(g.span(), "give `map` or `generated`, not both"))
+            }
+            (Some(m), None) => {
+                let bytes = self.read(m, crate::input::MAX_IMAGE_FILE_BYTES, "an environment map")?;
+                let name = self.src.show(m.get_ref());
+                EnvSource::Map(
+                    EnvImage::decode(&name, &bytes).map_err(|err| self.err_at(m.span(), err.to_string()))?,
+                )
+            }
+            (None, Some(g)) => match g.get_ref().as_str() {
+                "studio" => EnvSource::Studio,
+                "sky" => {
+                    let sun = f.sun.as_ref().map_or(Vec3::new(0.3, 0.6, -0.74), |s| s.get_ref().vec3());
+                    if sun.length() <= 1e-6 || !sun.is_finite() {
+                        let span = f.sun.as_ref().map_or(g.span(), |s| s.span());
+                        return Err(self.err_at(span, "`sun` is a direction: give a non-zero vector"));
+                    }
+                    EnvSource::Sky { sun: sun.normalize() }
+                }
+                "uniform" => EnvSource::Uniform(f.color.as_ref().map_or(Vec3::ONE, |c| c.0).to_array()),
+                other => {
+                    return Err(self.err_at(
+                        g.span(),
+                        format!("unknown generated environment {other:?}: use \"studio\", \"sky\" or \"uniform\""),
+                    ))
+                }
+            },
+            (None, None) => {
+                return Err(self.err_at(e.span(), "[environment] needs `map = \"file.hdr\"` or `generated = \"studio\" | \"sky\" | \"uniform\"`"))
+            }
+        };
+        let background = match f
+            .background
+            .as_ref()
+            .map(|b| (b.get_ref().as_str(), b.span()))
+        {
+            None | Some(("map", _)) => EnvBackground::Map,
+            Some(("ambient", _)) => EnvBackground::Ambient,
+            Some((other, span)) => {
+                return Err(self.err_at(
+                    span,
+                    format!("unknown background {other:?}: use \"map\" or \"ambient\""),
+                ))
+            }
+        };
+        Ok(Environment {
+            source,
+            intensity: f.intensity.as_ref().map_or(1.0, |v| v.0),
+            rotation_deg: f.rotation.as_ref().map_or(0.0, |v| v.0),
+            background,
+            keep_ambient: f.keep_ambient.unwrap_or(false),
         })
     }
 

@@ -3,6 +3,7 @@
 
 pub mod budget;
 mod builtin;
+pub mod environment;
 pub(crate) mod file;
 pub mod gltf;
 mod image;
@@ -485,6 +486,8 @@ pub struct Scene {
     pub lights: Vec<Light>,
     /// The original's orbiting rig, if any.
     pub orbit: Option<OrbitRig>,
+    /// Light from an environment (beyond the paper), if any.
+    pub environment: Option<environment::Environment>,
 }
 
 impl Scene {

@@ -34,6 +34,10 @@ pub struct Overrides {
     /// converted parameters, for the paper's comparison).
     #[arg(long)]
     pub shading: Option<super::Shading>,
+    /// Light from an environment: studio or sky (generated), or a map (.hdr or .exr,
+    /// equirectangular); its diffuse light replaces the flat ambient term.
+    #[arg(long, value_name = "FILE|studio|sky")]
+    pub environment: Option<String>,
     /// Gamma: a number (pow(c, 1/gamma)) or "srgb" for the exact sRGB curve (default: the scene's, 2.2).
     #[arg(long)]
     pub gamma: Option<Gamma>,
@@ -102,6 +106,9 @@ impl Overrides {
         if let Some(m) = self.shading {
             r.shading = m;
         }
+        if let Some(e) = &self.environment {
+            scene.environment = Some(environment_named(e)?);
+        }
         if let Some(g) = self.gamma {
             r.gamma = g;
         }
@@ -154,6 +161,37 @@ impl Overrides {
         })?;
         super::budget::check_scene(scene)
     }
+}
+
+/// `--environment studio|sky|FILE`: a generated environment or a map, used as it is.
+fn environment_named(spec: &str) -> Result<super::environment::Environment> {
+    use super::environment::{EnvBackground, EnvImage, EnvSource, Environment};
+    let source = match spec {
+        "studio" => EnvSource::Studio,
+        "sky" => EnvSource::Sky {
+            sun: glam::Vec3::new(0.3, 0.6, -0.74).normalize(),
+        },
+        path => {
+            let p = std::path::Path::new(path);
+            let bytes = crate::input::read_limited(
+                p,
+                crate::input::MAX_IMAGE_FILE_BYTES,
+                "an environment map",
+            )
+            .map_err(|source| Error::Read {
+                path: p.to_path_buf(),
+                source,
+            })?;
+            EnvSource::Map(EnvImage::decode(p, &bytes)?)
+        }
+    };
+    Ok(Environment {
+        source,
+        intensity: 1.0,
+        rotation_deg: 0.0,
+        background: EnvBackground::Map,
+        keep_ambient: false,
+    })
 }
 
 /// The scenes built into the program, by name (`--scene NAME`).

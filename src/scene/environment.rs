@@ -1,0 +1,505 @@
+//! Light from an environment (beyond the paper): an equirectangular radiance map — loaded
+//! (Radiance `.hdr`, OpenEXR) or generated (a studio of soft boxes, a simple sky, a uniform
+//! colour) — and what the environment pass needs of it, precomputed here on the CPU: its
+//! irradiance as 9 spherical-harmonic coefficients (Ramamoorthi & Hanrahan 2001), its
+//! radiance prefiltered by the paper's GGX lobe at six roughnesses, and the split-sum table
+//! (Karis 2013) of the paper's specular BRDF.
+//!
+//! Orientation: for a direction d = (x, y, z), Y up, the map's centre column is −Z, u grows
+//! towards +X, u = 0.5 + atan2(x, −z) / 2π, and the top row is +Y, v = acos(y) / π.
+//! `rotation` turns the environment about +Y, counter-clockwise seen from above.
+
+use crate::error::{Error, Result};
+use glam::{DVec3, Vec3};
+use std::f64::consts::PI;
+use std::path::{Path, PathBuf};
+
+/// The largest map side accepted, in pixels.
+pub const MAX_ENVIRONMENT_SIDE: u32 = 8192;
+/// Roughness levels of the prefiltered radiance: level i is roughness i / (LEVELS − 1).
+pub const LEVELS: usize = 6;
+/// Side of the split-sum table (n·v across, roughness down).
+pub const LUT_SIDE: usize = 32;
+
+/// An equirectangular radiance map, linear RGB, rows top-down.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EnvImage {
+    /// Where it came from, for messages.
+    pub name: PathBuf,
+    /// Width (twice the height).
+    pub width: u32,
+    /// Height.
+    pub height: u32,
+    /// Radiance per texel.
+    pub texels: Vec<[f32; 3]>,
+}
+
+/// Where the environment's light comes from.
+#[derive(Clone, Debug, PartialEq)]
+pub enum EnvSource {
+    /// An equirectangular map.
+    Map(EnvImage),
+    /// A dark room with soft-box panels: a bright one above-front, two dimmer at the sides.
+    Studio,
+    /// A simple analytic sky: a blue gradient over a grey ground and a sun disc of half-angle
+    /// 2.5° at `sun` (unit direction), radiance 400.
+    Sky {
+        /// Unit direction towards the sun.
+        sun: Vec3,
+    },
+    /// The same radiance from every direction (the white-furnace test's).
+    Uniform([f32; 3]),
+}
+
+/// What lights the background where no object is.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum EnvBackground {
+    /// The map itself, sharp.
+    #[default]
+    Map,
+    /// The scene's flat ambient colour.
+    Ambient,
+}
+
+/// An environment and how it is used.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Environment {
+    /// The radiance.
+    pub source: EnvSource,
+    /// Multiplier of the radiance.
+    pub intensity: f32,
+    /// Degrees about +Y, counter-clockwise seen from above.
+    pub rotation_deg: f32,
+    /// The background.
+    pub background: EnvBackground,
+    /// Keep the flat ambient term as well (by default the environment's diffuse replaces it).
+    pub keep_ambient: bool,
+}
+
+/// The map's (u, v) in 0..1 for direction `d` (unit), as the module says.
+pub fn direction_to_uv(d: DVec3) -> (f64, f64) {
+    let u = 0.5 + d.x.atan2(-d.z) / (2.0 * PI);
+    let v = d.y.clamp(-1.0, 1.0).acos() / PI;
+    (u, v)
+}
+
+/// The direction of the map's (u, v).
+pub fn uv_to_direction(u: f64, v: f64) -> DVec3 {
+    let phi = (u - 0.5) * 2.0 * PI;
+    let theta = v * PI;
+    DVec3::new(
+        theta.sin() * phi.sin(),
+        theta.cos(),
+        -theta.sin() * phi.cos(),
+    )
+}
+
+/// Turns a world direction into the environment's frame (undoes `rotation`).
+pub fn into_environment(d: DVec3, rotation_deg: f64) -> DVec3 {
+    let (s, c) = (-rotation_deg).to_radians().sin_cos();
+    DVec3::new(c * d.x + s * d.z, d.y, -s * d.x + c * d.z)
+}
+
+impl EnvImage {
+    /// Bilinear radiance in direction `d` (the environment's frame), wrapping in u.
+    pub fn sample(&self, d: DVec3) -> DVec3 {
+        let (u, v) = direction_to_uv(d.normalize());
+        let (w, h) = (self.width as f64, self.height as f64);
+        let x = u * w - 0.5;
+        let y = (v * h - 0.5).clamp(0.0, h - 1.0);
+        let (x0, y0) = (x.floor(), y.floor());
+        let (fx, fy) = (x - x0, y - y0);
+        let at = |xi: f64, yi: f64| {
+            let xi = (xi as i64).rem_euclid(self.width as i64) as usize;
+            let yi = (yi as i64).clamp(0, self.height as i64 - 1) as usize;
+            let t = self.texels[yi * self.width as usize + xi];
+            DVec3::new(t[0] as f64, t[1] as f64, t[2] as f64)
+        };
+        let top = at(x0, y0) * (1.0 - fx) + at(x0 + 1.0, y0) * fx;
+        let bottom = at(x0, y0 + 1.0) * (1.0 - fx) + at(x0 + 1.0, y0 + 1.0) * fx;
+        top * (1.0 - fy) + bottom * fy
+    }
+
+    /// A map of `width` x `width/2` filled from `radiance(direction)`.
+    pub fn from_fn(name: &str, width: u32, radiance: impl Fn(DVec3) -> DVec3) -> Self {
+        let height = width / 2;
+        let mut texels = Vec::with_capacity((width * height) as usize);
+        for y in 0..height {
+            for x in 0..width {
+                let d = uv_to_direction(
+                    (x as f64 + 0.5) / width as f64,
+                    (y as f64 + 0.5) / height as f64,
+                );
+                let r = radiance(d);
+                texels.push([r.x as f32, r.y as f32, r.z as f32]);
+            }
+        }
+        EnvImage {
+            name: PathBuf::from(name),
+            width,
+            height,
+            texels,
+        }
+    }
+
+    /// Decodes a Radiance `.hdr` or OpenEXR file's bytes: 2:1, within the size limit.
+    pub fn decode(name: &Path, bytes: &[u8]) -> Result<Self> {
+        let bad = |m: String| Error::image(name, m);
+        let mut reader = image::ImageReader::new(std::io::Cursor::new(bytes))
+            .with_guessed_format()
+            .map_err(|e| bad(e.to_string()))?;
+        match reader.format() {
+            Some(image::ImageFormat::Hdr) | Some(image::ImageFormat::OpenExr) => {}
+            _ => {
+                return Err(bad(
+                    "is not a Radiance .hdr or OpenEXR image: an environment map is linear \
+                     HDR radiance; convert it to .hdr or .exr"
+                        .into(),
+                ))
+            }
+        }
+        let mut limits = image::Limits::default();
+        limits.max_image_width = Some(MAX_ENVIRONMENT_SIDE);
+        limits.max_image_height = Some(MAX_ENVIRONMENT_SIDE);
+        limits.max_alloc = Some(1 << 30);
+        reader.limits(limits);
+        let img = reader
+            .decode()
+            .map_err(|e| bad(format!("cannot be decoded as an environment map: {e}")))?
+            .into_rgb32f();
+        let (width, height) = img.dimensions();
+        if width != 2 * height {
+            return Err(bad(format!(
+                "is {width}x{height}; an equirectangular environment map is twice as wide as high"
+            )));
+        }
+        let texels = img.pixels().map(|p| p.0).collect::<Vec<_>>();
+        if texels
+            .iter()
+            .any(|t| t.iter().any(|c| !c.is_finite() || *c < 0.0))
+        {
+            return Err(bad("holds a negative or non-finite radiance".into()));
+        }
+        Ok(EnvImage {
+            name: name.to_path_buf(),
+            width,
+            height,
+            texels,
+        })
+    }
+
+    /// A box-filtered copy `factor` times smaller on each side.
+    fn downsampled(&self, width: u32) -> EnvImage {
+        if width >= self.width {
+            return self.clone();
+        }
+        let f = (self.width / width) as usize;
+        let height = self.height / f as u32;
+        let mut texels = Vec::with_capacity((width * height) as usize);
+        for y in 0..height as usize {
+            for x in 0..width as usize {
+                let mut sum = [0f32; 3];
+                for j in 0..f {
+                    for i in 0..f {
+                        let t = self.texels[(y * f + j) * self.width as usize + x * f + i];
+                        for c in 0..3 {
+                            sum[c] += t[c];
+                        }
+                    }
+                }
+                texels.push(sum.map(|v| v / (f * f) as f32));
+            }
+        }
+        EnvImage {
+            name: self.name.clone(),
+            width,
+            height,
+            texels,
+        }
+    }
+}
+
+impl EnvSource {
+    /// The equirectangular map of this source (generated ones at `width`).
+    pub fn image(&self, width: u32) -> EnvImage {
+        match self {
+            EnvSource::Map(img) => img.clone(),
+            EnvSource::Uniform(c) => {
+                let c = Vec3::from_array(*c).as_dvec3();
+                EnvImage::from_fn("uniform", width, |_| c)
+            }
+            EnvSource::Studio => EnvImage::from_fn("studio", width, studio),
+            EnvSource::Sky { sun } => {
+                let sun = sun.as_dvec3().normalize();
+                EnvImage::from_fn("sky", width, move |d| sky(d, sun))
+            }
+        }
+    }
+}
+
+/// The generated studio: a dark grey room, a large soft box above the front (radiance 8), two
+/// smaller ones at the sides (3), a faint floor bounce.
+fn studio(d: DVec3) -> DVec3 {
+    let panel = |centre: DVec3, half_angle: f64, radiance: f64| {
+        let c = d.dot(centre.normalize());
+        // Soft edges: full inside half_angle, fading over 5°.
+        let a = c.clamp(-1.0, 1.0).acos().to_degrees();
+        radiance * ((half_angle + 5.0 - a) / 5.0).clamp(0.0, 1.0)
+    };
+    let room = if d.y > 0.0 { 0.05 } else { 0.08 };
+    let lights = panel(DVec3::new(0.0, 1.0, 0.6), 25.0, 8.0)
+        + panel(DVec3::new(1.0, 0.3, 0.0), 12.0, 3.0)
+        + panel(DVec3::new(-1.0, 0.3, 0.2), 12.0, 3.0);
+    DVec3::splat(room + lights)
+}
+
+/// The generated sky: zenith blue to horizon white, grey ground, and the sun.
+fn sky(d: DVec3, sun: DVec3) -> DVec3 {
+    let sun_disc = if d.dot(sun) > 2.5f64.to_radians().cos() {
+        400.0
+    } else {
+        0.0
+    };
+    let base = if d.y >= 0.0 {
+        let t = d.y.powf(0.5);
+        DVec3::new(1.0, 1.0, 1.0).lerp(DVec3::new(0.25, 0.45, 0.9), t) * 1.5
+    } else {
+        DVec3::splat(0.3)
+    };
+    base + DVec3::splat(sun_disc)
+}
+
+/// Everything the environment pass reads, precomputed on the CPU.
+#[derive(Clone, Debug)]
+pub struct EnvMaps {
+    /// The map for the background (at most 2048 wide).
+    pub background: EnvImage,
+    /// Irradiance, 9 SH coefficients (bands 0–2), already convolved with the cosine.
+    pub irradiance_sh: [[f32; 3]; 9],
+    /// Radiance prefiltered by the GGX lobe, level i at roughness i / (LEVELS − 1), all
+    /// 128 x 64.
+    pub prefiltered: Vec<EnvImage>,
+    /// The split sum's (scale, bias) of F0, n·v across, roughness down, `LUT_SIDE`².
+    pub lut: Vec<[f32; 2]>,
+}
+
+/// The 9 real SH basis functions at unit `d`.
+fn sh_basis(d: DVec3) -> [f64; 9] {
+    let (x, y, z) = (d.x, d.y, d.z);
+    [
+        0.282095,
+        0.488603 * y,
+        0.488603 * z,
+        0.488603 * x,
+        1.092548 * x * y,
+        1.092548 * y * z,
+        0.315392 * (3.0 * z * z - 1.0),
+        1.092548 * x * z,
+        0.546274 * (x * x - y * y),
+    ]
+}
+
+/// Irradiance E(n) from convolved SH coefficients (the CPU side of the shader's).
+pub fn irradiance(sh: &[[f32; 3]; 9], n: DVec3) -> DVec3 {
+    let b = sh_basis(n);
+    (0..9).fold(DVec3::ZERO, |acc, i| {
+        acc + DVec3::new(sh[i][0] as f64, sh[i][1] as f64, sh[i][2] as f64) * b[i]
+    })
+}
+
+fn project_sh(img: &EnvImage) -> [[f32; 3]; 9] {
+    let mut c = [DVec3::ZERO; 9];
+    let (w, h) = (img.width as usize, img.height as usize);
+    for y in 0..h {
+        let theta = (y as f64 + 0.5) / h as f64 * PI;
+        let d_omega = (2.0 * PI / w as f64) * (PI / h as f64) * theta.sin();
+        for x in 0..w {
+            let d = uv_to_direction((x as f64 + 0.5) / w as f64, (y as f64 + 0.5) / h as f64);
+            let t = img.texels[y * w + x];
+            let l = DVec3::new(t[0] as f64, t[1] as f64, t[2] as f64);
+            for (i, b) in sh_basis(d).iter().enumerate() {
+                c[i] += l * *b * d_omega;
+            }
+        }
+    }
+    // Cosine-lobe convolution (Ramamoorthi & Hanrahan): Â0 = π, Â1 = 2π/3, Â2 = π/4.
+    let a = [
+        PI,
+        2.0 * PI / 3.0,
+        2.0 * PI / 3.0,
+        2.0 * PI / 3.0,
+        PI / 4.0,
+        PI / 4.0,
+        PI / 4.0,
+        PI / 4.0,
+        PI / 4.0,
+    ];
+    std::array::from_fn(|i| (c[i] * a[i]).as_vec3().to_array())
+}
+
+/// The i-th point of a 2D Hammersley set of `n`.
+fn hammersley(i: u32, n: u32) -> (f64, f64) {
+    (
+        i as f64 / n as f64,
+        (i.reverse_bits() as f64) / 4294967296.0,
+    )
+}
+
+/// A GGX half vector around +Z for roughness `r` (α = r²) from the unit square point (a, b).
+fn ggx_half(a: f64, b: f64, r: f64) -> DVec3 {
+    let alpha = r * r;
+    let phi = 2.0 * PI * a;
+    let cos_t = ((1.0 - b) / (1.0 + (alpha * alpha - 1.0) * b)).sqrt();
+    let sin_t = (1.0 - cos_t * cos_t).max(0.0).sqrt();
+    DVec3::new(sin_t * phi.cos(), sin_t * phi.sin(), cos_t)
+}
+
+fn prefilter(src: &EnvImage, roughness: f64, samples: u32) -> EnvImage {
+    let r = roughness.clamp(crate::brdf::MIN_ROUGHNESS, 1.0);
+    EnvImage::from_fn("prefiltered", 128, |n| {
+        // n = v = r (Karis's assumption); an orthonormal frame around n.
+        let t = n.any_orthonormal_vector();
+        let b = n.cross(t);
+        let (mut sum, mut weight) = (DVec3::ZERO, 0.0);
+        for i in 0..samples {
+            let (a, c) = hammersley(i, samples);
+            let h = ggx_half(a, c, r);
+            let h = t * h.x + b * h.y + n * h.z;
+            let l = 2.0 * n.dot(h) * h - n;
+            let nol = n.dot(l);
+            if nol > 0.0 {
+                sum += src.sample(l) * nol;
+                weight += nol;
+            }
+        }
+        if weight > 0.0 {
+            sum / weight
+        } else {
+            src.sample(n)
+        }
+    })
+}
+
+/// The split sum's (A, B) for n·v and roughness with the paper's own specular BRDF (GGX D,
+/// Smith-Schlick G with the direct-light k = (r + 1)² / 8, Schlick F): ∫ f·cos = F0·A + B.
+/// The paper's k (not Karis's α/2 for image lighting) so that a uniform environment gives
+/// exactly the directional albedo of the BRDF the lights use.
+pub fn split_sum(nov: f64, roughness: f64, samples: u32) -> (f64, f64) {
+    let r = roughness.clamp(crate::brdf::MIN_ROUGHNESS, 1.0);
+    let nov = nov.max(1e-4);
+    let v = DVec3::new((1.0 - nov * nov).max(0.0).sqrt(), 0.0, nov);
+    let (mut a_sum, mut b_sum) = (0.0, 0.0);
+    for i in 0..samples {
+        let (a, b) = hammersley(i, samples);
+        let h = ggx_half(a, b, r);
+        let l = 2.0 * v.dot(h) * h - v;
+        let (nol, noh, voh) = (l.z, h.z.max(0.0), v.dot(h).max(0.0));
+        if nol <= 0.0 {
+            continue;
+        }
+        // With H drawn from D·(n·h), the estimator of ∫ D G F / (4 n·v n·l) · n·l dω is
+        // G · v·h / (n·h · n·v) · F (the 0.001 of the denominator is left out: < 0.1%).
+        let g = crate::brdf::g_smith(nov, nol, r);
+        let g_vis = g * voh / (noh * nov).max(1e-12);
+        let fc = (1.0 - voh).powi(5);
+        a_sum += (1.0 - fc) * g_vis;
+        b_sum += fc * g_vis;
+    }
+    (a_sum / samples as f64, b_sum / samples as f64)
+}
+
+impl Environment {
+    /// Precomputes what the environment pass reads.
+    pub fn precompute(&self) -> EnvMaps {
+        let full = self.source.image(1024);
+        let background = full.downsampled(2048);
+        let small = full.downsampled(256);
+        let prefiltered = (0..LEVELS)
+            .map(|i| {
+                let r = i as f64 / (LEVELS - 1) as f64;
+                if i == 0 {
+                    full.downsampled(128)
+                } else {
+                    prefilter(&small, r, 96)
+                }
+            })
+            .collect();
+        let mut lut = Vec::with_capacity(LUT_SIDE * LUT_SIDE);
+        for j in 0..LUT_SIDE {
+            for i in 0..LUT_SIDE {
+                let nov = (i as f64 + 0.5) / LUT_SIDE as f64;
+                let r = (j as f64 + 0.5) / LUT_SIDE as f64;
+                let (a, b) = split_sum(nov, r, 1024);
+                lut.push([a as f32, b as f32]);
+            }
+        }
+        EnvMaps {
+            irradiance_sh: project_sh(&small.downsampled(128)),
+            background,
+            prefiltered,
+            lut,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_orientation_is_the_documented_one() {
+        // The centre column is −Z, u grows towards +X, the top row is +Y.
+        let (u, v) = direction_to_uv(DVec3::NEG_Z);
+        assert!((u - 0.5).abs() < 1e-12 && (v - 0.5).abs() < 1e-12);
+        let (u, _) = direction_to_uv(DVec3::X);
+        assert!((u - 0.75).abs() < 1e-12, "{u}");
+        let (_, v) = direction_to_uv(DVec3::Y);
+        assert!(v.abs() < 1e-12);
+        for d in [DVec3::new(0.3, 0.5, -0.8), DVec3::new(-0.9, -0.1, 0.4)] {
+            let d = d.normalize();
+            let (u, v) = direction_to_uv(d);
+            assert!((uv_to_direction(u, v) - d).length() < 1e-9);
+        }
+        // Rotating the environment by 90° (counter-clockwise from above, +X towards −Z) shows
+        // at −Z what was at +X.
+        let seen = into_environment(DVec3::NEG_Z, 90.0);
+        assert!((seen - DVec3::X).length() < 1e-9, "{seen}");
+    }
+
+    #[test]
+    fn a_uniform_environment_has_irradiance_pi_and_a_flat_prefilter() {
+        let env = Environment {
+            source: EnvSource::Uniform([1.0; 3]),
+            intensity: 1.0,
+            rotation_deg: 0.0,
+            background: EnvBackground::Map,
+            keep_ambient: false,
+        };
+        let maps = env.precompute();
+        for n in [DVec3::Y, DVec3::X, DVec3::new(0.3, -0.7, 0.2).normalize()] {
+            let e = irradiance(&maps.irradiance_sh, n);
+            assert!((e.x - PI).abs() < 0.01 * PI, "{e}");
+        }
+        for level in &maps.prefiltered {
+            assert!(level.texels.iter().all(|t| (t[0] - 1.0).abs() < 1e-4));
+        }
+    }
+
+    /// The split sum against the brute-force directional albedo of the paper's specular lobe
+    /// (`brdf::directional_albedo`, a metal of albedo 1: its specular part alone).
+    #[test]
+    fn the_split_sum_is_the_papers_specular_albedo() {
+        for r in [0.2, 0.5, 1.0] {
+            for nov in [0.2, 0.6, 0.95] {
+                let (a, b) = split_sum(nov, r, 4096);
+                let v = DVec3::new((1.0 - nov * nov).sqrt(), 0.0, nov);
+                let cpu = crate::brdf::directional_albedo(v, DVec3::ONE, 1.0, r, 96).x;
+                assert!(
+                    ((a + b) - cpu).abs() < 0.02 * cpu.max(0.1),
+                    "r {r} n·v {nov}: {} vs {cpu}",
+                    a + b
+                );
+            }
+        }
+    }
+}
