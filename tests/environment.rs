@@ -139,3 +139,61 @@ fn bad_environment_maps_are_clear_errors() {
         .to_string();
     assert!(e.contains("env.toml:2") && e.contains("studio"), "{e}");
 }
+
+/// A mirror-like metal sphere (roughness 0.05) in a dark environment with one small bright
+/// patch shows the patch where the reflection direction, computed on the CPU from the
+/// G-buffer's normal and the eye, points at it; rotated by 90°, the environment moves it to
+/// where the CPU says.
+#[test]
+fn a_bright_patch_is_reflected_where_the_cpu_says_and_follows_the_rotation() {
+    use pbr_gl::scene::environment::{into_environment, EnvImage};
+    let patch = DVec3::new(0.6, 0.5, 0.62).normalize();
+    let map = EnvImage::from_fn("patch", 512, |d| {
+        if d.dot(patch) > 6f64.to_radians().cos() {
+            DVec3::splat(50.0)
+        } else {
+            DVec3::splat(0.01)
+        }
+    });
+    for rotation in [0.0f32, 90.0] {
+        let mut s = furnace(1.0, 0.05);
+        s.render.width = 128;
+        s.render.height = 128;
+        s.camera.theta_deg = 60.0;
+        s.camera.phi_deg = 20.0;
+        s.environment = Some(Environment {
+            source: EnvSource::Map(map.clone()),
+            intensity: 1.0,
+            rotation_deg: rotation,
+            background: EnvBackground::Ambient,
+            keep_ambient: false,
+        });
+        let mut r = renderer();
+        let frame = r.render(&s, 0.0).unwrap();
+        let (a, b) = r.renderer().read_gbuffer();
+        let eye = s.camera.eye().as_dvec3();
+        let (mut best, mut at) = (0f32, (0, 0));
+        for (x, y, p) in frame.luminance.enumerate_pixels() {
+            if a.get_pixel(x, y)[3].abs() + b.get_pixel(x, y)[0].abs() + b.get_pixel(x, y)[1].abs()
+                > 0.5
+                && p[1] > best
+            {
+                (best, at) = (p[1], (x, y));
+            }
+        }
+        let (pa, pb) = (a.get_pixel(at.0, at.1), b.get_pixel(at.0, at.1));
+        let n = DVec3::new(pa[3] as f64, pb[0] as f64, pb[1] as f64).normalize();
+        let p = DVec3::new(pa[0] as f64, pa[1] as f64, pa[2] as f64);
+        let v = (eye - p).normalize();
+        let reflected = 2.0 * n.dot(v) * n - v;
+        // What the environment shows in that world direction, in its own frame.
+        let seen = into_environment(reflected, rotation as f64);
+        let angle = seen.dot(patch).clamp(-1.0, 1.0).acos().to_degrees();
+        eprintln!("rotation {rotation}°: brightest pixel {at:?} ({best}), its reflection {angle:.1}° from the patch");
+        assert!(best > 5.0, "the patch is reflected: {best}");
+        assert!(
+            angle < 8.0,
+            "rotation {rotation}: the reflection points {angle:.1}° from the patch"
+        );
+    }
+}
