@@ -23,9 +23,10 @@ vec3 incident_radiance(int kind, vec3 position, vec3 direction, vec2 spot_cos, v
     vec3 to_light = position - P;
     float distance2 = dot(to_light, to_light);
     L = distance2 > 0.0 ? to_light * inversesqrt(distance2) : vec3(0.0);
-    vec3 radiance = color / max(distance2, MIN_DISTANCE2);
+    float d2 = max(distance2, MIN_DISTANCE2); // as brdf::towards clamps it
+    vec3 radiance = color / d2;
     if (range > 0.0) {
-        float r = distance2 / (range * range);
+        float r = d2 / (range * range);
         float window = clamp(1.0 - r * r, 0.0, 1.0);
         radiance *= window * window;
     }

@@ -117,6 +117,17 @@ pub fn live_objects(gl: &glow::Context) -> usize {
     }
 }
 
+/// Gives the heap's freed memory back to the system (glibc's `malloc_trim`): after a shader
+/// reload the old programs' compiled code is freed, but glibc keeps the pages, and a long
+/// viewer session that reloads grows by each set. No-op elsewhere.
+pub fn release_freed_memory() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    // SAFETY: malloc_trim only walks and trims the allocator's own free lists.
+    unsafe {
+        libc::malloc_trim(0);
+    }
+}
+
 /// Resident memory of this process in KiB (from /proc; 0 where there is none).
 pub fn resident_kib() -> u64 {
     std::fs::read_to_string("/proc/self/statm")

@@ -154,6 +154,24 @@ pub fn schedule(lights: &[Light], mode: LightingMode, center: Vec3, radius: f32)
     }
 }
 
+/// The per-object draws of `view` over the last frame's G-buffer, for a view drawn after it.
+fn object_draws<'a>(
+    scene: &'a GpuScene,
+    passes: &'a Passes,
+    view: &View,
+    quad: &'a FullscreenTriangle,
+    scissor: bool,
+) -> ObjectDraws<'a> {
+    ObjectDraws {
+        scene,
+        gbuffer: &passes.gbuffer.targets,
+        view_projection: view.view_projection(),
+        view: view.camera.view(),
+        quad,
+        scissor,
+    }
+}
+
 /// The renderer: every pass and every program, sharing one GL context.
 pub struct Renderer {
     gl: Gl,
@@ -196,6 +214,8 @@ impl Renderer {
     /// replaced: on an error (returned, with the file and line) the last good programs stay.
     pub fn reload_shaders(&mut self, shaders: &Shaders) -> Result<()> {
         self.programs = Programs::compile(&self.gl, shaders)?;
+        // The replaced programs are freed now; return their memory (see the function).
+        gl::release_freed_memory();
         Ok(())
     }
 
@@ -492,14 +512,7 @@ impl Renderer {
         let s = view.settings;
         self.draw(scene, view)?;
         let passes = &self.passes;
-        let objects = ObjectDraws {
-            scene,
-            gbuffer: &passes.gbuffer.targets,
-            view_projection: view.view_projection(),
-            view: view.camera.view(),
-            quad: &self.quad,
-            scissor: self.scissor,
-        };
+        let objects = object_draws(scene, passes, view, &self.quad, self.scissor);
         let packed = pack_light(&light, LightShadow::None, 1, &s.shadow);
         let lighting = &passes.lighting;
         lighting
@@ -589,14 +602,7 @@ impl Renderer {
     ) -> Result<&'a Framebuffer> {
         let passes = &self.passes;
         let source = source(passes)?;
-        let objects = ObjectDraws {
-            scene,
-            gbuffer: &passes.gbuffer.targets,
-            view_projection: view.view_projection(),
-            view: view.camera.view(),
-            quad: &self.quad,
-            scissor: self.scissor,
-        };
+        let objects = object_draws(scene, passes, view, &self.quad, self.scissor);
         self.inspect.draw(&self.programs, show, &objects, source)
     }
 

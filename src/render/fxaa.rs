@@ -3,13 +3,9 @@
 
 use super::{Pass, PassInfo, ProgramDesc, Programs};
 use crate::error::Result;
-use crate::gl::{DrawState, Framebuffer, FullscreenTriangle, Gl, Texture, TextureDesc};
+use crate::gl::{Framebuffer, FullscreenTriangle, Gl, Texture};
 
-struct Target {
-    color: Texture,
-    framebuffer: Framebuffer,
-    format: u32,
-}
+use super::tonemap::Target;
 
 /// The FXAA pass: its 8-bit target.
 pub struct FxaaPass {
@@ -45,36 +41,12 @@ impl FxaaPass {
         srgb: bool,
         quad: &FullscreenTriangle,
     ) -> Result<&Framebuffer> {
-        let (w, h) = (image.width(), image.height());
-        let format = if srgb {
-            glow::SRGB8_ALPHA8
-        } else {
-            glow::RGBA8
-        };
-        let stale = match &self.target {
-            Some(t) => (t.color.width(), t.color.height(), t.format) != (w, h, format),
-            None => true,
-        };
-        if stale {
-            let color = Texture::new(
-                &self.gl,
-                TextureDesc::target(format, glow::RGBA, glow::UNSIGNED_BYTE, w, h),
-                None,
-            )?;
-            let framebuffer = Framebuffer::new(&self.gl, &[&color], None)?;
-            self.target = Some(Target {
-                color,
-                framebuffer,
-                format,
-            });
-        }
-        let target = self.target.as_ref().expect("made above");
-        target.framebuffer.bind();
-        DrawState {
-            srgb_write: srgb,
-            ..Default::default()
-        }
-        .apply(&self.gl);
+        let target = Target::fit(
+            &mut self.target,
+            &self.gl,
+            (image.width(), image.height()),
+            srgb,
+        )?;
         let p = programs.get("fxaa");
         p.bind();
         p.texture("u_image", image);

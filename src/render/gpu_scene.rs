@@ -407,7 +407,9 @@ fn upload_scaled_srgb(gl: &Gl, img: &ImageData, f: [f32; 3]) -> Result<Texture> 
     let lin: Vec<f32> = v
         .iter()
         .enumerate()
-        .map(|(i, &x)| crate::color::srgb_to_linear(x as f64) as f32 * f[i % n.max(1) % 3])
+        .map(|(i, &x)| {
+            crate::color::srgb_to_linear(x as f64) as f32 * f[if n == 3 { i % 3 } else { 0 }]
+        })
         .collect();
     upload_floats(gl, img, &lin, n)
 }

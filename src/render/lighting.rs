@@ -258,6 +258,25 @@ impl LightingPass {
         &self.framebuffer
     }
 
+    /// Binds `p` over the luminance buffer with the G-buffer, `lights` in the uniform block and
+    /// the eye: what every lighting program reads.
+    fn bind<'p>(
+        &self,
+        p: &'p crate::gl::Program,
+        objects: &ObjectDraws,
+        eye: Vec3,
+        lights: &[GpuLight],
+    ) -> &'p crate::gl::Program {
+        self.lights.write(bytemuck::cast_slice(lights));
+        self.framebuffer.bind();
+        p.bind();
+        objects.gbuffer.bind(p);
+        p.block("Lights", &self.lights);
+        p.set_i32("u_light_count", lights.len() as i32);
+        p.set_vec3("u_camera_position", eye);
+        p
+    }
+
     /// Writes one factor of the BRDF for `light` (`term`, as `lighting.frag`'s TERM_VIEW
     /// numbers it) on every object's pixels, replacing the luminance buffer's contents there.
     pub fn draw_term(
@@ -268,14 +287,7 @@ impl LightingPass {
         light: &GpuLight,
         term: i32,
     ) {
-        self.lights.write(bytemuck::cast_slice(std::slice::from_ref(light)));
-        let p = programs.get("lighting_terms");
-        self.framebuffer.bind();
-        p.bind();
-        objects.gbuffer.bind(p);
-        p.block("Lights", &self.lights);
-        p.set_i32("u_light_count", 1);
-        p.set_vec3("u_camera_position", eye);
+        let p = self.bind(programs.get("lighting_terms"), objects, eye, std::slice::from_ref(light));
         p.set_i32("u_term", term);
         objects.draw(&self.gl, p, Blend::Replace);
     }
@@ -293,18 +305,12 @@ impl LightingPass {
     ) {
         let settings = &render.shadow;
         assert!(lights.len() <= LOOP_LIGHTS, "at most {LOOP_LIGHTS} lights a pass");
-        self.lights.write(bytemuck::cast_slice(lights));
-        let p = programs.get(match (lights.len(), self.floor) {
+        let program = programs.get(match (lights.len(), self.floor) {
             (1, true) => "floor",
             (1, false) => "lighting",
             _ => "lighting_loop",
         });
-        self.framebuffer.bind();
-        p.bind();
-        objects.gbuffer.bind(p);
-        p.block("Lights", &self.lights);
-        p.set_i32("u_light_count", lights.len() as i32);
-        p.set_vec3("u_camera_position", eye);
+        let p = self.bind(program, objects, eye, lights);
         p.set_i32(
             "u_shading",
             (render.shading == crate::scene::Shading::Phong) as i32,

@@ -7,10 +7,52 @@ use crate::error::Result;
 use crate::gl::{DrawState, Framebuffer, FullscreenTriangle, Gl, Texture, TextureDesc};
 use crate::scene::{Gamma, RenderSettings, ToneMapper};
 
-struct Target {
-    color: Texture,
-    framebuffer: Framebuffer,
+/// An 8-bit colour target (RGBA8, or SRGB8_ALPHA8 written through `GL_FRAMEBUFFER_SRGB`),
+/// bilinear for a following pass's half-texel samples: the tone map's and FXAA's.
+pub(super) struct Target {
+    pub(super) color: Texture,
+    pub(super) framebuffer: Framebuffer,
     srgb: bool,
+}
+
+impl Target {
+    /// The target in `slot`, remade when the size or encoding changed, bound, with the draw
+    /// state for full-screen writes.
+    pub(super) fn fit<'a>(
+        slot: &'a mut Option<Target>,
+        gl: &Gl,
+        (w, h): (u32, u32),
+        srgb: bool,
+    ) -> Result<&'a Target> {
+        let stale = match slot {
+            Some(t) => (t.color.width(), t.color.height(), t.srgb) != (w, h, srgb),
+            None => true,
+        };
+        if stale {
+            let format = if srgb {
+                glow::SRGB8_ALPHA8
+            } else {
+                glow::RGBA8
+            };
+            let mut desc = TextureDesc::target(format, glow::RGBA, glow::UNSIGNED_BYTE, w, h);
+            desc.filter = glow::LINEAR;
+            let color = Texture::new(gl, desc, None)?;
+            let framebuffer = Framebuffer::new(gl, &[&color], None)?;
+            *slot = Some(Target {
+                color,
+                framebuffer,
+                srgb,
+            });
+        }
+        let target = slot.as_ref().expect("made above");
+        target.framebuffer.bind();
+        DrawState {
+            srgb_write: srgb,
+            ..Default::default()
+        }
+        .apply(gl);
+        Ok(target)
+    }
 }
 
 /// The final pass: its 8-bit target.
@@ -60,36 +102,12 @@ impl TonemapPass {
         quad: &FullscreenTriangle,
     ) -> Result<&Framebuffer> {
         let gamma = settings.gamma;
-        let (w, h) = (settings.width, settings.height);
-        let srgb = gamma == Gamma::Srgb;
-        let stale = match &self.target {
-            Some(t) => (t.color.width(), t.color.height(), t.srgb) != (w, h, srgb),
-            None => true,
-        };
-        if stale {
-            let format = if srgb {
-                glow::SRGB8_ALPHA8
-            } else {
-                glow::RGBA8
-            };
-            // Bilinear, for the FXAA pass's half-texel samples (a blit or a read ignores it).
-            let mut desc = TextureDesc::target(format, glow::RGBA, glow::UNSIGNED_BYTE, w, h);
-            desc.filter = glow::LINEAR;
-            let color = Texture::new(&self.gl, desc, None)?;
-            let framebuffer = Framebuffer::new(&self.gl, &[&color], None)?;
-            self.target = Some(Target {
-                color,
-                framebuffer,
-                srgb,
-            });
-        }
-        let target = self.target.as_ref().expect("made above");
-        target.framebuffer.bind();
-        DrawState {
-            srgb_write: srgb,
-            ..Default::default()
-        }
-        .apply(&self.gl);
+        let target = Target::fit(
+            &mut self.target,
+            &self.gl,
+            (settings.width, settings.height),
+            gamma == Gamma::Srgb,
+        )?;
         let p = programs.get("tonemap");
         p.bind();
         p.texture("u_luminance", luminance);

@@ -526,23 +526,24 @@ impl Scene {
     pub fn from_gltf(path: impl AsRef<Path>, camera: Option<usize>) -> Result<Self> {
         let start = std::time::Instant::now();
         let path = path.as_ref();
-        let g = gltf::load(path)?;
+        let mut g = gltf::load(path)?;
+        let cameras = std::mem::take(&mut g.cameras);
         let mut scene = Scene::default();
-        scene.add_gltf_scene(g.clone(), Transform::default());
+        scene.add_gltf_scene(g, Transform::default());
         check_loaded(&scene, path)?;
         let chosen = match camera {
-            Some(i) if i >= g.cameras.len() => {
+            Some(i) if i >= cameras.len() => {
                 return Err(crate::Error::gltf(
                     path,
                     "/cameras",
                     format!(
                         "--camera {i}: the file's scene places {} cameras (numbered from 0)",
-                        g.cameras.len()
+                        cameras.len()
                     ),
                 ))
             }
-            Some(i) => g.cameras.get(i),
-            None => g.cameras.first(),
+            Some(i) => cameras.get(i),
+            None => cameras.first(),
         };
         if scene.lights.is_empty() {
             scene.orbit = Some(rig_for(&scene));
@@ -564,7 +565,7 @@ impl Scene {
             path.display(),
             scene.objects.len(),
             scene.lights.len(),
-            g.cameras.len(),
+            cameras.len(),
             start.elapsed().as_secs_f64() * 1e3
         );
         Ok(scene)
