@@ -1,14 +1,19 @@
 //! Light from an environment, against independent CPU evaluations: the white furnace (a
 //! uniform environment of radiance 1, no lights) on a metal and a white dielectric sphere,
 //! every covered pixel against the directional albedo of the paper's BRDF at that pixel's n·v,
-//! integrated on the CPU by `brdf::directional_albedo`.
+//! integrated on the CPU by `brdf::directional_albedo`; with energy compensation, against 1;
+//! specular occlusion against its formula; the GPU's precomputation against its CPU mirror;
+//! a sphere in the generated studio against a brute-force CPU integration of the paper's BRDF
+//! over the same map.
 
 mod common;
 
 use common::*;
 use glam::{DVec3, Vec3};
 use pbr_gl::brdf;
-use pbr_gl::scene::environment::{EnvBackground, EnvSource, Environment};
+use pbr_gl::scene::environment::{
+    frame, uv_to_direction, EnvBackground, EnvImage, EnvSource, Environment,
+};
 use pbr_gl::scene::{MeshData, Transform};
 
 fn furnace(metal: f32, roughness: f32) -> pbr_gl::Scene {
@@ -22,15 +27,35 @@ fn furnace(metal: f32, roughness: f32) -> pbr_gl::Scene {
         roughness,
         Transform::default(),
     ));
-    s.environment = Some(Environment {
-        source: EnvSource::Uniform([1.0; 3]),
-        intensity: 1.0,
-        rotation_deg: 0.0,
-        background: EnvBackground::Map,
-        keep_ambient: false,
-    });
+    s.environment = Some(Environment::new(EnvSource::Uniform([1.0; 3])));
     s.render.ambient = Vec3::ZERO;
     s
+}
+
+/// Every covered pixel of the frame of `s` with n·v ≥ `min_nov`: (normal, unit vector to the
+/// eye, luminance), the geometry from the G-buffer read back.
+fn sphere_pixels(s: &pbr_gl::Scene, min_nov: f64) -> Vec<(DVec3, DVec3, DVec3)> {
+    let mut r = renderer();
+    let frame = r.render(s, 0.0).unwrap();
+    let (a, b) = r.renderer().read_gbuffer();
+    let eye = s.camera.eye().as_dvec3();
+    let mut out = Vec::new();
+    for (x, y, pa) in a.enumerate_pixels() {
+        let pb = b.get_pixel(x, y);
+        let normal = DVec3::new(pa[3] as f64, pb[0] as f64, pb[1] as f64);
+        if normal.length() < 0.5 {
+            continue;
+        }
+        let p = DVec3::new(pa[0] as f64, pa[1] as f64, pa[2] as f64);
+        let n = normal.normalize();
+        let v = (eye - p).normalize();
+        if n.dot(v) < min_nov {
+            continue;
+        }
+        let l = frame.luminance.get_pixel(x, y);
+        out.push((n, v, DVec3::new(l[0] as f64, l[1] as f64, l[2] as f64)));
+    }
+    out
 }
 
 /// (worst relative error, mean relative error, pixels) of the sphere's luminance against the
@@ -76,9 +101,8 @@ fn compare(metal: f32, roughness: f32) -> (f64, f64, usize) {
 
 #[test]
 fn a_metal_sphere_in_the_white_furnace_shows_the_brdfs_directional_albedo() {
-    // Measured: mean 0.2% at roughness 0.2 and 0.5, 2.9% at 1.0 (where the split sum's
-    // table and the CPU's own integration disagree most; not yet within the 2% aimed at).
-    for (roughness, bound) in [(0.2, 0.02), (0.5, 0.02), (1.0, 0.035)] {
+    // Measured: mean 0.17%, 0.19%, 0.15% (the table's last row is roughness 1 itself).
+    for (roughness, bound) in [(0.2, 0.01), (0.5, 0.01), (1.0, 0.01)] {
         let (worst, mean, n) = compare(1.0, roughness);
         eprintln!("metal, roughness {roughness}: mean relative error {mean:.4}, worst {worst:.4} over {n} pixels");
         assert!(
@@ -146,7 +170,7 @@ fn bad_environment_maps_are_clear_errors() {
 /// where the CPU says.
 #[test]
 fn a_bright_patch_is_reflected_where_the_cpu_says_and_follows_the_rotation() {
-    use pbr_gl::scene::environment::{into_environment, EnvImage};
+    use pbr_gl::scene::environment::into_environment;
     let patch = DVec3::new(0.6, 0.5, 0.62).normalize();
     let map = EnvImage::from_fn("patch", 512, |d| {
         if d.dot(patch) > 6f64.to_radians().cos() {
@@ -162,11 +186,9 @@ fn a_bright_patch_is_reflected_where_the_cpu_says_and_follows_the_rotation() {
         s.camera.theta_deg = 60.0;
         s.camera.phi_deg = 20.0;
         s.environment = Some(Environment {
-            source: EnvSource::Map(map.clone()),
-            intensity: 1.0,
             rotation_deg: rotation,
             background: EnvBackground::Ambient,
-            keep_ambient: false,
+            ..Environment::new(EnvSource::Map(map.clone()))
         });
         let mut r = renderer();
         let frame = r.render(&s, 0.0).unwrap();
@@ -196,4 +218,275 @@ fn a_bright_patch_is_reflected_where_the_cpu_says_and_follows_the_rotation() {
             "rotation {rotation}: the reflection points {angle:.1}° from the patch"
         );
     }
+}
+
+/// With energy compensation (Fdez-Agüera 2019) a white furnace loses nothing: a metal of
+/// albedo 1 and a white dielectric show radiance 1 at every n·v, where the paper's single
+/// scattering loses up to a fifth of it at roughness 1.
+#[test]
+fn energy_compensation_closes_the_white_furnace() {
+    for metal in [1.0, 0.0] {
+        for roughness in [0.2, 0.5, 1.0] {
+            let mean_error = |compensate: bool| {
+                let mut s = furnace(metal, roughness);
+                s.environment.as_mut().unwrap().energy_compensation = compensate;
+                let px = sphere_pixels(&s, 0.2);
+                assert!(px.len() > 1000);
+                px.iter().map(|(_, _, l)| (l.y - 1.0).abs()).sum::<f64>() / px.len() as f64
+            };
+            let (off, on) = (mean_error(false), mean_error(true));
+            eprintln!(
+                "metalness {metal}, roughness {roughness}: mean |L − 1| {off:.4} single scattering, {on:.4} compensated"
+            );
+            assert!(on < 0.01, "compensated: {on}");
+            if metal == 1.0 && roughness == 1.0 {
+                assert!(
+                    off > 0.1,
+                    "the paper's BRDF loses energy at roughness 1: {off}"
+                );
+            }
+        }
+    }
+}
+
+/// Specular occlusion: with an AO map of 0.5 on a smooth metal, the environment's light is
+/// the AO's 0.5 times the unoccluded light, or with `specular_occlusion` Lagarde's
+/// clamp((n·v + ao)^(2^(−16 r − 1)) − 1 + ao) times it, pixel by pixel.
+#[test]
+fn specular_occlusion_follows_lagardes_formula() {
+    let roughness = 0.1f64;
+    let light = |occlusion: f32, so: bool| {
+        let mut s = furnace(1.0, roughness as f32);
+        s.objects[0].material.occlusion = pbr_gl::scene::ScalarMap::Constant(occlusion);
+        s.environment.as_mut().unwrap().specular_occlusion = so;
+        sphere_pixels(&s, 0.2)
+    };
+    let open = light(1.0, false);
+    let (plain, occluded) = (light(0.5, false), light(0.5, true));
+    assert_eq!(open.len(), occluded.len());
+    let (mut worst_ao, mut worst_so, mut mean_ratio) = (0f64, 0f64, 0f64);
+    for ((a, b), c) in open.iter().zip(&plain).zip(&occluded) {
+        let nov = a.0.dot(a.1);
+        let so = ((nov + 0.5).powf((-16.0 * roughness - 1.0).exp2()) - 1.0 + 0.5).clamp(0.0, 1.0);
+        worst_ao = worst_ao.max((b.2.y / a.2.y - 0.5).abs() / 0.5);
+        worst_so = worst_so.max((c.2.y / a.2.y - so).abs() / so);
+        mean_ratio += c.2.y / b.2.y / open.len() as f64;
+    }
+    eprintln!("ao 0.5: worst {worst_ao:.4}; specular occlusion: worst {worst_so:.4}, on average {mean_ratio:.3}x the ao's");
+    assert!(worst_ao < 0.01 && worst_so < 0.01, "{worst_ao} {worst_so}");
+    assert!(
+        mean_ratio > 1.03,
+        "specular occlusion changes a smooth metal: {mean_ratio}"
+    );
+}
+
+/// The prefiltered levels and the split-sum table drawn on the GPU against the CPU mirror's
+/// (the same samples in f64): the studio, and a map whose width is no power of two.
+#[test]
+fn the_gpu_precomputation_matches_its_cpu_mirror() {
+    let odd = EnvImage::from_fn("odd", 300, |d| {
+        DVec3::new(
+            0.2 + d.x.max(0.0) * 3.0,
+            0.5 + d.y * 0.4,
+            1.0 + (d.z * 9.0).sin(),
+        )
+    });
+    for source in [EnvSource::Studio, EnvSource::Map(odd)] {
+        let mut s = furnace(1.0, 0.5);
+        s.environment = Some(Environment::new(source.clone()));
+        let mut r = renderer();
+        let gpu = r.renderer().upload(&s).unwrap();
+        let env = gpu.environment.as_ref().unwrap();
+        let cpu = s.environment.as_ref().unwrap().precompute();
+        for (level, want) in cpu.prefiltered.iter().enumerate() {
+            let got = env.read_prefiltered(level as u32).unwrap();
+            assert_eq!(got.len(), want.texels.len());
+            let (mut worst, mut sum) = (0f64, 0f64);
+            for (g, w) in got.iter().zip(&want.texels) {
+                for c in 0..3 {
+                    let e = (g[c] - w[c]).abs() as f64 / (w[c] as f64).max(0.05);
+                    worst = worst.max(e);
+                    sum += e;
+                }
+            }
+            let mean = sum / (3 * got.len()) as f64;
+            eprintln!(
+                "{}: level {level}: mean relative difference {mean:.5}, worst {worst:.4}",
+                want.name.display()
+            );
+            assert!(
+                mean < 0.002 && worst < 0.02,
+                "level {level}: {mean} {worst}"
+            );
+        }
+        let lut = env.read_lut().unwrap();
+        let worst = lut
+            .iter()
+            .zip(&cpu.lut)
+            .map(|(g, w)| (g[0] - w[0]).abs().max((g[1] - w[1]).abs()))
+            .fold(0f32, f32::max);
+        eprintln!("split-sum table: worst difference {worst:.2e}");
+        assert!(worst < 1e-3, "{worst}");
+        for (g, w) in env.sh().iter().zip(&cpu.irradiance_sh) {
+            assert_eq!(g.to_array(), *w);
+        }
+    }
+}
+
+/// The paper's BRDF over `map` at (n, v), brute force on the CPU: the diffuse lobe summed over
+/// every texel of a 256 x 128 copy (each its solid angle), the specular lobe by 4096
+/// GGX-distributed half vectors (a Hammersley set rotated per pixel) against the full map.
+fn brute_force(
+    map: &EnvImage,
+    quad: &EnvImage,
+    n: DVec3,
+    v: DVec3,
+    albedo: DVec3,
+    metal: f64,
+    r: f64,
+) -> DVec3 {
+    brute_force_n(map, quad, n, v, albedo, metal, r, 16384)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn brute_force_n(
+    map: &EnvImage,
+    quad: &EnvImage,
+    n: DVec3,
+    v: DVec3,
+    albedo: DVec3,
+    metal: f64,
+    r: f64,
+    count: u32,
+) -> DVec3 {
+    let mut diffuse = DVec3::ZERO;
+    let (w, h) = (quad.width as usize, quad.height as usize);
+    for y in 0..h {
+        let theta = (y as f64 + 0.5) / h as f64 * std::f64::consts::PI;
+        let d_omega = (2.0 * std::f64::consts::PI / w as f64)
+            * (std::f64::consts::PI / h as f64)
+            * theta.sin();
+        for x in 0..w {
+            let l = uv_to_direction((x as f64 + 0.5) / w as f64, (y as f64 + 0.5) / h as f64);
+            let nol = n.dot(l);
+            if nol <= 0.0 {
+                continue;
+            }
+            let t = quad.texels[y * w + x];
+            let radiance = DVec3::new(t[0] as f64, t[1] as f64, t[2] as f64);
+            diffuse += brdf::terms(n, v, l, albedo, metal, r).diffuse * radiance * nol * d_omega;
+        }
+    }
+    let rr = r.clamp(brdf::MIN_ROUGHNESS, 1.0);
+    let a2 = rr.powi(4);
+    let (t, b) = frame(n);
+    let shift = (n.x * 12.9898 + n.y * 78.233 + n.z * 37.719)
+        .sin()
+        .abs()
+        .fract();
+    let mut specular = DVec3::ZERO;
+    for i in 0..count {
+        let u1 = (i as f64 + 0.5) / count as f64;
+        let u2 = ((i.reverse_bits() as f64) / 4294967296.0 + shift).fract();
+        let phi = 2.0 * std::f64::consts::PI * u1;
+        let cos_t = ((1.0 - u2) / (1.0 + (a2 - 1.0) * u2)).sqrt();
+        let sin_t = (1.0 - cos_t * cos_t).max(0.0).sqrt();
+        let hh = t * (sin_t * phi.cos()) + b * (sin_t * phi.sin()) + n * cos_t;
+        let l = 2.0 * v.dot(hh) * hh - v;
+        let (nol, voh) = (n.dot(l), v.dot(hh));
+        if nol <= 0.0 || voh <= 0.0 {
+            continue;
+        }
+        // pdf(l) = D(n·h) n·h / (4 v·h).
+        let pdf = brdf::d_ggx(cos_t, rr) * cos_t / (4.0 * voh);
+        let f = brdf::terms(n, v, l, albedo, metal, r).specular;
+        specular += f * map.sample(l) * nol / pdf;
+    }
+    diffuse + specular / count as f64
+}
+
+/// A smooth generated environment: a sky-blue to ground-brown gradient and a broad warm lobe
+/// (cos⁴ around a direction up and to the right, peak 6).
+fn smooth_environment() -> EnvImage {
+    let lobe = DVec3::new(0.5, 0.6, 0.3).normalize();
+    EnvImage::from_fn("smooth", 512, move |d| {
+        let sky = DVec3::new(0.35, 0.5, 0.8).lerp(DVec3::new(0.3, 0.22, 0.15), (1.0 - d.y) / 2.0);
+        sky + DVec3::new(6.0, 4.5, 3.0) * d.dot(lobe).max(0.0).powi(4)
+    })
+}
+
+/// (mean, worst) relative error of the RGB sums of a sphere (metalness `metal`, `roughness`)
+/// lit by `map` alone against [`brute_force`], over every 7th covered pixel with n·v ≥ 0.2.
+fn against_brute_force(map: &EnvImage, metal: f64, roughness: f64) -> (f64, f64) {
+    let quad = map.downsampled(256);
+    let albedo = DVec3::new(0.95, 0.64, 0.54);
+    let mut s = furnace(metal as f32, roughness as f32);
+    s.objects[0].material.albedo = pbr_gl::scene::ColorMap::Constant(albedo.as_vec3().to_array());
+    s.camera.theta_deg = 30.0;
+    s.camera.phi_deg = 15.0;
+    s.environment = Some(Environment::new(EnvSource::Map(map.clone())));
+    let px = sphere_pixels(&s, 0.2);
+    let (mut sum, mut worst, mut count) = (0f64, 0f64, 0usize);
+    for (n, v, got) in px.iter().step_by(7) {
+        let want = brute_force(map, &quad, *n, *v, albedo, metal, roughness);
+        let e = ((got.x + got.y + got.z) - (want.x + want.y + want.z)).abs()
+            / (want.x + want.y + want.z);
+        sum += e;
+        worst = worst.max(e);
+        count += 1;
+    }
+    assert!(count > 300, "{count} pixels");
+    (sum / count as f64, worst)
+}
+
+/// A sphere in a smooth generated environment against the brute-force integral of the
+/// paper's BRDF over the same map: roughness 0.2, 0.5, 1.0, metal and dielectric, within 3%
+/// except the metal at roughness 0.5. Measured mean errors: metal 0.95%, 10.2%, 0.3%;
+/// dielectric 1.1%, 0.7%, 2.6%. The metal at 0.5 is the split sum's own error: its n = v = r
+/// lobe is not the oblique lobe a sphere shows at mid roughness (no lerp of the lookup towards
+/// the normal brings it under 10%: measured for factors 0.5–1), docs/frame.md.
+#[test]
+fn a_sphere_in_a_smooth_environment_matches_a_brute_force_integration() {
+    let map = smooth_environment();
+    let mut failed = Vec::new();
+    for (metal, roughness, bound) in [
+        (1.0, 0.2, 0.03),
+        (1.0, 0.5, 0.13),
+        (1.0, 1.0, 0.03),
+        (0.0, 0.2, 0.03),
+        (0.0, 0.5, 0.03),
+        (0.0, 1.0, 0.03),
+    ] {
+        let (mean, worst) = against_brute_force(&map, metal, roughness);
+        eprintln!("smooth: metalness {metal}, roughness {roughness}: mean relative error {mean:.4}, worst {worst:.4}");
+        if mean >= bound {
+            failed.push(format!("metal {metal} r {roughness}: {mean}"));
+        }
+    }
+    assert!(failed.is_empty(), "{failed:?}");
+}
+
+/// The same in the generated studio, whose soft boxes are the split sum's hard case (a lobe
+/// that straddles a panel's edge, or the horizon, is not a lobe around r). The bounds are the
+/// measured errors with a margin: they guard against getting worse, and docs/frame.md states
+/// them.
+#[test]
+fn a_sphere_in_the_studio_is_near_a_brute_force_integration() {
+    let map = EnvSource::Studio.image(1024);
+    let mut failed = Vec::new();
+    for (metal, roughness, bound) in [
+        (1.0, 0.2, 0.10),
+        (1.0, 0.5, 0.18),
+        (1.0, 1.0, 0.03),
+        (0.0, 0.2, 0.06),
+        (0.0, 0.5, 0.06),
+        (0.0, 1.0, 0.06),
+    ] {
+        let (mean, worst) = against_brute_force(&map, metal, roughness);
+        eprintln!("studio: metalness {metal}, roughness {roughness}: mean relative error {mean:.4}, worst {worst:.4}");
+        if mean >= bound {
+            failed.push(format!("metal {metal} r {roughness}: {mean}"));
+        }
+    }
+    assert!(failed.is_empty(), "{failed:?}");
 }

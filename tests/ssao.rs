@@ -287,3 +287,39 @@ fn an_ao_map_of_one_half_halves_the_ambient_term_exactly_and_leaves_lights_alone
         assert_eq!(lit.as_raw(), lit_half.as_raw(), "{layout}");
     }
 }
+
+/// The environment's light is darkened by SSAO exactly as the ambient term is: with a uniform
+/// environment, on/off per pixel is the same ratio (the AO at that pixel) for both.
+#[test]
+fn ssao_darkens_the_environment_as_it_darkens_the_ambient_term() {
+    use pbr_gl::scene::environment::{EnvSource, Environment};
+    let render = |env: bool, ssao: bool| {
+        let mut scene = floor_and_box();
+        scene.render.ssao.enabled = ssao;
+        if env {
+            scene.environment = Some(Environment::new(EnvSource::Uniform([1.0; 3])));
+        }
+        let mut r = common::renderer();
+        r.render(&scene, 0.0).unwrap().luminance
+    };
+    let (amb_on, amb_off) = (render(false, true), render(false, false));
+    let (env_on, env_off) = (render(true, true), render(true, false));
+    let (mut worst, mut darkened, mut covered) = (0f32, 0, 0);
+    for (x, y, p) in env_off.enumerate_pixels() {
+        let a = amb_off.get_pixel(x, y)[1];
+        // Objects only (the background is the map, or the ambient colour, undarkened).
+        if p[1] < 1e-3 || a < 1e-3 || (a - 2.0 * 0.8).abs() > 0.01 {
+            continue;
+        }
+        covered += 1;
+        let ao_ambient = amb_on.get_pixel(x, y)[1] / a;
+        let ao_env = env_on.get_pixel(x, y)[1] / p[1];
+        worst = worst.max((ao_env - ao_ambient).abs());
+        if ao_env < 0.9 {
+            darkened += 1;
+        }
+    }
+    eprintln!("{covered} pixels, {darkened} darkened by more than 10%, worst difference of the ratios {worst:.2e}");
+    assert!(covered > 10000 && darkened > 500, "{covered} {darkened}");
+    assert!(worst < 2e-3, "{worst}");
+}

@@ -112,6 +112,38 @@ impl Framebuffer {
         })
     }
 
+    /// A framebuffer drawing into one layer of a colour array texture (no depth).
+    pub fn color_layer(gl: &Gl, array: &Texture, layer: u32) -> Result<Self> {
+        // SAFETY: object creation, attaching a texture that outlives the framebuffer's use, and
+        // queries of the bound framebuffer.
+        unsafe {
+            let raw = gl.create_framebuffer().map_err(Error::Gl)?;
+            let fb = Framebuffer {
+                gl: gl.clone(),
+                raw,
+                width: array.width(),
+                height: array.height(),
+            };
+            gl.bind_framebuffer(glow::FRAMEBUFFER, Some(raw));
+            gl.framebuffer_texture_layer(
+                glow::FRAMEBUFFER,
+                glow::COLOR_ATTACHMENT0,
+                Some(array.raw()),
+                0,
+                layer as i32,
+            );
+            gl.draw_buffers(&[glow::COLOR_ATTACHMENT0]);
+            let status = gl.check_framebuffer_status(glow::FRAMEBUFFER);
+            gl.bind_framebuffer(glow::FRAMEBUFFER, None);
+            if status != glow::FRAMEBUFFER_COMPLETE {
+                return Err(Error::Gl(format!(
+                    "array layer framebuffer incomplete (0x{status:04x}): the device cannot render to RGBA16F arrays"
+                )));
+            }
+            Ok(fb)
+        }
+    }
+
     /// A framebuffer with no colour buffers whose depth attachment `attach` makes on `depth`.
     fn depth_only(
         gl: &Gl,

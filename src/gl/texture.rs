@@ -228,26 +228,28 @@ impl Texture {
         }
     }
 
-    /// An RGB16F 2D array of `layers` images of `width` x `height` (RGB f32 data, layer after
-    /// layer, rows as given), bilinear, repeating across, clamped down: the environment's
-    /// prefiltered radiance.
-    pub fn new_rgb_array(
+    /// An RGBA16F 2D array of `layers` images of `width` x `width`, bilinear, repeating across,
+    /// clamped down (the environment's prefiltered radiance): uploaded from `data` (RGBA f32,
+    /// layer after layer) or left to be rendered into ([`super::Framebuffer::color_layer`]).
+    pub fn new_color_array(
         gl: &Gl,
         width: u32,
         height: u32,
         layers: u32,
-        data: &[f32],
+        data: Option<&[f32]>,
     ) -> Result<Self> {
-        let mut desc = TextureDesc::target(glow::RGB16F, glow::RGB, glow::FLOAT, width, height);
+        let mut desc = TextureDesc::target(glow::RGBA16F, glow::RGBA, glow::FLOAT, width, height);
         desc.filter = glow::LINEAR;
         // SAFETY: object creation and an upload of `data`, which outlives the call; its length
         // is checked against the size first.
         unsafe {
-            if data.len() != (width * height * layers * 3) as usize {
-                return Err(Error::Gl(format!(
-                    "array data of {} floats for {width}x{height}x{layers} RGB",
-                    data.len()
-                )));
+            if let Some(data) = data {
+                if data.len() != (width * height * layers * 4) as usize {
+                    return Err(Error::Gl(format!(
+                        "array data of {} floats for {width}x{height}x{layers} RGBA",
+                        data.len()
+                    )));
+                }
             }
             let raw = gl.create_texture().map_err(Error::Gl)?;
             let t = glow::TEXTURE_2D_ARRAY;
@@ -256,14 +258,14 @@ impl Texture {
             gl.tex_image_3d(
                 t,
                 0,
-                glow::RGB16F as i32,
+                glow::RGBA16F as i32,
                 width as i32,
                 height as i32,
                 layers as i32,
                 0,
-                glow::RGB,
+                glow::RGBA,
                 glow::FLOAT,
-                glow::PixelUnpackData::Slice(Some(bytemuck::cast_slice(data))),
+                glow::PixelUnpackData::Slice(data.map(bytemuck::cast_slice)),
             );
             gl.tex_parameter_i32(t, glow::TEXTURE_MIN_FILTER, glow::LINEAR as i32);
             gl.tex_parameter_i32(t, glow::TEXTURE_MAG_FILTER, glow::LINEAR as i32);

@@ -236,9 +236,25 @@ impl Renderer {
         &self.gl
     }
 
-    /// Uploads a scene's meshes and maps.
+    /// Uploads a scene's meshes and maps, and precomputes its environment (on the GPU).
     pub fn upload(&self, scene: &Scene) -> Result<GpuScene> {
-        GpuScene::new(&self.gl, scene)
+        let mut gpu = GpuScene::new(&self.gl, scene)?;
+        if let Some(env) = &scene.environment {
+            let start = std::time::Instant::now();
+            gpu.environment = Some(self.passes.environment.precompute(
+                &self.programs,
+                &self.quad,
+                env,
+            )?);
+            if log::log_enabled!(log::Level::Debug) {
+                gl::finish(&self.gl); // only to time the GPU's part too
+            }
+            log::debug!(
+                "environment ready (CPU inputs, GPU prefilter and table) in {:.1} ms",
+                start.elapsed().as_secs_f64() * 1e3
+            );
+        }
+        Ok(gpu)
     }
 
     /// Renders one frame into the renderer's targets (nothing is read back, nothing tone-mapped).
@@ -253,6 +269,17 @@ impl Renderer {
         scene: &GpuScene,
         view: &View,
         times: Option<&mut PassTimes>,
+    ) -> Result<()> {
+        self.draw_frame(scene, view, times, true)
+    }
+
+    /// The frame, with or without the scene's environment (the ambient view leaves it out).
+    fn draw_frame(
+        &mut self,
+        scene: &GpuScene,
+        view: &View,
+        times: Option<&mut PassTimes>,
+        with_environment: bool,
     ) -> Result<()> {
         let s = &view.settings;
         s.validate()?;
@@ -309,17 +336,19 @@ impl Renderer {
         let ssao = p.ssao.result().map(|t| (t, s.ssao.radius));
         // With an environment, its diffuse light replaces the flat ambient term unless the
         // scene keeps both.
-        let ambient = match &scene.environment {
+        let environment = scene.environment.as_ref().filter(|_| with_environment);
+        let ambient = match environment {
             Some(env) if !env.keep_ambient => Vec3::ZERO,
             _ => s.ambient,
         };
         p.ambient
             .draw(&self.programs, &objects, target, ssao, ambient, s.ambient);
         clock.lap(<super::ambient::AmbientPass as Pass>::INFO.name);
-        if let Some(env) = &scene.environment {
+        if let Some(env) = environment {
             let eye = view.camera.eye();
+            let part = super::environment::EnvPart::Light;
             p.environment
-                .draw(&self.programs, &objects, target, env, eye, &view_projection);
+                .draw(&self.programs, &objects, target, ssao, env, eye, part);
         }
         clock.lap(<super::environment::EnvironmentPass as Pass>::INFO.name);
         draw_lights(
@@ -438,7 +467,7 @@ impl Renderer {
                     ..view.clone()
                 };
                 alone.settings.ambient = Vec3::ZERO;
-                self.draw(scene, &alone)?;
+                self.draw_frame(scene, &alone, None, false)?;
                 let caption = format!("light {k} alone (no ambient), tone-mapped");
                 Ok((self.tonemap(&s)?, caption, None))
             }
@@ -447,10 +476,12 @@ impl Renderer {
                     lights: Vec::new(),
                     ..view.clone()
                 };
-                self.draw(scene, &bare)?;
-                let caption = "the ambient term alone (no lights), tone-mapped".to_string();
+                self.draw_frame(scene, &bare, None, false)?;
+                let caption =
+                    "the ambient term alone (no lights, no environment), tone-mapped".to_string();
                 Ok((self.tonemap(&s)?, caption, None))
             }
+            Show::Environment(part) => self.present_environment(scene, view, what, part),
             Show::Luminance => {
                 self.draw(scene, view)?;
                 let range = luminance_range(&self.read_luminance(s.width, s.height));
@@ -542,6 +573,43 @@ impl Renderer {
             Ok(Source::Luminance(&passes.lighting.luminance, range))
         })?;
         Ok((fb, caption, Some(range)))
+    }
+
+    /// An environment view: the frame's G-buffer, then only `part` of the environment's light
+    /// in the luminance buffer, tone-mapped.
+    fn present_environment(
+        &mut self,
+        scene: &GpuScene,
+        view: &View,
+        what: Inspect,
+        part: super::environment::EnvPart,
+    ) -> Result<(&Framebuffer, String, Option<Vec2>)> {
+        let Some(env) = &scene.environment else {
+            return Err(Error::Invalid {
+                what: "view",
+                message: format!(
+                    "the {} view shows the environment, and this scene has none: add \
+                     [environment] to the scene or `--environment studio`",
+                    what.name()
+                ),
+            });
+        };
+        let bare = View {
+            lights: Vec::new(),
+            ..view.clone()
+        };
+        self.draw(scene, &bare)?;
+        let passes = &self.passes;
+        let objects = object_draws(scene, passes, view, &self.quad, self.scissor);
+        let target = passes.lighting.framebuffer();
+        target.clear(&[crate::gl::Clear::Color(0, [0.0, 0.0, 0.0, 1.0])]);
+        let ssao = passes.ssao.result().map(|t| (t, view.settings.ssao.radius));
+        let eye = view.camera.eye();
+        passes
+            .environment
+            .draw(&self.programs, &objects, target, ssao, env, eye, part);
+        let caption = format!("{}: {}", what.name(), what.desc().about);
+        Ok((self.tonemap(&view.settings)?, caption, None))
     }
 
     fn present_shadow(

@@ -271,16 +271,12 @@ impl GpuScene {
         let (lo, hi) = scene.bounds();
         let center = (lo + hi) / 2.0;
         let radius = ((hi - lo).length() / 2.0).max(1e-3);
-        let environment = scene
-            .environment
-            .as_ref()
-            .map(|e| super::environment::GpuEnvironment::new(gl, e))
-            .transpose()?;
+        // The environment is precomputed by its pass's programs: `Renderer::upload` adds it.
         Ok(GpuScene {
             objects,
             center,
             radius,
-            environment,
+            environment: None,
         })
     }
 }

@@ -90,7 +90,11 @@ impl InspectPass {
             Show::ShadowMap => 8,
             Show::Luminance => 9,
             Show::Grey(_) => 10,
-            Show::Final | Show::LightAlone | Show::AmbientAlone | Show::Term(_) => {
+            Show::Final
+            | Show::LightAlone
+            | Show::AmbientAlone
+            | Show::Term(_)
+            | Show::Environment(_) => {
                 return Err(Error::Invalid {
                     what: "view",
                     message: format!("{show:?} is not drawn by the inspect pass"),

@@ -23,6 +23,9 @@ pub enum Show {
     /// the lighting shader computes. Unit-range factors (G, F, kD, n·l) shown as they are, 0
     /// black … 1 white; unbounded ones (D and the two lobes) in false colour, log scale.
     Term(i32),
+    /// One part of the environment's light alone, tone-mapped (the scene must have an
+    /// environment).
+    Environment(super::environment::EnvPart),
     /// A pass's one-channel output of that name ([`super::Pass::output`]) in grey, 0 black,
     /// 1 white.
     Grey(&'static str),

@@ -20,6 +20,28 @@ pub const MAX_ENVIRONMENT_SIDE: u32 = 8192;
 pub const LEVELS: usize = 6;
 /// Side of the split-sum table (n·v across, roughness down).
 pub const LUT_SIDE: usize = 32;
+/// Width of the prefiltered levels (height half of it).
+pub const PREFILTER_WIDTH: u32 = 128;
+/// Width of the map the prefilter samples (a box-filtered copy: wider maps alias).
+pub const PREFILTER_SOURCE_WIDTH: u32 = 256;
+/// GGX samples per prefiltered texel of the levels above 0: measured against 8192 samples on
+/// the studio, 96 leave a mean error of 5–9% (worst 50%), 512 of 0.7–1.6% (worst 19%), 1024
+/// of 0.3–0.9% at twice the time (0.7 s on llvmpipe, 2 cores).
+pub const PREFILTER_SAMPLES: u32 = 512;
+
+/// The samples of prefiltered level `level`: none for level 0 (roughness 0, the mirror: the
+/// map itself, sampled at the level's texels).
+pub fn prefilter_samples(level: usize) -> u32 {
+    if level == 0 {
+        0
+    } else {
+        PREFILTER_SAMPLES
+    }
+}
+/// Samples per split-sum table entry.
+pub const LUT_SAMPLES: u32 = 1024;
+/// The roughness of the prefiltered level the `blur` background shows.
+pub const BLUR_ROUGHNESS: f32 = 0.4;
 
 /// An equirectangular radiance map, linear RGB, rows top-down.
 #[derive(Clone, Debug, PartialEq)]
@@ -57,6 +79,8 @@ pub enum EnvBackground {
     /// The map itself, sharp.
     #[default]
     Map,
+    /// The map blurred: the prefiltered radiance at roughness [`BLUR_ROUGHNESS`].
+    Blur,
     /// The scene's flat ambient colour.
     Ambient,
 }
@@ -74,6 +98,27 @@ pub struct Environment {
     pub background: EnvBackground,
     /// Keep the flat ambient term as well (by default the environment's diffuse replaces it).
     pub keep_ambient: bool,
+    /// Scale the specular light by a specular occlusion derived from the AO (Lagarde & de
+    /// Rousiers 2014) instead of by the AO itself.
+    pub specular_occlusion: bool,
+    /// Add the energy that single-scattering GGX loses at high roughness (Fdez-Agüera 2019).
+    pub energy_compensation: bool,
+}
+
+impl Environment {
+    /// `source` at intensity 1, unrotated, as the background, replacing the ambient term,
+    /// neither specular occlusion nor energy compensation.
+    pub fn new(source: EnvSource) -> Self {
+        Environment {
+            source,
+            intensity: 1.0,
+            rotation_deg: 0.0,
+            background: EnvBackground::Map,
+            keep_ambient: false,
+            specular_occlusion: false,
+            energy_compensation: false,
+        }
+    }
 }
 
 /// The map's (u, v) in 0..1 for direction `d` (unit), as the module says.
@@ -188,26 +233,34 @@ impl EnvImage {
         })
     }
 
-    /// A box-filtered copy `factor` times smaller on each side.
-    fn downsampled(&self, width: u32) -> EnvImage {
+    /// A box-filtered copy `width` x `width / 2` (the same if not narrower): each texel the
+    /// mean of the source texels whose centres fall inside it (any ratio, not only integers).
+    pub fn downsampled(&self, width: u32) -> EnvImage {
         if width >= self.width {
             return self.clone();
         }
-        let f = (self.width / width) as usize;
-        let height = self.height / f as u32;
+        let height = (width / 2).max(1);
+        let span = |i: u32, n: u32, of: u32| {
+            let lo = (i as u64 * of as u64 / n as u64) as usize;
+            let hi = ((i as u64 + 1) * of as u64 / n as u64) as usize;
+            lo..hi.max(lo + 1)
+        };
         let mut texels = Vec::with_capacity((width * height) as usize);
-        for y in 0..height as usize {
-            for x in 0..width as usize {
-                let mut sum = [0f32; 3];
-                for j in 0..f {
-                    for i in 0..f {
-                        let t = self.texels[(y * f + j) * self.width as usize + x * f + i];
+        for y in 0..height {
+            let rows = span(y, height, self.height);
+            for x in 0..width {
+                let cols = span(x, width, self.width);
+                let mut sum = [0f64; 3];
+                for j in rows.clone() {
+                    for i in cols.clone() {
+                        let t = self.texels[j * self.width as usize + i];
                         for c in 0..3 {
-                            sum[c] += t[c];
+                            sum[c] += t[c] as f64;
                         }
                     }
                 }
-                texels.push(sum.map(|v| v / (f * f) as f32));
+                let n = (rows.len() * cols.len()) as f64;
+                texels.push(sum.map(|v| (v / n) as f32));
             }
         }
         EnvImage {
@@ -354,29 +407,53 @@ fn ggx_half(a: f64, b: f64, r: f64) -> DVec3 {
     DVec3::new(sin_t * phi.cos(), sin_t * phi.sin(), cos_t)
 }
 
-fn prefilter(src: &EnvImage, roughness: f64, samples: u32) -> EnvImage {
+/// Two unit vectors completing unit `n` to an orthonormal frame (Duff et al. 2017, as
+/// `frame` in environment.frag).
+pub fn frame(n: DVec3) -> (DVec3, DVec3) {
+    let s = if n.z >= 0.0 { 1.0 } else { -1.0 };
+    let a = -1.0 / (s + n.z);
+    let c = n.x * n.y * a;
+    (
+        DVec3::new(1.0 + s * n.x * n.x * a, s * c, -s * n.x),
+        DVec3::new(c, s + n.y * n.y * a, -n.y),
+    )
+}
+
+/// The prefiltered radiance around unit direction `n` at `roughness`, as stage 1 of
+/// environment.frag computes it: `samples` GGX-distributed half vectors (a Hammersley set)
+/// around n = v = r (Karis's assumption), each direction l weighted by G1(n·l). `samples` 0:
+/// the map itself.
+pub fn prefilter_at(src: &EnvImage, n: DVec3, roughness: f64, samples: u32) -> DVec3 {
     let r = roughness.clamp(crate::brdf::MIN_ROUGHNESS, 1.0);
-    EnvImage::from_fn("prefiltered", 128, |n| {
-        // n = v = r (Karis's assumption); an orthonormal frame around n.
-        let t = n.any_orthonormal_vector();
-        let b = n.cross(t);
-        let (mut sum, mut weight) = (DVec3::ZERO, 0.0);
-        for i in 0..samples {
-            let (a, c) = hammersley(i, samples);
-            let h = ggx_half(a, c, r);
-            let h = t * h.x + b * h.y + n * h.z;
-            let l = 2.0 * n.dot(h) * h - n;
-            let nol = n.dot(l);
-            if nol > 0.0 {
-                sum += src.sample(l) * nol;
-                weight += nol;
-            }
+    let (t, b) = frame(n);
+    let (mut sum, mut weight) = (DVec3::ZERO, 0.0);
+    for i in 0..samples {
+        let (a, c) = hammersley(i, samples);
+        let h = ggx_half(a, c, r);
+        let h = t * h.x + b * h.y + n * h.z;
+        let l = 2.0 * n.dot(h) * h - n;
+        let nol = n.dot(l);
+        if nol > 0.0 {
+            // With n = v, D G F / (4 n·v n·l) n·l over l's density D / 4 is G(n·l) F: each
+            // sample weighs the paper's shadowing G1(n·l) (F left to the table). Karis weighs
+            // by n·l instead; against a brute-force integral this halves the error at
+            // roughness 0.5 and removes it at 1 (docs/frame.md).
+            let w = crate::brdf::g_schlick_ggx(nol, r);
+            sum += src.sample(l) * w;
+            weight += w;
         }
-        if weight > 0.0 {
-            sum / weight
-        } else {
-            src.sample(n)
-        }
+    }
+    if weight > 0.0 {
+        sum / weight
+    } else {
+        src.sample(n)
+    }
+}
+
+/// One prefiltered level, [`PREFILTER_WIDTH`] wide ([`prefilter_at`] at each texel's centre).
+pub fn prefilter(src: &EnvImage, roughness: f64, samples: u32) -> EnvImage {
+    EnvImage::from_fn("prefiltered", PREFILTER_WIDTH, |n| {
+        prefilter_at(src, n, roughness, samples)
     })
 }
 
@@ -408,38 +485,64 @@ pub fn split_sum(nov: f64, roughness: f64, samples: u32) -> (f64, f64) {
     (a_sum / samples as f64, b_sum / samples as f64)
 }
 
+/// What the GPU precomputation starts from, made on the CPU: the background map, the small
+/// copy the prefilter samples, and the SH irradiance (cheap at this size).
+#[derive(Clone, Debug)]
+pub struct EnvInputs {
+    /// The map for the background (at most 2048 wide).
+    pub background: EnvImage,
+    /// [`PREFILTER_SOURCE_WIDTH`] wide, box-filtered: what the prefilter samples.
+    pub small: EnvImage,
+    /// Irradiance, 9 SH coefficients (bands 0–2), already convolved with the cosine.
+    pub irradiance_sh: [[f32; 3]; 9],
+}
+
 impl Environment {
-    /// Precomputes what the environment pass reads.
-    pub fn precompute(&self) -> EnvMaps {
+    /// The inputs of the precomputation (generated sources at 1024 x 512).
+    pub fn inputs(&self) -> EnvInputs {
         let full = self.source.image(1024);
-        let background = full.downsampled(2048);
-        let small = full.downsampled(256);
+        let small = full.downsampled(PREFILTER_SOURCE_WIDTH);
+        EnvInputs {
+            irradiance_sh: project_sh(&small.downsampled(128)),
+            background: full.downsampled(2048),
+            small,
+        }
+    }
+
+    /// Precomputes what the environment pass reads, all on the CPU: the reference the GPU's
+    /// precomputation (`render::environment`, the same sampling) is tested against.
+    pub fn precompute(&self) -> EnvMaps {
+        let inputs = self.inputs();
         let prefiltered = (0..LEVELS)
             .map(|i| {
                 let r = i as f64 / (LEVELS - 1) as f64;
-                if i == 0 {
-                    full.downsampled(128)
-                } else {
-                    prefilter(&small, r, 96)
-                }
+                prefilter(&inputs.small, r, prefilter_samples(i))
             })
             .collect();
-        let mut lut = Vec::with_capacity(LUT_SIDE * LUT_SIDE);
-        for j in 0..LUT_SIDE {
-            for i in 0..LUT_SIDE {
-                let nov = (i as f64 + 0.5) / LUT_SIDE as f64;
-                let r = (j as f64 + 0.5) / LUT_SIDE as f64;
-                let (a, b) = split_sum(nov, r, 1024);
-                lut.push([a as f32, b as f32]);
-            }
-        }
         EnvMaps {
-            irradiance_sh: project_sh(&small.downsampled(128)),
-            background,
+            irradiance_sh: inputs.irradiance_sh,
+            background: inputs.background,
             prefiltered,
-            lut,
+            lut: split_sum_table(LUT_SAMPLES),
         }
     }
+}
+
+/// The split-sum table, `LUT_SIDE`² entries, n·v across, roughness down, both from 0 to 1
+/// inclusive (entry i at i / (LUT_SIDE − 1): the shader reads texel centres, so roughness 1 and
+/// n·v 1 are entries, not clamped to the nearest centre).
+pub fn split_sum_table(samples: u32) -> Vec<[f32; 2]> {
+    let mut lut = Vec::with_capacity(LUT_SIDE * LUT_SIDE);
+    let last = (LUT_SIDE - 1) as f64;
+    for j in 0..LUT_SIDE {
+        for i in 0..LUT_SIDE {
+            let nov = i as f64 / last;
+            let r = j as f64 / last;
+            let (a, b) = split_sum(nov, r, samples);
+            lut.push([a as f32, b as f32]);
+        }
+    }
+    lut
 }
 
 #[cfg(test)]
@@ -468,13 +571,7 @@ mod tests {
 
     #[test]
     fn a_uniform_environment_has_irradiance_pi_and_a_flat_prefilter() {
-        let env = Environment {
-            source: EnvSource::Uniform([1.0; 3]),
-            intensity: 1.0,
-            rotation_deg: 0.0,
-            background: EnvBackground::Map,
-            keep_ambient: false,
-        };
+        let env = Environment::new(EnvSource::Uniform([1.0; 3]));
         let maps = env.precompute();
         for n in [DVec3::Y, DVec3::X, DVec3::new(0.3, -0.7, 0.2).normalize()] {
             let e = irradiance(&maps.irradiance_sh, n);

@@ -106,6 +106,8 @@ struct EnvironmentFile {
     rotation: Option<Finite>,
     background: Option<Spanned<String>>,
     keep_ambient: Option<bool>,
+    specular_occlusion: Option<bool>,
+    energy_compensation: Option<bool>,
 }
 
 #[derive(Deserialize)]
@@ -1055,20 +1057,23 @@ impl Ctx<'_> {
             .map(|b| (b.get_ref().as_str(), b.span()))
         {
             None | Some(("map", _)) => EnvBackground::Map,
+            Some(("blur", _)) => EnvBackground::Blur,
             Some(("ambient", _)) => EnvBackground::Ambient,
             Some((other, span)) => {
                 return Err(self.err_at(
                     span,
-                    format!("unknown background {other:?}: use \"map\" or \"ambient\""),
+                    format!("unknown background {other:?}: use \"map\", \"blur\" or \"ambient\""),
                 ))
             }
         };
         Ok(Environment {
-            source,
             intensity: f.intensity.as_ref().map_or(1.0, |v| v.0),
             rotation_deg: f.rotation.as_ref().map_or(0.0, |v| v.0),
             background,
             keep_ambient: f.keep_ambient.unwrap_or(false),
+            specular_occlusion: f.specular_occlusion.unwrap_or(false),
+            energy_compensation: f.energy_compensation.unwrap_or(false),
+            ..Environment::new(source)
         })
     }
 

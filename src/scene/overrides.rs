@@ -165,7 +165,7 @@ impl Overrides {
 
 /// `--environment studio|sky|FILE`: a generated environment or a map, used as it is.
 fn environment_named(spec: &str) -> Result<super::environment::Environment> {
-    use super::environment::{EnvBackground, EnvImage, EnvSource, Environment};
+    use super::environment::{EnvImage, EnvSource, Environment};
     let source = match spec {
         "studio" => EnvSource::Studio,
         "sky" => EnvSource::Sky {
@@ -185,13 +185,7 @@ fn environment_named(spec: &str) -> Result<super::environment::Environment> {
             EnvSource::Map(EnvImage::decode(p, &bytes)?)
         }
     };
-    Ok(Environment {
-        source,
-        intensity: 1.0,
-        rotation_deg: 0.0,
-        background: EnvBackground::Map,
-        keep_ambient: false,
-    })
+    Ok(Environment::new(source))
 }
 
 /// The scenes built into the program, by name (`--scene NAME`).
