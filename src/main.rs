@@ -166,6 +166,10 @@ struct BenchArgs {
     /// Antialiasing to measure: fxaa (in the tonemap column) or ssaa2/4/8 (every pass).
     #[arg(long)]
     aa: Option<pbr_gl::scene::Antialiasing>,
+    /// Light the scene by an environment (studio, sky or a .hdr/.exr map): its precomputation
+    /// is timed, and its pass gets a column.
+    #[arg(long, value_name = "studio|sky|FILE")]
+    environment: Option<String>,
 }
 
 fn bench(args: BenchArgs) -> Result<()> {
@@ -184,6 +188,14 @@ fn bench(args: BenchArgs) -> Result<()> {
         let (stat, mean) = pbr_gl::bench::screenshots(hr.renderer(), n, 256)?;
         println!("{n} renders of different 256² scenes on {ctx}: mean {mean:.1} ms, median {:.1} [{:.1}-{:.1}]", stat.median, stat.min, stat.max);
         return Ok(());
+    }
+    if let Some(e) = &args.environment {
+        let env = pbr_gl::scene::environment_named(e)?;
+        println!(
+            "{}",
+            pbr_gl::bench::environment_ready(hr.renderer(), &env, 5)?
+        );
+        scene.environment = Some(env);
     }
     let options = pbr_gl::bench::BenchOptions {
         lights: args.lights,

@@ -12,7 +12,8 @@ use common::*;
 use glam::{DVec3, Vec3};
 use pbr_gl::brdf;
 use pbr_gl::scene::environment::{
-    frame, uv_to_direction, EnvBackground, EnvImage, EnvSource, Environment,
+    frame, prefilter, uv_to_direction, EnvBackground, EnvImage, EnvSource, Environment,
+    PREFILTER_SAMPLES,
 };
 use pbr_gl::scene::{MeshData, Transform};
 
@@ -37,6 +38,7 @@ fn furnace(metal: f32, roughness: f32) -> pbr_gl::Scene {
 fn sphere_pixels(s: &pbr_gl::Scene, min_nov: f64) -> Vec<(DVec3, DVec3, DVec3)> {
     let mut r = renderer();
     let frame = r.render(s, 0.0).unwrap();
+    assert_finite("environment sphere", &frame.luminance);
     let (a, b) = r.renderer().read_gbuffer();
     let eye = s.camera.eye().as_dvec3();
     let mut out = Vec::new();
@@ -162,6 +164,22 @@ fn bad_environment_maps_are_clear_errors() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("env.toml:2") && e.contains("studio"), "{e}");
+    let e = pbr_gl::Scene::from_toml(
+        "[environment]\ngenerated = \"sky\"\nturbidity = 11\n",
+        "env.toml",
+        ".",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("env.toml:3") && e.contains("2..=10"), "{e}");
+    let e = pbr_gl::Scene::from_toml(
+        "[environment]\ngenerated = \"sky\"\nbackground = \"blurry\"\n",
+        "env.toml",
+        ".",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("env.toml:3") && e.contains("\"blur\""), "{e}");
 }
 
 /// A mirror-like metal sphere (roughness 0.05) in a dark environment with one small bright
@@ -489,4 +507,50 @@ fn a_sphere_in_the_studio_is_near_a_brute_force_integration() {
         }
     }
     assert!(failed.is_empty(), "{failed:?}");
+}
+
+/// The default scene (normal-mapped, grazing floor) under the sky with every option on, SSAO
+/// included: every pixel finite; the background is the map, or with `background = "blur"` its
+/// level at roughness 0.4, where the CPU says.
+#[test]
+fn every_option_at_once_stays_finite_and_the_backgrounds_are_where_the_cpu_says() {
+    let toml = "[environment]\ngenerated = \"sky\"\nspecular_occlusion = true\n\
+                energy_compensation = true\nkeep_ambient = true\n[render]\nssao = true\n\
+                width = 128\nheight = 128\n[camera]\neye = [0.0, 0.4, 4.0]\n\
+                target = [0.0, 1.2, 0.0]\n";
+    let mut scene = pbr_gl::Scene::default_scene().unwrap();
+    let extra = pbr_gl::Scene::from_toml(toml, "all.toml", ".").unwrap();
+    scene.environment = extra.environment.clone();
+    scene.render.ssao = extra.render.ssao;
+    scene.render.width = 128;
+    scene.render.height = 128;
+    scene.camera = extra.camera;
+    let mut r = renderer();
+    let sharp = r.render(&scene, 0.0).unwrap().luminance;
+    assert_finite("every option", &sharp);
+    scene.environment.as_mut().unwrap().background = EnvBackground::Blur;
+    let blurred = r.render(&scene, 0.0).unwrap().luminance;
+    assert_finite("blurred background", &blurred);
+    // The top rows are sky: each pixel the map there (sharp), or the CPU's prefiltered level
+    // at roughness 0.4 there (blurred; both bilinear between texel centres, as the GPU reads).
+    let env = scene.environment.as_ref().unwrap();
+    let inputs = env.inputs();
+    let level = prefilter(&inputs.small, 0.4, PREFILTER_SAMPLES);
+    let mut worst = (0f64, 0f64);
+    for x in (0..128).step_by(9) {
+        let (_, d) = pixel_ray(&scene, x, 3);
+        let want_blur = level.sample(d).y;
+        let want_map = inputs.background.sample(d).y;
+        let (b, m) = (
+            blurred.get_pixel(x, 3)[1] as f64,
+            sharp.get_pixel(x, 3)[1] as f64,
+        );
+        worst.0 = worst.0.max((b - want_blur).abs() / want_blur);
+        worst.1 = worst.1.max((m - want_map).abs() / want_map);
+    }
+    eprintln!(
+        "background against the CPU: blurred {:.4}, sharp {:.4} (worst relative)",
+        worst.0, worst.1
+    );
+    assert!(worst.0 < 0.02 && worst.1 < 0.02, "{worst:?}");
 }

@@ -220,6 +220,39 @@ pub fn screenshots(renderer: &mut Renderer, n: u32, size: u32) -> Result<(Stat, 
     Ok((Stat::of(&mut times), mean))
 }
 
+/// The time from an environment to its maps ready on the GPU (the CPU's inputs, the GPU's
+/// prefiltered levels and split-sum table, waited for), over `n` uploads: a line to print.
+pub fn environment_ready(
+    renderer: &mut Renderer,
+    env: &crate::scene::environment::Environment,
+    n: u32,
+) -> Result<String> {
+    let scene = Scene {
+        environment: Some(env.clone()),
+        ..Scene::default()
+    };
+    let mut times = Vec::with_capacity(n as usize);
+    for _ in 0..n.max(1) {
+        let start = std::time::Instant::now();
+        let gpu = renderer.upload(&scene)?;
+        crate::gl::finish(renderer.gl());
+        times.push(start.elapsed().as_secs_f64());
+        drop(gpu);
+    }
+    let s = Stat::of(&mut times);
+    let img = env.source.image(1024);
+    Ok(format!(
+        "environment {} ({}x{}) ready on the GPU: median {:.0} ms [{:.0}-{:.0}] over {} uploads",
+        img.name.display(),
+        img.width,
+        img.height,
+        s.median,
+        s.min,
+        s.max,
+        times.len()
+    ))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

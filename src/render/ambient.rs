@@ -22,7 +22,7 @@ impl Pass for AmbientPass {
         programs: &[ProgramDesc::fullscreen("ambient", "ambient.frag")],
         views: &[ViewDesc {
             name: "ambient",
-            about: "the ambient term alone (no lights): ambient · albedo · occlusion, tone-mapped",
+            about: "the ambient term alone (no lights, no environment): ambient · albedo · occlusion, tone-mapped",
             show: Show::AmbientAlone,
         }],
     };

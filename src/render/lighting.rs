@@ -162,7 +162,7 @@ impl Pass for LightingPass {
         views: &[
             ViewDesc {
                 name: "light",
-                about: "light K alone, no ambient, tone-mapped",
+                about: "light K alone, no ambient, no environment, tone-mapped",
                 show: Show::LightAlone,
             },
             ViewDesc {

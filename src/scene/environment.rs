@@ -1,5 +1,5 @@
 //! Light from an environment (beyond the paper): an equirectangular radiance map — loaded
-//! (Radiance `.hdr`, OpenEXR) or generated (a studio of soft boxes, a simple sky, a uniform
+//! (Radiance `.hdr`, OpenEXR) or generated (a studio of soft boxes, Preetham's sky, a uniform
 //! colour) — and what the environment pass needs of it, precomputed here on the CPU: its
 //! irradiance as 9 spherical-harmonic coefficients (Ramamoorthi & Hanrahan 2001), its
 //! radiance prefiltered by the paper's GGX lobe at six roughnesses, and the split-sum table
@@ -63,11 +63,13 @@ pub enum EnvSource {
     Map(EnvImage),
     /// A dark room with soft-box panels: a bright one above-front, two dimmer at the sides.
     Studio,
-    /// A simple analytic sky: a blue gradient over a grey ground and a sun disc of half-angle
-    /// 2.5° at `sun` (unit direction), radiance 400.
+    /// Preetham et al.'s analytic clear sky over a grey ground, with a sun disc
+    /// ([`super::sky`]).
     Sky {
         /// Unit direction towards the sun.
         sun: Vec3,
+        /// Haze: 2 (very clear) to 10.
+        turbidity: f32,
     },
     /// The same radiance from every direction (the white-furnace test's).
     Uniform([f32; 3]),
@@ -282,9 +284,10 @@ impl EnvSource {
                 EnvImage::from_fn("uniform", width, |_| c)
             }
             EnvSource::Studio => EnvImage::from_fn("studio", width, studio),
-            EnvSource::Sky { sun } => {
+            EnvSource::Sky { sun, turbidity } => {
                 let sun = sun.as_dvec3().normalize();
-                EnvImage::from_fn("sky", width, move |d| sky(d, sun))
+                let t = *turbidity as f64;
+                EnvImage::from_fn("sky", width, move |d| super::sky::sky(d, sun, t))
             }
         }
     }
@@ -304,22 +307,6 @@ fn studio(d: DVec3) -> DVec3 {
         + panel(DVec3::new(1.0, 0.3, 0.0), 12.0, 3.0)
         + panel(DVec3::new(-1.0, 0.3, 0.2), 12.0, 3.0);
     DVec3::splat(room + lights)
-}
-
-/// The generated sky: zenith blue to horizon white, grey ground, and the sun.
-fn sky(d: DVec3, sun: DVec3) -> DVec3 {
-    let sun_disc = if d.dot(sun) > 2.5f64.to_radians().cos() {
-        400.0
-    } else {
-        0.0
-    };
-    let base = if d.y >= 0.0 {
-        let t = d.y.powf(0.5);
-        DVec3::new(1.0, 1.0, 1.0).lerp(DVec3::new(0.25, 0.45, 0.9), t) * 1.5
-    } else {
-        DVec3::splat(0.3)
-    };
-    base + DVec3::splat(sun_disc)
 }
 
 /// Everything the environment pass reads, precomputed on the CPU.

@@ -101,6 +101,7 @@ struct EnvironmentFile {
     map: Option<Spanned<String>>,
     generated: Option<Spanned<String>>,
     sun: Option<Spanned<Point>>,
+    turbidity: Option<Spanned<f32>>,
     color: Option<Color>,
     intensity: Option<NonNegative>,
     rotation: Option<Finite>,
@@ -1037,7 +1038,20 @@ impl Ctx<'_> {
                         let span = f.sun.as_ref().map_or(g.span(), |s| s.span());
                         return Err(self.err_at(span, "`sun` is a direction: give a non-zero vector"));
                     }
-                    EnvSource::Sky { sun: sun.normalize() }
+                    let turbidity = match &f.turbidity {
+                        None => 3.0,
+                        Some(t) if super::sky::TURBIDITY_RANGE.contains(&(*t.get_ref() as f64)) => *t.get_ref(),
+                        Some(t) => {
+                            return Err(self.err_at(
+                                t.span(),
+                                format!(
+                                    "turbidity {} is outside 2..=10, the range Preetham's sky was fitted for",
+                                    t.get_ref()
+                                ),
+                            ))
+                        }
+                    };
+                    EnvSource::Sky { sun: sun.normalize(), turbidity }
                 }
                 "uniform" => EnvSource::Uniform(f.color.as_ref().map_or(Vec3::ONE, |c| c.0).to_array()),
                 other => {

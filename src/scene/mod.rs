@@ -10,13 +10,14 @@ mod image;
 mod mesh;
 mod overrides;
 mod settings;
+pub mod sky;
 
 pub use self::image::{
     AlphaMask, Channels, ColorMap, Factors, ImageData, Material, Pixels, Sampling, ScalarMap, Wrap,
 };
 pub use builtin::DEFAULT_SCENE_FILES;
 pub use mesh::{smooth_normals, tangent_frames, MeshData, MAX_OBJ_BYTES};
-pub use overrides::{BuiltinScene, Overrides, SceneChoice};
+pub use overrides::{environment_named, BuiltinScene, Overrides, SceneChoice};
 pub use settings::{
     Antialiasing, GBufferLayout, Gamma, LightingMode, RenderSettings, Shading, ShadowCull,
     ShadowFilter, ShadowSettings, SsaoSettings, ToneMapper, MAX_SIZE,

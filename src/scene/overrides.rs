@@ -164,12 +164,13 @@ impl Overrides {
 }
 
 /// `--environment studio|sky|FILE`: a generated environment or a map, used as it is.
-fn environment_named(spec: &str) -> Result<super::environment::Environment> {
+pub fn environment_named(spec: &str) -> Result<super::environment::Environment> {
     use super::environment::{EnvImage, EnvSource, Environment};
     let source = match spec {
         "studio" => EnvSource::Studio,
         "sky" => EnvSource::Sky {
             sun: glam::Vec3::new(0.3, 0.6, -0.74).normalize(),
+            turbidity: 3.0,
         },
         path => {
             let p = std::path::Path::new(path);
