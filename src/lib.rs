@@ -50,6 +50,8 @@ pub mod render;
 pub mod scene;
 pub mod tonemap;
 #[cfg(feature = "viewer")]
+pub mod ui;
+#[cfg(feature = "viewer")]
 pub mod viewer;
 
 pub use error::{Error, Result};

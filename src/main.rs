@@ -110,6 +110,9 @@ struct ViewArgs {
     /// Soak run (with --frames): resize every 100 frames, reload shaders every 1,000, log growth.
     #[arg(long)]
     soak: bool,
+    /// Open with the panel (`u`): materials, lights, passes, timings.
+    #[arg(long)]
+    ui: bool,
 }
 
 fn view(args: ViewArgs) -> Result<()> {
@@ -125,6 +128,7 @@ fn view(args: ViewArgs) -> Result<()> {
         view: Some(args.view.get()),
         watch_shaders: args.watch_shaders,
         soak: args.soak,
+        ui: args.ui,
     };
     pbr_gl::viewer::run(scene, options)?;
     Ok(())
@@ -190,12 +194,8 @@ fn bench(args: BenchArgs) -> Result<()> {
         return Ok(());
     }
     if let Some(e) = &args.environment {
-        let env = pbr_gl::scene::environment_named(e)?;
-        println!(
-            "{}",
-            pbr_gl::bench::environment_ready(hr.renderer(), &env, 5)?
-        );
-        scene.environment = Some(env);
+        let line = pbr_gl::bench::add_environment(hr.renderer(), &mut scene, e)?;
+        println!("{line}");
     }
     let options = pbr_gl::bench::BenchOptions {
         lights: args.lights,

@@ -17,6 +17,7 @@
 //! | Tab | next light k (for the shadow and light views) |
 //! | `h` | list the controls and views in the log |
 //! | F12 or `p` | save a screenshot of the final image (PNG, window size) |
+//! | `u` | show / hide the panel: object materials, lights, exposure, passes, pass timings |
 
 use crate::error::{Error, Result};
 use crate::render::{GpuScene, Inspect, Renderer, View};
@@ -54,6 +55,8 @@ pub struct ViewerOptions {
     /// A soak run: a new window size every 100 frames and a shader reload every 1,000; at the
     /// end, the growth of resident memory after the first 100 frames and of GL names is logged.
     pub soak: bool,
+    /// Open with the panel shown (`u` toggles it).
+    pub ui: bool,
 }
 
 /// What a soak run measures.
@@ -141,6 +144,7 @@ pub fn run(scene: Scene, options: ViewerOptions) -> Result<()> {
 
 /// The GL side of the window. Field order is drop order: GL objects before the context.
 struct Gl {
+    panel: crate::ui::Panel,
     gpu: GpuScene,
     renderer: Renderer,
     surface: Surface<WindowSurface>,
@@ -174,6 +178,14 @@ struct App {
     title_at: Option<Instant>,
     watch: Option<ShaderWatch>,
     soak: Soak,
+    // The panel's edits.
+    originals: Vec<crate::scene::Object>,
+    selected: usize,
+    light_tint: Vec3,
+    light_gain: f32,
+    shadows: bool,
+    fxaa: bool,
+    environment_on: bool,
 }
 
 impl App {
@@ -198,6 +210,13 @@ impl App {
             title_at: None,
             watch: options.watch_shaders.clone().map(ShaderWatch::new),
             soak: Soak::default(),
+            originals: scene.objects.clone(),
+            selected: 0,
+            light_tint: Vec3::ONE,
+            light_gain: 1.0,
+            shadows: true,
+            fxaa: scene.render.aa == crate::scene::Antialiasing::Fxaa,
+            environment_on: true,
             gl: None,
             error: None,
             scene,
@@ -210,13 +229,41 @@ impl App {
         event_loop.exit();
     }
 
-    /// The scene as currently shown (one object alone, or all).
+    /// The scene as currently shown (one object alone, or all; the environment unless the
+    /// panel turned it off).
     fn shown_scene(&self) -> Scene {
         let mut s = self.scene.clone();
         if let Some(i) = self.alone {
             s.objects = vec![s.objects[i].clone()];
         }
+        if !self.environment_on {
+            s.environment = None;
+        }
         s
+    }
+
+    /// Applies the panel's changes: an object's material uploaded again, or the whole scene
+    /// for the environment.
+    fn apply(&mut self, changed: crate::ui::Changed) -> Result<()> {
+        if changed.environment {
+            let scene = self.shown_scene();
+            if let Some(gl) = self.gl.as_mut() {
+                gl.gpu = gl.renderer.upload(&scene)?;
+            }
+        }
+        if let (Some(i), Some(gl)) = (changed.object, self.gl.as_mut()) {
+            // With one object alone, the GPU scene holds only that one, at index 0.
+            let index = match self.alone {
+                None => Some(i),
+                Some(j) => (i == j).then_some(0),
+            };
+            if let Some(index) = index {
+                let gl_ref = gl.renderer.gl().clone();
+                gl.gpu
+                    .replace_object(&gl_ref, index, &self.scene.objects[i])?;
+            }
+        }
+        Ok(())
     }
 
     fn create_gl(&mut self, event_loop: &ActiveEventLoop) -> Result<Gl> {
@@ -226,6 +273,7 @@ impl App {
             surface,
             context,
             gl: glow,
+            panel_gl,
         } = crate::platform::WindowContext::new(event_loop, size)?;
         let (version, renderer_name) = crate::gl::describe(&glow);
         log::info!("window: GL_RENDERER {renderer_name}; GL_VERSION {version}");
@@ -238,8 +286,10 @@ impl App {
             None => Renderer::new(Rc::new(glow))?,
         };
         let gpu = renderer.upload(&self.shown_scene())?;
-        log::info!("press h for the controls");
+        let panel = crate::ui::Panel::new(event_loop, &window, panel_gl, self.options.ui)?;
+        log::info!("press h for the controls, u for the panel");
         Ok(Gl {
+            panel,
             gpu,
             renderer,
             surface,
@@ -255,6 +305,11 @@ impl App {
         settings.height = size.height;
         settings.exposure = self.exposure;
         settings.gamma = self.gamma;
+        if self.fxaa {
+            settings.aa = crate::scene::Antialiasing::Fxaa;
+        } else if settings.aa == crate::scene::Antialiasing::Fxaa {
+            settings.aa = crate::scene::Antialiasing::None;
+        }
         let mut lights = self.scene.lights.clone();
         let rig = match self.light_count {
             Some(n) => Some(OrbitRig {
@@ -279,6 +334,11 @@ impl App {
                 l.intensity = 350.0 / n;
             }
             settings.ambient = Vec3::splat(0.02);
+        }
+        for l in &mut lights {
+            l.color *= self.light_tint;
+            l.intensity *= self.light_gain;
+            l.shadow &= self.shadows;
         }
         View {
             camera: self.camera,
@@ -314,6 +374,7 @@ impl App {
         let what = self.view;
         let start = Instant::now();
         let gl = self.gl.as_mut().expect("checked");
+        gl.renderer.set_timing(gl.panel.visible);
         let caption = match gl.renderer.present(&gl.gpu, &view, what) {
             Ok((fb, caption, _)) => {
                 fb.blit_to_default(size.width, size.height);
@@ -326,6 +387,10 @@ impl App {
                 return;
             }
         };
+        if let Err(e) = self.draw_panel(size) {
+            return self.fail(event_loop, e);
+        }
+        let gl = self.gl.as_mut().expect("checked");
         if let Err(e) = gl.surface.swap_buffers(&gl.context) {
             let e = Error::Platform(format!("swap_buffers failed: {e}"));
             return self.fail(event_loop, e);
@@ -375,15 +440,70 @@ impl App {
             }
         }
         if self.options.frames.is_some_and(|n| self.frames >= n) {
-            if self.options.soak {
-                self.soak_report();
-            }
-            if let Some(path) = self.options.screenshot.clone() {
-                if let Err(e) = self.screenshot(&path) {
-                    return self.fail(event_loop, e);
-                }
+            if let Err(e) = self.finish_run() {
+                return self.fail(event_loop, e);
             }
             event_loop.exit();
+        }
+    }
+
+    /// The panel, when shown, over the window's frame (not yet swapped); its edits applied.
+    /// On the scripted run's last frame with a screenshot, the window as seen is saved too.
+    fn draw_panel(&mut self, size: PhysicalSize<u32>) -> Result<()> {
+        let Some(gl) = self.gl.as_mut().filter(|gl| gl.panel.visible) else {
+            return Ok(());
+        };
+        let has_environment = self.scene.environment.is_some();
+        let mut model = crate::ui::PanelModel {
+            objects: &mut self.scene.objects,
+            originals: &self.originals,
+            selected: &mut self.selected,
+            exposure: &mut self.exposure,
+            light_tint: &mut self.light_tint,
+            light_gain: &mut self.light_gain,
+            ssao: &mut self.scene.render.ssao.enabled,
+            shadows: &mut self.shadows,
+            fxaa: &mut self.fxaa,
+            environment: has_environment.then_some(&mut self.environment_on),
+            times: gl.renderer.last_times(),
+            frame_ms: self.frame_ms,
+        };
+        let changed = gl.panel.draw(&gl.window, &mut model);
+        let last = self.options.frames.is_some_and(|n| self.frames + 1 >= n);
+        if let (true, Some(path)) = (last, &self.options.screenshot) {
+            let seen =
+                crate::gl::Framebuffer::read_default(gl.renderer.gl(), size.width, size.height);
+            let path = path.with_file_name(format!(
+                "{}-window.png",
+                path.file_stem().unwrap_or_default().to_string_lossy()
+            ));
+            crate::output::write_png(&path, &seen)?;
+            log::info!("the window with its panel: {}", path.display());
+        }
+        self.apply(changed)
+    }
+
+    /// The end of a scripted run: the soak's and the panel's figures, the screenshot.
+    fn finish_run(&mut self) -> Result<()> {
+        if self.options.soak {
+            self.soak_report();
+        }
+        if let Some(gl) = self.gl.as_ref() {
+            let (ms, n) = gl.panel.cost();
+            if n > 0 {
+                log::info!(
+                    "panel: {ms:.2} ms a frame (CPU: layout, tessellation, GL calls) over {n} frames"
+                );
+            }
+        }
+        log::info!(
+            "{} frames, the last at {:.1} ms (smoothed)",
+            self.frames,
+            self.frame_ms
+        );
+        match self.options.screenshot.clone() {
+            Some(path) => self.screenshot(&path),
+            None => Ok(()),
         }
     }
 
@@ -482,6 +602,11 @@ impl App {
             Key::Named(NamedKey::F12) => self.save_screenshot(event_loop),
             Key::Character(c) => match c.as_str() {
                 "c" => self.random_colours = !self.random_colours,
+                "u" => {
+                    if let Some(gl) = self.gl.as_mut() {
+                        gl.panel.visible = !gl.panel.visible;
+                    }
+                }
                 "p" => self.save_screenshot(event_loop),
                 "h" => log_help(),
                 "m" => {
@@ -577,6 +702,17 @@ impl ApplicationHandler for App {
     }
 
     fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
+        if let Some(gl) = self.gl.as_mut() {
+            let redraw_or_size = matches!(
+                event,
+                WindowEvent::RedrawRequested
+                    | WindowEvent::Resized(_)
+                    | WindowEvent::CloseRequested
+            );
+            if gl.panel.on_event(&gl.window, &event) && !redraw_or_size {
+                return; // the panel's (a click on a slider, typing in a field)
+            }
+        }
         match event {
             WindowEvent::CloseRequested => event_loop.exit(),
             WindowEvent::Resized(size) => {

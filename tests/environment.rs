@@ -144,7 +144,15 @@ fn bad_environment_maps_are_clear_errors() {
         b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 4 +X 8\n\x02\x02",
     )
     .unwrap();
+    // A header declaring 200000 x 100000 texels (80 GB as floats) in a file of a few bytes.
+    let huge = dir.path().join("huge.hdr");
+    std::fs::write(
+        &huge,
+        b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 100000 +X 200000\n\x02\x02",
+    )
+    .unwrap();
     for (file, says) in [
+        (huge.clone(), "at most 8192 wide"),
         (wide.clone(), "twice as wide"),
         (png.clone(), "not a Radiance .hdr or OpenEXR"),
         (cut.clone(), "cannot be decoded"),

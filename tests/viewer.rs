@@ -212,3 +212,53 @@ fn the_viewer_opens_a_gltf_file_and_matches_its_headless_render() {
         &image::open(&out).unwrap().into_rgba8(),
     );
 }
+
+/// The panel (`--ui`): drawn over the window every frame, it leaves the renderer's frames as
+/// they were (the screenshot still matches the headless render), covers the top-left of the
+/// window (its picture there differs from the frame) and nothing far from it, and its cost
+/// is logged.
+#[test]
+fn the_panel_draws_over_the_window_and_leaves_the_frame_as_it_was() {
+    if !xvfb() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let shot = dir.path().join("shot.png");
+    let o = view(&[
+        "--width",
+        "512",
+        "--height",
+        "384",
+        "--frames",
+        "12",
+        "--time",
+        "0",
+        "--ui",
+        "--screenshot",
+        shot.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{stderr}");
+    assert!(stderr.contains("panel: "), "{stderr}");
+    let frame = image::open(&shot).unwrap().into_rgba8();
+    matches(&frame, &headless(dir.path(), 512, 384));
+    let window = image::open(dir.path().join("shot-window.png"))
+        .unwrap()
+        .into_rgba8();
+    assert_eq!(window.dimensions(), frame.dimensions());
+    let mean_diff = |x0: u32, y0: u32, x1: u32, y1: u32| {
+        let mut sum = 0u64;
+        for y in y0..y1 {
+            for x in x0..x1 {
+                let (a, b) = (window.get_pixel(x, y), frame.get_pixel(x, y));
+                sum += (0..3)
+                    .map(|c| (a[c] as i64 - b[c] as i64).unsigned_abs())
+                    .sum::<u64>();
+            }
+        }
+        sum as f64 / (3 * (x1 - x0) * (y1 - y0)) as f64
+    };
+    let (panel, far) = (mean_diff(10, 30, 200, 120), mean_diff(400, 300, 512, 384));
+    eprintln!("window vs frame: {panel:.1} under the panel, {far:.2} far from it");
+    assert!(panel > 10.0 && far < 1.0, "{panel} {far}");
+}

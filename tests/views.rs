@@ -238,3 +238,38 @@ fn the_luminance_view_shows_non_finite_pixels_as_such() {
     assert!(magenta > 100, "{magenta} magenta pixels");
     assert!(coloured > 100, "{coloured} scaled pixels");
 }
+
+/// An object uploaded again with a new material (the viewer panel's live edit) renders as
+/// the scene uploaded with that material from the start.
+#[test]
+fn replacing_an_objects_material_is_the_same_as_uploading_it() {
+    let mut scene = Scene::default_scene().unwrap();
+    scene.render.width = 96;
+    scene.render.height = 96;
+    let mut r = common::renderer();
+    let mut gpu = r.renderer().upload(&scene).unwrap();
+    let view = View::of(&scene, 0.0);
+    let before = r.renderer().render(&gpu, &view).unwrap().image;
+    let copper = scene
+        .objects
+        .iter()
+        .position(|o| o.name == "copper")
+        .unwrap();
+    let mut edited = scene.clone();
+    let m = &mut edited.objects[copper].material;
+    m.albedo = pbr_gl::scene::ColorMap::Constant([0.1, 0.6, 0.2]);
+    m.roughness = pbr_gl::scene::ScalarMap::Constant(0.9);
+    let gl = r.renderer().gl().clone();
+    gpu.replace_object(&gl, copper, &edited.objects[copper])
+        .unwrap();
+    let live = r.renderer().render(&gpu, &view).unwrap().image;
+    let fresh_gpu = r.renderer().upload(&edited).unwrap();
+    let fresh = r.renderer().render(&fresh_gpu, &view).unwrap().image;
+    assert_eq!(
+        live.as_raw(),
+        fresh.as_raw(),
+        "the live edit renders as a fresh upload"
+    );
+    assert!(mean_abs_diff(&before, &live) > 0.5, "and the edit shows");
+    assert!(gpu.replace_object(&gl, 99, &edited.objects[0]).is_err());
+}

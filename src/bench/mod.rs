@@ -220,6 +220,15 @@ pub fn screenshots(renderer: &mut Renderer, n: u32, size: u32) -> Result<(Stat, 
     Ok((Stat::of(&mut times), mean))
 }
 
+/// `bench --environment SPEC`: lights `scene` by the environment `SPEC` names (studio, sky, a
+/// map file) after timing its precomputation ([`environment_ready`]); returns that line.
+pub fn add_environment(renderer: &mut Renderer, scene: &mut Scene, spec: &str) -> Result<String> {
+    let env = crate::scene::environment_named(spec)?;
+    let line = environment_ready(renderer, &env, 5)?;
+    scene.environment = Some(env);
+    Ok(line)
+}
+
 /// The time from an environment to its maps ready on the GPU (the CPU's inputs, the GPU's
 /// prefiltered levels and split-sum table, waited for), over `n` uploads: a line to print.
 pub fn environment_ready(

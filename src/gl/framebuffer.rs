@@ -230,6 +230,29 @@ impl Framebuffer {
         }
     }
 
+    /// Reads the default framebuffer's back buffer (a window's, before it is swapped) as RGBA8,
+    /// rows top-down.
+    pub fn read_default(gl: &Gl, width: u32, height: u32) -> image::RgbaImage {
+        let mut rows = vec![0u8; (width * height * 4) as usize];
+        // SAFETY: reading into a slice sized for width*height RGBA8 pixels.
+        unsafe {
+            gl.bind_framebuffer(glow::READ_FRAMEBUFFER, None);
+            gl.read_buffer(glow::BACK);
+            gl.pixel_store_i32(glow::PACK_ALIGNMENT, 1);
+            gl.read_pixels(
+                0,
+                0,
+                width as i32,
+                height as i32,
+                glow::RGBA,
+                glow::UNSIGNED_BYTE,
+                glow::PixelPackData::Slice(Some(&mut rows)),
+            );
+        }
+        let image = image::RgbaImage::from_raw(width, height, rows).expect("sized above");
+        image::imageops::flip_vertical(&image)
+    }
+
     /// Copies colour attachment 0 onto the default framebuffer (a window), scaled to
     /// `width` x `height` (nearest).
     pub fn blit_to_default(&self, width: u32, height: u32) {

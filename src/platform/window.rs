@@ -25,6 +25,9 @@ pub struct WindowContext {
     pub context: PossiblyCurrentContext,
     /// The GL function table.
     pub gl: glow::Context,
+    /// The same context's function table in the glow version the viewer's panel (egui_glow)
+    /// draws with.
+    pub panel_gl: std::sync::Arc<glow_egui::Context>,
 }
 
 impl WindowContext {
@@ -77,11 +80,16 @@ impl WindowContext {
         // SAFETY: the context is current; function pointers come from its display.
         let gl =
             unsafe { glow::Context::from_loader_function_cstr(|s| display.get_proc_address(s)) };
+        // SAFETY: as above, the same context.
+        let panel_gl = unsafe {
+            glow_egui::Context::from_loader_function_cstr(|s| display.get_proc_address(s))
+        };
         Ok(WindowContext {
             window,
             surface,
             context,
             gl,
+            panel_gl: std::sync::Arc::new(panel_gl),
         })
     }
 }

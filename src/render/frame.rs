@@ -180,6 +180,8 @@ pub struct Renderer {
     passes: Passes,
     inspect: InspectPass,
     scissor: bool,
+    /// With [`Renderer::set_timing`], every frame's pass times (the last frame's).
+    timing: Option<PassTimes>,
 }
 
 /// A teaching view, rendered: the picture and a one-line caption (e.g. the false colour's range).
@@ -204,6 +206,7 @@ impl Renderer {
             passes: Passes::new(&gl)?,
             inspect: InspectPass::new(&gl)?,
             scissor: true,
+            timing: None,
             gl,
         };
         gl::check_error(&renderer.gl, "creating the renderer")?;
@@ -259,7 +262,25 @@ impl Renderer {
 
     /// Renders one frame into the renderer's targets (nothing is read back, nothing tone-mapped).
     pub fn draw(&mut self, scene: &GpuScene, view: &View) -> Result<()> {
-        self.draw_timed(scene, view, None)
+        match self.timing.take() {
+            Some(_) => {
+                let mut times = PassTimes::default();
+                let drawn = self.draw_timed(scene, view, Some(&mut times));
+                self.timing = Some(times);
+                drawn
+            }
+            None => self.draw_timed(scene, view, None),
+        }
+    }
+
+    /// Times every frame's passes from now on (`glFinish` after each: slower), or stops.
+    pub fn set_timing(&mut self, on: bool) {
+        self.timing = on.then(PassTimes::default);
+    }
+
+    /// The last frame's pass times, when timing is on.
+    pub fn last_times(&self) -> Option<&PassTimes> {
+        self.timing.as_ref()
     }
 
     /// As [`Renderer::draw`], and with `times`, waits for the GPU (`glFinish`) after each pass

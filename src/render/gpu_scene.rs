@@ -173,6 +173,28 @@ impl GpuScene {
             || self.objects.iter().any(|o| o.mesh.has_colors())
     }
 
+    /// Uploads object `index` again from `o` (the same mesh, its new material and
+    /// placement): the viewer's live material edits.
+    pub fn replace_object(
+        &mut self,
+        gl: &Gl,
+        index: usize,
+        o: &crate::scene::Object,
+    ) -> Result<()> {
+        let Some(old) = self.objects.get(index) else {
+            return Err(Error::Invalid {
+                what: "object",
+                message: format!(
+                    "object {index} does not exist ({} objects)",
+                    self.objects.len()
+                ),
+            });
+        };
+        let replaced = object(gl, o, old.mesh.clone())?;
+        self.objects[index] = replaced;
+        Ok(())
+    }
+
     /// Uploads every object of `scene`.
     pub fn new(gl: &Gl, scene: &Scene) -> Result<Self> {
         let start = std::time::Instant::now();
@@ -198,75 +220,7 @@ impl GpuScene {
                     m
                 }
             };
-            let model = o.model_matrix();
-            let (mlo, mhi) = o.mesh.bounds();
-            let mut bounds = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
-            for i in 0..8 {
-                let c = Vec3::new(
-                    if i & 1 == 0 { mlo.x } else { mhi.x },
-                    if i & 2 == 0 { mlo.y } else { mhi.y },
-                    if i & 4 == 0 { mlo.z } else { mhi.z },
-                );
-                let w = model.transform_point3(c);
-                bounds = (bounds.0.min(w), bounds.1.max(w));
-            }
-            let t = &o.transform;
-            let culprit = [
-                ("translate", t.translate.is_finite()),
-                ("rotate", t.rotate_deg.is_finite()),
-                (
-                    "scale",
-                    t.scale.is_finite() && t.scale.abs().min_element() > 1e-12,
-                ),
-                (
-                    "transform",
-                    model.is_finite() && model.determinant().abs() >= 1e-20,
-                ),
-            ]
-            .into_iter()
-            .find(|(_, ok)| !ok);
-            if let Some((what, _)) = culprit {
-                return Err(Error::Invalid {
-                    what: "transform",
-                    message: format!(
-                        "object {:?}: its {what} is not finite or collapses it ({} {} {})",
-                        o.name, t.translate, t.rotate_deg, t.scale
-                    ),
-                });
-            }
-            let m = &o.material;
-            let f = &m.factors;
-            let s = f.occlusion_strength;
-            objects.push(GpuObject {
-                mesh,
-                albedo: color(gl, &m.albedo, f.albedo)?,
-                normal: match &m.normal {
-                    None => constant(gl, glow::RGBA32F, glow::RGBA, &[0.5, 0.5, 1.0, 1.0])?,
-                    Some(img) => upload(gl, img, Map::Normal(f.normal_scale))?,
-                },
-                metalness: scalar(gl, &m.metalness, f.metalness, 0.0)?,
-                roughness: scalar(gl, &m.roughness, f.roughness, 0.0)?,
-                occlusion: scalar(gl, &m.occlusion, s, 1.0 - s)?,
-                emissive: if m.emits() {
-                    Some(color(gl, &m.emissive, f.emissive)?)
-                } else {
-                    None
-                },
-                alpha: match &m.alpha {
-                    Some(a) => scalar(gl, &a.coverage, 1.0, 0.0)?,
-                    None => constant(gl, glow::R32F, glow::RED, &[1.0])?,
-                },
-                alpha_cutoff: m.alpha.as_ref().map_or(0.0, |a| a.cutoff),
-                double_sided: m.double_sided,
-                model,
-                normal_matrix: Mat3::from_mat4(model).inverse().transpose(),
-                bounds,
-                front_face: if model.determinant() < 0.0 {
-                    crate::gl::FrontFace::Cw
-                } else {
-                    crate::gl::FrontFace::Ccw
-                },
-            });
+            objects.push(object(gl, o, mesh)?);
         }
         let (lo, hi) = scene.bounds();
         let center = (lo + hi) / 2.0;
@@ -279,6 +233,79 @@ impl GpuScene {
             environment: None,
         })
     }
+}
+
+/// Uploads object `o`'s maps and placement, drawn with `mesh`.
+fn object(gl: &Gl, o: &crate::scene::Object, mesh: Rc<GpuMesh>) -> Result<GpuObject> {
+    let model = o.model_matrix();
+    let (mlo, mhi) = o.mesh.bounds();
+    let mut bounds = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+    for i in 0..8 {
+        let c = Vec3::new(
+            if i & 1 == 0 { mlo.x } else { mhi.x },
+            if i & 2 == 0 { mlo.y } else { mhi.y },
+            if i & 4 == 0 { mlo.z } else { mhi.z },
+        );
+        let w = model.transform_point3(c);
+        bounds = (bounds.0.min(w), bounds.1.max(w));
+    }
+    let t = &o.transform;
+    let culprit = [
+        ("translate", t.translate.is_finite()),
+        ("rotate", t.rotate_deg.is_finite()),
+        (
+            "scale",
+            t.scale.is_finite() && t.scale.abs().min_element() > 1e-12,
+        ),
+        (
+            "transform",
+            model.is_finite() && model.determinant().abs() >= 1e-20,
+        ),
+    ]
+    .into_iter()
+    .find(|(_, ok)| !ok);
+    if let Some((what, _)) = culprit {
+        return Err(Error::Invalid {
+            what: "transform",
+            message: format!(
+                "object {:?}: its {what} is not finite or collapses it ({} {} {})",
+                o.name, t.translate, t.rotate_deg, t.scale
+            ),
+        });
+    }
+    let m = &o.material;
+    let f = &m.factors;
+    let s = f.occlusion_strength;
+    Ok(GpuObject {
+        mesh,
+        albedo: color(gl, &m.albedo, f.albedo)?,
+        normal: match &m.normal {
+            None => constant(gl, glow::RGBA32F, glow::RGBA, &[0.5, 0.5, 1.0, 1.0])?,
+            Some(img) => upload(gl, img, Map::Normal(f.normal_scale))?,
+        },
+        metalness: scalar(gl, &m.metalness, f.metalness, 0.0)?,
+        roughness: scalar(gl, &m.roughness, f.roughness, 0.0)?,
+        occlusion: scalar(gl, &m.occlusion, s, 1.0 - s)?,
+        emissive: if m.emits() {
+            Some(color(gl, &m.emissive, f.emissive)?)
+        } else {
+            None
+        },
+        alpha: match &m.alpha {
+            Some(a) => scalar(gl, &a.coverage, 1.0, 0.0)?,
+            None => constant(gl, glow::R32F, glow::RED, &[1.0])?,
+        },
+        alpha_cutoff: m.alpha.as_ref().map_or(0.0, |a| a.cutoff),
+        double_sided: m.double_sided,
+        model,
+        normal_matrix: Mat3::from_mat4(model).inverse().transpose(),
+        bounds,
+        front_face: if model.determinant() < 0.0 {
+            crate::gl::FrontFace::Cw
+        } else {
+            crate::gl::FrontFace::Ccw
+        },
+    })
 }
 
 /// A 1x1 float texture holding a constant: exact, unfiltered values in the shader.

@@ -205,6 +205,20 @@ impl EnvImage {
                 ))
             }
         }
+        // The header's size first: a map past the limit is refused before anything is
+        // allocated for it.
+        if let Ok((w, h)) = image::ImageReader::new(std::io::Cursor::new(bytes))
+            .with_guessed_format()
+            .map_err(|e| bad(e.to_string()))?
+            .into_dimensions()
+        {
+            if w > MAX_ENVIRONMENT_SIDE || h > MAX_ENVIRONMENT_SIDE {
+                return Err(bad(format!(
+                    "is {w}x{h}: an environment map may be at most {MAX_ENVIRONMENT_SIDE} wide \
+                     (downscale it, e.g. to 2048x1024: the light it gives needs no more)"
+                )));
+            }
+        }
         let mut limits = image::Limits::default();
         limits.max_image_width = Some(MAX_ENVIRONMENT_SIDE);
         limits.max_image_height = Some(MAX_ENVIRONMENT_SIDE);
