@@ -95,17 +95,36 @@ vec3 surface_shading(vec3 N, vec3 V, vec3 L, vec3 albedo, float metalness, float
 // Beckmann lobe of that width, Walter et al. 2007) — and the lobe normalised by (n + 8) / (8 pi)
 // (Akenine-Moller et al., Real-Time Rendering), so that highlights are as bright. What it lacks
 // is the point: no Fresnel (the specular colour is the same at every angle) and no energy split
-// (diffuse is not reduced by what the specular reflects). Mirrored by brdf::phong_shading.
-vec3 phong_shading(vec3 N, vec3 V, vec3 L, vec3 albedo, float metalness, float roughness) {
+// (diffuse is not reduced by what the specular reflects). An object may give its own
+// parameters instead ([[object]] phong = { ... }). Mirrored by brdf::phong_params and
+// brdf::blinn_phong.
+struct PhongParams {
+    vec3 diffuse;    // diffuse colour
+    vec3 specular;   // specular colour
+    float shininess; // exponent
+};
+
+PhongParams phong_params(vec3 albedo, float metalness, float roughness) {
     roughness = clamp(roughness, MIN_ROUGHNESS, 1.0);
     float alpha = roughness * roughness;
-    float n = 2.0 / (alpha * alpha) - 2.0;
+    PhongParams p;
+    p.diffuse = albedo * (1.0 - metalness);
+    p.specular = mix(vec3(0.04), albedo, metalness);
+    p.shininess = 2.0 / (alpha * alpha) - 2.0;
+    return p;
+}
+
+vec3 blinn_phong(vec3 N, vec3 V, vec3 L, PhongParams p) {
     vec3 VL = V + L;
     float VL2 = dot(VL, VL);
     vec3 H = VL2 > 1e-12 ? VL * inversesqrt(VL2) : N;
     float NoL = clamp(dot(N, L), 0.0, 1.0);
     float NoH = clamp(dot(N, H), 0.0, 1.0);
-    vec3 diffuse = albedo * (1.0 - metalness) / PI;
-    vec3 specular = mix(vec3(0.04), albedo, metalness) * (n + 8.0) / (8.0 * PI) * pow(NoH, n);
+    vec3 diffuse = p.diffuse / PI;
+    vec3 specular = p.specular * (p.shininess + 8.0) / (8.0 * PI) * pow(NoH, p.shininess);
     return (diffuse + specular) * NoL;
+}
+
+vec3 phong_shading(vec3 N, vec3 V, vec3 L, vec3 albedo, float metalness, float roughness) {
+    return blinn_phong(N, V, L, phong_params(albedo, metalness, roughness));
 }

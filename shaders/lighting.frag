@@ -19,6 +19,10 @@ uniform int u_light_count;
 uniform int u_filter_taps;                  // 1: one hardware comparison; more: a Poisson disk
 uniform vec3 u_camera_position;
 uniform int u_shading;                      // 0 the paper's PBR, 1 Blinn-Phong (the comparison)
+// The object's own Blinn-Phong parameters where given (w = 1), else converted from its maps.
+uniform vec4 u_phong_diffuse;
+uniform vec4 u_phong_specular;
+uniform float u_phong_shininess;            // < 0: converted
 
 out vec4 o_luminance;
 
@@ -43,6 +47,15 @@ float shadow_visibility(Light l, vec3 P, mat2 rot) {
     return 1.0;
 }
 
+// This object's Blinn-Phong parameters: its own where the scene gives them, else converted.
+PhongParams object_phong(SurfaceMaterial m) {
+    PhongParams p = phong_params(m.albedo, m.metalness, m.roughness);
+    if (u_phong_diffuse.w > 0.5) p.diffuse = u_phong_diffuse.rgb;
+    if (u_phong_specular.w > 0.5) p.specular = u_phong_specular.rgb;
+    if (u_phong_shininess >= 0.0) p.shininess = u_phong_shininess;
+    return p;
+}
+
 void main() {
     ivec2 px = ivec2(gl_FragCoord.xy);
     Surface s = read_surface(px);
@@ -65,7 +78,7 @@ void main() {
         vec3 L;
         vec3 radiance = light_radiance(u_lights[i], s.P, L);
         vec3 Lo = (u_shading == 1
-                   ? phong_shading(s.N, V, L, m.albedo, m.metalness, m.roughness)
+                   ? blinn_phong(s.N, V, L, object_phong(m))
                    : surface_shading(s.N, V, L, m.albedo, m.metalness, m.roughness)) * radiance;
         sum += Lo * shadow_visibility(u_lights[i], s.P, rot);
     }

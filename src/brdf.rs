@@ -67,8 +67,37 @@ pub fn surface_shading(
     diffuse + specular
 }
 
+/// The Blinn-Phong parameters converted from the metalness workflow, as `phong_params` in
+/// brdf.glsl (which says where each conversion comes from): (diffuse colour, specular colour,
+/// exponent).
+pub fn phong_params(albedo: DVec3, metalness: f64, roughness: f64) -> (DVec3, DVec3, f64) {
+    let alpha = roughness.clamp(MIN_ROUGHNESS, 1.0).powi(2);
+    let exponent = 2.0 / (alpha * alpha) - 2.0;
+    let diffuse = albedo * (1.0 - metalness);
+    let f0 = DVec3::splat(0.04).lerp(albedo, metalness);
+    (diffuse, f0, exponent)
+}
+
+/// Normalised Blinn-Phong with the given parameters, as `blinn_phong` in brdf.glsl:
+/// (diffuse, specular), each × NoL.
+pub fn blinn_phong(
+    n: DVec3,
+    v: DVec3,
+    l: DVec3,
+    kd: DVec3,
+    ks: DVec3,
+    exponent: f64,
+) -> (DVec3, DVec3) {
+    let h = (v + l).try_normalize().unwrap_or(n);
+    let nol = n.dot(l).clamp(0.0, 1.0);
+    let noh = n.dot(h).clamp(0.0, 1.0);
+    let diffuse = kd / PI;
+    let specular = ks * (exponent + 8.0) / (8.0 * PI) * noh.powf(exponent);
+    (diffuse * nol, specular * nol)
+}
+
 /// Blinn-Phong with parameters converted from the metalness workflow, as `phong_shading` in
-/// brdf.glsl (which says where each conversion comes from): (diffuse, specular), each × NoL.
+/// brdf.glsl: (diffuse, specular), each × NoL.
 pub fn phong_shading(
     n: DVec3,
     v: DVec3,
@@ -77,15 +106,8 @@ pub fn phong_shading(
     metalness: f64,
     roughness: f64,
 ) -> (DVec3, DVec3) {
-    let alpha = roughness.clamp(MIN_ROUGHNESS, 1.0).powi(2);
-    let exponent = 2.0 / (alpha * alpha) - 2.0;
-    let h = (v + l).try_normalize().unwrap_or(n);
-    let nol = n.dot(l).clamp(0.0, 1.0);
-    let noh = n.dot(h).clamp(0.0, 1.0);
-    let diffuse = albedo * (1.0 - metalness) / PI;
-    let f0 = DVec3::splat(0.04).lerp(albedo, metalness);
-    let specular = f0 * (exponent + 8.0) / (8.0 * PI) * noh.powf(exponent);
-    (diffuse * nol, specular * nol)
+    let (kd, ks, exponent) = phong_params(albedo, metalness, roughness);
+    blinn_phong(n, v, l, kd, ks, exponent)
 }
 
 /// Every factor of the BRDF for one light direction, as `BrdfTerms` in brdf.glsl (the BRDF

@@ -359,8 +359,10 @@ fn dump_passes_writes_every_view_it_can_make() {
     let names = pbr_gl::render::Inspect::names();
     for name in &names {
         let file = dump.join(format!("{name}.png"));
-        // Without SSAO the frame has no ao buffer: that one view is skipped.
-        assert_eq!(file.exists(), *name != "ao", "{}", file.display());
+        // Without SSAO the frame has no ao buffer, without an environment no environment
+        // views: those are skipped.
+        let skipped = ["ao", "environment", "irradiance", "ibl"].contains(name);
+        assert_eq!(file.exists(), !skipped, "{}", file.display());
     }
     assert!(names.len() >= 18);
 }

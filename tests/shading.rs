@@ -107,8 +107,14 @@ fn check_against_cpu(scene: &Scene) {
                     Shading::Phong => {
                         let (dir, d2) = brdf::towards(hit.p, l.position.as_dvec3());
                         let v = (eye - hit.p).normalize();
+                        // The object's own parameters where given, else converted.
+                        let own = scene.objects[hit.object].material.phong;
+                        let (kd, ks, n) = brdf::phong_params(albedo, metal, rough);
+                        let kd = own.diffuse.map_or(kd, |c| Vec3::from_array(c).as_dvec3());
+                        let ks = own.specular.map_or(ks, |c| Vec3::from_array(c).as_dvec3());
+                        let n = own.shininess.map_or(n, |x| x as f64);
                         let (diffuse, specular) =
-                            brdf::phong_shading(hit.n.normalize(), v, dir, albedo, metal, rough);
+                            brdf::blinn_phong(hit.n.normalize(), v, dir, kd, ks, n);
                         (diffuse + specular) * (l.color * l.intensity).as_dvec3() / d2
                     }
                 };
@@ -153,6 +159,42 @@ fn phong_mode_matches_its_cpu_mirror_at_every_covered_pixel() {
         20.0,
     ));
     check_against_cpu(&s);
+}
+
+/// Objects' own Blinn-Phong parameters (`[[object]] phong = { … }`): one object with all
+/// three, one with only a shininess, against the CPU's Blinn-Phong with the same; with the
+/// material-layer G-buffer they are refused, not silently converted.
+#[test]
+fn objects_own_phong_parameters_match_the_cpu_at_every_covered_pixel() {
+    let mut s = floor_and_wall(96);
+    s.render.shading = Shading::Phong;
+    s.lights.push(Light::point(
+        Vec3::new(1.0, 2.5, 1.5),
+        Vec3::new(1.0, 0.9, 0.8),
+        20.0,
+    ));
+    s.objects[0].material.phong = pbr_gl::scene::Phong {
+        diffuse: Some([0.1, 0.3, 0.7]),
+        specular: Some([0.9, 0.9, 0.2]),
+        shininess: Some(24.0),
+    };
+    s.objects[1].material.phong.shininess = Some(3.0);
+    check_against_cpu(&s);
+    let mut r = renderer();
+    let plain = {
+        let mut p = s.clone();
+        p.objects[0].material.phong = Default::default();
+        p.objects[1].material.phong = Default::default();
+        r.render(&p, 0.0).unwrap().luminance
+    };
+    let own = r.render(&s, 0.0).unwrap().luminance;
+    assert!(
+        plain.as_raw() != own.as_raw(),
+        "the parameters change the frame"
+    );
+    s.render.gbuffer = pbr_gl::scene::GBufferLayout::MaterialLayer;
+    let e = r.render(&s, 0.0).err().expect("refused").to_string();
+    assert!(e.contains("phong") && e.contains("paper"), "{e}");
 }
 
 #[test]
@@ -748,4 +790,35 @@ fn the_ambient_view_is_ambient_times_albedo() {
         }
     }
     assert!(n > 1500, "{n} pixels are ambient · albedo");
+}
+
+/// `phong = { … }` in a scene file: read into the material, each key optional; a typo and an
+/// absurd or negative shininess are errors with the line.
+#[test]
+fn phong_parameters_are_read_from_the_scene_file() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("tri.obj"),
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//1 3//1\n",
+    )
+    .unwrap();
+    let base = dir.path().to_str().unwrap();
+    let toml =
+        "[[object]]\nmesh = \"tri.obj\"\nphong = { diffuse = [0.2, 0.4, 0.6], shininess = 40 }\n";
+    let s = Scene::from_toml(toml, "p.toml", base).unwrap();
+    let p = s.objects[0].material.phong;
+    assert_eq!(p.diffuse, Some([0.2, 0.4, 0.6]));
+    assert_eq!(p.specular, None);
+    assert_eq!(p.shininess, Some(40.0));
+    for (bad, says) in [
+        ("phong = { shinyness = 4 }\n", "shinyness"),
+        ("phong = { shininess = 1e9 }\n", "at most 1e6"),
+        ("phong = { shininess = -1 }\n", "shininess"),
+    ] {
+        let toml = format!("[[object]]\nmesh = \"tri.obj\"\n{bad}");
+        let e = Scene::from_toml(&toml, "p.toml", base)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("p.toml:3") && e.contains(says), "{bad}: {e}");
+    }
 }

@@ -295,6 +295,15 @@ impl Program {
         }
     }
 
+    /// Sets a `vec4` uniform of the bound program.
+    pub fn set_vec4(&self, name: &'static str, v: glam::Vec4) {
+        // SAFETY: as set_i32.
+        unsafe {
+            self.gl
+                .uniform_4_f32(self.location(name).as_ref(), v.x, v.y, v.z, v.w)
+        }
+    }
+
     /// Sets a `mat4` uniform of the bound program (column-major, as glam stores it).
     pub fn set_mat4(&self, name: &'static str, m: &glam::Mat4) {
         // SAFETY: as set_i32.

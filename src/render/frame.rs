@@ -328,6 +328,18 @@ impl Renderer {
         } else {
             s.gbuffer
         };
+        if layout == GBufferLayout::MaterialLayer
+            && s.shading == crate::scene::Shading::Phong
+            && scene.has_phong_parameters()
+        {
+            return Err(Error::Invalid {
+                what: "phong",
+                message: "objects' own `phong` parameters need the paper's G-buffer (one \
+                          lighting draw per object): use gbuffer = \"paper\" (and at most 255 \
+                          objects without vertex colours), or leave the parameters out"
+                    .into(),
+            });
+        }
         // Supersampling: every pass at k x k the pixels; the tone-map pass averages them.
         let k = s.aa.factor();
         p.gbuffer.resize(s.width * k, s.height * k, layout)?;

@@ -39,11 +39,15 @@ pub struct GpuObject {
     /// Which winding its triangles have on screen: clockwise when the model matrix mirrors
     /// (a negative determinant), so that front faces stay front faces.
     pub front_face: crate::gl::FrontFace,
+    /// Its own Blinn-Phong parameters, where given.
+    pub phong: crate::scene::Phong,
 }
 
 impl GpuObject {
-    /// Binds the object's material maps by the names `gbuffer.glsl` samples them by.
+    /// Binds the object's material maps by the names `gbuffer.glsl` samples them by, and its
+    /// Blinn-Phong parameters by lighting.frag's names.
     pub fn bind_maps(&self, program: &crate::gl::Program) {
+        set_phong(program, &self.phong);
         program.texture("u_albedo", &self.albedo);
         program.texture("u_metalness", &self.metalness);
         program.texture("u_roughness", &self.roughness);
@@ -99,6 +103,15 @@ impl GpuObject {
     }
 }
 
+/// Sets lighting.frag's per-object Blinn-Phong uniforms: given (w = 1) or converted.
+fn set_phong(program: &crate::gl::Program, phong: &crate::scene::Phong) {
+    let given =
+        |c: Option<[f32; 3]>| c.map_or(glam::Vec4::ZERO, |c| Vec3::from_array(c).extend(1.0));
+    program.set_vec4("u_phong_diffuse", given(phong.diffuse));
+    program.set_vec4("u_phong_specular", given(phong.specular));
+    program.set_f32("u_phong_shininess", phong.shininess.unwrap_or(-1.0));
+}
+
 /// A fullscreen program drawn once per object, on that object's pixels only: the stencil equal
 /// to its tag from the G-buffer pass (the hardware rejects the other pixels before the fragment
 /// shader runs), scissored to its screen rectangle, with its maps bound — so several objects,
@@ -125,6 +138,9 @@ impl ObjectDraws<'_> {
     /// Draws the bound `program` over every object's pixels with `blend`.
     pub fn draw(&self, gl: &glow::Context, program: &crate::gl::Program, blend: Blend) {
         if self.gbuffer.layer_c.is_some() {
+            // One draw for every object: per-object Phong parameters cannot apply (a Phong
+            // frame with this layout refuses them, `Renderer::draw`).
+            set_phong(program, &crate::scene::Phong::default());
             DrawState {
                 blend,
                 stencil: StencilTest::Covered,
@@ -171,6 +187,13 @@ impl GpuScene {
     pub fn needs_material_layer(&self) -> bool {
         self.objects.len() > crate::scene::MAX_OBJECTS
             || self.objects.iter().any(|o| o.mesh.has_colors())
+    }
+
+    /// Whether some object gives its own Blinn-Phong parameters.
+    pub fn has_phong_parameters(&self) -> bool {
+        self.objects
+            .iter()
+            .any(|o| o.phong != crate::scene::Phong::default())
     }
 
     /// Uploads object `index` again from `o` (the same mesh, its new material and
@@ -305,6 +328,7 @@ fn object(gl: &Gl, o: &crate::scene::Object, mesh: Rc<GpuMesh>) -> Result<GpuObj
         } else {
             crate::gl::FrontFace::Ccw
         },
+        phong: o.material.phong,
     })
 }
 

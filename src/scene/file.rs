@@ -217,9 +217,20 @@ struct ObjectFile {
     metalness: Option<Spanned<MapValue>>,
     roughness: Option<Spanned<MapValue>>,
     occlusion: Option<Spanned<MapValue>>,
+    phong: Option<PhongFile>,
     translate: Option<Point>,
     rotate: Option<Point>,
     scale: Option<ScaleValue>,
+}
+
+/// `phong = { diffuse = …, specular = …, shininess = … }`: an object's own Blinn-Phong
+/// parameters (for `shading = "phong"`); each left out is converted from its maps.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PhongFile {
+    diffuse: Option<Color>,
+    specular: Option<Color>,
+    shininess: Option<Spanned<NonNegative>>,
 }
 
 #[derive(Deserialize)]
@@ -976,6 +987,18 @@ impl Ctx<'_> {
             if let Some(v) = value {
                 *slot = self.scalar(v, what)?;
             }
+        }
+        if let Some(p) = &o.phong {
+            if let Some(n) = &p.shininess {
+                if n.get_ref().0 > 1e6 {
+                    return Err(self.err_at(n.span(), "`shininess` is at most 1e6 (a mirror)"));
+                }
+            }
+            material.phong = crate::scene::Phong {
+                diffuse: p.diffuse.as_ref().map(|c| c.0.to_array()),
+                specular: p.specular.as_ref().map(|c| c.0.to_array()),
+                shininess: p.shininess.as_ref().map(|n| n.get_ref().0),
+            };
         }
         Ok(())
     }

@@ -267,6 +267,21 @@ pub struct Material {
     /// Both faces are drawn (always for OBJ objects; glTF's `doubleSided`). `false`: back
     /// faces are culled.
     pub double_sided: bool,
+    /// Blinn-Phong parameters for `shading = "phong"`, each given or (`None`) converted from
+    /// the metalness-workflow maps as `brdf::phong_params` does.
+    pub phong: Phong,
+}
+
+/// An object's own Blinn-Phong parameters (`[[object]] phong = { … }`), for the comparison
+/// with the paper's PBR; each one left out is converted from the object's maps.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Phong {
+    /// Diffuse colour, linear RGB.
+    pub diffuse: Option<[f32; 3]>,
+    /// Specular colour, linear RGB.
+    pub specular: Option<[f32; 3]>,
+    /// Blinn-Phong exponent.
+    pub shininess: Option<f32>,
 }
 
 /// Multipliers of a material's maps, glTF's factors. All one (and `normal_scale` 1) leaves the
@@ -322,6 +337,7 @@ impl Default for Material {
             factors: Factors::default(),
             alpha: None,
             double_sided: true,
+            phong: Phong::default(),
         }
     }
 }

@@ -13,7 +13,8 @@ mod settings;
 pub mod sky;
 
 pub use self::image::{
-    AlphaMask, Channels, ColorMap, Factors, ImageData, Material, Pixels, Sampling, ScalarMap, Wrap,
+    AlphaMask, Channels, ColorMap, Factors, ImageData, Material, Phong, Pixels, Sampling,
+    ScalarMap, Wrap,
 };
 pub use builtin::DEFAULT_SCENE_FILES;
 pub use mesh::{smooth_normals, tangent_frames, MeshData, MAX_OBJ_BYTES};

@@ -251,6 +251,7 @@ pub fn convert(
         },
         alpha: None,
         double_sided: m.double_sided(),
+        ..Material::default()
     };
     material.alpha = alpha(
         ctx,
