@@ -168,26 +168,24 @@ fn bad_environment_maps_are_clear_errors() {
             file.display()
         );
     }
-    let e = pbr_gl::Scene::from_toml("[environment]\ngenerated = \"studoi\"\n", "env.toml", ".")
-        .unwrap_err()
-        .to_string();
-    assert!(e.contains("env.toml:2") && e.contains("studio"), "{e}");
-    let e = pbr_gl::Scene::from_toml(
-        "[environment]\ngenerated = \"sky\"\nturbidity = 11\n",
-        "env.toml",
-        ".",
-    )
-    .unwrap_err()
-    .to_string();
-    assert!(e.contains("env.toml:3") && e.contains("2..=10"), "{e}");
-    let e = pbr_gl::Scene::from_toml(
-        "[environment]\ngenerated = \"sky\"\nbackground = \"blurry\"\n",
-        "env.toml",
-        ".",
-    )
-    .unwrap_err()
-    .to_string();
-    assert!(e.contains("env.toml:3") && e.contains("\"blur\""), "{e}");
+    // Typos and out-of-range values, each on the line that has them.
+    for (toml, line, says) in [
+        ("generated = \"studoi\"\n", 2, "studio"),
+        ("generated = \"sky\"\nturbidity = 11\n", 3, "2..=10"),
+        (
+            "generated = \"sky\"\nbackground = \"blurry\"\n",
+            3,
+            "\"blur\"",
+        ),
+    ] {
+        let e = pbr_gl::Scene::from_toml(&format!("[environment]\n{toml}"), "env.toml", ".")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains(&format!("env.toml:{line}")) && e.contains(says),
+            "{toml}: {e}"
+        );
+    }
 }
 
 /// A mirror-like metal sphere (roughness 0.05) in a dark environment with one small bright
@@ -473,23 +471,29 @@ fn against_brute_force(map: &EnvImage, metal: f64, roughness: f64) -> (f64, f64)
 /// the normal brings it under 10%: measured for factors 0.5–1), docs/frame.md.
 #[test]
 fn a_sphere_in_a_smooth_environment_matches_a_brute_force_integration() {
-    let map = smooth_environment();
-    let mut failed = Vec::new();
-    for (metal, roughness, bound) in [
+    let bounds = [
         (1.0, 0.2, 0.03),
         (1.0, 0.5, 0.13),
         (1.0, 1.0, 0.03),
         (0.0, 0.2, 0.03),
         (0.0, 0.5, 0.03),
         (0.0, 1.0, 0.03),
-    ] {
-        let (mean, worst) = against_brute_force(&map, metal, roughness);
-        eprintln!("smooth: metalness {metal}, roughness {roughness}: mean relative error {mean:.4}, worst {worst:.4}");
+    ];
+    within_bounds("smooth", &smooth_environment(), &bounds);
+}
+
+/// Each (metalness, roughness, bound) of a sphere lit by `map` against the brute force; the
+/// mean relative errors are printed, and every one over its bound is reported.
+fn within_bounds(name: &str, map: &EnvImage, bounds: &[(f64, f64, f64)]) {
+    let mut failed = Vec::new();
+    for &(metal, roughness, bound) in bounds {
+        let (mean, worst) = against_brute_force(map, metal, roughness);
+        eprintln!("{name}: metalness {metal}, roughness {roughness}: mean relative error {mean:.4}, worst {worst:.4}");
         if mean >= bound {
             failed.push(format!("metal {metal} r {roughness}: {mean}"));
         }
     }
-    assert!(failed.is_empty(), "{failed:?}");
+    assert!(failed.is_empty(), "{name}: {failed:?}");
 }
 
 /// The same in the generated studio, whose soft boxes are the split sum's hard case (a lobe
@@ -498,23 +502,15 @@ fn a_sphere_in_a_smooth_environment_matches_a_brute_force_integration() {
 /// them.
 #[test]
 fn a_sphere_in_the_studio_is_near_a_brute_force_integration() {
-    let map = EnvSource::Studio.image(1024);
-    let mut failed = Vec::new();
-    for (metal, roughness, bound) in [
+    let bounds = [
         (1.0, 0.2, 0.10),
         (1.0, 0.5, 0.18),
         (1.0, 1.0, 0.03),
         (0.0, 0.2, 0.06),
         (0.0, 0.5, 0.06),
         (0.0, 1.0, 0.06),
-    ] {
-        let (mean, worst) = against_brute_force(&map, metal, roughness);
-        eprintln!("studio: metalness {metal}, roughness {roughness}: mean relative error {mean:.4}, worst {worst:.4}");
-        if mean >= bound {
-            failed.push(format!("metal {metal} r {roughness}: {mean}"));
-        }
-    }
-    assert!(failed.is_empty(), "{failed:?}");
+    ];
+    within_bounds("studio", &EnvSource::Studio.image(1024), &bounds);
 }
 
 /// The default scene (normal-mapped, grazing floor) under the sky with every option on, SSAO

@@ -151,6 +151,11 @@ fn one_light_matches_the_cpu_mirror_at_every_covered_pixel() {
 /// The Blinn-Phong comparison mode against its CPU mirror (`brdf::phong_shading`).
 #[test]
 fn phong_mode_matches_its_cpu_mirror_at_every_covered_pixel() {
+    check_against_cpu(&phong_scene());
+}
+
+/// The floor and wall in Blinn-Phong under one warm point light.
+fn phong_scene() -> Scene {
     let mut s = floor_and_wall(96);
     s.render.shading = Shading::Phong;
     s.lights.push(Light::point(
@@ -158,7 +163,7 @@ fn phong_mode_matches_its_cpu_mirror_at_every_covered_pixel() {
         Vec3::new(1.0, 0.9, 0.8),
         20.0,
     ));
-    check_against_cpu(&s);
+    s
 }
 
 /// Objects' own Blinn-Phong parameters (`[[object]] phong = { … }`): one object with all
@@ -166,13 +171,7 @@ fn phong_mode_matches_its_cpu_mirror_at_every_covered_pixel() {
 /// material-layer G-buffer they are refused, not silently converted.
 #[test]
 fn objects_own_phong_parameters_match_the_cpu_at_every_covered_pixel() {
-    let mut s = floor_and_wall(96);
-    s.render.shading = Shading::Phong;
-    s.lights.push(Light::point(
-        Vec3::new(1.0, 2.5, 1.5),
-        Vec3::new(1.0, 0.9, 0.8),
-        20.0,
-    ));
+    let mut s = phong_scene();
     s.objects[0].material.phong = pbr_gl::scene::Phong {
         diffuse: Some([0.1, 0.3, 0.7]),
         specular: Some([0.9, 0.9, 0.2]),

@@ -172,6 +172,47 @@ fn object_draws<'a>(
     }
 }
 
+/// Checks a frame's settings, camera and lights, and picks its G-buffer layout: past 255
+/// objects the stencil cannot tell them apart, and vertex colours reach the lighting only
+/// through the G-buffer, so the material layer serves both (it needs no per-object lighting
+/// draws); objects' own Phong parameters need those draws.
+fn frame_layout(scene: &GpuScene, view: &View) -> Result<GBufferLayout> {
+    let s = &view.settings;
+    s.validate()?;
+    view.camera.validate()?;
+    if view.lights.len() > crate::scene::MAX_LIGHTS {
+        return Err(Error::Invalid {
+            what: "lights",
+            message: format!(
+                "{} lights: at most {} in a frame",
+                view.lights.len(),
+                crate::scene::MAX_LIGHTS
+            ),
+        });
+    }
+    for l in &view.lights {
+        l.validate()?;
+    }
+    let layout = if scene.needs_material_layer() {
+        GBufferLayout::MaterialLayer
+    } else {
+        s.gbuffer
+    };
+    if layout == GBufferLayout::MaterialLayer
+        && s.shading == crate::scene::Shading::Phong
+        && scene.has_phong_parameters()
+    {
+        return Err(Error::Invalid {
+            what: "phong",
+            message: "objects' own `phong` parameters need the paper's G-buffer (one lighting \
+                      draw per object): use gbuffer = \"paper\" (and at most 255 objects \
+                      without vertex colours), or leave the parameters out"
+                .into(),
+        });
+    }
+    Ok(layout)
+}
+
 /// The renderer: every pass and every program, sharing one GL context.
 pub struct Renderer {
     gl: Gl,
@@ -303,43 +344,9 @@ impl Renderer {
         with_environment: bool,
     ) -> Result<()> {
         let s = &view.settings;
-        s.validate()?;
-        view.camera.validate()?;
-        if view.lights.len() > crate::scene::MAX_LIGHTS {
-            return Err(Error::Invalid {
-                what: "lights",
-                message: format!(
-                    "{} lights: at most {} in a frame",
-                    view.lights.len(),
-                    crate::scene::MAX_LIGHTS
-                ),
-            });
-        }
-        for l in &view.lights {
-            l.validate()?;
-        }
+        let layout = frame_layout(scene, view)?;
         let mut clock = Clock::new(&self.gl, times);
         let p = &mut self.passes;
-        // Past 255 objects the stencil cannot tell them apart, and vertex colours reach the
-        // lighting only through the G-buffer: the material layer serves both (it needs no
-        // per-object lighting draws).
-        let layout = if scene.needs_material_layer() {
-            GBufferLayout::MaterialLayer
-        } else {
-            s.gbuffer
-        };
-        if layout == GBufferLayout::MaterialLayer
-            && s.shading == crate::scene::Shading::Phong
-            && scene.has_phong_parameters()
-        {
-            return Err(Error::Invalid {
-                what: "phong",
-                message: "objects' own `phong` parameters need the paper's G-buffer (one \
-                          lighting draw per object): use gbuffer = \"paper\" (and at most 255 \
-                          objects without vertex colours), or leave the parameters out"
-                    .into(),
-            });
-        }
         // Supersampling: every pass at k x k the pixels; the tone-map pass averages them.
         let k = s.aa.factor();
         p.gbuffer.resize(s.width * k, s.height * k, layout)?;
