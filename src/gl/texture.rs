@@ -70,6 +70,62 @@ fn describe(desc: &TextureDesc) -> String {
     )
 }
 
+/// The next mip level of tightly packed `data` (`width` x `height` texels of `format` and
+/// `ty`: FLOAT, UNSIGNED_BYTE or UNSIGNED_SHORT): each texel the mean of the 2 x 2 it covers
+/// (edge texels repeated for odd sizes). Returns it and its size.
+pub fn half_level(
+    data: &[u8],
+    width: u32,
+    height: u32,
+    format: u32,
+    ty: u32,
+) -> (Vec<u8>, u32, u32) {
+    let comps = match format {
+        glow::RED => 1,
+        glow::RG => 2,
+        glow::RGB => 3,
+        _ => 4,
+    };
+    let (nw, nh) = ((width / 2).max(1), (height / 2).max(1));
+    let (w, h) = (width as usize, height as usize);
+    let at = |x: usize, y: usize, c: usize| (y.min(h - 1) * w + x.min(w - 1)) * comps + c;
+    let mean = |get: &dyn Fn(usize) -> f64, x: usize, y: usize, c: usize| {
+        let (x0, y0) = (2 * x, 2 * y);
+        (get(at(x0, y0, c))
+            + get(at(x0 + 1, y0, c))
+            + get(at(x0, y0 + 1, c))
+            + get(at(x0 + 1, y0 + 1, c)))
+            / 4.0
+    };
+    let n = nw as usize * nh as usize * comps;
+    let mut out = Vec::with_capacity(n * 4);
+    let texels = (0..nh as usize)
+        .flat_map(|y| (0..nw as usize).flat_map(move |x| (0..comps).map(move |c| (x, y, c))));
+    match ty {
+        glow::FLOAT => {
+            let v: Vec<f32> = bytemuck::pod_collect_to_vec(data);
+            let get = |i: usize| v[i] as f64;
+            for (x, y, c) in texels {
+                out.extend_from_slice(&(mean(&get, x, y, c) as f32).to_ne_bytes());
+            }
+        }
+        glow::UNSIGNED_SHORT => {
+            let v: Vec<u16> = bytemuck::pod_collect_to_vec(data);
+            let get = |i: usize| v[i] as f64;
+            for (x, y, c) in texels {
+                out.extend_from_slice(&(mean(&get, x, y, c).round() as u16).to_ne_bytes());
+            }
+        }
+        _ => {
+            let get = |i: usize| data[i] as f64;
+            for (x, y, c) in texels {
+                out.push(mean(&get, x, y, c).round() as u8);
+            }
+        }
+    }
+    (out, nw, nh)
+}
+
 /// An owned `GL_TEXTURE_2D` (or, from [`Texture::new_cube_depth`], `GL_TEXTURE_CUBE_MAP`).
 pub struct Texture {
     gl: Gl,
@@ -119,7 +175,31 @@ impl Texture {
             gl.tex_parameter_i32(glow::TEXTURE_2D, glow::TEXTURE_WRAP_S, desc.wrap as i32);
             gl.tex_parameter_i32(glow::TEXTURE_2D, glow::TEXTURE_WRAP_T, desc.wrap as i32);
             if desc.mipmaps {
-                gl.generate_mipmap(glow::TEXTURE_2D);
+                match data {
+                    // Box-filtered on the CPU: llvmpipe's glGenerateMipmap compiles a blit
+                    // shader for each new format, ~90 ms apiece at start-up (measured on the
+                    // default scene's first three maps).
+                    Some(bytes) => {
+                        let (mut level, mut w, mut h) = (1, desc.width, desc.height);
+                        let mut current = std::borrow::Cow::Borrowed(bytes);
+                        while w > 1 || h > 1 {
+                            let (next, nw, nh) = half_level(&current, w, h, desc.format, desc.ty);
+                            gl.tex_image_2d(
+                                glow::TEXTURE_2D,
+                                level,
+                                desc.internal_format as i32,
+                                nw as i32,
+                                nh as i32,
+                                0,
+                                desc.format,
+                                desc.ty,
+                                glow::PixelUnpackData::Slice(Some(&next)),
+                            );
+                            (current, w, h, level) = (next.into(), nw, nh, level + 1);
+                        }
+                    }
+                    None => gl.generate_mipmap(glow::TEXTURE_2D),
+                }
             } else {
                 gl.tex_parameter_i32(glow::TEXTURE_2D, glow::TEXTURE_MAX_LEVEL, 0);
             }
@@ -366,5 +446,28 @@ impl Drop for Texture {
     fn drop(&mut self) {
         // SAFETY: deleting the object we own, once.
         unsafe { self.gl.delete_texture(self.raw) }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_mip_level_is_the_mean_of_the_texels_it_covers() {
+        // 4 x 2 RGB bytes: the two 2 x 2 blocks' means.
+        let data: Vec<u8> = (0..24).map(|i| (i * 10) as u8).collect();
+        let (next, w, h) = half_level(&data, 4, 2, glow::RGB, glow::UNSIGNED_BYTE);
+        assert_eq!((w, h), (2, 1));
+        // Texel (0,0) averages texels 0, 1, 4, 5: channel 0 = (0 + 30 + 120 + 150) / 4.
+        assert_eq!(next[0], 75);
+        assert_eq!(next[3], 135); // texels 2, 3, 6, 7: (60 + 90 + 180 + 210) / 4
+        let f: Vec<f32> = vec![1.0, 2.0, 3.0, 5.0, 7.0, 11.0]; // 3 x 2 RED
+        let (next, w, h) = half_level(bytemuck::cast_slice(&f), 3, 2, glow::RED, glow::FLOAT);
+        assert_eq!((w, h), (1, 1));
+        let v: Vec<f32> = bytemuck::pod_collect_to_vec(&next);
+        assert_eq!(v, vec![(1.0 + 2.0 + 5.0 + 7.0) / 4.0]);
+        let (_, w, h) = half_level(&[9u8], 1, 1, glow::RED, glow::UNSIGNED_BYTE);
+        assert_eq!((w, h), (1, 1));
     }
 }
