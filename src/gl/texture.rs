@@ -389,6 +389,41 @@ impl Texture {
         out
     }
 
+    /// Reads mip level `level` of a 2D texture back as bytes (`format` with `components` a
+    /// texel, UNSIGNED_BYTE), rows bottom-up; with its size.
+    pub fn read_level_u8(&self, level: u32, format: u32, components: usize) -> (Vec<u8>, u32, u32) {
+        let (w, h) = (
+            (self.desc.width >> level).max(1),
+            (self.desc.height >> level).max(1),
+        );
+        let mut out = vec![0u8; w as usize * h as usize * components];
+        // SAFETY: reading one level into a slice sized for it.
+        unsafe {
+            self.gl.bind_texture(glow::TEXTURE_2D, Some(self.raw));
+            self.gl.pixel_store_i32(glow::PACK_ALIGNMENT, 1);
+            self.gl.get_tex_image(
+                glow::TEXTURE_2D,
+                level as i32,
+                format,
+                glow::UNSIGNED_BYTE,
+                glow::PixelPackData::Slice(Some(&mut out)),
+            );
+            self.gl.bind_texture(glow::TEXTURE_2D, None);
+        }
+        (out, w, h)
+    }
+
+    /// Replaces the mip levels above 0 by the driver's (`glGenerateMipmap`), for comparing its
+    /// chain with [`half_level`]'s.
+    pub fn generate_mipmaps_on_gpu(&self) {
+        // SAFETY: a texture we own, on the current context.
+        unsafe {
+            self.gl.bind_texture(glow::TEXTURE_2D, Some(self.raw));
+            self.gl.generate_mipmap(glow::TEXTURE_2D);
+            self.gl.bind_texture(glow::TEXTURE_2D, None);
+        }
+    }
+
     /// Binds this texture to texture unit `unit`.
     pub fn bind(&self, unit: u32) {
         // SAFETY: binding an object we own.
