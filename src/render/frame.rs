@@ -349,8 +349,14 @@ impl Renderer {
         let p = &mut self.passes;
         // Supersampling: every pass at k x k the pixels; the tone-map pass averages them.
         let k = s.aa.factor();
+        let generation = p.gbuffer.targets.generation;
         p.gbuffer.resize(s.width * k, s.height * k, layout)?;
         p.lighting.resize(&p.gbuffer.targets)?;
+        if p.gbuffer.targets.generation != generation {
+            // The old targets' storage is freed now: return it to the system (the viewer's
+            // soak, a resize every 100 frames, docs/reliability.md).
+            gl::release_freed_memory();
+        }
         clock.lap("setup");
 
         // 1. G-buffer.
