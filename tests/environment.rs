@@ -12,8 +12,8 @@ use common::*;
 use glam::{DVec3, Vec3};
 use pbr_gl::brdf;
 use pbr_gl::scene::environment::{
-    frame, prefilter, uv_to_direction, EnvBackground, EnvImage, EnvSource, Environment,
-    PREFILTER_SAMPLES,
+    frame, prefilter, prefilter_at, uv_to_direction, EnvBackground, EnvImage, EnvSource,
+    Environment, PREFILTER_SAMPLES,
 };
 use pbr_gl::scene::{MeshData, Transform};
 
@@ -467,8 +467,9 @@ fn against_brute_force(map: &EnvImage, metal: f64, roughness: f64) -> (f64, f64)
 /// paper's BRDF over the same map: roughness 0.2, 0.5, 1.0, metal and dielectric, within 3%
 /// except the metal at roughness 0.5. Measured mean errors: metal 0.95%, 10.2%, 0.3%;
 /// dielectric 1.1%, 0.7%, 2.6%. The metal at 0.5 is the split sum's own error: its n = v = r
-/// lobe is not the oblique lobe a sphere shows at mid roughness (no lerp of the lookup towards
-/// the normal brings it under 10%: measured for factors 0.5–1), docs/frame.md.
+/// lobe is not the oblique lobe a sphere shows at mid roughness (the best lean of the lookup
+/// towards the normal measured, 0.7–0.8, gives 9.7%: `the_prefilters_choices_measured`),
+/// docs/frame.md.
 #[test]
 fn a_sphere_in_a_smooth_environment_matches_a_brute_force_integration() {
     let bounds = [
@@ -557,4 +558,90 @@ fn every_option_at_once_stays_finite_and_the_backgrounds_are_where_the_cpu_says(
         worst.0, worst.1
     );
     assert!(worst.0 < 0.02 && worst.1 < 0.02, "{worst:?}");
+}
+
+/// The measurements behind the prefilter's choices (docs/frame.md), on the CPU; slow, so run
+/// on demand: `cargo test --release --test environment -- --ignored --nocapture`.
+/// Prints the prefilter's sampling noise by sample count (against 8192 samples, the studio),
+/// and for a metal sphere in the smooth map the split sum's mean error against the brute
+/// force with Karis's n·l weighting and with G1(n·l), and with the lookup leaned towards the
+/// normal by factors 0.5–1 (1: the mirror direction; Lagarde's factor is what the shader uses).
+#[test]
+#[ignore]
+fn the_prefilters_choices_measured() {
+    use pbr_gl::scene::environment::split_sum;
+    let studio = EnvSource::Studio.image(1024).downsampled(256);
+    for r in [0.2, 0.6, 1.0] {
+        let reference = prefilter(&studio, r, 8192);
+        for n in [96, 512, 1024] {
+            let got = prefilter(&studio, r, n);
+            let mean = got
+                .texels
+                .iter()
+                .zip(&reference.texels)
+                .map(|(g, w)| ((g[1] - w[1]) / w[1]).abs() as f64)
+                .sum::<f64>()
+                / got.texels.len() as f64;
+            eprintln!("prefilter noise, roughness {r}, {n} samples: mean {mean:.4}");
+        }
+    }
+    let map = smooth_environment();
+    let small = map.downsampled(256);
+    // Karis's weighting, for the comparison.
+    let nl_weighted = |n: DVec3, r: f64| {
+        let (t, b) = frame(n);
+        let (mut sum, mut weight) = (DVec3::ZERO, 0.0);
+        for i in 0..1024u32 {
+            let (u1, u2) = (i as f64 / 1024.0, i.reverse_bits() as f64 / 4294967296.0);
+            let a2 = r.powi(4);
+            let cos_t = ((1.0 - u2) / (1.0 + (a2 - 1.0) * u2)).sqrt();
+            let sin_t = (1.0 - cos_t * cos_t).max(0.0).sqrt();
+            let phi = 2.0 * std::f64::consts::PI * u1;
+            let h = t * (sin_t * phi.cos()) + b * (sin_t * phi.sin()) + n * cos_t;
+            let l = 2.0 * n.dot(h) * h - n;
+            if n.dot(l) > 0.0 {
+                sum += small.sample(l) * n.dot(l);
+                weight += n.dot(l);
+            }
+        }
+        sum / weight
+    };
+    let albedo = DVec3::new(0.95, 0.64, 0.54);
+    let sum = |x: DVec3| x.x + x.y + x.z;
+    for r in [0.5f64, 1.0] {
+        let mut s = furnace(1.0, r as f32);
+        s.objects[0].material.albedo =
+            pbr_gl::scene::ColorMap::Constant(albedo.as_vec3().to_array());
+        (s.camera.theta_deg, s.camera.phi_deg) = (30.0, 15.0);
+        let px = sphere_pixels(&s, 0.2);
+        let factors = [1.0, 0.9, 0.8, 0.7, 0.6, 0.5];
+        let (mut karis, mut g1, mut leaned) = (0.0, 0.0, vec![0.0; factors.len()]);
+        let mut count = 0.0;
+        for (n, v, _) in px.iter().step_by(29) {
+            let nov = n.dot(*v);
+            let (a, b) = split_sum(nov, r, 2048);
+            let s_f = albedo * a + DVec3::splat(b);
+            let want = sum(brute_force(&map, &small, *n, *v, albedo, 1.0, r));
+            let mirror = (2.0 * nov * *n - *v).normalize();
+            let alpha = r * r;
+            let dominant = n
+                .lerp(mirror, (1.0 - alpha) * ((1.0 - alpha).sqrt() + alpha))
+                .normalize();
+            karis += (sum(nl_weighted(dominant, r) * s_f) - want).abs() / want;
+            g1 += (sum(prefilter_at(&small, dominant, r, 1024) * s_f) - want).abs() / want;
+            for (k, f) in factors.iter().enumerate() {
+                let d = n.lerp(mirror, *f).normalize();
+                leaned[k] += (sum(prefilter_at(&small, d, r, 1024) * s_f) - want).abs() / want;
+            }
+            count += 1.0;
+        }
+        eprintln!(
+            "metal, roughness {r}: mean error with n·l weighting {:.4}, with G1 {:.4}",
+            karis / count,
+            g1 / count
+        );
+        for (k, f) in factors.iter().enumerate() {
+            eprintln!("  lean factor {f}: {:.4}", leaned[k] / count);
+        }
+    }
 }

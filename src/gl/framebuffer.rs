@@ -114,34 +114,18 @@ impl Framebuffer {
 
     /// A framebuffer drawing into one layer of a colour array texture (no depth).
     pub fn color_layer(gl: &Gl, array: &Texture, layer: u32) -> Result<Self> {
-        // SAFETY: object creation, attaching a texture that outlives the framebuffer's use, and
-        // queries of the bound framebuffer.
-        unsafe {
-            let raw = gl.create_framebuffer().map_err(Error::Gl)?;
-            let fb = Framebuffer {
-                gl: gl.clone(),
-                raw,
-                width: array.width(),
-                height: array.height(),
-            };
-            gl.bind_framebuffer(glow::FRAMEBUFFER, Some(raw));
-            gl.framebuffer_texture_layer(
-                glow::FRAMEBUFFER,
-                glow::COLOR_ATTACHMENT0,
-                Some(array.raw()),
-                0,
-                layer as i32,
-            );
-            gl.draw_buffers(&[glow::COLOR_ATTACHMENT0]);
-            let status = gl.check_framebuffer_status(glow::FRAMEBUFFER);
-            gl.bind_framebuffer(glow::FRAMEBUFFER, None);
-            if status != glow::FRAMEBUFFER_COMPLETE {
-                return Err(Error::Gl(format!(
-                    "array layer framebuffer incomplete (0x{status:04x}): the device cannot render to RGBA16F arrays"
-                )));
+        Self::single(gl, array, true, |gl, raw| {
+            // SAFETY: as cube_face.
+            unsafe {
+                gl.framebuffer_texture_layer(
+                    glow::FRAMEBUFFER,
+                    glow::COLOR_ATTACHMENT0,
+                    Some(raw),
+                    0,
+                    layer as i32,
+                )
             }
-            Ok(fb)
-        }
+        })
     }
 
     /// A framebuffer with no colour buffers whose depth attachment `attach` makes on `depth`.
@@ -150,25 +134,43 @@ impl Framebuffer {
         depth: &Texture,
         attach: impl FnOnce(&glow::Context, glow::Texture),
     ) -> Result<Self> {
+        Self::single(gl, depth, false, attach)
+    }
+
+    /// A framebuffer with the one attachment `attach` makes on `texture`: colour attachment 0
+    /// (drawn to) when `color`, else a depth attachment (no colour buffers).
+    fn single(
+        gl: &Gl,
+        texture: &Texture,
+        color: bool,
+        attach: impl FnOnce(&glow::Context, glow::Texture),
+    ) -> Result<Self> {
         // SAFETY: object creation, and queries of the bound framebuffer.
         unsafe {
             let raw = gl.create_framebuffer().map_err(Error::Gl)?;
             let fb = Framebuffer {
                 gl: gl.clone(),
                 raw,
-                width: depth.width(),
-                height: depth.height(),
+                width: texture.width(),
+                height: texture.height(),
             };
             gl.bind_framebuffer(glow::FRAMEBUFFER, Some(raw));
-            attach(gl, depth.raw());
-            gl.draw_buffer(glow::NONE);
-            gl.read_buffer(glow::NONE);
+            attach(gl, texture.raw());
+            if color {
+                gl.draw_buffers(&[glow::COLOR_ATTACHMENT0]);
+            } else {
+                gl.draw_buffer(glow::NONE);
+                gl.read_buffer(glow::NONE);
+            }
             let status = gl.check_framebuffer_status(glow::FRAMEBUFFER);
             gl.bind_framebuffer(glow::FRAMEBUFFER, None);
             if status != glow::FRAMEBUFFER_COMPLETE {
-                return Err(Error::Gl(format!(
-                    "shadow map framebuffer incomplete (0x{status:04x})"
-                )));
+                let what = if color {
+                    "colour array layer framebuffer incomplete: the device cannot render to this format"
+                } else {
+                    "shadow map framebuffer incomplete"
+                };
+                return Err(Error::Gl(format!("{what} (0x{status:04x})")));
             }
             Ok(fb)
         }

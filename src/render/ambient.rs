@@ -50,12 +50,7 @@ impl AmbientPass {
         p.bind();
         objects.gbuffer.bind(p);
         p.set_vec3("u_ambient", ambient);
-        p.set_i32("u_ssao_on", ssao.is_some() as i32);
-        if let Some((t, radius)) = ssao {
-            p.texture("u_ssao", t);
-            p.set_f32("u_ssao_radius", radius);
-            p.set_mat4("u_view", &objects.view);
-        }
+        super::ssao::bind_result(p, ssao, &objects.view);
         objects.draw(&self.gl, p, Blend::Replace);
     }
 }

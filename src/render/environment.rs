@@ -82,7 +82,7 @@ pub struct EnvironmentPass {
 pub enum EnvPart {
     /// Its light on the objects, then the background (the frame's).
     Light,
-    /// The map over the whole target, as the background sees it (the `environment` view).
+    /// The map itself over the whole target (the `environment` view).
     Map,
     /// The irradiance E(n) / π on the objects (the `irradiance` view).
     Irradiance,
@@ -116,7 +116,7 @@ impl Pass for EnvironmentPass {
         views: &[
             ViewDesc {
                 name: "environment",
-                about: "the environment map over the whole frame, as the background sees it, tone-mapped",
+                about: "the environment map itself (unblurred) over the whole frame, tone-mapped",
                 show: Show::Environment(EnvPart::Map),
             },
             ViewDesc {
@@ -229,12 +229,7 @@ impl EnvironmentPass {
         p.set_vec3("u_camera_position", eye);
         p.set_i32("u_specular_occlusion", env.specular_occlusion as i32);
         p.set_i32("u_energy_compensation", env.energy_compensation as i32);
-        p.set_i32("u_ssao_on", ssao.is_some() as i32);
-        if let Some((t, radius)) = ssao {
-            p.texture("u_ssao", t);
-            p.set_f32("u_ssao_radius", radius);
-            p.set_mat4("u_view", &objects.view);
-        }
+        super::ssao::bind_result(p, ssao, &objects.view);
         let background = |stencil: StencilTest, level: f32| {
             // The map replaces what the ambient pass cleared the background to.
             DrawState {

@@ -316,7 +316,9 @@ impl Renderer {
 
     /// Times every frame's passes from now on (`glFinish` after each: slower), or stops.
     pub fn set_timing(&mut self, on: bool) {
-        self.timing = on.then(PassTimes::default);
+        if on != self.timing.is_some() {
+            self.timing = on.then(PassTimes::default);
+        }
     }
 
     /// The last frame's pass times, when timing is on.

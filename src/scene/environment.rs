@@ -24,9 +24,9 @@ pub const LUT_SIDE: usize = 32;
 pub const PREFILTER_WIDTH: u32 = 128;
 /// Width of the map the prefilter samples (a box-filtered copy: wider maps alias).
 pub const PREFILTER_SOURCE_WIDTH: u32 = 256;
-/// GGX samples per prefiltered texel of the levels above 0: measured against 8192 samples on
-/// the studio, 96 leave a mean error of 5–9% (worst 50%), 512 of 0.7–1.6% (worst 19%), 1024
-/// of 0.3–0.9% at twice the time (0.7 s on llvmpipe, 2 cores).
+/// GGX samples per prefiltered texel of the levels above 0: against 8192 samples on the studio,
+/// 96 leave a mean error of 5–9%, 512 of 1.0–2.2%, 1024 of 0.4–1.3% at twice the time
+/// (`the_prefilters_choices_measured` in tests/environment.rs prints these).
 pub const PREFILTER_SAMPLES: u32 = 512;
 
 /// The samples of prefiltered level `level`: none for level 0 (roughness 0, the mirror: the
@@ -437,8 +437,8 @@ pub fn prefilter_at(src: &EnvImage, n: DVec3, roughness: f64, samples: u32) -> D
         if nol > 0.0 {
             // With n = v, D G F / (4 n·v n·l) n·l over l's density D / 4 is G(n·l) F: each
             // sample weighs the paper's shadowing G1(n·l) (F left to the table). Karis weighs
-            // by n·l instead; against a brute-force integral this halves the error at
-            // roughness 0.5 and removes it at 1 (docs/frame.md).
+            // by n·l instead; against a brute-force integral this takes a metal's error from
+            // 13% to 10% at roughness 0.5 and from 5% to 0.3% at 1 (docs/frame.md).
             let w = crate::brdf::g_schlick_ggx(nol, r);
             sum += src.sample(l) * w;
             weight += w;
