@@ -1,7 +1,7 @@
 #version 330 core
 // tonemap.frag — the final pass: HDR luminance to display values.
 //   exposure:     x = L * exposure
-//   tone mapping: the paper's c = 1 - exp(-x) (u_operator 0), or another operator below
+//   tone mapping: the paper's c = 1 - exp(-x) (OPERATOR 0), or another operator below
 //   gamma:        c^(1/gamma), or, with an sRGB target, the exact sRGB curve applied by the
 //                 hardware (GL_FRAMEBUFFER_SRGB).
 // Each operator is mirrored, function for function, in src/tonemap.rs.
@@ -9,11 +9,16 @@
 uniform sampler2D u_luminance;
 uniform float u_exposure;
 uniform float u_inv_gamma; // 1/gamma; 1.0 when the target encodes sRGB itself
-uniform int u_operator;    // 0 paper, 1 reinhard, 2 aces, 3 pbr-neutral, 4 agx, 5 linear
 uniform float u_white;     // Reinhard's white point
 uniform int u_samples;     // supersampling: k x k luminance texels per output pixel (1: none)
 
 out vec4 o_color;
+
+// The operator, compiled in (one program each: as a uniform, llvmpipe ran all of them at every
+// pixel): 0 paper, 1 reinhard, 2 aces, 3 pbr-neutral, 4 agx, 5 linear.
+#ifndef OPERATOR
+#define OPERATOR 0
+#endif
 
 // Reinhard et al. 2002, eq. 4, per channel.
 vec3 reinhard(vec3 x) {
@@ -66,12 +71,19 @@ vec3 agx(vec3 x) {
 
 vec3 tone_map(vec3 x) {
     x = max(x, 0.0);
-    if (u_operator == 1) return reinhard(x);
-    if (u_operator == 2) return aces(x);
-    if (u_operator == 3) return pbr_neutral(x);
-    if (u_operator == 4) return agx(x);
-    if (u_operator == 5) return x;
+#if OPERATOR == 1
+    return reinhard(x);
+#elif OPERATOR == 2
+    return aces(x);
+#elif OPERATOR == 3
+    return pbr_neutral(x);
+#elif OPERATOR == 4
+    return agx(x);
+#elif OPERATOR == 5
+    return x;
+#else
     return vec3(1.0) - exp(-x);
+#endif
 }
 
 void main() {

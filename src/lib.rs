@@ -84,6 +84,23 @@ impl HeadlessRenderer {
         Ok(HeadlessRenderer { renderer, context })
     }
 
+    /// As [`HeadlessRenderer::new`], while `work` runs on another thread: the command line
+    /// loads its scene meanwhile, so that the EGL context and the maps' decoding overlap
+    /// (docs/performance.md). Returns both results.
+    pub fn new_alongside<T: Send>(
+        device: DeviceChoice,
+        work: impl FnOnce() -> T + Send,
+    ) -> (Result<Self>, T) {
+        std::thread::scope(|scope| {
+            let worker = scope.spawn(work);
+            let renderer = Self::new(device);
+            match worker.join() {
+                Ok(done) => (renderer, done),
+                Err(panic) => std::panic::resume_unwind(panic),
+            }
+        })
+    }
+
     /// Uploads `scene` and renders it with its lights at time `t` seconds.
     pub fn render(&mut self, scene: &Scene, t: f32) -> Result<Frame> {
         let gpu = self.renderer.upload(scene)?;

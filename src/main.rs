@@ -221,9 +221,9 @@ fn render(args: RenderArgs) -> Result<()> {
     if let Some(h) = &args.hdr {
         pbr_gl::output::check_extension(h, "exr", "--hdr")?;
     }
-    let scene = args.scene.load()?;
+    let (renderer, scene) = HeadlessRenderer::new_alongside(args.device, || args.scene.load());
+    let (scene, mut renderer) = (scene?, renderer?); // a scene's error first, as it names a line
     let what = args.view.get();
-    let mut renderer = HeadlessRenderer::new(args.device)?;
     let gpu = renderer.renderer().upload(&scene)?;
     let view = View::of(&scene, args.scene.time.unwrap_or(0.0));
     // The float luminance is read back only when --hdr writes it.

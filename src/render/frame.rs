@@ -119,6 +119,47 @@ impl<'a> Clock<'a> {
     }
 }
 
+/// What the teaching views draw beyond a frame (which prepares its own programs).
+const VIEW_PROGRAMS: &[&str] = &[
+    "inspect",
+    "lighting_terms",
+    "environment",
+    "shadow",
+    "shadow_cube",
+];
+
+/// The programs a frame draws with this layout and these settings: compiled before its first
+/// draw ([`Programs::prepare`]), the rest never (docs/performance.md).
+fn frame_programs(
+    layout: GBufferLayout,
+    s: &RenderSettings,
+    environment: bool,
+    floor: bool,
+) -> Vec<&'static str> {
+    let mut names = vec![
+        match layout {
+            GBufferLayout::Paper => "gbuffer",
+            GBufferLayout::MaterialLayer => "gbuffer_material_layer",
+        },
+        "ambient",
+        "shadow",
+        "shadow_cube",
+        "lighting",
+        "lighting_loop",
+        "emissive",
+    ];
+    if s.ssao.enabled {
+        names.extend(["ssao", "ssao_blur"]);
+    }
+    if environment {
+        names.push("environment");
+    }
+    if floor {
+        names.push("floor");
+    }
+    names
+}
+
 /// How a frame's lights are drawn: each light with its shadow projection, either in a pass of
 /// its own (the paper's) or looped over with others in one pass.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -234,7 +275,8 @@ pub struct Inspected {
 }
 
 impl Renderer {
-    /// Compiles every pass's program. The context must be current and GL 3.3 core or later.
+    /// Makes the renderer; each shader program is compiled before the first frame that draws
+    /// with it. The context must be current and GL 3.3 core or later.
     pub fn new(gl: Gl) -> Result<Self> {
         Self::with_shaders(gl, &Shaders::builtin())
     }
@@ -243,7 +285,7 @@ impl Renderer {
     pub fn with_shaders(gl: Gl, shaders: &Shaders) -> Result<Self> {
         let renderer = Renderer {
             quad: FullscreenTriangle::new(&gl)?,
-            programs: Programs::compile(&gl, shaders)?,
+            programs: Programs::lazy(&gl, shaders),
             passes: Passes::new(&gl)?,
             inspect: InspectPass::new(&gl)?,
             scissor: true,
@@ -257,7 +299,7 @@ impl Renderer {
     /// Recompiles every pass's programs from `shaders`. All are compiled before any is
     /// replaced: on an error (returned, with the file and line) the last good programs stay.
     pub fn reload_shaders(&mut self, shaders: &Shaders) -> Result<()> {
-        self.programs = Programs::compile(&self.gl, shaders)?;
+        self.programs = Programs::recompile(&self.gl, shaders, &self.programs)?;
         // The replaced programs are freed now; return their memory (see the function).
         gl::release_freed_memory();
         Ok(())
@@ -275,6 +317,12 @@ impl Renderer {
         self.passes.lighting.floor = on;
     }
 
+    /// How many shader programs are compiled so far (each is compiled before the first frame
+    /// that draws with it), and how many the passes declare.
+    pub fn programs_compiled(&self) -> (usize, usize) {
+        (self.programs.compiled(), self.programs.len())
+    }
+
     /// The GL handle.
     pub fn gl(&self) -> &Gl {
         &self.gl
@@ -285,6 +333,8 @@ impl Renderer {
         let mut gpu = GpuScene::new(&self.gl, scene)?;
         if let Some(env) = &scene.environment {
             let start = std::time::Instant::now();
+            self.programs
+                .prepare(&["environment_prefilter", "environment_lut"])?;
             gpu.environment = Some(self.passes.environment.precompute(
                 &self.programs,
                 &self.quad,
@@ -347,6 +397,13 @@ impl Renderer {
     ) -> Result<()> {
         let s = &view.settings;
         let layout = frame_layout(scene, view)?;
+        let environment = scene.environment.as_ref().filter(|_| with_environment);
+        self.programs.prepare(&frame_programs(
+            layout,
+            s,
+            environment.is_some(),
+            self.passes.lighting.floor,
+        ))?;
         let mut clock = Clock::new(&self.gl, times);
         let p = &mut self.passes;
         // Supersampling: every pass at k x k the pixels; the tone-map pass averages them.
@@ -384,7 +441,6 @@ impl Renderer {
         let ssao = p.ssao.result().map(|t| (t, s.ssao.radius));
         // With an environment, its diffuse light replaces the flat ambient term unless the
         // scene keeps both.
-        let environment = scene.environment.as_ref().filter(|_| with_environment);
         let ambient = match environment {
             Some(env) if !env.keep_ambient => Vec3::ZERO,
             _ => s.ambient,
@@ -421,6 +477,10 @@ impl Renderer {
     /// The final pass alone, into its 8-bit target, then FXAA when it is on (for timing;
     /// `render` also reads back).
     pub fn tonemap(&mut self, settings: &RenderSettings) -> Result<&Framebuffer> {
+        let fxaa = settings.aa == crate::scene::Antialiasing::Fxaa;
+        let tonemap = super::tonemap::program(settings.tonemap);
+        self.programs
+            .prepare(&[tonemap, "fxaa"][..1 + usize::from(fxaa)])?;
         let p = &mut self.passes;
         p.tonemap
             .draw(&self.programs, &p.lighting.luminance, settings, &self.quad)?;
@@ -435,11 +495,30 @@ impl Renderer {
     /// Renders one frame and reads back only the 8-bit image (no float luminance read-back:
     /// what a screenshot needs).
     pub fn render_image(&mut self, scene: &GpuScene, view: &View) -> Result<image::RgbaImage> {
-        self.draw(scene, view)?;
+        let start = std::time::Instant::now();
+        if log::log_enabled!(log::Level::Debug) && self.timing.is_none() {
+            // The start-up breakdown (docs/performance.md): each pass waited for.
+            let mut times = PassTimes::default();
+            self.draw_timed(scene, view, Some(&mut times))?;
+            let passes: Vec<String> = times
+                .iter()
+                .filter(|(_, t)| *t > 0.5e-3)
+                .map(|(n, t)| format!("{n} {:.1}", t * 1e3))
+                .collect();
+            log::debug!("frame's passes (ms): {}", passes.join(", "));
+        } else {
+            self.draw(scene, view)?;
+        }
         let s = &view.settings;
+        let drawn = start.elapsed();
         let fb = self.tonemap(s)?;
         let image = read_rgba8(fb, s.width, s.height);
         gl::check_error(&self.gl, "reading the frame back")?;
+        log::debug!(
+            "frame {:.1} ms, tone map and 8-bit read back {:.1} ms",
+            drawn.as_secs_f64() * 1e3,
+            (start.elapsed() - drawn).as_secs_f64() * 1e3
+        );
         Ok(image)
     }
 
@@ -496,6 +575,7 @@ impl Renderer {
             ),
         });
         let show = what.desc().show;
+        self.programs.prepare(VIEW_PROGRAMS)?;
         // The teaching views show the buffers as they are: supersampling only for the images.
         let mut plain = view.clone();
         if !matches!(show, Show::Final | Show::LightAlone | Show::AmbientAlone) {

@@ -54,6 +54,20 @@ impl ProgramDesc {
             defines: &[],
         }
     }
+
+    /// As [`ProgramDesc::fullscreen`], compiled with `defines`.
+    pub const fn fullscreen_with(
+        name: &'static str,
+        fragment: &'static str,
+        defines: &'static [&'static str],
+    ) -> Self {
+        ProgramDesc {
+            name,
+            vertex: "fullscreen.vert",
+            fragment,
+            defines,
+        }
+    }
 }
 
 /// What a pass declares about itself, once: everything else (the shader programs compiled and
@@ -219,39 +233,112 @@ impl Shaders {
     }
 }
 
-/// Every program of every pass, compiled, by name.
+/// Every program of every pass, by name, compiled when first prepared. A headless frame needs
+/// about half of them (no SSAO, environment, FXAA, teaching views or benchmark floor by
+/// default), and compiling the rest costs llvmpipe ~0.12 s without a shader cache
+/// (docs/performance.md); [`Programs::compile`] compiles all (shader reloading, the viewer).
 pub struct Programs {
-    map: HashMap<&'static str, Program>,
+    gl: Gl,
+    shaders: Shaders,
+    map: HashMap<&'static str, (&'static ProgramDesc, std::cell::OnceCell<Program>)>,
 }
 
 impl Programs {
+    /// Knows every program that [`PASSES`] declare and compiles none yet: each is compiled by
+    /// [`Programs::prepare`].
+    pub fn lazy(gl: &Gl, shaders: &Shaders) -> Self {
+        let map = PASSES
+            .iter()
+            .flat_map(|info| info.programs)
+            .map(|desc| (desc.name, (desc, std::cell::OnceCell::new())))
+            .collect();
+        Programs {
+            gl: gl.clone(),
+            shaders: shaders.clone(),
+            map,
+        }
+    }
+
     /// Compiles every program that [`PASSES`] declare. On an error (with the file and line)
     /// nothing is returned: shader reloading keeps the last good set.
     pub fn compile(gl: &Gl, shaders: &Shaders) -> Result<Self> {
-        let mut map = HashMap::new();
-        for info in PASSES {
-            for desc in info.programs {
+        let programs = Self::lazy(gl, shaders);
+        let names: Vec<&str> = programs.map.keys().copied().collect();
+        programs.prepare(&names)?;
+        Ok(programs)
+    }
+
+    /// As [`Programs::compile`] (every program, so that an error in any file is reported), then
+    /// keeps only those that `previous` had compiled: shader reloading leaves the number of
+    /// live programs as it was (the viewer's soak counts GL objects).
+    pub fn recompile(gl: &Gl, shaders: &Shaders, previous: &Programs) -> Result<Self> {
+        let mut programs = Self::compile(gl, shaders)?;
+        for (name, (_, cell)) in programs.map.iter_mut() {
+            let used = previous
+                .map
+                .get(name)
+                .is_some_and(|(_, c)| c.get().is_some());
+            if !used {
+                cell.take();
+            }
+        }
+        Ok(programs)
+    }
+
+    /// Compiles those of `names` not compiled yet (unknown names are ignored).
+    pub fn prepare(&self, names: &[&str]) -> Result<()> {
+        for name in names {
+            let Some((desc, cell)) = self.map.get(name) else {
+                continue;
+            };
+            if cell.get().is_none() {
                 let start = std::time::Instant::now();
-                map.insert(desc.name, shaders.program(gl, desc)?);
+                let program = self.shaders.program(&self.gl, desc)?;
+                crate::gl::check_error(&self.gl, "compiling the shader programs")?;
                 log::trace!(
                     "program {} compiled and linked in {:.1} ms",
                     desc.name,
                     start.elapsed().as_secs_f64() * 1e3
                 );
+                let _ = cell.set(program);
             }
         }
-        crate::gl::check_error(gl, "compiling the shader programs")?;
-        Ok(Programs { map })
+        Ok(())
     }
 
-    /// The program called `name`, as a pass declared it.
+    /// How many are compiled.
+    pub fn compiled(&self) -> usize {
+        self.map.values().filter(|(_, c)| c.get().is_some()).count()
+    }
+
+    /// How many the passes declare.
+    pub fn len(&self) -> usize {
+        self.map.len()
+    }
+
+    /// Whether the passes declare none.
+    pub fn is_empty(&self) -> bool {
+        self.map.is_empty()
+    }
+
+    /// The program called `name`, as a pass declared it; compiled by an earlier
+    /// [`Programs::prepare`].
     ///
     /// # Panics
-    /// If no pass declares `name`: a pass asked for a program it did not list in its
-    /// [`PassInfo`] (a bug the test suite's first frame finds).
+    /// If no pass declares `name` (a pass asked for a program it did not list in its
+    /// [`PassInfo`]), or if it was not prepared and does not compile: bugs that the test
+    /// suite's frames find (the built-in sources compile; a debug build also asserts that the
+    /// program was prepared).
     pub fn get(&self, name: &str) -> &Program {
-        self.map
+        let (desc, cell) = self
+            .map
             .get(name)
-            .unwrap_or_else(|| panic!("no pass declares a program named {name:?}"))
+            .unwrap_or_else(|| panic!("no pass declares a program named {name:?}"));
+        debug_assert!(cell.get().is_some(), "program {name:?} used before prepare");
+        cell.get_or_init(|| {
+            self.shaders
+                .program(&self.gl, desc)
+                .unwrap_or_else(|e| panic!("program {name:?} was not prepared: {e}"))
+        })
     }
 }

@@ -55,6 +55,18 @@ impl Target {
     }
 }
 
+/// The program that applies `tone_mapper`.
+pub fn program(tone_mapper: ToneMapper) -> &'static str {
+    match tone_mapper {
+        ToneMapper::Paper => "tonemap",
+        ToneMapper::Reinhard => "tonemap_reinhard",
+        ToneMapper::Aces => "tonemap_aces",
+        ToneMapper::PbrNeutral => "tonemap_pbr_neutral",
+        ToneMapper::Agx => "tonemap_agx",
+        ToneMapper::Linear => "tonemap_linear",
+    }
+}
+
 /// The final pass: its 8-bit target.
 pub struct TonemapPass {
     gl: Gl,
@@ -66,7 +78,17 @@ impl Pass for TonemapPass {
         name: "tonemap",
         about: "luminance → 8-bit: 1 − exp(−L · exposure) (or another tone mapper), then gamma",
         timed: true,
-        programs: &[ProgramDesc::fullscreen("tonemap", "tonemap.frag")],
+        // One program per tone mapper (`OPERATOR`): with the choice a uniform, llvmpipe ran
+        // every operator at every pixel, 52-65 ms at 1024² instead of 26-29 (docs/performance.md).
+        // A frame compiles only its own.
+        programs: &[
+            ProgramDesc::fullscreen_with("tonemap", "tonemap.frag", &["OPERATOR 0"]),
+            ProgramDesc::fullscreen_with("tonemap_reinhard", "tonemap.frag", &["OPERATOR 1"]),
+            ProgramDesc::fullscreen_with("tonemap_aces", "tonemap.frag", &["OPERATOR 2"]),
+            ProgramDesc::fullscreen_with("tonemap_pbr_neutral", "tonemap.frag", &["OPERATOR 3"]),
+            ProgramDesc::fullscreen_with("tonemap_agx", "tonemap.frag", &["OPERATOR 4"]),
+            ProgramDesc::fullscreen_with("tonemap_linear", "tonemap.frag", &["OPERATOR 5"]),
+        ],
         views: &[ViewDesc {
             name: "final",
             about: "the final image",
@@ -108,21 +130,10 @@ impl TonemapPass {
             (settings.width, settings.height),
             gamma == Gamma::Srgb,
         )?;
-        let p = programs.get("tonemap");
+        let p = programs.get(program(settings.tonemap));
         p.bind();
         p.texture("u_luminance", luminance);
         p.set_f32("u_exposure", settings.exposure);
-        p.set_i32(
-            "u_operator",
-            match settings.tonemap {
-                ToneMapper::Paper => 0,
-                ToneMapper::Reinhard => 1,
-                ToneMapper::Aces => 2,
-                ToneMapper::PbrNeutral => 3,
-                ToneMapper::Agx => 4,
-                ToneMapper::Linear => 5,
-            },
-        );
         p.set_f32("u_white", settings.white_point);
         p.set_i32("u_samples", settings.aa.factor() as i32);
         p.set_f32(

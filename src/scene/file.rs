@@ -673,6 +673,75 @@ impl Ctx<'_> {
         Ok(img)
     }
 
+    /// Decodes the OBJ objects' maps ahead, on every core: the default scene's fifteen PNGs
+    /// are most of its load time (docs/performance.md). Best effort: a map that cannot be
+    /// read, would pass the budget or does not decode is left to [`Ctx::image`], which
+    /// reports it with its line.
+    fn prefetch_images(&mut self, objects: &[ObjectFile]) {
+        let path = |v: &Option<Spanned<MapValue>>| match v.as_ref().map(|v| v.get_ref()) {
+            Some(MapValue::Path(p)) => Some(p.clone()),
+            _ => None,
+        };
+        let mut wanted: Vec<(String, Channels)> = Vec::new();
+        for o in objects.iter().filter(|o| o.gltf.is_none()) {
+            let maps = [
+                (path(&o.albedo), Channels::Rgb),
+                (
+                    o.normal.as_ref().map(|n| n.get_ref().clone()),
+                    Channels::Rgb,
+                ),
+                (path(&o.metalness), Channels::First),
+                (path(&o.roughness), Channels::First),
+                (path(&o.occlusion), Channels::First),
+            ];
+            for (p, c) in maps {
+                if let Some(p) = p.filter(|p| !wanted.iter().any(|(q, d)| q == p && *d == c)) {
+                    wanted.push((p, c));
+                }
+            }
+        }
+        let mut costs: Vec<(String, u64)> = Vec::new();
+        let mut jobs = Vec::new();
+        for (rel, channels) in wanted {
+            let Ok(bytes) = self
+                .src
+                .read(&rel, crate::input::MAX_IMAGE_FILE_BYTES, "an image")
+            else {
+                continue;
+            };
+            let Some((w, h, sixteen)) = ImageData::peek(&bytes) else {
+                continue;
+            };
+            let cost = super::budget::image_cost(w, h, channels == Channels::Rgb, sixteen);
+            if super::budget::check(costs.clone(), Some((rel.clone(), cost))).is_err() {
+                break;
+            }
+            costs.push((rel.clone(), cost));
+            jobs.push((self.src.show(&rel), rel, channels, bytes));
+        }
+        let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+        let decoded: Vec<_> = std::thread::scope(|scope| {
+            let workers: Vec<_> = (0..threads.min(jobs.len()))
+                .map(|t| {
+                    let mine: Vec<_> = jobs.iter().skip(t).step_by(threads).collect();
+                    scope.spawn(move || {
+                        mine.into_iter()
+                            .filter_map(|(shown, rel, c, bytes)| {
+                                let img = ImageData::decode(shown.clone(), bytes, *c).ok()?;
+                                Some(((rel.clone(), *c == Channels::Rgb), img))
+                            })
+                            .collect::<Vec<_>>()
+                    })
+                })
+                .collect();
+            workers
+                .into_iter()
+                .flat_map(|w| w.join().unwrap_or_default())
+                .collect()
+        });
+        self.images.extend(decoded);
+    }
+
     fn scalar(&mut self, v: &Spanned<MapValue>, what: &str) -> Result<ScalarMap> {
         match v.get_ref() {
             MapValue::Number(x) if (0.0..=1.0).contains(x) => Ok(ScalarMap::Constant(*x)),
@@ -736,6 +805,7 @@ pub(crate) fn load_text(text: &str, name: &Path, src: &dyn Source) -> Result<Sce
     if let Some(r) = &file.render {
         ctx.render(r, &mut scene.render)?;
     }
+    ctx.prefetch_images(&file.object);
     ctx.objects(&file.object, &mut scene)?;
     ctx.lights(&file.light, &mut scene)?;
     if let Some(LightsFile { orbit: Some(o) }) = &file.lights {
