@@ -149,4 +149,10 @@ impl HeadlessContext {
     pub fn gl(&self) -> &Gl {
         &self.gl
     }
+
+    /// The address of the GL function `name` on this context, for a second GL binding on it
+    /// (the peer benchmark, `benches/peer-threed`, draws three-d through its own glow).
+    pub fn proc_address(&self, name: &std::ffi::CStr) -> *const std::ffi::c_void {
+        self._display.get_proc_address(name)
+    }
 }
