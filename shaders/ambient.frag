@@ -16,6 +16,5 @@ void main() {
     ivec2 px = ivec2(gl_FragCoord.xy);
     Surface s = read_surface(px);
     SurfaceMaterial m = read_material(s, px);
-    float ssao = u_ssao_on ? ssao_at(px, -(u_view * vec4(s.P, 1.0)).z) : 1.0;
-    o_luminance = vec4(u_ambient * m.albedo * m.occlusion * ssao, 1.0);
+    o_luminance = vec4(u_ambient * m.albedo * m.occlusion * ssao_factor(px, s.P), 1.0);
 }

@@ -215,7 +215,7 @@ void main() {
         kD = vec3(1.0) - (S + Fms * Ems);
     }
     vec3 diffuse = kD * (1.0 - m.metalness) * m.albedo / PI * E;
-    float ao = m.occlusion * (u_ssao_on ? ssao_at(px, -(u_view * vec4(s.P, 1.0)).z) : 1.0);
+    float ao = m.occlusion * ssao_factor(px, s.P);
     float so = u_specular_occlusion ? specular_occlusion(NoV, ao, roughness) : ao;
     o_out = vec4((diffuse * ao + specular * so) * u_intensity, 1.0);
 }

@@ -18,13 +18,22 @@ uniform samplerCubeShadow u_shadow_cube;    // a point light's cube map (per-lig
 uniform int u_light_count;
 uniform int u_filter_taps;                  // 1: one hardware comparison; more: a Poisson disk
 uniform vec3 u_camera_position;
-uniform int u_shading;                      // 0 the paper's PBR, 1 Blinn-Phong (the comparison)
 // The object's own Blinn-Phong parameters where given (w = 1), else converted from its maps.
 uniform vec4 u_phong_diffuse;
 uniform vec4 u_phong_specular;
 uniform float u_phong_shininess;            // < 0: converted
 
 out vec4 o_luminance;
+
+// Compiled in, one program each (a uniform would make llvmpipe run both sides everywhere):
+// SHADING 0 the paper's PBR, 1 Blinn-Phong (the comparison); CUBE_SHADOWS 0 for the loop,
+// whose lights never have cube maps (frame.rs's schedule).
+#ifndef SHADING
+#define SHADING 0
+#endif
+#ifndef CUBE_SHADOWS
+#define CUBE_SHADOWS 1
+#endif
 
 // The BRDF term views (`--view brdf-d` ...) compile this file with TERM_VIEW 1 and MAX_LIGHTS 1:
 // instead of the light's radiance, one factor of brdf_terms for it, unshadowed: 1 D, 2 G,
@@ -40,10 +49,12 @@ float shadow_visibility(Light l, vec3 P, mat2 rot) {
         return visibility_map(u_shadow_maps, l.shadow.y, l.shadow_vp, P, u_filter_taps,
                               l.shadow.z, rot);
     }
+#if CUBE_SHADOWS
     if (mode == 2) {
         return visibility_cube(u_shadow_cube, l.position_kind.xyz, l.cube.x, l.cube.y, P,
                                u_filter_taps, l.shadow.z, rot);
     }
+#endif
     return 1.0;
 }
 
@@ -77,9 +88,11 @@ void main() {
     for (int i = 0; i < min(u_light_count, MAX_LIGHTS); i++) {
         vec3 L;
         vec3 radiance = light_radiance(u_lights[i], s.P, L);
-        vec3 Lo = (u_shading == 1
-                   ? blinn_phong(s.N, V, L, object_phong(m))
-                   : surface_shading(s.N, V, L, m.albedo, m.metalness, m.roughness)) * radiance;
+#if SHADING == 1
+        vec3 Lo = blinn_phong(s.N, V, L, object_phong(m)) * radiance;
+#else
+        vec3 Lo = surface_shading(s.N, V, L, m.albedo, m.metalness, m.roughness) * radiance;
+#endif
         sum += Lo * shadow_visibility(u_lights[i], s.P, rot);
     }
     o_luminance = vec4(sum, 1.0);

@@ -1,7 +1,11 @@
 // ssao_sample.glsl — the SSAO pass's result read at full resolution, for the passes it
-// darkens (the ambient term and the environment's light).
+// darkens (the ambient term and the environment's light). Compiled in or out (`SSAO` 1 or 0,
+// one program each): as a uniform switch, llvmpipe ran the upsampling at every pixel even with
+// SSAO off (docs/performance.md).
 
-uniform bool u_ssao_on;
+#ifndef SSAO
+#define SSAO 0
+#endif
 uniform sampler2D u_ssao;     // the SSAO pass's result at half resolution: (ao, view depth)
 uniform float u_ssao_radius;  // its radius: depths this far apart are different surfaces
 uniform mat4 u_view;          // world → view, for this pixel's view depth
@@ -35,4 +39,13 @@ float ssao_at(ivec2 px, float z) {
         }
     }
     return weight > 1e-4 ? sum / weight : nearest;
+}
+
+// The SSAO factor of the surface at world position P seen at pixel px: 1 without SSAO.
+float ssao_factor(ivec2 px, vec3 P) {
+#if SSAO
+    return ssao_at(px, -(u_view * vec4(P, 1.0)).z);
+#else
+    return 1.0;
+#endif
 }

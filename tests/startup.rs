@@ -22,14 +22,14 @@ fn a_frame_compiles_only_the_programs_it_draws() {
     r.render(&scene, 0.0).unwrap();
     assert_eq!(
         r.renderer().programs_compiled().0,
-        plain + 3,
-        "SSAO's two and FXAA"
+        plain + 4,
+        "SSAO's two, the ambient pass's SSAO variant and FXAA"
     );
     scene.render.tonemap = pbr_gl::scene::ToneMapper::Agx;
     r.render(&scene, 0.0).unwrap();
     assert_eq!(
         r.renderer().programs_compiled().0,
-        plain + 4,
+        plain + 5,
         "and AgX's tone map"
     );
     // A reload compiles every program (an error in any file is reported) and keeps those
@@ -37,7 +37,7 @@ fn a_frame_compiles_only_the_programs_it_draws() {
     r.renderer()
         .reload_shaders(&pbr_gl::render::Shaders::builtin())
         .unwrap();
-    assert_eq!(r.renderer().programs_compiled(), (plain + 4, declared));
+    assert_eq!(r.renderer().programs_compiled(), (plain + 5, declared));
     // An error in a program no frame has drawn yet (SSAO's blur is in use; the environment's
     // pass is not) is still reported, and the last good programs stay.
     let dir = std::env::temp_dir().join(format!("pbr-gl-startup-{}", std::process::id()));
@@ -58,6 +58,6 @@ fn a_frame_compiles_only_the_programs_it_draws() {
         .to_string();
     std::fs::remove_dir_all(&dir).unwrap();
     assert!(e.contains("environment.frag"), "{e}");
-    assert_eq!(r.renderer().programs_compiled(), (plain + 4, declared));
+    assert_eq!(r.renderer().programs_compiled(), (plain + 5, declared));
     r.render(&scene, 0.0).unwrap();
 }

@@ -19,7 +19,10 @@ impl Pass for AmbientPass {
         name: "ambient",
         about: "the ambient term, ambient · albedo · ambient occlusion, and the background",
         timed: true,
-        programs: &[ProgramDesc::fullscreen("ambient", "ambient.frag")],
+        programs: &[
+            ProgramDesc::fullscreen("ambient", "ambient.frag"),
+            ProgramDesc::fullscreen_with("ambient_ssao", "ambient.frag", &["SSAO 1"]),
+        ],
         views: &[ViewDesc {
             name: "ambient",
             about: "the ambient term alone (no lights, no environment): ambient · albedo · occlusion, tone-mapped",
@@ -46,7 +49,7 @@ impl AmbientPass {
     ) {
         let b = background;
         target.clear(&[Clear::Color(0, [b.x, b.y, b.z, 1.0])]);
-        let p = programs.get("ambient");
+        let p = programs.get(super::ssao::with_ssao(ssao, "ambient", "ambient_ssao"));
         p.bind();
         objects.gbuffer.bind(p);
         p.set_vec3("u_ambient", ambient);

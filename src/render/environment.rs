@@ -94,12 +94,12 @@ impl Pass for EnvironmentPass {
         about: "light from an environment map: SH irradiance and split-sum specular, added",
         timed: true,
         programs: &[
-            ProgramDesc {
-                name: "environment",
-                vertex: "fullscreen.vert",
-                fragment: "environment.frag",
-                defines: &["STAGE 0"],
-            },
+            ProgramDesc::fullscreen_with("environment", "environment.frag", &["STAGE 0"]),
+            ProgramDesc::fullscreen_with(
+                "environment_ssao",
+                "environment.frag",
+                &["STAGE 0", "SSAO 1"],
+            ),
             ProgramDesc {
                 name: "environment_prefilter",
                 vertex: "fullscreen.vert",
@@ -216,7 +216,11 @@ impl EnvironmentPass {
         eye: Vec3,
         part: EnvPart,
     ) {
-        let p = programs.get("environment");
+        let p = programs.get(super::ssao::with_ssao(
+            ssao,
+            "environment",
+            "environment_ssao",
+        ));
         target.bind();
         p.bind();
         objects.gbuffer.bind(p);

@@ -124,6 +124,7 @@ const VIEW_PROGRAMS: &[&str] = &[
     "inspect",
     "lighting_terms",
     "environment",
+    "environment_ssao",
     "shadow",
     "shadow_cube",
 ];
@@ -141,18 +142,28 @@ fn frame_programs(
             GBufferLayout::Paper => "gbuffer",
             GBufferLayout::MaterialLayer => "gbuffer_material_layer",
         },
-        "ambient",
+        if s.ssao.enabled {
+            "ambient_ssao"
+        } else {
+            "ambient"
+        },
         "shadow",
         "shadow_cube",
-        "lighting",
-        "lighting_loop",
         "emissive",
     ];
+    names.extend(match s.shading {
+        crate::scene::Shading::Pbr => ["lighting", "lighting_loop"],
+        crate::scene::Shading::Phong => ["lighting_phong", "lighting_loop_phong"],
+    });
     if s.ssao.enabled {
         names.extend(["ssao", "ssao_blur"]);
     }
     if environment {
-        names.push("environment");
+        names.push(if s.ssao.enabled {
+            "environment_ssao"
+        } else {
+            "environment"
+        });
     }
     if floor {
         names.push("floor");

@@ -138,26 +138,33 @@ impl Pass for LightingPass {
         name: "lighting",
         about: "per light, Cook-Torrance shading added ONE/ONE into the luminance buffer",
         timed: true,
+        // The shading model and (for the loop, whose lights never have cube maps) the cube
+        // shadow lookup are compiled in, not chosen by uniforms: llvmpipe runs both sides of a
+        // uniform branch, which cost the PBR frame the Blinn-Phong and cube code at every
+        // pixel (docs/performance.md). A frame compiles only the programs it uses.
         programs: &[
-            ProgramDesc {
-                name: "lighting",
-                vertex: "fullscreen.vert",
-                fragment: "lighting.frag",
-                defines: &["MAX_LIGHTS 1"],
-            },
-            ProgramDesc {
-                name: "lighting_loop",
-                vertex: "fullscreen.vert",
-                fragment: "lighting.frag",
-                defines: &["MAX_LIGHTS 16"],
-            },
+            ProgramDesc::fullscreen_with("lighting", "lighting.frag", &["MAX_LIGHTS 1"]),
+            ProgramDesc::fullscreen_with(
+                "lighting_loop",
+                "lighting.frag",
+                &["MAX_LIGHTS 16", "CUBE_SHADOWS 0"],
+            ),
+            ProgramDesc::fullscreen_with(
+                "lighting_phong",
+                "lighting.frag",
+                &["MAX_LIGHTS 1", "SHADING 1"],
+            ),
+            ProgramDesc::fullscreen_with(
+                "lighting_loop_phong",
+                "lighting.frag",
+                &["MAX_LIGHTS 16", "CUBE_SHADOWS 0", "SHADING 1"],
+            ),
             ProgramDesc::fullscreen("floor", "floor.frag"),
-            ProgramDesc {
-                name: "lighting_terms",
-                vertex: "fullscreen.vert",
-                fragment: "lighting.frag",
-                defines: &["MAX_LIGHTS 1", "TERM_VIEW 1"],
-            },
+            ProgramDesc::fullscreen_with(
+                "lighting_terms",
+                "lighting.frag",
+                &["MAX_LIGHTS 1", "TERM_VIEW 1"],
+            ),
         ],
         views: &[
             ViewDesc {
@@ -305,16 +312,15 @@ impl LightingPass {
     ) {
         let settings = &render.shadow;
         assert!(lights.len() <= LOOP_LIGHTS, "at most {LOOP_LIGHTS} lights a pass");
-        let program = programs.get(match (lights.len(), self.floor) {
-            (1, true) => "floor",
-            (1, false) => "lighting",
-            _ => "lighting_loop",
+        let phong = render.shading == crate::scene::Shading::Phong;
+        let program = programs.get(match (lights.len(), self.floor, phong) {
+            (1, true, _) => "floor",
+            (1, false, false) => "lighting",
+            (1, false, true) => "lighting_phong",
+            (_, _, false) => "lighting_loop",
+            (_, _, true) => "lighting_loop_phong",
         });
         let p = self.bind(program, objects, eye, lights);
-        p.set_i32(
-            "u_shading",
-            (render.shading == crate::scene::Shading::Phong) as i32,
-        );
         p.set_i32(
             "u_filter_taps",
             match settings.filter {

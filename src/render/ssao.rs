@@ -74,13 +74,22 @@ impl Pass for SsaoPass {
 }
 
 /// Binds the SSAO pass's result (its texture and radius; `None` when it did not run) by the
-/// names `ssao_sample.glsl` reads it by, for the passes it darkens.
+/// names `ssao_sample.glsl` reads it by, for the passes it darkens (their programs compiled with
+/// `SSAO 1`; see [`with_ssao`]).
 pub fn bind_result(p: &crate::gl::Program, ssao: Option<(&Texture, f32)>, view: &glam::Mat4) {
-    p.set_i32("u_ssao_on", ssao.is_some() as i32);
     if let Some((t, radius)) = ssao {
         p.texture("u_ssao", t);
         p.set_f32("u_ssao_radius", radius);
         p.set_mat4("u_view", view);
+    }
+}
+
+/// The program of a pass that reads the SSAO result: `plain`, or `with` when SSAO ran.
+pub fn with_ssao(ssao: Option<(&Texture, f32)>, plain: &'static str, with: &'static str) -> &'static str {
+    if ssao.is_some() {
+        with
+    } else {
+        plain
     }
 }
 
