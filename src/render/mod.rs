@@ -321,24 +321,26 @@ impl Programs {
         self.map.is_empty()
     }
 
-    /// The program called `name`, as a pass declared it; compiled by an earlier
-    /// [`Programs::prepare`].
+    /// The program called `name`, as a pass declared it, compiled now if no frame has used it
+    /// yet. A frame prepares the programs it is known to draw first (`frame.rs`), so that a
+    /// driver's failure to compile them is returned as an error; any other program — a new
+    /// pass's, say — is compiled here, at its first use, from sources that compiled before
+    /// (the built-in ones, which the tests compile, or a reload's, all compiled by
+    /// [`Programs::recompile`]).
     ///
     /// # Panics
     /// If no pass declares `name` (a pass asked for a program it did not list in its
-    /// [`PassInfo`]), or if it was not prepared and does not compile: bugs that the test
-    /// suite's frames find (the built-in sources compile; a debug build also asserts that the
-    /// program was prepared).
+    /// [`PassInfo`]: a bug the test suite's frames find), or if a program that compiled
+    /// before fails to compile now (the driver out of memory).
     pub fn get(&self, name: &str) -> &Program {
         let (desc, cell) = self
             .map
             .get(name)
             .unwrap_or_else(|| panic!("no pass declares a program named {name:?}"));
-        debug_assert!(cell.get().is_some(), "program {name:?} used before prepare");
         cell.get_or_init(|| {
             self.shaders
                 .program(&self.gl, desc)
-                .unwrap_or_else(|e| panic!("program {name:?} was not prepared: {e}"))
+                .unwrap_or_else(|e| panic!("program {name:?} no longer compiles: {e}"))
         })
     }
 }
