@@ -641,6 +641,10 @@ impl Scene {
                     albedo: ColorMap::Constant([0.5, 0.0, 0.0]),
                     metalness: ScalarMap::Constant(col as f32 / 6.0),
                     roughness: ScalarMap::Constant(row as f32 / 6.0),
+                    // Closed spheres: their back faces are never seen, so they are culled
+                    // (half the triangles of the G-buffer pass, which this many small
+                    // spheres bound; docs/performance.md).
+                    double_sided: false,
                     ..Material::default()
                 };
                 let transform = Transform {
