@@ -129,8 +129,9 @@ const VIEW_PROGRAMS: &[&str] = &[
     "shadow_cube",
 ];
 
-/// The programs a frame draws with this layout and these settings: compiled before its first
-/// draw ([`Programs::prepare`]), the rest never (docs/performance.md).
+/// The programs a frame draws with this layout and these settings, as the passes choose them:
+/// compiled before its first draw ([`Programs::prepare`]) so that a driver's error is returned.
+/// The others are compiled when first used, or never (docs/performance.md).
 fn frame_programs(
     layout: GBufferLayout,
     s: &RenderSettings,

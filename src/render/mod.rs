@@ -233,10 +233,12 @@ impl Shaders {
     }
 }
 
-/// Every program of every pass, by name, compiled when first prepared. A headless frame needs
-/// about half of them (no SSAO, environment, FXAA, teaching views or benchmark floor by
-/// default), and compiling the rest costs llvmpipe ~0.12 s without a shader cache
-/// (docs/performance.md); [`Programs::compile`] compiles all (shader reloading, the viewer).
+/// Every program of every pass, by name, compiled when first needed. A plain frame draws with 8
+/// of them (`tests/startup.rs`): SSAO, the environment, FXAA, the teaching views, the bench's
+/// floor and the other shading and tone-map variants wait until used, where linking them all
+/// at start-up cost llvmpipe about 0.2 s without a shader cache (docs/performance.md).
+/// [`Programs::compile`] compiles all; a shader reload ([`Programs::recompile`]) too, to report
+/// an error in any file.
 pub struct Programs {
     gl: Gl,
     shaders: Shaders,
