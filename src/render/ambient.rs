@@ -36,6 +36,11 @@ impl Pass for AmbientPass {
 }
 
 impl AmbientPass {
+    /// The program it draws with, as SSAO ran or not.
+    pub fn program(ssao: bool) -> &'static str {
+        super::ssao::with_ssao(ssao, "ambient", "ambient_ssao")
+    }
+
     /// Clears `target` to `background` and writes the ambient term on every object's pixels,
     /// darkened by `ssao` (the SSAO pass's half-resolution result, and its radius) when it ran.
     pub fn draw(
@@ -49,7 +54,7 @@ impl AmbientPass {
     ) {
         let b = background;
         target.clear(&[Clear::Color(0, [b.x, b.y, b.z, 1.0])]);
-        let p = programs.get(super::ssao::with_ssao(ssao, "ambient", "ambient_ssao"));
+        let p = programs.get(Self::program(ssao.is_some()));
         p.bind();
         objects.gbuffer.bind(p);
         p.set_vec3("u_ambient", ambient);

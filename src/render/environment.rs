@@ -138,6 +138,11 @@ impl Pass for EnvironmentPass {
 }
 
 impl EnvironmentPass {
+    /// The program its light and views draw with, as SSAO ran or not.
+    pub fn program(ssao: bool) -> &'static str {
+        super::ssao::with_ssao(ssao, "environment", "environment_ssao")
+    }
+
     /// Precomputes `env` and uploads it: the CPU's inputs, then the prefiltered levels and the
     /// split-sum table drawn on the GPU.
     pub fn precompute(
@@ -216,11 +221,7 @@ impl EnvironmentPass {
         eye: Vec3,
         part: EnvPart,
     ) {
-        let p = programs.get(super::ssao::with_ssao(
-            ssao,
-            "environment",
-            "environment_ssao",
-        ));
+        let p = programs.get(Self::program(ssao.is_some()));
         target.bind();
         p.bind();
         objects.gbuffer.bind(p);

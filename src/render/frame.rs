@@ -129,45 +129,31 @@ const VIEW_PROGRAMS: &[&str] = &[
     "shadow_cube",
 ];
 
-/// The programs a frame draws with this layout and these settings, as the passes choose them:
-/// compiled before its first draw ([`Programs::prepare`]) so that a driver's error is returned.
-/// The others are compiled when first used, or never (docs/performance.md).
+/// The programs a frame draws with this layout and these settings, as the passes choose them
+/// (each pass's `program`): compiled before its first draw ([`Programs::prepare`]) so that a
+/// driver's error is returned. The others are compiled when first used, or never
+/// (docs/performance.md).
 fn frame_programs(
     layout: GBufferLayout,
     s: &RenderSettings,
     environment: bool,
     floor: bool,
 ) -> Vec<&'static str> {
+    let ssao = s.ssao.enabled;
     let mut names = vec![
-        match layout {
-            GBufferLayout::Paper => "gbuffer",
-            GBufferLayout::MaterialLayer => "gbuffer_material_layer",
-        },
-        if s.ssao.enabled {
-            "ambient_ssao"
-        } else {
-            "ambient"
-        },
+        super::gbuffer::GBufferPass::program(layout),
+        super::ambient::AmbientPass::program(ssao),
         "shadow",
         "shadow_cube",
+        LightingPass::program(1, floor, s.shading),
+        LightingPass::program(LOOP_LIGHTS, floor, s.shading),
         "emissive",
     ];
-    names.extend(match s.shading {
-        crate::scene::Shading::Pbr => ["lighting", "lighting_loop"],
-        crate::scene::Shading::Phong => ["lighting_phong", "lighting_loop_phong"],
-    });
-    if s.ssao.enabled {
+    if ssao {
         names.extend(["ssao", "ssao_blur"]);
     }
     if environment {
-        names.push(if s.ssao.enabled {
-            "environment_ssao"
-        } else {
-            "environment"
-        });
-    }
-    if floor {
-        names.push("floor");
+        names.push(super::environment::EnvironmentPass::program(ssao));
     }
     names
 }

@@ -187,6 +187,14 @@ impl Pass for GBufferPass {
 }
 
 impl GBufferPass {
+    /// The program it draws with for `layout`.
+    pub fn program(layout: GBufferLayout) -> &'static str {
+        match layout {
+            GBufferLayout::Paper => "gbuffer",
+            GBufferLayout::MaterialLayer => "gbuffer_material_layer",
+        }
+    }
+
     /// Reallocates the targets if the size or the layout changed.
     pub fn resize(&mut self, width: u32, height: u32, layout: GBufferLayout) -> Result<()> {
         let t = &self.targets;
@@ -208,10 +216,7 @@ impl GBufferPass {
             clears.push(Clear::Color(2, [0.0; 4]));
         }
         self.targets.framebuffer.clear(&clears);
-        let program = programs.get(match self.targets.layout() {
-            GBufferLayout::Paper => "gbuffer",
-            GBufferLayout::MaterialLayer => "gbuffer_material_layer",
-        });
+        let program = programs.get(Self::program(self.targets.layout()));
         program.bind();
         program.set_mat4("u_view_projection", view_projection);
         for (i, object) in scene.objects.iter().enumerate() {

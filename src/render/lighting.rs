@@ -299,6 +299,19 @@ impl LightingPass {
         objects.draw(&self.gl, p, Blend::Replace);
     }
 
+    /// The program a pass of `lights` lights draws with: the paper's per-light program for one,
+    /// the loop for more, in the `shading` model (the bench's floor instead, for one light).
+    pub fn program(lights: usize, floor: bool, shading: crate::scene::Shading) -> &'static str {
+        let phong = shading == crate::scene::Shading::Phong;
+        match (lights, floor, phong) {
+            (1, true, _) => "floor",
+            (1, false, false) => "lighting",
+            (1, false, true) => "lighting_phong",
+            (_, _, false) => "lighting_loop",
+            (_, _, true) => "lighting_loop_phong",
+        }
+    }
+
     /// Adds `lights` (at most [`LOOP_LIGHTS`]; one in the paper's frame) on every object's
     /// pixels, each shadowed as its `LightShadow` says, through `maps`.
     pub fn draw(
@@ -312,14 +325,7 @@ impl LightingPass {
     ) {
         let settings = &render.shadow;
         assert!(lights.len() <= LOOP_LIGHTS, "at most {LOOP_LIGHTS} lights a pass");
-        let phong = render.shading == crate::scene::Shading::Phong;
-        let program = programs.get(match (lights.len(), self.floor, phong) {
-            (1, true, _) => "floor",
-            (1, false, false) => "lighting",
-            (1, false, true) => "lighting_phong",
-            (_, _, false) => "lighting_loop",
-            (_, _, true) => "lighting_loop_phong",
-        });
+        let program = programs.get(Self::program(lights.len(), self.floor, render.shading));
         let p = self.bind(program, objects, eye, lights);
         p.set_i32(
             "u_filter_taps",

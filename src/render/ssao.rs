@@ -85,8 +85,8 @@ pub fn bind_result(p: &crate::gl::Program, ssao: Option<(&Texture, f32)>, view: 
 }
 
 /// The program of a pass that reads the SSAO result: `plain`, or `with` when SSAO ran.
-pub fn with_ssao(ssao: Option<(&Texture, f32)>, plain: &'static str, with: &'static str) -> &'static str {
-    if ssao.is_some() {
+pub fn with_ssao(ran: bool, plain: &'static str, with: &'static str) -> &'static str {
+    if ran {
         with
     } else {
         plain

@@ -79,7 +79,7 @@ impl Pass for TonemapPass {
         about: "luminance → 8-bit: 1 − exp(−L · exposure) (or another tone mapper), then gamma",
         timed: true,
         // One program per tone mapper (`OPERATOR`): with the choice a uniform, llvmpipe ran
-        // every operator at every pixel, 52-65 ms at 1024² instead of 26-29 (docs/performance.md).
+        // every operator at every pixel, about twice the pass's time (docs/performance.md).
         // A frame compiles only its own.
         programs: &[
             ProgramDesc::fullscreen_with("tonemap", "tonemap.frag", &["OPERATOR 0"]),

@@ -655,22 +655,37 @@ impl Ctx<'_> {
             return Ok(img.clone());
         }
         let bytes = self.read(rel, crate::input::MAX_IMAGE_FILE_BYTES, "an image")?;
-        // The budget, from the header, before decoding: a small file may declare a huge image.
-        if let Some((w, h, sixteen)) = ImageData::peek(&bytes) {
-            let cost = super::budget::image_cost(w, h, channels == Channels::Rgb, sixteen);
-            let loaded = self
-                .images
-                .values()
-                .map(|i| (i.name.display().to_string(), super::budget::map_cost(i)))
-                .collect();
-            let name = format!("{} ({w}x{h})", self.src.show(rel.get_ref()).display());
-            super::budget::check(loaded, Some((name, cost)))
-                .map_err(|m| self.err_at(rel.span(), format!("the scene {m}")))?;
-        }
+        self.fits_budget(rel.get_ref(), &bytes, channels, &[])
+            .map_err(|m| self.err_at(rel.span(), format!("the scene {m}")))?;
         let img = ImageData::decode(self.src.show(rel.get_ref()), &bytes, channels)
             .map_err(|e| self.err_at(rel.span(), e.to_string()))?;
         self.images.insert(key, img.clone());
         Ok(img)
+    }
+
+    /// Checks from the header of the map `rel`, before decoding (a small file may declare a huge
+    /// image), that it fits the memory budget with the maps loaded so far and those `pending`;
+    /// returns its cost, or `None` for a file with no header to read (the decoder says why).
+    fn fits_budget(
+        &self,
+        rel: &str,
+        bytes: &[u8],
+        channels: Channels,
+        pending: &[(String, u64)],
+    ) -> std::result::Result<Option<u64>, String> {
+        let Some((w, h, sixteen)) = ImageData::peek(bytes) else {
+            return Ok(None);
+        };
+        let cost = super::budget::image_cost(w, h, channels == Channels::Rgb, sixteen);
+        let mut loaded: Vec<(String, u64)> = self
+            .images
+            .values()
+            .map(|i| (i.name.display().to_string(), super::budget::map_cost(i)))
+            .collect();
+        loaded.extend_from_slice(pending);
+        let name = format!("{} ({w}x{h})", self.src.show(rel).display());
+        super::budget::check(loaded, Some((name, cost)))?;
+        Ok(Some(cost))
     }
 
     /// Decodes the OBJ objects' maps ahead, on every core: the default scene's fifteen PNGs
@@ -709,13 +724,11 @@ impl Ctx<'_> {
             else {
                 continue;
             };
-            let Some((w, h, sixteen)) = ImageData::peek(&bytes) else {
-                continue;
+            let cost = match self.fits_budget(&rel, &bytes, channels, &costs) {
+                Ok(Some(cost)) => cost,
+                Ok(None) => continue,
+                Err(_) => break,
             };
-            let cost = super::budget::image_cost(w, h, channels == Channels::Rgb, sixteen);
-            if super::budget::check(costs.clone(), Some((rel.clone(), cost))).is_err() {
-                break;
-            }
             costs.push((rel.clone(), cost));
             jobs.push((self.src.show(&rel), rel, channels, bytes));
         }
