@@ -3,22 +3,24 @@
 //
 // STAGE 0, every frame: added (ONE, ONE) into the luminance buffer on every object's pixels,
 // like one more light:
-//   diffuse  = (1 - S) (1 - metalness) * albedo / pi * E(n)     E from 9 SH coefficients
+//   diffuse  = (1 - S) (1 - metalness) * albedo / pi * E(n)     E from the irradiance map
 //   specular = prefiltered(r, roughness) * S,  S = F0 * A + B   (the split sum, Karis 2013)
-// times the AO (the object's map and SSAO), where r = reflect(-v, n), A and B the split-sum
-// table of the paper's own specular BRDF (its direct-light k), the prefiltered radiance the
-// environment convolved with the paper's GGX lobe at six roughnesses. Options: specular
-// occlusion (Lagarde & de Rousiers 2014) instead of the AO on the specular, and energy
-// compensation for multiple scattering (Fdez-Aguera 2019). u_mode 1 draws the background
-// instead (the map, or a prefiltered level of it), 2 the irradiance E(n) / pi.
+// times the AO (the object's map and SSAO), where r leans from reflect(-v, n) towards n, A and
+// B the split-sum table of the paper's own specular BRDF (its direct-light k), E the map
+// convolved with the cosine (computed on the CPU, every texel of the map counted), and the
+// prefiltered radiance the map convolved with the paper's GGX lobe: a mip chain whose level
+// j, half as wide as the one before, is filtered at twice its alpha; below the first level's
+// alpha the map itself, at its own resolution. Options: specular occlusion (Lagarde & de
+// Rousiers 2014) instead of the AO on the specular, and energy compensation for multiple
+// scattering (Fdez-Aguera 2019). u_mode 1 draws the background instead (the map, or a
+// prefiltered level of it), 2 the irradiance E(n) / pi. The maps are half floats divided by a
+// power of two (u_intensity carries it back), so a sun of 10^6 is neither infinity nor lost.
 //
 // STAGE 1 and 2, once per environment when the scene is uploaded (mirrored line for line by
 // src/scene/environment.rs, which the tests compare against): one prefiltered level, and the
 // split-sum table.
 
 #include "brdf.glsl"
-
-const float LEVELS = 6.0;
 
 // The map's uv of direction d: the centre column is -Z, u grows towards +X, the top row is +Y.
 vec2 direction_to_uv(vec3 d) {
@@ -40,9 +42,8 @@ vec2 hammersley(uint i, uint n) {
     return vec2(float(i) / float(n), float(b) * 2.3283064365386963e-10);
 }
 
-// A GGX half vector around +Z for roughness r (alpha = r^2), drawn with density D(h) (n.h).
-vec3 ggx_half(vec2 xi, float r) {
-    float alpha = r * r;
+// A GGX half vector around +Z for alpha (roughness^2), drawn with density D(h) (n.h).
+vec3 ggx_half(vec2 xi, float alpha) {
     float phi = 2.0 * PI * xi.x;
     float cos_t = sqrt((1.0 - xi.y) / (1.0 + (alpha * alpha - 1.0) * xi.y));
     float sin_t = sqrt(max(1.0 - cos_t * cos_t, 0.0));
@@ -62,11 +63,16 @@ out vec4 o_out;
 
 #if STAGE == 1
 // One prefiltered level: each texel the radiance around its direction n, weighted by the
-// paper's specular lobe at u_roughness with n = v = r (Karis's assumption), over u_samples
-// GGX-distributed half vectors.
-// u_samples 0: the map itself.
-uniform sampler2D u_source; // the map, box-filtered to 256 x 128
-uniform float u_roughness;
+// paper's specular lobe at u_alpha with n = v = r (Karis's assumption), over u_samples
+// GGX-distributed half vectors; each sample reads the source's mip level whose texels are its
+// share of the lobe (filtered importance sampling, Krivanek & Colbert 2008):
+//   lod = 1/2 log2(omega_s / omega_p) + bias,  omega_s = 1 / (N pdf),  pdf = D(h) / 4,
+// omega_p a level-0 texel's solid angle at l. A sun then lands in every sample's footprint
+// that covers it, instead of in a few samples at full brightness (fireflies).
+uniform sampler2D u_source; // the map and its mip chain
+uniform vec2 u_source_size; // its level 0's
+uniform float u_lod_bias;
+uniform float u_alpha;
 uniform int u_samples;
 uniform vec2 u_size;        // the level's
 
@@ -74,24 +80,32 @@ void main() {
     vec3 n = uv_to_direction(gl_FragCoord.xy / u_size);
     vec3 t, b;
     frame(n, t, b);
-    float r = clamp(u_roughness, MIN_ROUGHNESS, 1.0);
+    float r = clamp(sqrt(u_alpha), MIN_ROUGHNESS, 1.0);
+    float alpha = r * r;
     vec3 sum = vec3(0.0);
     float weight = 0.0;
     uint count = uint(u_samples);
     for (uint i = 0u; i < count; i++) {
-        vec3 h = ggx_half(hammersley(i, count), r);
+        vec3 h = ggx_half(hammersley(i, count), alpha);
+        float NoH = h.z;
         h = t * h.x + b * h.y + n * h.z;
         vec3 l = 2.0 * dot(n, h) * h - n;
         float NoL = dot(n, l);
         if (NoL > 0.0) {
+            l = normalize(l);
+            float pdf = D_GGX(NoH, r) / 4.0;
+            float omega_s = 1.0 / (float(count) * pdf);
+            float sin_theta = max(sqrt(max(1.0 - l.y * l.y, 0.0)), 1.0 / u_source_size.y);
+            float omega_p = (2.0 * PI / u_source_size.x) * (PI / u_source_size.y) * sin_theta;
+            float lod = max(0.5 * log2(omega_s / omega_p) + u_lod_bias, 0.0);
             // With n = v the lobe's weight over l's density D / 4 is G1(n.l) (F left to the
             // table); Karis weighs by n.l instead.
             float w = G_SchlickGGX(NoL, r);
-            sum += texture(u_source, direction_to_uv(normalize(l))).rgb * w;
+            sum += textureLod(u_source, direction_to_uv(l), lod).rgb * w;
             weight += w;
         }
     }
-    o_out = vec4(weight > 0.0 ? sum / weight : texture(u_source, direction_to_uv(n)).rgb, 1.0);
+    o_out = vec4(weight > 0.0 ? sum / weight : textureLod(u_source, direction_to_uv(n), 0.0).rgb, 1.0);
 }
 
 #elif STAGE == 2
@@ -108,7 +122,7 @@ void main() {
     float A = 0.0, B = 0.0;
     uint count = uint(u_samples);
     for (uint i = 0u; i < count; i++) {
-        vec3 h = ggx_half(hammersley(i, count), r);
+        vec3 h = ggx_half(hammersley(i, count), r * r);
         vec3 l = 2.0 * dot(v, h) * h - v;
         float NoL = l.z, NoH = max(h.z, 0.0), VoH = max(dot(v, h), 0.0);
         if (NoL <= 0.0) continue;
@@ -126,11 +140,13 @@ void main() {
 #include "gbuffer.glsl"
 #include "ssao_sample.glsl"
 
-uniform sampler2DArray u_prefiltered; // 6 roughness levels, equirectangular
+uniform sampler2D u_prefiltered;      // mip level j at alpha u_first_alpha * 2^j
 uniform sampler2D u_lut;              // (A, B) by (n.v, roughness)
-uniform sampler2D u_background;       // the sharp map
-uniform vec3 u_sh[9];                 // irradiance, cosine-convolved
-uniform float u_intensity;
+uniform sampler2D u_map;              // the map itself (level 0 of its chain)
+uniform sampler2D u_irradiance;       // E(n), the map convolved with the cosine
+uniform float u_first_alpha;          // the first prefiltered level's
+uniform float u_last_level;
+uniform float u_intensity;            // times the power of two the maps were divided by
 uniform float u_rotation;             // radians about +Y, counter-clockwise from above
 uniform vec3 u_camera_position;
 uniform int u_mode;                   // 0 light on objects, 1 background, 2 irradiance / pi
@@ -139,6 +155,9 @@ uniform bool u_specular_occlusion;
 uniform bool u_energy_compensation;
 uniform mat4 u_inverse_view_projection;
 uniform vec2 u_viewport;
+uniform vec3 u_sun_direction;         // world, unit
+uniform vec3 u_sun_irradiance;        // in the maps' units; 0 without a sun
+uniform float u_sun_radius;           // radians
 
 // World direction into the environment's frame (undoes the rotation), then the map's uv.
 vec2 env_uv(vec3 d) {
@@ -146,24 +165,57 @@ vec2 env_uv(vec3 d) {
     return direction_to_uv(vec3(c * d.x + s * d.z, d.y, -s * d.x + c * d.z));
 }
 
-// E(n) from the 9 SH coefficients (Ramamoorthi & Hanrahan 2001).
+// E(n), in the environment's frame like every other lookup.
 vec3 irradiance(vec3 n) {
-    float x = n.x, y = n.y, z = n.z;
-    return u_sh[0] * 0.282095
-         + u_sh[1] * 0.488603 * y + u_sh[2] * 0.488603 * z + u_sh[3] * 0.488603 * x
-         + u_sh[4] * 1.092548 * x * y + u_sh[5] * 1.092548 * y * z
-         + u_sh[6] * 0.315392 * (3.0 * z * z - 1.0) + u_sh[7] * 1.092548 * x * z
-         + u_sh[8] * 0.546274 * (x * x - y * y);
+    return textureLod(u_irradiance, env_uv(n), 0.0).rgb;
 }
 
-// The prefiltered radiance towards r at a roughness between the levels (linear between two).
+// The prefiltered radiance towards r at a roughness: the chain at lod log2(alpha / alpha_0)
+// (trilinear between the two levels around it); below the first level's alpha, the map itself
+// mixed with that level by alpha / alpha_0. Explicit lods: no seam where u wraps.
 vec3 prefiltered(vec3 r, float roughness) {
     vec2 uv = env_uv(r);
-    float level = clamp(roughness, 0.0, 1.0) * (LEVELS - 1.0);
-    float l0 = floor(level);
-    vec3 a = texture(u_prefiltered, vec3(uv, l0)).rgb;
-    vec3 b = texture(u_prefiltered, vec3(uv, min(l0 + 1.0, LEVELS - 1.0))).rgb;
-    return mix(a, b, level - l0);
+    float alpha = roughness * roughness;
+    float lod = log2(alpha / u_first_alpha);
+    vec3 blurred = textureLod(u_prefiltered, uv, clamp(lod, 0.0, u_last_level)).rgb;
+    vec3 sharp = textureLod(u_map, uv, 0.0).rgb;
+    return lod < 0.0 ? mix(sharp, blurred, alpha / u_first_alpha) : blurred;
+}
+
+// The sun, taken out of the maps on the CPU, lit as a light of its own with the paper's whole
+// BRDF (no split sum): its irradiance E_sun times f(n, v, l_sun) n.l, with D that of the disc
+// it subtends rather than of its centre: the disc's half vectors span radius / 2 around
+// h = (v + l_sun) / |v + l_sun|, so D is taken at the one of them nearest n, and capped at a
+// disc's own peak 1 / (pi (alpha^2 + (radius / 2)^2)). A mirror then shows a disc of the
+// sun's radiance with the true lobe's tails around it; a rough surface a point light's
+// highlight. Diffuse and specular apart, for the occlusions.
+void sun_light(Surface s, SurfaceMaterial m, vec3 V, out vec3 diffuse, out vec3 specular) {
+    float NoL = dot(s.N, u_sun_direction);
+    diffuse = vec3(0.0);
+    specular = vec3(0.0);
+    if (NoL <= 0.0 || u_sun_irradiance == vec3(0.0)) return;
+    BrdfTerms t = brdf_terms(s.N, V, u_sun_direction, m.albedo, m.metalness, m.roughness);
+    float r = clamp(m.roughness, MIN_ROUGHNESS, 1.0);
+    float a2 = r * r * r * r;
+    vec3 H = normalize(V + u_sun_direction);
+    float theta = acos(clamp(dot(s.N, H), -1.0, 1.0));
+    float nearest = cos(max(theta - 0.5 * u_sun_radius, 0.0));
+    float d = nearest * nearest * (a2 - 1.0) + 1.0;
+    float D = min(a2 / (PI * d * d), 1.0 / (PI * (a2 + 0.25 * u_sun_radius * u_sun_radius)));
+    diffuse = t.diffuse * t.NoL * u_sun_irradiance;
+    specular = t.specular * (D / t.D) * t.NoL * u_sun_irradiance;
+}
+
+// The sun's irradiance on a surface facing n.
+vec3 sun_irradiance(vec3 n) {
+    return u_sun_irradiance * max(dot(n, u_sun_direction), 0.0);
+}
+
+// The sun's disc seen towards d: its radiance where d is within its radius.
+vec3 sun_disc(vec3 d) {
+    float omega = 2.0 * PI * (1.0 - cos(u_sun_radius));
+    return dot(d, u_sun_direction) >= cos(u_sun_radius) && omega > 0.0
+        ? u_sun_irradiance / omega : vec3(0.0);
 }
 
 // Specular occlusion from the ambient occlusion (Lagarde & de Rousiers 2014, eq. (35)).
@@ -178,7 +230,7 @@ void main() {
         vec4 far = u_inverse_view_projection * vec4(ndc, 1.0, 1.0);
         vec4 near = u_inverse_view_projection * vec4(ndc, -1.0, 1.0);
         vec3 d = normalize(far.xyz / far.w - near.xyz / near.w);
-        vec3 map = u_background_level < 0.0 ? texture(u_background, env_uv(d)).rgb
+        vec3 map = u_background_level < 0.0 ? textureLod(u_map, env_uv(d), 0.0).rgb + sun_disc(d)
                                             : prefiltered(d, u_background_level);
         o_out = vec4(map * u_intensity, 1.0);
         return;
@@ -186,7 +238,7 @@ void main() {
     Surface s = read_surface(px);
     SurfaceMaterial m = read_material(s, px);
     if (u_mode == 2) {
-        o_out = vec4(irradiance(s.N) * u_intensity / PI, 1.0);
+        o_out = vec4((irradiance(s.N) + sun_irradiance(s.N)) * u_intensity / PI, 1.0);
         return;
     }
     vec3 V = normalize(u_camera_position - s.P);
@@ -211,12 +263,16 @@ void main() {
         float Ems = 1.0 - Ess;
         vec3 Favg = F0 + (1.0 - F0) / 21.0;
         vec3 Fms = S * Favg / (1.0 - Ems * Favg);
-        specular += Fms * Ems * E / PI;
+        specular += Fms * Ems * (E + sun_irradiance(s.N)) / PI;
         kD = vec3(1.0) - (S + Fms * Ems);
     }
     vec3 diffuse = kD * (1.0 - m.metalness) * m.albedo / PI * E;
     float ao = m.occlusion * ssao_factor(px, s.P);
     float so = u_specular_occlusion ? specular_occlusion(NoV, ao, roughness) : ao;
+    vec3 sun_diffuse, sun_specular;
+    sun_light(s, m, V, sun_diffuse, sun_specular);
+    diffuse += sun_diffuse;
+    specular += sun_specular;
     o_out = vec4((diffuse * ao + specular * so) * u_intensity, 1.0);
 }
 #endif

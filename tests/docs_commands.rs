@@ -99,7 +99,9 @@ fn every_render_and_figure_command_in_the_docs_runs() {
                 continue;
             }
             let user_file = |a: &str| {
-                (a.ends_with(".toml") || a.ends_with(".gltf") || a.ends_with(".glb"))
+                [".toml", ".gltf", ".glb", ".hdr", ".exr"]
+                    .iter()
+                    .any(|x| a.ends_with(x))
                     && !Path::new(env!("CARGO_MANIFEST_DIR")).join(a).exists()
             };
             if cmd.contains('$') || cmd.contains('[') || args.iter().any(|a| user_file(a)) {

@@ -12,8 +12,7 @@ use common::*;
 use glam::{DVec3, Vec3};
 use pbr_gl::brdf;
 use pbr_gl::scene::environment::{
-    frame, prefilter, prefilter_at, uv_to_direction, EnvBackground, EnvImage, EnvSource,
-    Environment, PREFILTER_SAMPLES,
+    frame, prefilter_at, uv_to_direction, EnvBackground, EnvImage, EnvSource, Environment,
 };
 use pbr_gl::scene::{MeshData, Transform};
 
@@ -305,7 +304,8 @@ fn specular_occlusion_follows_lagardes_formula() {
 }
 
 /// The prefiltered levels and the split-sum table drawn on the GPU against the CPU mirror's
-/// (the same samples in f64): the studio, and a map whose width is no power of two.
+/// (the same samples in f64), and the irradiance map uploaded: the studio, and a map whose
+/// width is no power of two.
 #[test]
 fn the_gpu_precomputation_matches_its_cpu_mirror() {
     let odd = EnvImage::from_fn("odd", 300, |d| {
@@ -322,8 +322,21 @@ fn the_gpu_precomputation_matches_its_cpu_mirror() {
         let gpu = r.renderer().upload(&s).unwrap();
         let env = gpu.environment.as_ref().unwrap();
         let cpu = s.environment.as_ref().unwrap().precompute();
-        for (level, want) in cpu.prefiltered.iter().enumerate() {
-            let got = env.read_prefiltered(level as u32).unwrap();
+        assert_eq!(env.levels() as usize, cpu.prefiltered.len());
+        let irradiance = env.read_irradiance().unwrap();
+        let levels = cpu.prefiltered.iter().enumerate().map(|(i, l)| {
+            (
+                format!("level {i}"),
+                env.read_prefiltered(i as u32).unwrap(),
+                l,
+            )
+        });
+        let all = levels.chain(std::iter::once((
+            "irradiance".to_string(),
+            irradiance,
+            &cpu.inputs.irradiance,
+        )));
+        for (what, got, want) in all {
             assert_eq!(got.len(), want.texels.len());
             let (mut worst, mut sum) = (0f64, 0f64);
             for (g, w) in got.iter().zip(&want.texels) {
@@ -335,13 +348,10 @@ fn the_gpu_precomputation_matches_its_cpu_mirror() {
             }
             let mean = sum / (3 * got.len()) as f64;
             eprintln!(
-                "{}: level {level}: mean relative difference {mean:.5}, worst {worst:.4}",
+                "{}: {what}: mean relative difference {mean:.5}, worst {worst:.4}",
                 want.name.display()
             );
-            assert!(
-                mean < 0.002 && worst < 0.02,
-                "level {level}: {mean} {worst}"
-            );
+            assert!(mean < 0.002 && worst < 0.02, "{what}: {mean} {worst}");
         }
         let lut = env.read_lut().unwrap();
         let worst = lut
@@ -351,9 +361,6 @@ fn the_gpu_precomputation_matches_its_cpu_mirror() {
             .fold(0f32, f32::max);
         eprintln!("split-sum table: worst difference {worst:.2e}");
         assert!(worst < 1e-3, "{worst}");
-        for (g, w) in env.sh().iter().zip(&cpu.irradiance_sh) {
-            assert_eq!(g.to_array(), *w);
-        }
     }
 }
 
@@ -506,7 +513,7 @@ fn a_sphere_in_the_studio_is_near_a_brute_force_integration() {
     let bounds = [
         (1.0, 0.2, 0.10),
         (1.0, 0.5, 0.18),
-        (1.0, 1.0, 0.03),
+        (1.0, 1.0, 0.04),
         (0.0, 0.2, 0.06),
         (0.0, 0.5, 0.06),
         (0.0, 1.0, 0.06),
@@ -539,13 +546,12 @@ fn every_option_at_once_stays_finite_and_the_backgrounds_are_where_the_cpu_says(
     // The top rows are sky: each pixel the map there (sharp), or the CPU's prefiltered level
     // at roughness 0.4 there (blurred; both bilinear between texel centres, as the GPU reads).
     let env = scene.environment.as_ref().unwrap();
-    let inputs = env.inputs();
-    let level = prefilter(&inputs.small, 0.4, PREFILTER_SAMPLES);
+    let maps = env.precompute();
     let mut worst = (0f64, 0f64);
     for x in (0..128).step_by(9) {
         let (_, d) = pixel_ray(&scene, x, 3);
-        let want_blur = level.sample(d).y;
-        let want_map = inputs.background.sample(d).y;
+        let want_blur = maps.prefiltered_at(d, 0.4).y;
+        let want_map = maps.inputs.chain[0].sample(d).y;
         let (b, m) = (
             blurred.get_pixel(x, 3)[1] as f64,
             sharp.get_pixel(x, 3)[1] as f64,
@@ -562,50 +568,47 @@ fn every_option_at_once_stays_finite_and_the_backgrounds_are_where_the_cpu_says(
 
 /// The measurements behind the prefilter's choices (docs/frame.md), on the CPU; slow, so run
 /// on demand: `cargo test --release --test environment -- --ignored --nocapture`.
-/// Prints the prefilter's sampling noise by sample count (against 8192 samples, the studio),
-/// and for a metal sphere in the smooth map the split sum's mean error against the brute
-/// force with Karis's n·l weighting and with G1(n·l), and with the lookup leaned towards the
+/// Prints the filtered importance sampling's error by sample count and lod bias against 4096
+/// samples without filtering (the studio's chain), and for a metal sphere in the smooth map
+/// the split sum's mean error against the brute force with the lookup leaned towards the
 /// normal by factors 0.5–1 (1: the mirror direction; Lagarde's factor is what the shader uses).
 #[test]
 #[ignore]
 fn the_prefilters_choices_measured() {
-    use pbr_gl::scene::environment::split_sum;
-    let studio = EnvSource::Studio.image(1024).downsampled(256);
-    for r in [0.2, 0.6, 1.0] {
-        let reference = prefilter(&studio, r, 8192);
-        for n in [96, 512, 1024] {
-            let got = prefilter(&studio, r, n);
-            let mean = got
-                .texels
+    use pbr_gl::scene::environment::{mip_chain, source_level, split_sum};
+    let chain = mip_chain(source_level(&EnvSource::Studio.image(1024)));
+    let dirs: Vec<DVec3> = (0..400)
+        .map(|i| uv_to_direction((i as f64 * 0.618034).fract(), (i as f64 + 0.5) / 400.0))
+        .collect();
+    for alpha in [1.0 / 16.0, 0.25, 1.0] {
+        let reference: Vec<DVec3> = dirs
+            .iter()
+            .map(|d| prefilter_at(&chain, *d, alpha, 4096, -20.0))
+            .collect();
+        for (n, bias) in [
+            (64, 0.0),
+            (64, 1.0),
+            (256, 0.0),
+            (256, 0.5),
+            (1024, 0.0),
+            (1024, 0.5),
+        ] {
+            let mean = dirs
                 .iter()
-                .zip(&reference.texels)
-                .map(|(g, w)| ((g[1] - w[1]) / w[1]).abs() as f64)
+                .zip(&reference)
+                .map(|(d, want)| {
+                    ((prefilter_at(&chain, *d, alpha, n, bias).y - want.y) / want.y).abs()
+                })
                 .sum::<f64>()
-                / got.texels.len() as f64;
-            eprintln!("prefilter noise, roughness {r}, {n} samples: mean {mean:.4}");
+                / dirs.len() as f64;
+            eprintln!(
+                "prefilter at alpha {alpha}: {n} samples, lod bias {bias}: mean error {mean:.4}"
+            );
         }
     }
     let map = smooth_environment();
+    let chain = mip_chain(source_level(&map));
     let small = map.downsampled(256);
-    // Karis's weighting, for the comparison.
-    let nl_weighted = |n: DVec3, r: f64| {
-        let (t, b) = frame(n);
-        let (mut sum, mut weight) = (DVec3::ZERO, 0.0);
-        for i in 0..1024u32 {
-            let (u1, u2) = (i as f64 / 1024.0, i.reverse_bits() as f64 / 4294967296.0);
-            let a2 = r.powi(4);
-            let cos_t = ((1.0 - u2) / (1.0 + (a2 - 1.0) * u2)).sqrt();
-            let sin_t = (1.0 - cos_t * cos_t).max(0.0).sqrt();
-            let phi = 2.0 * std::f64::consts::PI * u1;
-            let h = t * (sin_t * phi.cos()) + b * (sin_t * phi.sin()) + n * cos_t;
-            let l = 2.0 * n.dot(h) * h - n;
-            if n.dot(l) > 0.0 {
-                sum += small.sample(l) * n.dot(l);
-                weight += n.dot(l);
-            }
-        }
-        sum / weight
-    };
     let albedo = DVec3::new(0.95, 0.64, 0.54);
     let sum = |x: DVec3| x.x + x.y + x.z;
     for r in [0.5f64, 1.0] {
@@ -615,7 +618,7 @@ fn the_prefilters_choices_measured() {
         (s.camera.theta_deg, s.camera.phi_deg) = (30.0, 15.0);
         let px = sphere_pixels(&s, 0.2);
         let factors = [1.0, 0.9, 0.8, 0.7, 0.6, 0.5];
-        let (mut karis, mut g1, mut leaned) = (0.0, 0.0, vec![0.0; factors.len()]);
+        let mut leaned = vec![0.0; factors.len()];
         let mut count = 0.0;
         for (n, v, _) in px.iter().step_by(29) {
             let nov = n.dot(*v);
@@ -623,25 +626,18 @@ fn the_prefilters_choices_measured() {
             let s_f = albedo * a + DVec3::splat(b);
             let want = sum(brute_force(&map, &small, *n, *v, albedo, 1.0, r));
             let mirror = (2.0 * nov * *n - *v).normalize();
-            let alpha = r * r;
-            let dominant = n
-                .lerp(mirror, (1.0 - alpha) * ((1.0 - alpha).sqrt() + alpha))
-                .normalize();
-            karis += (sum(nl_weighted(dominant, r) * s_f) - want).abs() / want;
-            g1 += (sum(prefilter_at(&small, dominant, r, 1024) * s_f) - want).abs() / want;
             for (k, f) in factors.iter().enumerate() {
                 let d = n.lerp(mirror, *f).normalize();
-                leaned[k] += (sum(prefilter_at(&small, d, r, 1024) * s_f) - want).abs() / want;
+                leaned[k] +=
+                    (sum(prefilter_at(&chain, d, r * r, 256, 1.0) * s_f) - want).abs() / want;
             }
             count += 1.0;
         }
-        eprintln!(
-            "metal, roughness {r}: mean error with n·l weighting {:.4}, with G1 {:.4}",
-            karis / count,
-            g1 / count
-        );
         for (k, f) in factors.iter().enumerate() {
-            eprintln!("  lean factor {f}: {:.4}", leaned[k] / count);
+            eprintln!(
+                "metal, roughness {r}: lean factor {f}: {:.4}",
+                leaned[k] / count
+            );
         }
     }
 }

@@ -112,20 +112,24 @@ impl Framebuffer {
         })
     }
 
-    /// A framebuffer drawing into one layer of a colour array texture (no depth).
-    pub fn color_layer(gl: &Gl, array: &Texture, layer: u32) -> Result<Self> {
-        Self::single(gl, array, true, |gl, raw| {
+    /// A framebuffer drawing into mip level `level` of a 2D colour texture (no depth), its
+    /// viewport that level's size.
+    pub fn color_level(gl: &Gl, texture: &Texture, level: u32) -> Result<Self> {
+        let mut fb = Self::single(gl, texture, true, |gl, raw| {
             // SAFETY: as cube_face.
             unsafe {
-                gl.framebuffer_texture_layer(
+                gl.framebuffer_texture_2d(
                     glow::FRAMEBUFFER,
                     glow::COLOR_ATTACHMENT0,
+                    glow::TEXTURE_2D,
                     Some(raw),
-                    0,
-                    layer as i32,
+                    level as i32,
                 )
             }
-        })
+        })?;
+        fb.width = (texture.width() >> level).max(1);
+        fb.height = (texture.height() >> level).max(1);
+        Ok(fb)
     }
 
     /// A framebuffer with no colour buffers whose depth attachment `attach` makes on `depth`.
@@ -166,7 +170,7 @@ impl Framebuffer {
             gl.bind_framebuffer(glow::FRAMEBUFFER, None);
             if status != glow::FRAMEBUFFER_COMPLETE {
                 let what = if color {
-                    "colour array layer framebuffer incomplete: the device cannot render to this format"
+                    "colour level framebuffer incomplete: the device cannot render to this format"
                 } else {
                     "shadow map framebuffer incomplete"
                 };

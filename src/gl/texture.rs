@@ -308,50 +308,64 @@ impl Texture {
         }
     }
 
-    /// An RGBA16F 2D array of `layers` images of `width` x `width`, bilinear, repeating across,
-    /// clamped down (the environment's prefiltered radiance): uploaded from `data` (RGBA f32,
-    /// layer after layer) or left to be rendered into ([`super::Framebuffer::color_layer`]).
-    pub fn new_color_array(
+    /// A half-float 2D texture with explicit mip levels (the environment's maps): level i
+    /// `width >> i` x `height >> i`, each uploaded from its floats (`format`: `RGB` or `RGBA`,
+    /// rows in order) or left to be rendered into ([`super::Framebuffer::color_level`]);
+    /// trilinear between the levels given (no more are needed), repeating across, clamped down.
+    pub fn new_float_levels(
         gl: &Gl,
+        internal_format: u32,
+        format: u32,
         width: u32,
         height: u32,
-        layers: u32,
-        data: Option<&[f32]>,
+        levels: &[Option<&[f32]>],
     ) -> Result<Self> {
-        let mut desc = TextureDesc::target(glow::RGBA16F, glow::RGBA, glow::FLOAT, width, height);
+        let mut desc = TextureDesc::target(internal_format, format, glow::FLOAT, width, height);
         desc.filter = glow::LINEAR;
-        // SAFETY: object creation and an upload of `data`, which outlives the call; its length
-        // is checked against the size first.
-        unsafe {
-            if let Some(data) = data {
-                if data.len() != (width * height * layers * 4) as usize {
-                    return Err(Error::Gl(format!(
-                        "array data of {} floats for {width}x{height}x{layers} RGBA",
-                        data.len()
-                    )));
-                }
+        desc.mipmaps = levels.len() > 1;
+        let comps = if format == glow::RGB { 3 } else { 4 };
+        let max = unsafe { gl.get_parameter_i32(glow::MAX_TEXTURE_SIZE) } as u32;
+        if width == 0 || height == 0 || width > max || height > max || levels.is_empty() {
+            return Err(Error::Gl(format!(
+                "texture of {width}x{height} is outside this device's range 1..={max}"
+            )));
+        }
+        for (i, data) in levels.iter().enumerate() {
+            let (w, h) = ((width >> i).max(1), (height >> i).max(1));
+            if data.is_some_and(|d| d.len() != (w * h) as usize * comps) {
+                return Err(Error::Gl(format!("level {i} data does not fit {w}x{h}")));
             }
+        }
+        // SAFETY: object creation and uploads of `levels`, which outlive the call; their
+        // lengths were checked against the sizes above.
+        unsafe {
             let raw = gl.create_texture().map_err(Error::Gl)?;
-            let t = glow::TEXTURE_2D_ARRAY;
+            let t = glow::TEXTURE_2D;
             gl.bind_texture(t, Some(raw));
             gl.pixel_store_i32(glow::UNPACK_ALIGNMENT, 1);
-            gl.tex_image_3d(
-                t,
-                0,
-                glow::RGBA16F as i32,
-                width as i32,
-                height as i32,
-                layers as i32,
-                0,
-                glow::RGBA,
-                glow::FLOAT,
-                glow::PixelUnpackData::Slice(data.map(bytemuck::cast_slice)),
-            );
-            gl.tex_parameter_i32(t, glow::TEXTURE_MIN_FILTER, glow::LINEAR as i32);
+            for (i, data) in levels.iter().enumerate() {
+                gl.tex_image_2d(
+                    t,
+                    i as i32,
+                    internal_format as i32,
+                    (width >> i).max(1) as i32,
+                    (height >> i).max(1) as i32,
+                    0,
+                    format,
+                    glow::FLOAT,
+                    glow::PixelUnpackData::Slice(data.map(bytemuck::cast_slice)),
+                );
+            }
+            let min = if desc.mipmaps {
+                glow::LINEAR_MIPMAP_LINEAR
+            } else {
+                glow::LINEAR
+            };
+            gl.tex_parameter_i32(t, glow::TEXTURE_MIN_FILTER, min as i32);
             gl.tex_parameter_i32(t, glow::TEXTURE_MAG_FILTER, glow::LINEAR as i32);
             gl.tex_parameter_i32(t, glow::TEXTURE_WRAP_S, glow::REPEAT as i32);
             gl.tex_parameter_i32(t, glow::TEXTURE_WRAP_T, glow::CLAMP_TO_EDGE as i32);
-            gl.tex_parameter_i32(t, glow::TEXTURE_MAX_LEVEL, 0);
+            gl.tex_parameter_i32(t, glow::TEXTURE_MAX_LEVEL, levels.len() as i32 - 1);
             gl.bind_texture(t, None);
             let texture = Texture {
                 gl: gl.clone(),
@@ -359,7 +373,7 @@ impl Texture {
                 desc,
                 target: t,
             };
-            super::check_error(gl, "creating the environment's prefiltered array")?;
+            super::check_error(gl, &describe(&desc))?;
             Ok(texture)
         }
     }

@@ -4,9 +4,10 @@
 //! object's pixels, then the map as the background where no object is.
 //!
 //! Precomputed once per environment when the scene is uploaded ([`EnvironmentPass::precompute`]):
-//! on the CPU the small inputs (the background map, a 256-wide copy, 9 SH coefficients of the
-//! irradiance), on the GPU the six prefiltered levels and the split-sum table (stages 1 and 2
-//! of environment.frag; `scene::environment` is their CPU mirror, which the tests compare).
+//! on the CPU the inputs (the map at a power-of-two width and its mip chain, the irradiance map
+//! convolved from every texel), on the GPU the prefiltered chain and the split-sum table
+//! (stages 1 and 2 of environment.frag; `scene::environment` is their CPU mirror, which the
+//! tests compare).
 
 use super::gpu_scene::ObjectDraws;
 use super::{Pass, PassInfo, ProgramDesc, Programs, Show, ViewDesc};
@@ -15,19 +16,26 @@ use crate::gl::{
     self, Blend, DrawState, Framebuffer, FullscreenTriangle, Gl, StencilTest, Texture, TextureDesc,
 };
 use crate::scene::environment::{
-    EnvBackground, EnvImage, Environment, BLUR_ROUGHNESS, LEVELS, LUT_SAMPLES, LUT_SIDE,
-    prefilter_samples, PREFILTER_WIDTH,
+    into_environment, level_alpha, level_widths, EnvBackground, EnvImage, Environment, BLUR_ROUGHNESS, LUT_SAMPLES,
+    LUT_SIDE, PREFILTER_LOD_BIAS, prefilter_samples,
 };
 use glam::{Vec2, Vec3};
 
 /// An environment on the GPU.
 pub struct GpuEnvironment {
     gl: Gl,
+    /// The map and its mip chain (the background, the mirror, the prefilter's source).
+    map: Texture,
     prefiltered: Texture,
+    levels: u32,
+    irradiance: Texture,
     lut: Texture,
-    background: Texture,
-    sh: [Vec3; 9],
+    /// The intensity times the power of two the maps were divided by.
     intensity: f32,
+    /// That power of two.
+    scale: f32,
+    /// The sun, lit apart: world direction, irradiance in the maps' units, radius.
+    sun: (Vec3, Vec3, f32),
     rotation: f32,
     /// What the background shows where no object is: the map (`Some(-1)`), a prefiltered
     /// level of it (`Some(roughness)`), or the ambient colour (`None`).
@@ -38,24 +46,50 @@ pub struct GpuEnvironment {
     energy_compensation: bool,
 }
 
-/// An equirectangular map as an RGB16F texture, bilinear, repeating across, clamped down.
-fn upload_map(gl: &Gl, img: &EnvImage) -> Result<Texture> {
-    let mut desc = TextureDesc::target(glow::RGB16F, glow::RGB, glow::FLOAT, img.width, img.height);
-    desc.filter = glow::LINEAR;
-    let data: Vec<f32> = img.texels.iter().flatten().copied().collect();
-    let t = Texture::new(gl, desc, Some(bytemuck::cast_slice(&data)))?;
-    t.set_sampling(glow::LINEAR, glow::LINEAR, glow::REPEAT, glow::CLAMP_TO_EDGE);
-    Ok(t)
+/// Equirectangular levels (a mip chain, or one map) as one RGB16F texture, each texel divided
+/// by `scale`.
+fn upload_levels(gl: &Gl, levels: &[EnvImage], scale: f32) -> Result<Texture> {
+    let data: Vec<Vec<f32>> = levels
+        .iter()
+        .map(|l| l.texels.iter().flatten().map(|c| c / scale).collect())
+        .collect();
+    let slices: Vec<Option<&[f32]>> = data.iter().map(|d| Some(d.as_slice())).collect();
+    Texture::new_float_levels(
+        gl,
+        glow::RGB16F,
+        glow::RGB,
+        levels[0].width,
+        levels[0].height,
+        &slices,
+    )
 }
 
 impl GpuEnvironment {
     /// Prefiltered level `level` read back: RGBA per texel, rows top-down (v = 0 first), as
-    /// [`EnvImage`] holds them.
+    /// [`EnvImage`] holds them, in the map's units.
     pub fn read_prefiltered(&self, level: u32) -> Result<Vec<[f32; 4]>> {
-        let fb = Framebuffer::color_layer(&self.gl, &self.prefiltered, level)?;
+        self.read_level(&self.prefiltered, level)
+    }
+
+    /// The irradiance map read back, as [`Self::read_prefiltered`].
+    pub fn read_irradiance(&self) -> Result<Vec<[f32; 4]>> {
+        self.read_level(&self.irradiance, 0)
+    }
+
+    fn read_level(&self, texture: &Texture, level: u32) -> Result<Vec<[f32; 4]>> {
+        let fb = Framebuffer::color_level(&self.gl, texture, level)?;
         let mut out = vec![[0f32; 4]; (fb.width() * fb.height()) as usize];
         fb.read(0, glow::RGBA, glow::FLOAT, bytemuck::cast_slice_mut(&mut out));
-        Ok(out)
+        let scale = self.scale;
+        Ok(out
+            .into_iter()
+            .map(|t| [t[0] * scale, t[1] * scale, t[2] * scale, t[3]])
+            .collect())
+    }
+
+    /// The number of prefiltered levels.
+    pub fn levels(&self) -> u32 {
+        self.levels
     }
 
     /// The split-sum table read back, n·v across, roughness down (as `split_sum_table`).
@@ -64,11 +98,6 @@ impl GpuEnvironment {
         let mut out = vec![[0f32; 2]; LUT_SIDE * LUT_SIDE];
         fb.read(0, glow::RG, glow::FLOAT, bytemuck::cast_slice_mut(&mut out));
         Ok(out)
-    }
-
-    /// The irradiance's SH coefficients.
-    pub fn sh(&self) -> [Vec3; 9] {
-        self.sh
     }
 }
 
@@ -91,7 +120,7 @@ pub enum EnvPart {
 impl Pass for EnvironmentPass {
     const INFO: PassInfo = PassInfo {
         name: "environment",
-        about: "light from an environment map: SH irradiance and split-sum specular, added",
+        about: "light from an environment map: convolved irradiance and split-sum specular, added",
         timed: true,
         programs: &[
             ProgramDesc::fullscreen_with("environment", "environment.frag", &["STAGE 0"]),
@@ -143,7 +172,7 @@ impl EnvironmentPass {
         super::ssao::with_ssao(ssao, "environment", "environment_ssao")
     }
 
-    /// Precomputes `env` and uploads it: the CPU's inputs, then the prefiltered levels and the
+    /// Precomputes `env` and uploads it: the CPU's inputs, then the prefiltered chain and the
     /// split-sum table drawn on the GPU.
     pub fn precompute(
         &self,
@@ -152,23 +181,31 @@ impl EnvironmentPass {
         env: &Environment,
     ) -> Result<GpuEnvironment> {
         let gl = &self.gl;
+        let started = std::time::Instant::now();
         let inputs = env.inputs();
-        let source = upload_map(gl, &inputs.small)?;
-        let background = upload_map(gl, &inputs.background)?;
-        let (w, h) = (PREFILTER_WIDTH, PREFILTER_WIDTH / 2);
-        let prefiltered = Texture::new_color_array(gl, w, h, LEVELS as u32, None)?;
+        log::debug!(
+            "environment: CPU inputs (sun, mip chain, irradiance) in {:.1} ms",
+            started.elapsed().as_secs_f64() * 1e3
+        );
+        let map = upload_levels(gl, &inputs.chain, inputs.scale)?;
+        let irradiance = upload_levels(gl, std::slice::from_ref(&inputs.irradiance), inputs.scale)?;
+        let widths = level_widths(inputs.chain[0].width);
+        let none: Vec<Option<&[f32]>> = vec![None; widths.len()];
+        let prefiltered =
+            Texture::new_float_levels(gl, glow::RGBA16F, glow::RGBA, widths[0], widths[0] / 2, &none)?;
         DrawState::default().apply(gl);
         let p = programs.get("environment_prefilter");
         p.bind();
-        p.texture("u_source", &source);
-        p.set_vec2("u_size", Vec2::new(w as f32, h as f32));
-        for level in 0..LEVELS {
-            let fb = Framebuffer::color_layer(gl, &prefiltered, level as u32)?;
+        p.texture("u_source", &map);
+        let source = &inputs.chain[0];
+        p.set_vec2("u_source_size", Vec2::new(source.width as f32, source.height as f32));
+        p.set_f32("u_lod_bias", PREFILTER_LOD_BIAS as f32);
+        for (level, &w) in widths.iter().enumerate() {
+            p.set_i32("u_samples", prefilter_samples(w) as i32);
+            let fb = Framebuffer::color_level(gl, &prefiltered, level as u32)?;
             fb.bind();
-            // Level 0 is the mirror: the map itself, sampled at the level's texels.
-            let roughness = level as f32 / (LEVELS - 1) as f32;
-            p.set_f32("u_roughness", roughness);
-            p.set_i32("u_samples", prefilter_samples(level) as i32);
+            p.set_f32("u_alpha", level_alpha(w) as f32);
+            p.set_vec2("u_size", Vec2::new(w as f32, (w / 2) as f32));
             quad.draw();
         }
         let mut lut_desc = TextureDesc::target(
@@ -188,13 +225,29 @@ impl EnvironmentPass {
         p.set_vec2("u_size", Vec2::splat(LUT_SIDE as f32));
         quad.draw();
         gl::check_error(gl, "precomputing the environment")?;
+        gl::finish(gl);
+        log::debug!(
+            "environment: uploaded, prefiltered ({} levels) and tabulated by {:.1} ms",
+            widths.len(),
+            started.elapsed().as_secs_f64() * 1e3
+        );
         Ok(GpuEnvironment {
             gl: gl.clone(),
+            map,
+            levels: widths.len() as u32,
             prefiltered,
+            irradiance,
             lut,
-            background,
-            sh: inputs.irradiance_sh.map(Vec3::from_array),
-            intensity: env.intensity,
+            intensity: env.intensity * inputs.scale,
+            scale: inputs.scale,
+            sun: inputs.sun.map_or((Vec3::Y, Vec3::ZERO, 0.0), |sun| {
+                let world = into_environment(sun.direction, -env.rotation_deg as f64);
+                (
+                    world.as_vec3(),
+                    (sun.irradiance / inputs.scale as f64).as_vec3(),
+                    sun.radius as f32,
+                )
+            }),
             rotation: env.rotation_deg.to_radians(),
             background_level: match env.background {
                 EnvBackground::Map => Some(-1.0),
@@ -227,8 +280,16 @@ impl EnvironmentPass {
         objects.gbuffer.bind(p);
         p.texture("u_prefiltered", &env.prefiltered);
         p.texture("u_lut", &env.lut);
-        p.texture("u_background", &env.background);
-        p.set_vec3_array("u_sh", &env.sh);
+        p.texture("u_map", &env.map);
+        p.texture("u_irradiance", &env.irradiance);
+        p.set_f32(
+            "u_first_alpha",
+            level_alpha(env.prefiltered.width()) as f32,
+        );
+        p.set_f32("u_last_level", (env.levels - 1) as f32);
+        p.set_vec3("u_sun_direction", env.sun.0);
+        p.set_vec3("u_sun_irradiance", env.sun.1);
+        p.set_f32("u_sun_radius", env.sun.2);
         p.set_f32("u_intensity", env.intensity);
         p.set_f32("u_rotation", env.rotation);
         p.set_vec3("u_camera_position", eye);

@@ -16,28 +16,48 @@ use std::path::{Path, PathBuf};
 
 /// The largest map side accepted, in pixels.
 pub const MAX_ENVIRONMENT_SIDE: u32 = 8192;
-/// Roughness levels of the prefiltered radiance: level i is roughness i / (LEVELS − 1).
-pub const LEVELS: usize = 6;
+/// The largest radiance a map's texel may hold (times its intensity): ten thousand times the
+/// brightest sun of a real HDRI, and far from where the shading's products overflow `f32`.
+pub const MAX_RADIANCE: f64 = 1e12;
+/// The largest `intensity` an environment takes (times [`MAX_RADIANCE`], still far from where
+/// `f32` overflows).
+pub const MAX_INTENSITY: f64 = 1e4;
+/// The map as used is a power of two wide, at most this (an 8k map is box-filtered to it):
+/// the background, the mirror and the prefilter's source.
+pub const MAX_SOURCE_WIDTH: u32 = 4096;
+/// ... and at least this (a smaller map is resampled up to it, bilinearly).
+pub const MIN_SOURCE_WIDTH: u32 = 64;
+/// The prefiltered chain's levels halve in width and double in α = roughness²; level `w`
+/// wide is filtered at α = `LOBE_TEXELS / w`, so each level's lobe spans the same number of
+/// its texels and the last, [`LOBE_TEXELS`] wide, is α = 1.
+pub const LOBE_TEXELS: u32 = 16;
+/// The widest prefiltered level: half the source, at most this.
+pub const MAX_FIRST_LEVEL_WIDTH: u32 = 1024;
+/// Filtered-importance samples per prefiltered texel (Křivánek & Colbert 2008: each reads the
+/// source's mip level whose texels are the sample's share of the lobe), by the level's width:
+/// 2¹⁶ / width, 64 to 1024 — the narrow levels have the most texels and the smallest lobes.
+/// Against 4096 unfiltered samples on the studio, 256 leave a mean error of 1.6–3.3%, 1024 of
+/// 0.5–0.8% (`the_prefilters_choices_measured` in tests/environment.rs prints these).
+pub fn prefilter_samples(width: u32) -> u32 {
+    (65536 / width.max(1)).clamp(64, 1024)
+}
+/// The lod bias of the filtered importance sampling: 0. Křivánek & Colbert's +1 (footprints
+/// four times the sample's share) blurs the lobe: at 64 samples it triples the error (4.6 →
+/// 15% at α = 1/16, 11 → 39% at α = 1); with the sun taken out ([`extract_sun`]) nothing is
+/// left bright enough to need it.
+pub const PREFILTER_LOD_BIAS: f64 = 0.0;
+/// Width of the irradiance map (height half of it).
+pub const IRRADIANCE_WIDTH: u32 = 64;
+/// Width of the copy the irradiance's convolution sums over (the brightest texels of the full
+/// map are summed apart, at their own direction: [`HOT_TEXELS`]).
+pub const IRRADIANCE_SOURCE_WIDTH: u32 = 128;
+/// How many of the map's most powerful texels the irradiance sums at full resolution.
+pub const HOT_TEXELS: usize = 1024;
+/// The GPU keeps the maps as half floats (largest 65504) divided by a power of two that brings
+/// the brightest texel under this: a sun of 10⁶ keeps all its energy and its 11-bit precision.
+pub const HALF_FLOAT_CEILING: f64 = 16384.0;
 /// Side of the split-sum table (n·v across, roughness down).
 pub const LUT_SIDE: usize = 32;
-/// Width of the prefiltered levels (height half of it).
-pub const PREFILTER_WIDTH: u32 = 128;
-/// Width of the map the prefilter samples (a box-filtered copy: wider maps alias).
-pub const PREFILTER_SOURCE_WIDTH: u32 = 256;
-/// GGX samples per prefiltered texel of the levels above 0: against 8192 samples on the studio,
-/// 96 leave a mean error of 5–9%, 512 of 1.0–2.2%, 1024 of 0.4–1.3% at twice the time
-/// (`the_prefilters_choices_measured` in tests/environment.rs prints these).
-pub const PREFILTER_SAMPLES: u32 = 512;
-
-/// The samples of prefiltered level `level`: none for level 0 (roughness 0, the mirror: the
-/// map itself, sampled at the level's texels).
-pub fn prefilter_samples(level: usize) -> u32 {
-    if level == 0 {
-        0
-    } else {
-        PREFILTER_SAMPLES
-    }
-}
 /// Samples per split-sum table entry.
 pub const LUT_SAMPLES: u32 = 1024;
 /// The roughness of the prefiltered level the `blur` background shows.
@@ -235,11 +255,27 @@ impl EnvImage {
             )));
         }
         let texels = img.pixels().map(|p| p.0).collect::<Vec<_>>();
-        if texels
+        if let Some(i) = texels
             .iter()
-            .any(|t| t.iter().any(|c| !c.is_finite() || *c < 0.0))
+            .position(|t| t.iter().any(|c| !c.is_finite() || *c < 0.0))
         {
-            return Err(bad("holds a negative or non-finite radiance".into()));
+            let (x, y) = (i as u32 % width, i as u32 / width);
+            return Err(bad(format!(
+                "holds a negative or non-finite radiance at pixel ({x}, {y}); an environment \
+                 map's radiance is finite and at least 0"
+            )));
+        }
+        if let Some(i) = texels
+            .iter()
+            .position(|t| t.iter().any(|c| *c as f64 > MAX_RADIANCE))
+        {
+            let (x, y) = (i as u32 % width, i as u32 / width);
+            return Err(bad(format!(
+                "holds a radiance of {:e} at pixel ({x}, {y}), past the {MAX_RADIANCE:e} \
+                 pbr-gl takes (the sun of a real sky is 1e5 to 1e7): is the map in the units \
+                 you think? Scale it down and raise `intensity` instead",
+                texels[i].iter().fold(0f32, |m, c| m.max(*c))
+            )));
         }
         Ok(EnvImage {
             name: name.to_path_buf(),
@@ -323,72 +359,352 @@ fn studio(d: DVec3) -> DVec3 {
     DVec3::splat(room + lights)
 }
 
+/// A map's sun, taken out of it and lit as a light of its own: a small source that holds much
+/// of the map's power is what the split sum (a lobe around the mirror direction) and a
+/// sampled prefilter get most wrong.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sun {
+    /// Unit direction towards it, in the environment's frame.
+    pub direction: DVec3,
+    /// Its irradiance on a surface facing it (RGB): its radiance above the sky around it,
+    /// integrated over its texels.
+    pub irradiance: DVec3,
+    /// The angular radius (radians) of a disc of its texels' solid angle.
+    pub radius: f64,
+}
+
+/// A texel is the sun's when it is within this of the brightest texel...
+pub const SUN_SEARCH_DEG: f64 = 4.0;
+/// ... at least this share of its luminance...
+pub const SUN_THRESHOLD: f64 = 0.01;
+/// ... and the brightest texel is at least this many times the map's mean luminance.
+pub const SUN_CONTRAST: f64 = 200.0;
+
+fn luminance(t: &[f32; 3]) -> f64 {
+    0.2126 * t[0] as f64 + 0.7152 * t[1] as f64 + 0.0722 * t[2] as f64
+}
+
+/// Finds `level0`'s sun, if it has one, and replaces its texels by the sky just around it
+/// (the mean of the texels 1.5–2.5 times as far out as the sun's extent): the residual map
+/// and the sun together hold the map's power.
+pub fn extract_sun(level0: &EnvImage) -> (EnvImage, Option<Sun>) {
+    let (w, h) = (level0.width as usize, level0.height as usize);
+    let texel_dir = |i: usize| {
+        uv_to_direction(
+            ((i % w) as f64 + 0.5) / w as f64,
+            ((i / w) as f64 + 0.5) / h as f64,
+        )
+    };
+    let (mut peak, mut peak_i, mut total, mut area) = (0f64, 0usize, 0f64, 0f64);
+    for (i, t) in level0.texels.iter().enumerate() {
+        let (l, omega) = (luminance(t), texel_solid_angle(i / w, w, h));
+        total += l * omega;
+        area += omega;
+        if l > peak {
+            (peak, peak_i) = (l, i);
+        }
+    }
+    let mean = total / area;
+    if peak <= 0.0 || peak < SUN_CONTRAST * mean {
+        return (level0.clone(), None);
+    }
+    let centre = texel_dir(peak_i);
+    let cos_search = SUN_SEARCH_DEG.to_radians().cos();
+    // The rows the search cone can reach.
+    let theta = centre.y.clamp(-1.0, 1.0).acos();
+    let reach = SUN_SEARCH_DEG.to_radians() * 2.6;
+    let row = |t: f64| ((t / PI * h as f64).floor().clamp(0.0, h as f64 - 1.0)) as usize;
+    let rows = row(theta - reach)..=row(theta + reach);
+    let mut members = Vec::new();
+    let mut extent = 0f64;
+    for y in rows.clone() {
+        for x in 0..w {
+            let i = y * w + x;
+            let d = texel_dir(i);
+            if d.dot(centre) >= cos_search && luminance(&level0.texels[i]) >= SUN_THRESHOLD * peak {
+                extent = extent.max(d.dot(centre).clamp(-1.0, 1.0).acos());
+                members.push(i);
+            }
+        }
+    }
+    // Bright out to the search's edge: a large source (a window, a soft box), not a sun; the
+    // maps keep it.
+    if extent > 0.75 * SUN_SEARCH_DEG.to_radians() {
+        return (level0.clone(), None);
+    }
+    let texel_angle = PI / h as f64;
+    let (inner, outer) = (
+        (1.5 * extent + texel_angle).cos(),
+        (2.5 * extent + 2.0 * texel_angle).cos(),
+    );
+    let (mut fill, mut fill_w) = (DVec3::ZERO, 0.0);
+    for y in rows {
+        for x in 0..w {
+            let i = y * w + x;
+            let c = texel_dir(i).dot(centre);
+            if c < inner && c >= outer {
+                let t = level0.texels[i];
+                let omega = texel_solid_angle(y, w, h);
+                fill += DVec3::new(t[0] as f64, t[1] as f64, t[2] as f64) * omega;
+                fill_w += omega;
+            }
+        }
+    }
+    let fill = if fill_w > 0.0 {
+        fill / fill_w
+    } else {
+        DVec3::ZERO
+    };
+    let mut residual = level0.clone();
+    let (mut irradiance, mut direction, mut omega_sum) = (DVec3::ZERO, DVec3::ZERO, 0.0);
+    for &i in &members {
+        let t = level0.texels[i];
+        let omega = texel_solid_angle(i / w, w, h);
+        let above = (DVec3::new(t[0] as f64, t[1] as f64, t[2] as f64) - fill).max(DVec3::ZERO);
+        irradiance += above * omega;
+        direction += texel_dir(i) * (above.x + above.y + above.z) * omega;
+        omega_sum += omega;
+        let kept = DVec3::new(t[0] as f64, t[1] as f64, t[2] as f64).min(fill);
+        residual.texels[i] = kept.as_vec3().to_array();
+    }
+    let sun = Sun {
+        direction: direction.try_normalize().unwrap_or(centre),
+        irradiance,
+        radius: (omega_sum / PI).sqrt(),
+    };
+    (residual, Some(sun))
+}
+
+/// What the GPU's precomputation starts from, made on the CPU.
+#[derive(Clone, Debug)]
+pub struct EnvInputs {
+    /// The map's sun, taken out of the maps below and lit apart (see [`extract_sun`]).
+    pub sun: Option<Sun>,
+    /// The map at a power-of-two width ([`MIN_SOURCE_WIDTH`]..=[`MAX_SOURCE_WIDTH`]), then its
+    /// box-filtered mip levels (each texel weighted by its solid angle) down to 2 x 1: level 0
+    /// is the background and the mirror, the chain the prefilter's source.
+    pub chain: Vec<EnvImage>,
+    /// Irradiance E(n), [`IRRADIANCE_WIDTH`] wide: the map convolved with the cosine lobe.
+    pub irradiance: EnvImage,
+    /// The power of two the GPU's half-float copies are divided by ([`HALF_FLOAT_CEILING`]).
+    pub scale: f32,
+}
+
 /// Everything the environment pass reads, precomputed on the CPU.
 #[derive(Clone, Debug)]
 pub struct EnvMaps {
-    /// The map for the background (at most 2048 wide).
-    pub background: EnvImage,
-    /// Irradiance, 9 SH coefficients (bands 0–2), already convolved with the cosine.
-    pub irradiance_sh: [[f32; 3]; 9],
-    /// Radiance prefiltered by the GGX lobe, level i at roughness i / (LEVELS − 1), all
-    /// 128 x 64.
+    /// The inputs: the map's chain, the irradiance, the scale.
+    pub inputs: EnvInputs,
+    /// The prefiltered radiance, level `j` [`first_level_width`] / 2^j wide, filtered at
+    /// α = [`LOBE_TEXELS`] / its width.
     pub prefiltered: Vec<EnvImage>,
     /// The split sum's (scale, bias) of F0, n·v across, roughness down, `LUT_SIDE`².
     pub lut: Vec<[f32; 2]>,
 }
 
-/// The 9 real SH basis functions at unit `d`.
-fn sh_basis(d: DVec3) -> [f64; 9] {
-    let (x, y, z) = (d.x, d.y, d.z);
-    [
-        0.282095,
-        0.488603 * y,
-        0.488603 * z,
-        0.488603 * x,
-        1.092548 * x * y,
-        1.092548 * y * z,
-        0.315392 * (3.0 * z * z - 1.0),
-        1.092548 * x * z,
-        0.546274 * (x * x - y * y),
-    ]
+/// The width of the first prefiltered level for a source `source_width` wide.
+pub fn first_level_width(source_width: u32) -> u32 {
+    (source_width / 2).min(MAX_FIRST_LEVEL_WIDTH)
 }
 
-/// Irradiance E(n) from convolved SH coefficients (the CPU side of the shader's).
-pub fn irradiance(sh: &[[f32; 3]; 9], n: DVec3) -> DVec3 {
-    let b = sh_basis(n);
-    (0..9).fold(DVec3::ZERO, |acc, i| {
-        acc + DVec3::new(sh[i][0] as f64, sh[i][1] as f64, sh[i][2] as f64) * b[i]
-    })
+/// The widths of the prefiltered levels: from [`first_level_width`] halving to [`LOBE_TEXELS`].
+pub fn level_widths(source_width: u32) -> Vec<u32> {
+    let mut w = first_level_width(source_width);
+    let mut out = Vec::new();
+    while w >= LOBE_TEXELS {
+        out.push(w);
+        w /= 2;
+    }
+    out
 }
 
-fn project_sh(img: &EnvImage) -> [[f32; 3]; 9] {
-    let mut c = [DVec3::ZERO; 9];
-    let (w, h) = (img.width as usize, img.height as usize);
+/// The α (roughness²) a level `width` wide is filtered at.
+pub fn level_alpha(width: u32) -> f64 {
+    LOBE_TEXELS as f64 / width as f64
+}
+
+/// The solid angle of a texel of row `y` of a map `width` x `height`.
+fn texel_solid_angle(y: usize, width: usize, height: usize) -> f64 {
+    let theta = (y as f64 + 0.5) / height as f64 * PI;
+    (2.0 * PI / width as f64) * (PI / height as f64) * theta.sin()
+}
+
+impl EnvImage {
+    /// The next mip level: each texel the solid-angle-weighted mean of the 2 x 2 it covers
+    /// (the two rows weigh as the sines of their polar angles), so the map's power is kept.
+    pub fn half(&self) -> EnvImage {
+        let (w, h) = (self.width as usize, self.height as usize);
+        let (nw, nh) = ((w / 2).max(1), (h / 2).max(1));
+        let mut texels = Vec::with_capacity(nw * nh);
+        for y in 0..nh {
+            let rows = [(2 * y).min(h - 1), (2 * y + 1).min(h - 1)];
+            let weights = rows.map(|r| texel_solid_angle(r, w, h));
+            let total = 2.0 * (weights[0] + weights[1]);
+            for x in 0..nw {
+                let mut sum = [0f64; 3];
+                for (r, wr) in rows.iter().zip(weights) {
+                    for c in [(2 * x).min(w - 1), (2 * x + 1).min(w - 1)] {
+                        let t = self.texels[r * w + c];
+                        for k in 0..3 {
+                            sum[k] += t[k] as f64 * wr;
+                        }
+                    }
+                }
+                texels.push(sum.map(|v| (v / total) as f32));
+            }
+        }
+        EnvImage {
+            name: self.name.clone(),
+            width: nw as u32,
+            height: nh as u32,
+            texels,
+        }
+    }
+
+    /// The largest component of any texel.
+    pub fn max_radiance(&self) -> f64 {
+        self.texels
+            .iter()
+            .flat_map(|t| t.iter())
+            .fold(0f32, |m, &c| m.max(c)) as f64
+    }
+}
+
+/// The map at the width the chain starts from: a power of two within
+/// [`MIN_SOURCE_WIDTH`]..=[`MAX_SOURCE_WIDTH`] (box-filtered down, or bilinear up).
+pub fn source_level(img: &EnvImage) -> EnvImage {
+    let pow2 = if img.width.is_power_of_two() {
+        img.width
+    } else {
+        img.width.next_power_of_two() / 2
+    };
+    let width = pow2.clamp(MIN_SOURCE_WIDTH, MAX_SOURCE_WIDTH);
+    if width == img.width {
+        img.clone()
+    } else if width < img.width {
+        img.downsampled(width)
+    } else {
+        let mut up = EnvImage::from_fn("", width, |d| img.sample(d));
+        up.name = img.name.clone();
+        up
+    }
+}
+
+/// The mip chain of `level0` down to 2 x 1.
+pub fn mip_chain(level0: EnvImage) -> Vec<EnvImage> {
+    let mut chain = vec![level0];
+    while chain.last().unwrap().height > 1 {
+        let next = chain.last().unwrap().half();
+        chain.push(next);
+    }
+    chain
+}
+
+/// GL's trilinear `textureLod(chain, uv(d), lod)`: bilinear in the two levels around `lod`
+/// (clamped to the chain), mixed by its fraction.
+pub fn sample_chain(chain: &[EnvImage], d: DVec3, lod: f64) -> DVec3 {
+    let lod = lod.clamp(0.0, (chain.len() - 1) as f64);
+    let l0 = lod.floor() as usize;
+    let f = lod - l0 as f64;
+    let a = chain[l0].sample(d);
+    if f == 0.0 {
+        return a;
+    }
+    a * (1.0 - f) + chain[(l0 + 1).min(chain.len() - 1)].sample(d) * f
+}
+
+/// The irradiance E(n) = ∫ L(l) max(0, n·l) dl of `level0` at each texel of a map
+/// [`IRRADIANCE_WIDTH`] wide: the [`HOT_TEXELS`] most powerful texels summed each at its own
+/// direction, the rest through a [`IRRADIANCE_SOURCE_WIDTH`]-wide copy (its texels' power at
+/// their centres). Exact to the quadrature: no ringing, never negative.
+pub fn irradiance_map(level0: &EnvImage) -> EnvImage {
+    let (w, h) = (level0.width as usize, level0.height as usize);
+    let lum = |t: &[f32; 3]| 0.2126 * t[0] as f64 + 0.7152 * t[1] as f64 + 0.0722 * t[2] as f64;
+    // The hot texels: the largest powers (radiance times solid angle).
+    let mut powers: Vec<(f64, usize)> = (0..w * h)
+        .map(|i| (lum(&level0.texels[i]) * texel_solid_angle(i / w, w, h), i))
+        .collect();
+    let k = HOT_TEXELS.min(powers.len());
+    if k < powers.len() {
+        powers.select_nth_unstable_by(k, |a, b| b.0.total_cmp(&a.0));
+    }
+    let mut hot = vec![false; w * h];
+    let mut points: Vec<(DVec3, DVec3)> = Vec::new();
+    for &(_, i) in &powers[..k] {
+        hot[i] = true;
+    }
+    // The rest, summed into a coarse copy as power.
+    let cw = (IRRADIANCE_SOURCE_WIDTH as usize).min(w);
+    let ch = cw / 2;
+    let mut coarse = vec![DVec3::ZERO; cw * ch];
     for y in 0..h {
-        let theta = (y as f64 + 0.5) / h as f64 * PI;
-        let d_omega = (2.0 * PI / w as f64) * (PI / h as f64) * theta.sin();
+        let omega = texel_solid_angle(y, w, h);
         for x in 0..w {
-            let d = uv_to_direction((x as f64 + 0.5) / w as f64, (y as f64 + 0.5) / h as f64);
-            let t = img.texels[y * w + x];
-            let l = DVec3::new(t[0] as f64, t[1] as f64, t[2] as f64);
-            for (i, b) in sh_basis(d).iter().enumerate() {
-                c[i] += l * *b * d_omega;
+            let t = level0.texels[y * w + x];
+            let p = DVec3::new(t[0] as f64, t[1] as f64, t[2] as f64) * omega;
+            if hot[y * w + x] {
+                let d = uv_to_direction((x as f64 + 0.5) / w as f64, (y as f64 + 0.5) / h as f64);
+                points.push((d, p));
+            } else {
+                coarse[(y * ch / h) * cw + x * cw / w] += p;
             }
         }
     }
-    // Cosine-lobe convolution (Ramamoorthi & Hanrahan): Â0 = π, Â1 = 2π/3, Â2 = π/4.
-    let a = [
-        PI,
-        2.0 * PI / 3.0,
-        2.0 * PI / 3.0,
-        2.0 * PI / 3.0,
-        PI / 4.0,
-        PI / 4.0,
-        PI / 4.0,
-        PI / 4.0,
-        PI / 4.0,
-    ];
-    std::array::from_fn(|i| (c[i] * a[i]).as_vec3().to_array())
+    for y in 0..ch {
+        for x in 0..cw {
+            let p = coarse[y * cw + x];
+            if p != DVec3::ZERO {
+                let d = uv_to_direction((x as f64 + 0.5) / cw as f64, (y as f64 + 0.5) / ch as f64);
+                points.push((d, p));
+            }
+        }
+    }
+    let width = IRRADIANCE_WIDTH;
+    let height = (width / 2) as usize;
+    let rows: Vec<Vec<[f32; 3]>> = parallel_rows(height, |y| {
+        (0..width as usize)
+            .map(|x| {
+                let n = uv_to_direction(
+                    (x as f64 + 0.5) / width as f64,
+                    (y as f64 + 0.5) / height as f64,
+                );
+                let e = points
+                    .iter()
+                    .fold(DVec3::ZERO, |acc, (d, p)| acc + *p * n.dot(*d).max(0.0));
+                e.as_vec3().to_array()
+            })
+            .collect()
+    });
+    EnvImage {
+        name: level0.name.clone(),
+        width,
+        height: height as u32,
+        texels: rows.into_iter().flatten().collect(),
+    }
+}
+
+/// `row(y)` for every y in 0..height, on every core.
+fn parallel_rows<T: Send>(height: usize, row: impl Fn(usize) -> T + Sync) -> Vec<T> {
+    let threads = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .min(height.max(1));
+    let chunk = height.div_ceil(threads.max(1));
+    std::thread::scope(|scope| {
+        let handles: Vec<_> = (0..threads)
+            .map(|t| {
+                let row = &row;
+                scope.spawn(move || {
+                    (t * chunk..((t + 1) * chunk).min(height))
+                        .map(row)
+                        .collect::<Vec<T>>()
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .flat_map(|h| h.join().expect("an irradiance thread panicked"))
+            .collect()
+    })
 }
 
 /// The i-th point of a 2D Hammersley set of `n`.
@@ -399,9 +715,8 @@ fn hammersley(i: u32, n: u32) -> (f64, f64) {
     )
 }
 
-/// A GGX half vector around +Z for roughness `r` (α = r²) from the unit square point (a, b).
-fn ggx_half(a: f64, b: f64, r: f64) -> DVec3 {
-    let alpha = r * r;
+/// A GGX half vector around +Z for α from the unit square point (a, b).
+fn ggx_half(a: f64, b: f64, alpha: f64) -> DVec3 {
     let phi = 2.0 * PI * a;
     let cos_t = ((1.0 - b) / (1.0 + (alpha * alpha - 1.0) * b)).sqrt();
     let sin_t = (1.0 - cos_t * cos_t).max(0.0).sqrt();
@@ -420,42 +735,87 @@ pub fn frame(n: DVec3) -> (DVec3, DVec3) {
     )
 }
 
-/// The prefiltered radiance around unit direction `n` at `roughness`, as stage 1 of
+/// The prefiltered radiance around unit direction `n` at `alpha` (roughness²), as stage 1 of
 /// environment.frag computes it: `samples` GGX-distributed half vectors (a Hammersley set)
-/// around n = v = r (Karis's assumption), each direction l weighted by G1(n·l). `samples` 0:
-/// the map itself.
-pub fn prefilter_at(src: &EnvImage, n: DVec3, roughness: f64, samples: u32) -> DVec3 {
-    let r = roughness.clamp(crate::brdf::MIN_ROUGHNESS, 1.0);
+/// around n = v = r (Karis's assumption), each direction l weighted by G1(n·l) and read from
+/// the chain's level whose texels cover the sample's share of the lobe — filtered importance
+/// sampling (Křivánek & Colbert 2008): lod = ½ log2(Ωs / Ωp) + bias, Ωs = 1 / (N pdf(l)) the
+/// sample's solid angle, pdf(l) = D(h) / 4 with n = v, Ωp a level-0 texel's at l.
+pub fn prefilter_at(chain: &[EnvImage], n: DVec3, alpha: f64, samples: u32, bias: f64) -> DVec3 {
+    let r = alpha.sqrt().clamp(crate::brdf::MIN_ROUGHNESS, 1.0);
+    let alpha = r * r;
+    let (w0, h0) = (chain[0].width as f64, chain[0].height as f64);
     let (t, b) = frame(n);
     let (mut sum, mut weight) = (DVec3::ZERO, 0.0);
     for i in 0..samples {
         let (a, c) = hammersley(i, samples);
-        let h = ggx_half(a, c, r);
+        let h = ggx_half(a, c, alpha);
+        let noh = h.z;
         let h = t * h.x + b * h.y + n * h.z;
         let l = 2.0 * n.dot(h) * h - n;
         let nol = n.dot(l);
         if nol > 0.0 {
+            let pdf = crate::brdf::d_ggx(noh, r) / 4.0;
+            let omega_s = 1.0 / (samples as f64 * pdf);
+            let sin_theta = (1.0 - l.y * l.y).max(0.0).sqrt().max(1.0 / h0);
+            let omega_p = (2.0 * PI / w0) * (PI / h0) * sin_theta;
+            let lod = (0.5 * (omega_s / omega_p).log2() + bias).max(0.0);
             // With n = v, D G F / (4 n·v n·l) n·l over l's density D / 4 is G(n·l) F: each
-            // sample weighs the paper's shadowing G1(n·l) (F left to the table). Karis weighs
-            // by n·l instead; against a brute-force integral this takes a metal's error from
-            // 13% to 10% at roughness 0.5 and from 5% to 0.3% at 1 (docs/frame.md).
+            // sample weighs the paper's shadowing G1(n·l) (F left to the table).
             let w = crate::brdf::g_schlick_ggx(nol, r);
-            sum += src.sample(l) * w;
+            sum += sample_chain(chain, l.normalize(), lod) * w;
             weight += w;
         }
     }
     if weight > 0.0 {
         sum / weight
     } else {
-        src.sample(n)
+        chain[0].sample(n)
     }
 }
 
-/// One prefiltered level, [`PREFILTER_WIDTH`] wide ([`prefilter_at`] at each texel's centre).
-pub fn prefilter(src: &EnvImage, roughness: f64, samples: u32) -> EnvImage {
-    EnvImage::from_fn("prefiltered", PREFILTER_WIDTH, |n| {
-        prefilter_at(src, n, roughness, samples)
-    })
+/// One prefiltered level `width` wide ([`prefilter_at`] at each texel's centre, α =
+/// [`level_alpha`]).
+pub fn prefilter(chain: &[EnvImage], width: u32, samples: u32) -> EnvImage {
+    let alpha = level_alpha(width);
+    let height = (width / 2) as usize;
+    let rows = parallel_rows(height, |y| {
+        (0..width as usize)
+            .map(|x| {
+                let n = uv_to_direction(
+                    (x as f64 + 0.5) / width as f64,
+                    (y as f64 + 0.5) / height as f64,
+                );
+                prefilter_at(chain, n, alpha, samples, PREFILTER_LOD_BIAS)
+                    .as_vec3()
+                    .to_array()
+            })
+            .collect::<Vec<_>>()
+    });
+    EnvImage {
+        name: PathBuf::from("prefiltered"),
+        width,
+        height: height as u32,
+        texels: rows.into_iter().flatten().collect(),
+    }
+}
+
+impl EnvMaps {
+    /// The specular light's radiance towards `d` (the environment's frame) at `roughness`, as
+    /// `prefiltered` in environment.frag reads it: below the first level's α, the map itself
+    /// mixed with that level by α / α₀; above, the chain at lod log2(α / α₀), trilinear.
+    pub fn prefiltered_at(&self, d: DVec3, roughness: f64) -> DVec3 {
+        let alpha = roughness.clamp(crate::brdf::MIN_ROUGHNESS, 1.0).powi(2);
+        let alpha0 = level_alpha(self.prefiltered[0].width);
+        let lod = (alpha / alpha0).log2();
+        let blurred = sample_chain(&self.prefiltered, d, lod);
+        if lod < 0.0 {
+            let t = alpha / alpha0;
+            self.inputs.chain[0].sample(d) * (1.0 - t) + blurred * t
+        } else {
+            blurred
+        }
+    }
 }
 
 /// The split sum's (A, B) for n·v and roughness with the paper's own specular BRDF (GGX D,
@@ -469,7 +829,7 @@ pub fn split_sum(nov: f64, roughness: f64, samples: u32) -> (f64, f64) {
     let (mut a_sum, mut b_sum) = (0.0, 0.0);
     for i in 0..samples {
         let (a, b) = hammersley(i, samples);
-        let h = ggx_half(a, b, r);
+        let h = ggx_half(a, b, r * r);
         let l = 2.0 * v.dot(h) * h - v;
         let (nol, noh, voh) = (l.z, h.z.max(0.0), v.dot(h).max(0.0));
         if nol <= 0.0 {
@@ -486,27 +846,23 @@ pub fn split_sum(nov: f64, roughness: f64, samples: u32) -> (f64, f64) {
     (a_sum / samples as f64, b_sum / samples as f64)
 }
 
-/// What the GPU precomputation starts from, made on the CPU: the background map, the small
-/// copy the prefilter samples, and the SH irradiance (cheap at this size).
-#[derive(Clone, Debug)]
-pub struct EnvInputs {
-    /// The map for the background (at most 2048 wide).
-    pub background: EnvImage,
-    /// [`PREFILTER_SOURCE_WIDTH`] wide, box-filtered: what the prefilter samples.
-    pub small: EnvImage,
-    /// Irradiance, 9 SH coefficients (bands 0–2), already convolved with the cosine.
-    pub irradiance_sh: [[f32; 3]; 9],
-}
-
 impl Environment {
     /// The inputs of the precomputation (generated sources at 1024 x 512).
     pub fn inputs(&self) -> EnvInputs {
-        let full = self.source.image(1024);
-        let small = full.downsampled(PREFILTER_SOURCE_WIDTH);
+        let (level0, sun) = extract_sun(&source_level(&self.source.image(1024)));
+        let chain = mip_chain(level0);
+        let irradiance = irradiance_map(&chain[0]);
+        let ceiling = chain[0].max_radiance().max(irradiance.max_radiance() / PI);
+        let scale = if ceiling > HALF_FLOAT_CEILING {
+            (ceiling / HALF_FLOAT_CEILING).log2().ceil().exp2() as f32
+        } else {
+            1.0
+        };
         EnvInputs {
-            irradiance_sh: project_sh(&small.downsampled(128)),
-            background: full.downsampled(2048),
-            small,
+            sun,
+            chain,
+            irradiance,
+            scale,
         }
     }
 
@@ -514,15 +870,12 @@ impl Environment {
     /// precomputation (`render::environment`, the same sampling) is tested against.
     pub fn precompute(&self) -> EnvMaps {
         let inputs = self.inputs();
-        let prefiltered = (0..LEVELS)
-            .map(|i| {
-                let r = i as f64 / (LEVELS - 1) as f64;
-                prefilter(&inputs.small, r, prefilter_samples(i))
-            })
+        let prefiltered = level_widths(inputs.chain[0].width)
+            .into_iter()
+            .map(|w| prefilter(&inputs.chain, w, prefilter_samples(w)))
             .collect();
         EnvMaps {
-            irradiance_sh: inputs.irradiance_sh,
-            background: inputs.background,
+            inputs,
             prefiltered,
             lut: split_sum_table(LUT_SAMPLES),
         }
@@ -575,11 +928,57 @@ mod tests {
         let env = Environment::new(EnvSource::Uniform([1.0; 3]));
         let maps = env.precompute();
         for n in [DVec3::Y, DVec3::X, DVec3::new(0.3, -0.7, 0.2).normalize()] {
-            let e = irradiance(&maps.irradiance_sh, n);
+            let e = maps.inputs.irradiance.sample(n);
             assert!((e.x - PI).abs() < 0.01 * PI, "{e}");
         }
-        for level in &maps.prefiltered {
+        for level in maps.prefiltered.iter().chain(&maps.inputs.chain) {
             assert!(level.texels.iter().all(|t| (t[0] - 1.0).abs() < 1e-4));
+        }
+        assert_eq!(maps.inputs.scale, 1.0);
+    }
+
+    #[test]
+    fn the_chain_and_the_levels_have_the_documented_sizes() {
+        let odd = EnvImage::from_fn("odd", 300, |_| DVec3::ONE);
+        assert_eq!(source_level(&odd).width, 256);
+        let tiny = EnvImage::from_fn("tiny", 8, |_| DVec3::ONE);
+        assert_eq!(source_level(&tiny).width, MIN_SOURCE_WIDTH);
+        let chain = mip_chain(source_level(&odd));
+        assert_eq!(chain.last().map(|l| (l.width, l.height)), Some((2, 1)));
+        assert_eq!(level_widths(1024), vec![512, 256, 128, 64, 32, 16]);
+        assert_eq!(level_widths(4096)[0], 1024);
+        assert_eq!(level_alpha(16), 1.0);
+    }
+
+    /// A map whose brightest texel is far past half floats' 65504 gets a scale that brings it
+    /// under the ceiling, and its power is kept down the chain.
+    #[test]
+    fn a_sun_past_half_floats_is_scaled_not_clamped_and_keeps_its_power() {
+        let sun = DVec3::new(0.2, 0.7, -0.3).normalize();
+        let img = EnvImage::from_fn("sun", 512, |d| {
+            DVec3::splat(if d.dot(sun) > 0.9995 { 5e5 } else { 1.0 })
+        });
+        let env = Environment::new(EnvSource::Map(img));
+        let inputs = env.inputs();
+        assert!(inputs.scale >= 32.0, "{}", inputs.scale);
+        assert!(inputs.chain[0].max_radiance() / inputs.scale as f64 <= HALF_FLOAT_CEILING);
+        let power = |l: &EnvImage| {
+            (0..l.height as usize)
+                .map(|y| {
+                    (0..l.width as usize)
+                        .map(|x| l.texels[y * l.width as usize + x][0] as f64)
+                        .sum::<f64>()
+                        * texel_solid_angle(y, l.width as usize, l.height as usize)
+                })
+                .sum::<f64>()
+        };
+        let p0 = power(&inputs.chain[0]);
+        for level in &inputs.chain[1..6] {
+            assert!(
+                (power(level) - p0).abs() < 0.01 * p0,
+                "{} vs {p0}",
+                power(level)
+            );
         }
     }
 

@@ -1186,8 +1186,19 @@ impl Ctx<'_> {
                 ))
             }
         };
+        let intensity = f.intensity.as_ref().map_or(1.0, |v| v.0);
+        if intensity as f64 > super::environment::MAX_INTENSITY {
+            return Err(self.err_at(
+                e.span(),
+                format!(
+                    "`intensity` {intensity} is past {:e}: the map's radiance is scaled by it, \
+                     and light that bright overflows the frame's floats; scale the exposure instead",
+                    super::environment::MAX_INTENSITY
+                ),
+            ));
+        }
         Ok(Environment {
-            intensity: f.intensity.as_ref().map_or(1.0, |v| v.0),
+            intensity,
             rotation_deg: f.rotation.as_ref().map_or(0.0, |v| v.0),
             background,
             keep_ambient: f.keep_ambient.unwrap_or(false),
