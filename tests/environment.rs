@@ -150,7 +150,12 @@ fn bad_environment_maps_are_clear_errors() {
         b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 100000 +X 200000\n\x02\x02",
     )
     .unwrap();
+    let bright = dir.path().join("bright.exr");
+    let mut img = image::Rgb32FImage::from_pixel(8, 4, image::Rgb([1.0, 1.0, 1.0]));
+    img.put_pixel(5, 2, image::Rgb([1e13, 1.0, 1.0]));
+    img.save(&bright).unwrap();
     for (file, says) in [
+        (bright.clone(), "at pixel (5, 2), past the 1e12"),
         (huge.clone(), "at most 8192 wide"),
         (wide.clone(), "twice as wide"),
         (png.clone(), "not a Radiance .hdr or OpenEXR"),
@@ -167,6 +172,18 @@ fn bad_environment_maps_are_clear_errors() {
             file.display()
         );
     }
+    // An intensity that would overflow the frame's floats.
+    let e = pbr_gl::Scene::from_toml(
+        "[environment]\ngenerated = \"studio\"\nintensity = 1e6\n",
+        "env.toml",
+        ".",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("env.toml:") && e.contains("`intensity` 1000000 is past 1e4"),
+        "{e}"
+    );
     // Typos and out-of-range values, each on the line that has them.
     for (toml, line, says) in [
         ("generated = \"studoi\"\n", 2, "studio"),

@@ -463,3 +463,62 @@ fn the_precomputation_timed_at_1k_and_4k() {
         );
     }
 }
+
+/// docs/frame.md's and tutorial chapter 9's picture: the six spheres under each real sky, the
+/// GPU's frame above and the reference (every covered pixel, 2 x 256 samples of each
+/// strategy) below, both through the same tone map (PBR Neutral, exposure 1, gamma 2.2) on the
+/// CPU. Run on demand, writing into `PBR_GL_FIGURE_DIR` (docs/images):
+/// `PBR_GL_FIGURE_DIR=docs/images cargo test --release --test environment_sky -- --ignored`.
+#[test]
+#[ignore]
+fn figure_spheres_under_real_skies_against_the_reference() {
+    let Some(dir) = std::env::var_os("PBR_GL_FIGURE_DIR") else {
+        eprintln!("set PBR_GL_FIGURE_DIR to the folder the figure goes in");
+        return;
+    };
+    let tone = |l: DVec3| {
+        let b = pbr_gl::tonemap::bytes(pbr_gl::scene::ToneMapper::PbrNeutral, l, 1.0, 1.0, 2.2);
+        image::Rgb(b)
+    };
+    for (name, file) in [
+        ("chinese_garden_1k.hdr", "env-garden-vs-reference.png"),
+        (
+            "qwantani_afternoon_puresky_1k.hdr",
+            "env-puresky-vs-reference.png",
+        ),
+    ] {
+        let Some(map) = load(name) else { return };
+        let reference = Reference::new(&map);
+        let size = 96u32;
+        let mut out = image::RgbImage::new(size * 6, size * 2);
+        for (k, (metal, roughness)) in SPHERES.iter().enumerate() {
+            let mut s = sky_scene(&map, *metal, *roughness, 0.0);
+            s.render.width = size;
+            s.render.height = size;
+            let mut r = renderer();
+            let frame = r.render(&s, 0.0).unwrap();
+            let (a, b) = r.renderer().read_gbuffer();
+            let eye = s.camera.eye().as_dvec3();
+            for (x, y, pa) in a.enumerate_pixels() {
+                let l = frame.luminance.get_pixel(x, y);
+                let got = DVec3::new(l[0] as f64, l[1] as f64, l[2] as f64);
+                let pb = b.get_pixel(x, y);
+                let normal = DVec3::new(pa[3] as f64, pb[0] as f64, pb[1] as f64);
+                let want = if normal.length() < 0.5 {
+                    got // the background: the same map, no integral to take
+                } else {
+                    let p = DVec3::new(pa[0] as f64, pa[1] as f64, pa[2] as f64);
+                    let albedo = DVec3::new(0.95, 0.64, 0.54);
+                    let (n, v) = (normal.normalize(), (eye - p).normalize());
+                    let seed = (y * size + x) as u64;
+                    reference.integrate(n, v, albedo, *metal as f64, *roughness as f64, 512, seed)
+                };
+                out.put_pixel(k as u32 * size + x, y, tone(got));
+                out.put_pixel(k as u32 * size + x, size + y, tone(want));
+            }
+        }
+        let path = std::path::Path::new(&dir).join(file);
+        out.save(&path).unwrap();
+        eprintln!("wrote {}", path.display());
+    }
+}

@@ -1,6 +1,6 @@
 //! Light from an environment (beyond the paper): one more additive pass into the luminance
 //! buffer, after the ambient term and before the lights — the environment's diffuse
-//! (spherical-harmonic irradiance) and specular (split sum over the prefiltered map) on every
+//! (the irradiance map), specular (split sum over the prefiltered chain) and its sun on every
 //! object's pixels, then the map as the background where no object is.
 //!
 //! Precomputed once per environment when the scene is uploaded ([`EnvironmentPass::precompute`]):

@@ -1,9 +1,10 @@
 //! Light from an environment (beyond the paper): an equirectangular radiance map — loaded
 //! (Radiance `.hdr`, OpenEXR) or generated (a studio of soft boxes, Preetham's sky, a uniform
-//! colour) — and what the environment pass needs of it, precomputed here on the CPU: its
-//! irradiance as 9 spherical-harmonic coefficients (Ramamoorthi & Hanrahan 2001), its
-//! radiance prefiltered by the paper's GGX lobe at six roughnesses, and the split-sum table
-//! (Karis 2013) of the paper's specular BRDF.
+//! colour) — and what the environment pass needs of it, precomputed here on the CPU: its sun,
+//! taken out and lit apart; the map's mip chain; its irradiance, convolved from every texel;
+//! the CPU mirror of its radiance prefiltered by the paper's GGX lobe (a chain of levels
+//! twice as rough as they halve, by filtered importance sampling) and of the split-sum table
+//! (Karis 2013) of the paper's specular BRDF, which the GPU draws.
 //!
 //! Orientation: for a direction d = (x, y, z), Y up, the map's centre column is −Z, u grows
 //! towards +X, u = 0.5 + atan2(x, −z) / 2π, and the top row is +Y, v = acos(y) / π.
