@@ -17,7 +17,7 @@
 // power of two (u_intensity carries it back), so a sun of 10^6 is neither infinity nor lost.
 //
 // STAGE 1 and 2, once per environment when the scene is uploaded (mirrored line for line by
-// src/scene/environment.rs, which the tests compare against): one prefiltered level, and the
+// src/scene/environment/prefilter.rs, which the tests compare against): one prefiltered level, and the
 // split-sum table.
 
 #include "brdf.glsl"

@@ -32,41 +32,10 @@ fn furnace(metal: f32, roughness: f32) -> pbr_gl::Scene {
     s
 }
 
-/// Every covered pixel of the frame of `s` with n·v ≥ `min_nov`: (normal, unit vector to the
-/// eye, luminance), the geometry from the G-buffer read back.
-fn sphere_pixels(s: &pbr_gl::Scene, min_nov: f64) -> Vec<(DVec3, DVec3, DVec3)> {
-    let mut r = renderer();
-    let frame = r.render(s, 0.0).unwrap();
-    assert_finite("environment sphere", &frame.luminance);
-    let (a, b) = r.renderer().read_gbuffer();
-    let eye = s.camera.eye().as_dvec3();
-    let mut out = Vec::new();
-    for (x, y, pa) in a.enumerate_pixels() {
-        let pb = b.get_pixel(x, y);
-        let normal = DVec3::new(pa[3] as f64, pb[0] as f64, pb[1] as f64);
-        if normal.length() < 0.5 {
-            continue;
-        }
-        let p = DVec3::new(pa[0] as f64, pa[1] as f64, pa[2] as f64);
-        let n = normal.normalize();
-        let v = (eye - p).normalize();
-        if n.dot(v) < min_nov {
-            continue;
-        }
-        let l = frame.luminance.get_pixel(x, y);
-        out.push((n, v, DVec3::new(l[0] as f64, l[1] as f64, l[2] as f64)));
-    }
-    out
-}
-
 /// (worst relative error, mean relative error, pixels) of the sphere's luminance against the
 /// CPU's directional albedo at each pixel's n·v (n·v ≥ 0.2: the table's grazing end is coarse).
 fn compare(metal: f32, roughness: f32) -> (f64, f64, usize) {
     let s = furnace(metal, roughness);
-    let mut r = renderer();
-    let frame = r.render(&s, 0.0).unwrap();
-    let (a, b) = r.renderer().read_gbuffer();
-    let eye = s.camera.eye().as_dvec3();
     // The CPU's albedo by n·v, tabulated (it depends on nothing else here).
     let table: Vec<f64> = (0..=40)
         .map(|i| {
@@ -76,21 +45,12 @@ fn compare(metal: f32, roughness: f32) -> (f64, f64, usize) {
         })
         .collect();
     let (mut worst, mut sum, mut n) = (0f64, 0f64, 0usize);
-    for (x, y, pa) in a.enumerate_pixels() {
-        let pb = b.get_pixel(x, y);
-        let normal = DVec3::new(pa[3] as f64, pb[0] as f64, pb[1] as f64);
-        if normal.length() < 0.5 {
-            continue;
-        }
-        let p = DVec3::new(pa[0] as f64, pa[1] as f64, pa[2] as f64);
-        let nov = normal.normalize().dot((eye - p).normalize());
-        if nov < 0.2 {
-            continue;
-        }
+    for (normal, v, luminance) in sphere_pixels(&s, 0.2) {
+        let nov = normal.dot(v);
         let t = (nov - 0.2) / 0.8 * 40.0;
         let i = (t.floor() as usize).min(39);
         let want = table[i] + (table[i + 1] - table[i]) * (t - i as f64);
-        let got = frame.luminance.get_pixel(x, y)[1] as f64;
+        let got = luminance.y;
         let e = (got - want).abs() / want;
         worst = worst.max(e);
         sum += e;

@@ -1,9 +1,9 @@
-//! Light from a real sky (the shared Poly Haven HDRIs: a sun of 7 texels reaching 78,848 that
-//! holds 68% of the garden map's power), against a brute-force reference that shares none of
-//! the renderer's approximations: the paper's BRDF integrated per pixel over the
-//! full-resolution map (piecewise constant, as the file holds it) by multiple importance
-//! sampling — the map's texels drawn in proportion to their power, so the sun converges, and
-//! the BRDF's lobes (GGX and cosine) — combined by the balance heuristic.
+//! Light from a real sky (the shared Poly Haven HDRIs: a sun half a degree in radius holding
+//! 68% of the garden map's power, 78% of the pure sky's), against a brute-force reference
+//! that shares none of the renderer's approximations: the paper's BRDF integrated per pixel
+//! over the full-resolution map (piecewise constant, as the file holds it) by multiple
+//! importance sampling — the map's texels drawn in proportion to their power, so the sun
+//! converges, and the BRDF's lobes (GGX and cosine) — combined by the balance heuristic.
 //!
 //! The printed figures are docs/frame.md's; reproduce them with
 //! `cargo test --release --test environment_sky -- --nocapture`.
@@ -33,6 +33,10 @@ fn texel_bounds(x: usize, y: usize, w: usize, h: usize) -> (f64, f64, f64, f64) 
         ((x + 1) as f64 / w as f64 - 0.5) * 2.0 * PI,
     );
     (t0.cos(), t1.cos(), p0, p1)
+}
+
+fn rgb(t: [f32; 3]) -> DVec3 {
+    DVec3::new(t[0] as f64, t[1] as f64, t[2] as f64)
 }
 
 fn texel_omega(y: usize, w: usize, h: usize) -> f64 {
@@ -88,8 +92,7 @@ impl Reference {
     }
 
     fn radiance(&self, i: usize) -> DVec3 {
-        let t = self.map.texels[i];
-        DVec3::new(t[0] as f64, t[1] as f64, t[2] as f64)
+        rgb(self.map.texels[i])
     }
 
     /// The light strategy's density per solid angle towards `d`.
@@ -212,31 +215,6 @@ fn sky_scene(map: &EnvImage, metal: f32, roughness: f32, rotation: f32) -> pbr_g
     s
 }
 
-/// Each covered pixel's (normal, to-eye, luminance), from the G-buffer read back.
-fn covered(s: &pbr_gl::Scene) -> Vec<(DVec3, DVec3, DVec3)> {
-    let mut r = renderer();
-    let frame = r.render(s, 0.0).unwrap();
-    assert_finite("sphere under a sky", &frame.luminance);
-    let (a, b) = r.renderer().read_gbuffer();
-    let eye = s.camera.eye().as_dvec3();
-    let mut out = Vec::new();
-    for (x, y, pa) in a.enumerate_pixels() {
-        let pb = b.get_pixel(x, y);
-        let normal = DVec3::new(pa[3] as f64, pb[0] as f64, pb[1] as f64);
-        if normal.length() < 0.5 {
-            continue;
-        }
-        let p = DVec3::new(pa[0] as f64, pa[1] as f64, pa[2] as f64);
-        let l = frame.luminance.get_pixel(x, y);
-        out.push((
-            normal.normalize(),
-            (eye - p).normalize(),
-            DVec3::new(l[0] as f64, l[1] as f64, l[2] as f64),
-        ));
-    }
-    out
-}
-
 struct Errors {
     mean: f64,
     worst_ratio: f64,
@@ -254,7 +232,7 @@ fn against_reference(
     step: usize,
 ) -> Errors {
     let s = sky_scene(map, metal, roughness, 0.0);
-    let px = covered(&s);
+    let px = sphere_pixels(&s, -1.0);
     let albedo = DVec3::new(0.95, 0.64, 0.54);
     let sum = |x: DVec3| x.x + x.y + x.z;
     let (mut err, mut worst, mut noise, mut count) = (0.0, 0f64, 0.0, 0usize);
@@ -392,6 +370,16 @@ fn the_sun_survives_and_the_irradiance_is_exact_and_never_negative() {
         // The irradiance against the exact sum over every texel of the full map.
         let maps = env.inputs();
         let (w, h) = (map.width as usize, map.height as usize);
+        let sun = maps.sun.expect("a sun");
+        let lum = |c: DVec3| 0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z;
+        let total: f64 = (0..w * h)
+            .map(|i| lum(rgb(map.texels[i])) * texel_omega(i / w, w, h))
+            .sum();
+        eprintln!(
+            "{name}: its sun holds {:.0}% of the map's power, a disc of radius {:.2}°",
+            100.0 * lum(sun.irradiance) / total,
+            sun.radius.to_degrees()
+        );
         let (mut worst, mut negative) = (0f64, 0usize);
         for k in 0..64 {
             let n = uv_to_direction(
@@ -404,13 +392,9 @@ fn the_sun_survives_and_the_irradiance_is_exact_and_never_negative() {
                 for x in 0..w {
                     let l =
                         uv_to_direction((x as f64 + 0.5) / w as f64, (y as f64 + 0.5) / h as f64);
-                    let t = map.texels[y * w + x];
-                    exact += DVec3::new(t[0] as f64, t[1] as f64, t[2] as f64)
-                        * omega
-                        * n.dot(l).max(0.0);
+                    exact += rgb(map.texels[y * w + x]) * omega * n.dot(l).max(0.0);
                 }
             }
-            let sun = maps.sun.expect("a sun");
             let got = maps.irradiance.sample(n) + sun.irradiance * n.dot(sun.direction).max(0.0);
             if got.min_element() < 0.0 {
                 negative += 1;

@@ -126,6 +126,18 @@ pub fn half_level(
     (out, nw, nh)
 }
 
+/// Refuses a texture side of 0 or past the device's largest.
+fn check_size(gl: &Gl, width: u32, height: u32) -> Result<()> {
+    // SAFETY: a query of the current context.
+    let max = unsafe { gl.get_parameter_i32(glow::MAX_TEXTURE_SIZE) } as u32;
+    if width == 0 || height == 0 || width > max || height > max {
+        return Err(Error::Gl(format!(
+            "texture of {width}x{height} is outside this device's range 1..={max}"
+        )));
+    }
+    Ok(())
+}
+
 /// An owned `GL_TEXTURE_2D` (or, from [`Texture::new_cube_depth`], `GL_TEXTURE_CUBE_MAP`).
 pub struct Texture {
     gl: Gl,
@@ -137,13 +149,7 @@ pub struct Texture {
 impl Texture {
     /// Allocates a texture, optionally filled with `data` (rows bottom-up, tightly packed).
     pub fn new(gl: &Gl, desc: TextureDesc, data: Option<&[u8]>) -> Result<Self> {
-        let max = unsafe { gl.get_parameter_i32(glow::MAX_TEXTURE_SIZE) } as u32;
-        if desc.width == 0 || desc.height == 0 || desc.width > max || desc.height > max {
-            return Err(Error::Gl(format!(
-                "texture of {}x{} is outside this device's range 1..={max}",
-                desc.width, desc.height
-            )));
-        }
+        check_size(gl, desc.width, desc.height)?;
         // SAFETY: plain object creation and upload on the current context; `data` outlives the call
         // and its length was checked by the caller against the format.
         unsafe {
@@ -324,11 +330,9 @@ impl Texture {
         desc.filter = glow::LINEAR;
         desc.mipmaps = levels.len() > 1;
         let comps = if format == glow::RGB { 3 } else { 4 };
-        let max = unsafe { gl.get_parameter_i32(glow::MAX_TEXTURE_SIZE) } as u32;
-        if width == 0 || height == 0 || width > max || height > max || levels.is_empty() {
-            return Err(Error::Gl(format!(
-                "texture of {width}x{height} is outside this device's range 1..={max}"
-            )));
+        check_size(gl, width, height)?;
+        if levels.is_empty() {
+            return Err(Error::Gl("a texture needs at least one level".into()));
         }
         for (i, data) in levels.iter().enumerate() {
             let (w, h) = ((width >> i).max(1), (height >> i).max(1));

@@ -16,7 +16,7 @@ use crate::gl::{
     self, Blend, DrawState, Framebuffer, FullscreenTriangle, Gl, StencilTest, Texture, TextureDesc,
 };
 use crate::scene::environment::{
-    into_environment, level_alpha, level_widths, EnvBackground, EnvImage, Environment, BLUR_ROUGHNESS, LUT_SAMPLES,
+    into_environment, level_alpha, level_count, level_widths, EnvBackground, EnvImage, Environment, BLUR_ROUGHNESS, LUT_SAMPLES,
     LUT_SIDE, PREFILTER_LOD_BIAS, prefilter_samples,
 };
 use glam::{Vec2, Vec3};
@@ -27,15 +27,14 @@ pub struct GpuEnvironment {
     /// The map and its mip chain (the background, the mirror, the prefilter's source).
     map: Texture,
     prefiltered: Texture,
-    levels: u32,
     irradiance: Texture,
     lut: Texture,
     /// The intensity times the power of two the maps were divided by.
     intensity: f32,
     /// That power of two.
     scale: f32,
-    /// The sun, lit apart: world direction, irradiance in the maps' units, radius.
-    sun: (Vec3, Vec3, f32),
+    /// The sun, lit apart (irradiance 0 without one).
+    sun: GpuSun,
     rotation: f32,
     /// What the background shows where no object is: the map (`Some(-1)`), a prefiltered
     /// level of it (`Some(roughness)`), or the ambient colour (`None`).
@@ -44,6 +43,17 @@ pub struct GpuEnvironment {
     pub keep_ambient: bool,
     specular_occlusion: bool,
     energy_compensation: bool,
+}
+
+/// The map's sun as the pass's uniforms take it.
+#[derive(Clone, Copy, Debug)]
+struct GpuSun {
+    /// Unit, in the world (the environment's rotation applied).
+    direction: Vec3,
+    /// In the maps' units (divided by their scale).
+    irradiance: Vec3,
+    /// Angular radius, radians.
+    radius: f32,
 }
 
 /// Equirectangular levels (a mip chain, or one map) as one RGB16F texture, each texel divided
@@ -89,7 +99,7 @@ impl GpuEnvironment {
 
     /// The number of prefiltered levels.
     pub fn levels(&self) -> u32 {
-        self.levels
+        level_count(self.map.width())
     }
 
     /// The split-sum table read back, n·v across, roughness down (as `split_sum_table`).
@@ -225,29 +235,36 @@ impl EnvironmentPass {
         p.set_vec2("u_size", Vec2::splat(LUT_SIDE as f32));
         quad.draw();
         gl::check_error(gl, "precomputing the environment")?;
-        gl::finish(gl);
-        log::debug!(
-            "environment: uploaded, prefiltered ({} levels) and tabulated by {:.1} ms",
-            widths.len(),
-            started.elapsed().as_secs_f64() * 1e3
-        );
+        if log::log_enabled!(log::Level::Debug) {
+            // Waiting for the GPU only to say how long it took.
+            gl::finish(gl);
+            log::debug!(
+                "environment: uploaded, prefiltered ({} levels) and tabulated by {:.1} ms",
+                widths.len(),
+                started.elapsed().as_secs_f64() * 1e3
+            );
+        }
         Ok(GpuEnvironment {
             gl: gl.clone(),
             map,
-            levels: widths.len() as u32,
             prefiltered,
             irradiance,
             lut,
             intensity: env.intensity * inputs.scale,
             scale: inputs.scale,
-            sun: inputs.sun.map_or((Vec3::Y, Vec3::ZERO, 0.0), |sun| {
-                let world = into_environment(sun.direction, -env.rotation_deg as f64);
-                (
-                    world.as_vec3(),
-                    (sun.irradiance / inputs.scale as f64).as_vec3(),
-                    sun.radius as f32,
-                )
-            }),
+            sun: inputs.sun.map_or(
+                GpuSun {
+                    direction: Vec3::Y,
+                    irradiance: Vec3::ZERO,
+                    radius: 0.0,
+                },
+                |sun| GpuSun {
+                    // The environment's frame into the world's: the rotation undone backwards.
+                    direction: into_environment(sun.direction, -env.rotation_deg as f64).as_vec3(),
+                    irradiance: (sun.irradiance / inputs.scale as f64).as_vec3(),
+                    radius: sun.radius as f32,
+                },
+            ),
             rotation: env.rotation_deg.to_radians(),
             background_level: match env.background {
                 EnvBackground::Map => Some(-1.0),
@@ -286,10 +303,10 @@ impl EnvironmentPass {
             "u_first_alpha",
             level_alpha(env.prefiltered.width()) as f32,
         );
-        p.set_f32("u_last_level", (env.levels - 1) as f32);
-        p.set_vec3("u_sun_direction", env.sun.0);
-        p.set_vec3("u_sun_irradiance", env.sun.1);
-        p.set_f32("u_sun_radius", env.sun.2);
+        p.set_f32("u_last_level", (env.levels() - 1) as f32);
+        p.set_vec3("u_sun_direction", env.sun.direction);
+        p.set_vec3("u_sun_irradiance", env.sun.irradiance);
+        p.set_f32("u_sun_radius", env.sun.radius);
         p.set_f32("u_intensity", env.intensity);
         p.set_f32("u_rotation", env.rotation);
         p.set_vec3("u_camera_position", eye);

@@ -190,3 +190,31 @@ pub fn segment_hits_box(a: DVec3, b: DVec3, lo: DVec3, hi: DVec3, grow: f64) -> 
     }
     t0 <= t1
 }
+
+/// Every covered pixel of the frame of `s` with n·v ≥ `min_nov` (−1: all): (normal, unit
+/// vector to the eye, luminance), the geometry from the G-buffer read back; every pixel of the
+/// frame checked finite and non-negative.
+pub fn sphere_pixels(s: &pbr_gl::Scene, min_nov: f64) -> Vec<(DVec3, DVec3, DVec3)> {
+    let mut r = renderer();
+    let frame = r.render(s, 0.0).unwrap();
+    assert_finite("sphere", &frame.luminance);
+    let (a, b) = r.renderer().read_gbuffer();
+    let eye = s.camera.eye().as_dvec3();
+    let mut out = Vec::new();
+    for (x, y, pa) in a.enumerate_pixels() {
+        let pb = b.get_pixel(x, y);
+        let normal = DVec3::new(pa[3] as f64, pb[0] as f64, pb[1] as f64);
+        if normal.length() < 0.5 {
+            continue;
+        }
+        let p = DVec3::new(pa[0] as f64, pa[1] as f64, pa[2] as f64);
+        let n = normal.normalize();
+        let v = (eye - p).normalize();
+        if n.dot(v) < min_nov {
+            continue;
+        }
+        let l = frame.luminance.get_pixel(x, y);
+        out.push((n, v, DVec3::new(l[0] as f64, l[1] as f64, l[2] as f64)));
+    }
+    out
+}
