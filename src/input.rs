@@ -10,6 +10,39 @@ pub const MAX_SCENE_BYTES: u64 = 16 << 20;
 /// The largest image file read, in bytes (its decoded size has limits of its own).
 pub const MAX_IMAGE_FILE_BYTES: u64 = 512 << 20;
 
+/// `f` of every item, on every core (items dealt round-robin to one thread per core), in the
+/// items' order: decoding a scene's images is most of its load time.
+pub(crate) fn parallel_map<T: Sync, U: Send>(items: &[T], f: impl Fn(&T) -> U + Sync) -> Vec<U> {
+    let threads = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .min(items.len());
+    if threads <= 1 {
+        return items.iter().map(f).collect();
+    }
+    let mut out: Vec<Option<U>> = std::iter::repeat_with(|| None).take(items.len()).collect();
+    std::thread::scope(|scope| {
+        let f = &f;
+        let workers: Vec<_> = (0..threads)
+            .map(|t| {
+                scope.spawn(move || {
+                    (t..items.len())
+                        .step_by(threads)
+                        .map(|i| (i, f(&items[i])))
+                        .collect::<Vec<_>>()
+                })
+            })
+            .collect();
+        for w in workers {
+            for (i, u) in w.join().expect("a loading thread panicked") {
+                out[i] = Some(u);
+            }
+        }
+    });
+    out.into_iter()
+        .map(|u| u.expect("every item mapped"))
+        .collect()
+}
+
 /// Reads the regular file at `path`, of at most `limit` bytes; `what` names the kind of file
 /// in the message of a file over the limit ("an OBJ mesh").
 pub fn read_limited(path: &Path, limit: u64, what: &str) -> std::io::Result<Vec<u8>> {

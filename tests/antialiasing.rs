@@ -159,7 +159,7 @@ fn fxaa_keeps_sharp_interior_texture_detail() {
         name: "checker".into(),
         width: side,
         height: side,
-        pixels: Pixels::Rgb8(pixels),
+        pixels: std::sync::Arc::new(Pixels::Rgb8(pixels)),
         sampling: pbr_gl::scene::Sampling::default(),
     });
     s.objects.push(o);

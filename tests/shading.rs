@@ -368,10 +368,16 @@ fn an_occluder_shadows_the_floor_where_each_light_says() {
     assert!(umbra_a_lit_b >= 50);
 }
 
+/// 8-bit albedo maps are SRGB8 textures: the GPU decodes them. On hardware the decode is the
+/// exact curve; llvmpipe samples SRGB8 through an approximation, measured here at up to 2.5%
+/// off in the darkest bytes and under 1% from byte 11 up. The tolerance (3%) still tells the
+/// sRGB curve from a 2.2 power (off by 6–50% below byte 30), which is checked too.
 #[test]
-fn srgb_albedo_bytes_decode_by_the_exact_curve() {
+fn srgb_albedo_bytes_decode_by_the_srgb_curve() {
     let dir = tempfile::tempdir().unwrap();
     let mut r = renderer();
+    let mut worst = (0.0f64, 0u8);
+    let mut power_misses = 0;
     for byte in [
         0u8, 1, 2, 5, 10, 11, 20, 50, 64, 100, 128, 150, 187, 200, 230, 254, 255,
     ] {
@@ -397,14 +403,30 @@ fn srgb_albedo_bytes_decode_by_the_exact_curve() {
             for c in 0..3 {
                 let want = brdf::srgb_to_linear(px[c] as f64 / 255.0);
                 let got = p[c] as f64;
+                let tolerance = 0.03 * want + 1e-7;
                 assert!(
-                    (got - want).abs() <= 1e-3 * want + 1e-7,
+                    (got - want).abs() <= tolerance,
                     "byte {}: {got} vs {want}",
                     px[c]
                 );
+                if want > 0.0 && (got - want).abs() / want > worst.0 {
+                    worst = ((got - want).abs() / want, px[c]);
+                }
+                let power = (px[c] as f64 / 255.0).powf(2.2);
+                if (power - want).abs() > tolerance {
+                    power_misses += 1;
+                }
             }
         }
     }
+    eprintln!(
+        "worst relative error of the decode: {:.4} (byte {})",
+        worst.0, worst.1
+    );
+    assert!(
+        power_misses > 0,
+        "the tolerance cannot tell sRGB from a 2.2 power"
+    );
 }
 
 #[test]

@@ -17,7 +17,7 @@ pub use framebuffer::{Clear, Framebuffer};
 pub use mesh::{FullscreenTriangle, GpuMesh, Vertices};
 pub use program::{Program, Sampler, ShaderSource};
 pub use state::{Blend, Cull, DepthTest, DrawState, FrontFace, StencilTest};
-pub use texture::{half_level, Texture, TextureDesc};
+pub use texture::{half_level, half_level_u8, Texture, TextureDesc};
 
 use crate::error::{Error, Result};
 use std::rc::Rc;

@@ -51,6 +51,7 @@ fn describe(desc: &TextureDesc) -> String {
         glow::RGBA8 => ("RGBA8", 4),
         glow::SRGB8_ALPHA8 => ("SRGB8_ALPHA8", 4),
         glow::RGB8 => ("RGB8", 3),
+        glow::SRGB8 => ("SRGB8", 3),
         glow::RGB16 => ("RGB16", 6),
         glow::R8 => ("R8", 1),
         glow::R16 => ("R16", 2),
@@ -70,6 +71,16 @@ fn describe(desc: &TextureDesc) -> String {
     )
 }
 
+/// Channels per texel of a pixel transfer format.
+fn components(format: u32) -> usize {
+    match format {
+        glow::RED => 1,
+        glow::RG => 2,
+        glow::RGB => 3,
+        _ => 4,
+    }
+}
+
 /// The next mip level of tightly packed `data` (`width` x `height` texels of `format` and
 /// `ty`: FLOAT, UNSIGNED_BYTE or UNSIGNED_SHORT): each texel the mean of the 2 x 2 it covers
 /// (edge texels repeated for odd sizes). Returns it and its size.
@@ -80,12 +91,7 @@ pub fn half_level(
     format: u32,
     ty: u32,
 ) -> (Vec<u8>, u32, u32) {
-    let comps = match format {
-        glow::RED => 1,
-        glow::RG => 2,
-        glow::RGB => 3,
-        _ => 4,
-    };
+    let comps = components(format);
     let (nw, nh) = ((width / 2).max(1), (height / 2).max(1));
     let (w, h) = (width as usize, height as usize);
     let at = |x: usize, y: usize, c: usize| (y.min(h - 1) * w + x.min(w - 1)) * comps + c;
@@ -116,13 +122,68 @@ pub fn half_level(
                 out.extend_from_slice(&(mean(&get, x, y, c).round() as u16).to_ne_bytes());
             }
         }
-        _ => {
-            let get = |i: usize| data[i] as f64;
-            for (x, y, c) in texels {
-                out.push(mean(&get, x, y, c).round() as u8);
+        _ => return half_level_u8(data, width, height, comps, None),
+    }
+    (out, nw, nh)
+}
+
+/// Bytes → linear values, and the linear values halfway between consecutive bytes, of the
+/// exact sRGB curve: an sRGB byte's mip level is averaged in linear light and encoded back to
+/// the nearest byte.
+struct SrgbTables {
+    decode: [f32; 256],
+    thresholds: [f32; 255],
+}
+
+fn srgb_tables() -> &'static SrgbTables {
+    static TABLES: std::sync::OnceLock<SrgbTables> = std::sync::OnceLock::new();
+    TABLES.get_or_init(|| SrgbTables {
+        decode: std::array::from_fn(|b| crate::color::srgb_to_linear(b as f64 / 255.0) as f32),
+        thresholds: std::array::from_fn(|b| {
+            crate::color::srgb_to_linear((b as f64 + 0.5) / 255.0) as f32
+        }),
+    })
+}
+
+/// [`half_level`] of 8-bit texels, `comps` per texel: the mean of each 2 x 2 rounded to the
+/// nearest byte, in linear light for the colour channels of an sRGB image (`srgb_channels`:
+/// how many of the first channels are sRGB-encoded; alpha never is).
+pub fn half_level_u8(
+    data: &[u8],
+    width: u32,
+    height: u32,
+    comps: usize,
+    srgb_channels: Option<usize>,
+) -> (Vec<u8>, u32, u32) {
+    let (nw, nh) = ((width / 2).max(1), (height / 2).max(1));
+    let (w, h) = (width as usize, height as usize);
+    let tables = srgb_channels.map(|n| (srgb_tables(), n));
+    let row = |y: &usize| {
+        let y = *y;
+        let mut row = vec![0u8; nw as usize * comps];
+        let (r0, r1) = ((2 * y).min(h - 1) * w, (2 * y + 1).min(h - 1) * w);
+        for x in 0..nw as usize {
+            let (x0, x1) = ((2 * x).min(w - 1), (2 * x + 1).min(w - 1));
+            for c in 0..comps {
+                let texels = [r0 + x0, r0 + x1, r1 + x0, r1 + x1].map(|i| data[i * comps + c]);
+                row[x * comps + c] = match tables {
+                    Some((t, n)) if c < n => {
+                        let mean = texels.iter().map(|&b| t.decode[b as usize]).sum::<f32>() / 4.0;
+                        t.thresholds.partition_point(|&edge| edge < mean) as u8
+                    }
+                    _ => ((texels.iter().map(|&b| b as u32).sum::<u32>() + 2) / 4) as u8,
+                };
             }
         }
-    }
+        row
+    };
+    let rows: Vec<usize> = (0..nh as usize).collect();
+    // Large levels on every core; the small ones are not worth a thread.
+    let out: Vec<u8> = if nw as usize * nh as usize >= 1 << 16 {
+        crate::input::parallel_map(&rows, row).concat()
+    } else {
+        rows.iter().flat_map(row).collect()
+    };
     (out, nw, nh)
 }
 
@@ -188,8 +249,17 @@ impl Texture {
                     Some(bytes) => {
                         let (mut level, mut w, mut h) = (1, desc.width, desc.height);
                         let mut current = std::borrow::Cow::Borrowed(bytes);
+                        let srgb = match desc.internal_format {
+                            glow::SRGB8 | glow::SRGB8_ALPHA8 => Some(3),
+                            _ => None,
+                        };
                         while w > 1 || h > 1 {
-                            let (next, nw, nh) = half_level(&current, w, h, desc.format, desc.ty);
+                            let (next, nw, nh) = match srgb {
+                                Some(n) => {
+                                    half_level_u8(&current, w, h, components(desc.format), Some(n))
+                                }
+                                None => half_level(&current, w, h, desc.format, desc.ty),
+                            };
                             gl.tex_image_2d(
                                 glow::TEXTURE_2D,
                                 level,

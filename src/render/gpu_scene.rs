@@ -12,20 +12,21 @@ use std::sync::Arc;
 pub struct GpuObject {
     /// Its mesh (shared with other objects using the same mesh).
     pub mesh: Rc<GpuMesh>,
-    /// Albedo, linear: decoded from sRGB on the CPU into a float texture.
-    pub albedo: Texture,
+    /// Albedo: SRGB8 (decoded by the GPU) for 8-bit images, else linear floats. Textures are
+    /// shared between the objects whose maps are the same image converted the same way.
+    pub albedo: Rc<Texture>,
     /// Tangent-space normal map (flat for none).
-    pub normal: Texture,
+    pub normal: Rc<Texture>,
     /// Metalness, first channel.
-    pub metalness: Texture,
+    pub metalness: Rc<Texture>,
     /// Roughness, first channel.
-    pub roughness: Texture,
+    pub roughness: Rc<Texture>,
     /// Ambient occlusion, first channel (1 without a map).
-    pub occlusion: Texture,
+    pub occlusion: Rc<Texture>,
     /// Emitted radiance, linear (`None`: the object emits nothing).
-    pub emissive: Option<Texture>,
+    pub emissive: Option<Rc<Texture>>,
     /// Coverage, first channel (1 without a mask); texels below `alpha_cutoff` are cut away.
-    pub alpha: Texture,
+    pub alpha: Rc<Texture>,
     /// 0 for opaque objects (nothing is below it).
     pub alpha_cutoff: f32,
     /// Both faces are drawn; `false`: back faces are culled in the G-buffer pass.
@@ -213,7 +214,7 @@ impl GpuScene {
                 ),
             });
         };
-        let replaced = object(gl, o, old.mesh.clone())?;
+        let replaced = object(gl, &mut Textures::default(), o, old.mesh.clone())?;
         self.objects[index] = replaced;
         Ok(())
     }
@@ -233,6 +234,7 @@ impl GpuScene {
     fn upload(gl: &Gl, scene: &Scene) -> Result<Self> {
         let mut meshes: HashMap<*const crate::scene::MeshData, Rc<GpuMesh>> = HashMap::new();
         let mut objects = Vec::with_capacity(scene.objects.len());
+        let mut textures = Textures::default();
         for o in &scene.objects {
             let key = Arc::as_ptr(&o.mesh);
             let mesh = match meshes.get(&key) {
@@ -243,7 +245,7 @@ impl GpuScene {
                     m
                 }
             };
-            objects.push(object(gl, o, mesh)?);
+            objects.push(object(gl, &mut textures, o, mesh)?);
         }
         let (lo, hi) = scene.bounds();
         let center = (lo + hi) / 2.0;
@@ -259,7 +261,12 @@ impl GpuScene {
 }
 
 /// Uploads object `o`'s maps and placement, drawn with `mesh`.
-fn object(gl: &Gl, o: &crate::scene::Object, mesh: Rc<GpuMesh>) -> Result<GpuObject> {
+fn object(
+    gl: &Gl,
+    textures: &mut Textures,
+    o: &crate::scene::Object,
+    mesh: Rc<GpuMesh>,
+) -> Result<GpuObject> {
     let model = o.model_matrix();
     let (mlo, mhi) = o.mesh.bounds();
     let mut bounds = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
@@ -301,21 +308,21 @@ fn object(gl: &Gl, o: &crate::scene::Object, mesh: Rc<GpuMesh>) -> Result<GpuObj
     let s = f.occlusion_strength;
     Ok(GpuObject {
         mesh,
-        albedo: color(gl, &m.albedo, f.albedo)?,
+        albedo: textures.color(gl, &m.albedo, f.albedo)?,
         normal: match &m.normal {
             None => constant(gl, glow::RGBA32F, glow::RGBA, &[0.5, 0.5, 1.0, 1.0])?,
-            Some(img) => upload(gl, img, Map::Normal(f.normal_scale))?,
+            Some(img) => textures.image(gl, img, Map::Normal(f.normal_scale))?,
         },
-        metalness: scalar(gl, &m.metalness, f.metalness, 0.0)?,
-        roughness: scalar(gl, &m.roughness, f.roughness, 0.0)?,
-        occlusion: scalar(gl, &m.occlusion, s, 1.0 - s)?,
+        metalness: textures.scalar(gl, &m.metalness, f.metalness, 0.0)?,
+        roughness: textures.scalar(gl, &m.roughness, f.roughness, 0.0)?,
+        occlusion: textures.scalar(gl, &m.occlusion, s, 1.0 - s)?,
         emissive: if m.emits() {
-            Some(color(gl, &m.emissive, f.emissive)?)
+            Some(textures.color(gl, &m.emissive, f.emissive)?)
         } else {
             None
         },
         alpha: match &m.alpha {
-            Some(a) => scalar(gl, &a.coverage, 1.0, 0.0)?,
+            Some(a) => textures.scalar(gl, &a.coverage, 1.0, 0.0)?,
             None => constant(gl, glow::R32F, glow::RED, &[1.0])?,
         },
         alpha_cutoff: m.alpha.as_ref().map_or(0.0, |a| a.cutoff),
@@ -332,29 +339,53 @@ fn object(gl: &Gl, o: &crate::scene::Object, mesh: Rc<GpuMesh>) -> Result<GpuObj
     })
 }
 
+/// Textures made from images, each made once per (image, conversion, sampler): the primitives
+/// of a glTF file that share an image share its texture.
+#[derive(Default)]
+pub(crate) struct Textures {
+    made: HashMap<(*const Pixels, [u32; 4], crate::scene::Sampling), Rc<Texture>>,
+}
+
 /// A 1x1 float texture holding a constant: exact, unfiltered values in the shader.
-fn constant(gl: &Gl, internal: u32, format: u32, value: &[f32]) -> Result<Texture> {
+fn constant(gl: &Gl, internal: u32, format: u32, value: &[f32]) -> Result<Rc<Texture>> {
     let mut desc = TextureDesc::target(internal, format, glow::FLOAT, 1, 1);
     desc.wrap = glow::REPEAT;
-    Texture::new(gl, desc, Some(bytemuck::cast_slice(value)))
+    Ok(Rc::new(Texture::new(
+        gl,
+        desc,
+        Some(bytemuck::cast_slice(value)),
+    )?))
 }
 
-/// A scalar map, each value `v` uploaded as `a · v + b` (glTF's factors and strengths).
-fn scalar(gl: &Gl, map: &ScalarMap, a: f32, b: f32) -> Result<Texture> {
-    match map {
-        ScalarMap::Constant(v) => constant(gl, glow::R32F, glow::RED, &[a * v + b]),
-        ScalarMap::Image(img) => upload(gl, img, Map::Scalar(a, b)),
-    }
-}
-
-/// A colour map (sRGB-encoded when an image) times a linear `factor`.
-fn color(gl: &Gl, map: &ColorMap, factor: [f32; 3]) -> Result<Texture> {
-    match map {
-        ColorMap::Constant(c) => {
-            let c: [f32; 3] = std::array::from_fn(|k| c[k] * factor[k]);
-            constant(gl, glow::RGBA32F, glow::RGBA, &[c[0], c[1], c[2], 1.0])
+impl Textures {
+    /// A scalar map, each value `v` uploaded as `a · v + b` (glTF's factors and strengths).
+    fn scalar(&mut self, gl: &Gl, map: &ScalarMap, a: f32, b: f32) -> Result<Rc<Texture>> {
+        match map {
+            ScalarMap::Constant(v) => constant(gl, glow::R32F, glow::RED, &[a * v + b]),
+            ScalarMap::Image(img) => self.image(gl, img, Map::Scalar(a, b)),
         }
-        ColorMap::Image(img) => upload(gl, img, Map::Srgb(factor)),
+    }
+
+    /// A colour map (sRGB-encoded when an image) times a linear `factor`.
+    fn color(&mut self, gl: &Gl, map: &ColorMap, factor: [f32; 3]) -> Result<Rc<Texture>> {
+        match map {
+            ColorMap::Constant(c) => {
+                let c: [f32; 3] = std::array::from_fn(|k| c[k] * factor[k]);
+                constant(gl, glow::RGBA32F, glow::RGBA, &[c[0], c[1], c[2], 1.0])
+            }
+            ColorMap::Image(img) => self.image(gl, img, Map::Srgb(factor)),
+        }
+    }
+
+    /// The texture of `img` converted as `map` says, uploaded the first time it is asked for.
+    fn image(&mut self, gl: &Gl, img: &ImageData, map: Map) -> Result<Rc<Texture>> {
+        let key = (Arc::as_ptr(&img.pixels), map.key(), img.sampling);
+        if let Some(t) = self.made.get(&key) {
+            return Ok(t.clone());
+        }
+        let t = Rc::new(upload(gl, img, map)?);
+        self.made.insert(key, t.clone());
+        Ok(t)
     }
 }
 
@@ -369,16 +400,56 @@ enum Map {
     Scalar(f32, f32),
 }
 
+impl Map {
+    /// The conversion as bits, for [`Textures`]' key.
+    fn key(self) -> [u32; 4] {
+        match self {
+            Map::Srgb([r, g, b]) => [0, r.to_bits(), g.to_bits(), b.to_bits()],
+            Map::Normal(s) => [1, s.to_bits(), 0, 0],
+            Map::Scalar(a, b) => [2, a.to_bits(), b.to_bits(), 0],
+        }
+    }
+}
+
 /// Uploads an image with mipmaps, sampled as its [`crate::scene::Sampling`] says (trilinear and
-/// repeating unless a glTF sampler says otherwise).
+/// repeating unless a glTF sampler says otherwise). 8-bit images stay 8-bit on the GPU (SRGB8
+/// for colour, RGB8 and R8 for the rest), their factors applied to the bytes; 16-bit ones, and
+/// factors that leave 0..1, go up as half floats.
 fn upload(gl: &Gl, img: &ImageData, map: Map) -> Result<Texture> {
     let start = std::time::Instant::now();
-    let texture = match map {
-        Map::Srgb(f) if f != [1.0; 3] => upload_scaled_srgb(gl, img, f),
-        Map::Srgb(_) => upload_image(gl, img, true),
-        Map::Normal(scale) if scale != 1.0 => upload_scaled_normal(gl, img, scale),
-        Map::Scalar(a, b) if (a, b) != (1.0, 0.0) => upload_affine(gl, img, a, b),
-        _ => upload_image(gl, img, false),
+    let texture = match (map, img.pixels.as_ref()) {
+        (Map::Srgb(f), Pixels::Rgb8(p)) if f.iter().all(|v| (0.0..=1.0).contains(v)) => {
+            upload_bytes(gl, img, &scaled_srgb8(p, f), glow::SRGB8)
+        }
+        (Map::Srgb(f), _) => upload_scaled_srgb(gl, img, f),
+        (Map::Normal(scale), Pixels::Rgb8(p)) => {
+            let bytes = if scale == 1.0 {
+                std::borrow::Cow::Borrowed(p)
+            } else {
+                std::borrow::Cow::Owned(scaled_normal8(p, scale))
+            };
+            upload_bytes(gl, img, &bytes, glow::RGB8)
+        }
+        (Map::Normal(scale), _) if scale != 1.0 => upload_scaled_normal(gl, img, scale),
+        (Map::Scalar(a, b), Pixels::R8(p))
+            if (0.0..=1.0).contains(&b) && (0.0..=1.0).contains(&(a + b)) =>
+        {
+            let bytes = if (a, b) == (1.0, 0.0) {
+                std::borrow::Cow::Borrowed(p)
+            } else {
+                let lut: Vec<u8> = (0..=255)
+                    .map(|v| {
+                        ((a * v as f32 / 255.0 + b) * 255.0)
+                            .round()
+                            .clamp(0.0, 255.0) as u8
+                    })
+                    .collect();
+                std::borrow::Cow::Owned(p.iter().map(|&v| lut[v as usize]).collect())
+            };
+            upload_bytes(gl, img, &bytes, glow::R8)
+        }
+        (Map::Scalar(a, b), _) if (a, b) != (1.0, 0.0) => upload_affine(gl, img, a, b),
+        _ => upload_image(gl, img),
     }
     .map_err(|e| Error::image(&img.name, format!("cannot be uploaded: {e}")))?;
     apply_sampling(&texture, &img.sampling);
@@ -390,6 +461,69 @@ fn upload(gl: &Gl, img: &ImageData, map: Map) -> Result<Texture> {
         start.elapsed().as_secs_f64() * 1e3
     );
     Ok(texture)
+}
+
+/// sRGB bytes times a linear factor in 0..1, encoded back to the nearest sRGB byte.
+fn scaled_srgb8(p: &[u8], f: [f32; 3]) -> std::borrow::Cow<'_, [u8]> {
+    if f == [1.0; 3] {
+        return std::borrow::Cow::Borrowed(p);
+    }
+    let luts: [Vec<u8>; 3] = std::array::from_fn(|k| {
+        (0..=255)
+            .map(|b| {
+                let lin = crate::color::srgb_to_linear(b as f64 / 255.0) * f[k] as f64;
+                (crate::color::linear_to_srgb(lin) * 255.0).round() as u8
+            })
+            .collect()
+    });
+    std::borrow::Cow::Owned(
+        p.iter()
+            .enumerate()
+            .map(|(i, &b)| luts[i % 3][b as usize])
+            .collect(),
+    )
+}
+
+/// An 8-bit normal map with x and y scaled, renormalised, encoded back to bytes.
+fn scaled_normal8(p: &[u8], scale: f32) -> Vec<u8> {
+    let mut out = Vec::with_capacity(p.len());
+    for c in p.chunks_exact(3) {
+        let m = Vec3::new(
+            (c[0] as f32 / 255.0 * 2.0 - 1.0) * scale,
+            (c[1] as f32 / 255.0 * 2.0 - 1.0) * scale,
+            c[2] as f32 / 255.0 * 2.0 - 1.0,
+        );
+        let m = m.try_normalize().unwrap_or(Vec3::Z) * 0.5 + 0.5;
+        out.extend(
+            m.to_array()
+                .map(|v| (v * 255.0).round().clamp(0.0, 255.0) as u8),
+        );
+    }
+    out
+}
+
+/// Uploads 8-bit texels (rows top-down, as `img`'s) as `internal` (SRGB8, RGB8 or R8), with
+/// mip levels box-filtered on the CPU (in linear light for SRGB8).
+fn upload_bytes(gl: &Gl, img: &ImageData, bytes: &[u8], internal: u32) -> Result<Texture> {
+    let (format, n) = if internal == glow::R8 {
+        (glow::RED, 1)
+    } else {
+        (glow::RGB, 3)
+    };
+    Texture::new(
+        gl,
+        TextureDesc {
+            internal_format: internal,
+            width: img.width,
+            height: img.height,
+            format,
+            ty: glow::UNSIGNED_BYTE,
+            mipmaps: true,
+            filter: glow::LINEAR,
+            wrap: glow::REPEAT,
+        },
+        Some(&crate::gl::flip_rows(bytes, img.width as usize * n)),
+    )
 }
 
 fn apply_sampling(texture: &Texture, s: &crate::scene::Sampling) {
@@ -417,7 +551,7 @@ fn apply_sampling(texture: &Texture, s: &crate::scene::Sampling) {
 
 /// The image's values as floats in 0..1 (rows top-down), with its channel count.
 fn unit_floats(img: &ImageData) -> (Vec<f32>, usize) {
-    match &img.pixels {
+    match img.pixels.as_ref() {
         Pixels::R8(p) => (p.iter().map(|&v| v as f32 / 255.0).collect(), 1),
         Pixels::R16(p) => (p.iter().map(|&v| v as f32 / 65535.0).collect(), 1),
         Pixels::Rgb8(p) => (p.iter().map(|&v| v as f32 / 255.0).collect(), 3),
@@ -464,7 +598,7 @@ fn upload_scaled_srgb(gl: &Gl, img: &ImageData, f: [f32; 3]) -> Result<Texture> 
 fn upload_scaled_normal(gl: &Gl, img: &ImageData, scale: f32) -> Result<Texture> {
     let (v, n) = unit_floats(img);
     if n != 3 {
-        return upload_image(gl, img, false);
+        return upload_image(gl, img);
     }
     let mut out = Vec::with_capacity(v.len());
     for c in v.chunks_exact(3) {
@@ -485,7 +619,9 @@ fn upload_affine(gl: &Gl, img: &ImageData, a: f32, b: f32) -> Result<Texture> {
     upload_floats(gl, img, &out, n)
 }
 
-fn upload_image(gl: &Gl, img: &ImageData, srgb: bool) -> Result<Texture> {
+/// The remaining cases, unchanged on the way up: 16-bit images (sRGB colour decoded on the CPU
+/// by the exact curve into floats, as no 16-bit sRGB format exists).
+fn upload_image(gl: &Gl, img: &ImageData) -> Result<Texture> {
     let (w, h) = (img.width, img.height);
     let desc = |internal, format, ty| TextureDesc {
         internal_format: internal,
@@ -498,57 +634,26 @@ fn upload_image(gl: &Gl, img: &ImageData, srgb: bool) -> Result<Texture> {
         wrap: glow::REPEAT,
     };
     let w = w as usize;
-    let tex = match (&img.pixels, srgb) {
-        (Pixels::Rgb8(p), true) => {
-            // Decoded on the CPU by the exact curve into half floats (relative error ≤ 2⁻¹¹),
-            // not uploaded as SRGB8: llvmpipe samples SRGB8 through an approximation of the
-            // curve that is off by up to 2.5% in the darks (measured by the colour test; see
-            // docs/frame.md). Filtering and mipmaps then work on linear values, as they should.
-            let lut: Vec<f32> = (0..=255)
-                .map(|b| crate::color::srgb_to_linear(b as f64 / 255.0) as f32)
-                .collect();
-            let lin: Vec<f32> = crate::gl::flip_rows(p, w * 3)
-                .iter()
-                .map(|&b| lut[b as usize])
-                .collect();
-            Texture::new(
-                gl,
-                desc(glow::RGB16F, glow::RGB, glow::FLOAT),
-                Some(bytemuck::cast_slice(&lin)),
-            )
-        }
-        (Pixels::Rgb16(p), true) => {
-            // No 16-bit sRGB format exists: decode on the CPU, exactly, to linear floats.
-            let lin: Vec<f32> = crate::gl::flip_rows(p, w * 3)
-                .iter()
-                .map(|&v| crate::color::srgb_to_linear(v as f64 / 65535.0) as f32)
-                .collect();
-            Texture::new(
-                gl,
-                desc(glow::RGB32F, glow::RGB, glow::FLOAT),
-                Some(bytemuck::cast_slice(&lin)),
-            )
-        }
-        (Pixels::Rgb8(p), false) => Texture::new(
+    match img.pixels.as_ref() {
+        Pixels::Rgb8(p) => Texture::new(
             gl,
             desc(glow::RGB8, glow::RGB, glow::UNSIGNED_BYTE),
             Some(&crate::gl::flip_rows(p, w * 3)),
         ),
-        (Pixels::Rgb16(p), false) => Texture::new(
+        Pixels::Rgb16(p) => Texture::new(
             gl,
             desc(glow::RGB16, glow::RGB, glow::UNSIGNED_SHORT),
             Some(bytemuck::cast_slice(&crate::gl::flip_rows(p, w * 3))),
         ),
-        (Pixels::R8(p), _) => Texture::new(
+        Pixels::R8(p) => Texture::new(
             gl,
             desc(glow::R8, glow::RED, glow::UNSIGNED_BYTE),
             Some(&crate::gl::flip_rows(p, w)),
         ),
-        (Pixels::R16(p), _) => Texture::new(
+        Pixels::R16(p) => Texture::new(
             gl,
             desc(glow::R16, glow::RED, glow::UNSIGNED_SHORT),
             Some(bytemuck::cast_slice(&crate::gl::flip_rows(p, w))),
         ),
-    };
-    tex
+    }
 }

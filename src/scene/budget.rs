@@ -25,7 +25,7 @@ pub fn image_cost(width: u32, height: u32, rgb: bool, sixteen: bool) -> u64 {
 
 /// [`image_cost`] of a decoded map.
 pub fn map_cost(img: &ImageData) -> u64 {
-    let (rgb, sixteen) = match img.pixels {
+    let (rgb, sixteen) = match *img.pixels {
         Pixels::R8(_) => (false, false),
         Pixels::R16(_) => (false, true),
         Pixels::Rgb8(_) => (true, false),

@@ -732,27 +732,11 @@ impl Ctx<'_> {
             costs.push((rel.clone(), cost));
             jobs.push((self.src.show(&rel), rel, channels, bytes));
         }
-        let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-        let decoded: Vec<_> = std::thread::scope(|scope| {
-            let workers: Vec<_> = (0..threads.min(jobs.len()))
-                .map(|t| {
-                    let mine: Vec<_> = jobs.iter().skip(t).step_by(threads).collect();
-                    scope.spawn(move || {
-                        mine.into_iter()
-                            .filter_map(|(shown, rel, c, bytes)| {
-                                let img = ImageData::decode(shown.clone(), bytes, *c).ok()?;
-                                Some(((rel.clone(), *c == Channels::Rgb), img))
-                            })
-                            .collect::<Vec<_>>()
-                    })
-                })
-                .collect();
-            workers
-                .into_iter()
-                .flat_map(|w| w.join().unwrap_or_default())
-                .collect()
+        let decoded = crate::input::parallel_map(&jobs, |(shown, rel, c, bytes)| {
+            let img = ImageData::decode(shown.clone(), bytes, *c).ok()?;
+            Some(((rel.clone(), *c == Channels::Rgb), img))
         });
-        self.images.extend(decoded);
+        self.images.extend(decoded.into_iter().flatten());
     }
 
     fn scalar(&mut self, v: &Spanned<MapValue>, what: &str) -> Result<ScalarMap> {

@@ -3,6 +3,7 @@
 
 use crate::error::{Error, Result};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 /// Largest accepted image side, in pixels.
 pub const MAX_IMAGE_SIDE: u32 = 16384;
@@ -31,14 +32,14 @@ pub struct ImageData {
     pub width: u32,
     /// Height in pixels.
     pub height: u32,
-    /// The pixels.
-    pub pixels: Pixels,
+    /// The pixels, shared by every material (and every texture upload) that uses the image.
+    pub pixels: Arc<Pixels>,
     /// How the renderer samples it (repeat and trilinear unless a glTF sampler says otherwise).
     pub sampling: Sampling,
 }
 
 /// How texture coordinates outside 0..1 are treated, per axis (glTF sampler `wrapS` / `wrapT`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum Wrap {
     /// Tile (OBJ maps, glTF's default).
     #[default]
@@ -50,7 +51,7 @@ pub enum Wrap {
 }
 
 /// A map's sampler: wrapping per axis and filtering.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Sampling {
     /// Along u (`wrapS`).
     pub wrap_u: Wrap,
@@ -112,50 +113,12 @@ impl ImageData {
         channels: Channels,
         formats: &[image::ImageFormat],
     ) -> Result<Self> {
-        let mut reader = image::ImageReader::new(std::io::Cursor::new(bytes))
-            .with_guessed_format()
-            .map_err(|e| Error::image(&name, e.to_string()))?;
-        match reader.format() {
-            Some(f) if formats.contains(&f) => {}
-            None => {
-                return Err(Error::image(
-                    &name,
-                    "is not a PNG image (unrecognised contents); re-export it as PNG",
-                ))
-            }
-            Some(other) => {
-                let kind = match other {
-                    image::ImageFormat::Jpeg => "a JPEG image".to_string(),
-                    image::ImageFormat::OpenExr => "an OpenEXR image".to_string(),
-                    image::ImageFormat::Hdr => "a Radiance HDR image".to_string(),
-                    other => format!(
-                        "an image in the {} format",
-                        other.extensions_str().first().unwrap_or(&"?")
-                    ),
-                };
-                return Err(Error::image(
-                    &name,
-                    format!(
-                        "is {kind}; texture maps are PNG files (8 or 16 bits): convert it to PNG"
-                    ),
-                ));
-            }
-        }
-        let mut limits = image::Limits::default();
-        limits.max_image_width = Some(MAX_IMAGE_SIDE);
-        limits.max_image_height = Some(MAX_IMAGE_SIDE);
-        limits.max_alloc = Some(MAX_IMAGE_BYTES);
-        reader.limits(limits);
-        let img = reader.decode().map_err(|e| {
-            let hint = match e {
-                image::ImageError::Limits(_) => format!(
-                    "is too large to load ({e}); the limit is {MAX_IMAGE_SIDE}x{MAX_IMAGE_SIDE} and {} MiB: scale it down",
-                    MAX_IMAGE_BYTES >> 20
-                ),
-                _ => format!("cannot be decoded: {e}. The file is corrupt or truncated; re-export it"),
-            };
-            Error::image(&name, hint)
-        })?;
+        let img = decode_file(&name, bytes, formats)?;
+        Ok(Self::select(name, &img, channels))
+    }
+
+    /// `channels` of a decoded file, as a map named `name`.
+    pub(crate) fn select(name: PathBuf, img: &image::DynamicImage, channels: Channels) -> Self {
         let (width, height) = (img.width(), img.height());
         let sixteen = matches!(
             img.color(),
@@ -164,33 +127,37 @@ impl ImageData {
                 | image::ColorType::Rgb16
                 | image::ColorType::Rgba16
         );
-        let first_only = |v: Vec<u16>, stride: usize| -> Vec<u16> {
-            v.chunks_exact(stride).map(|c| c[0]).collect()
+        let nth = |n: usize| -> Pixels {
+            if sixteen {
+                let v = img.to_rgba16();
+                Pixels::R16(v.as_raw().chunks_exact(4).map(|c| c[n]).collect())
+            } else if let image::DynamicImage::ImageRgb8(rgb) = img {
+                // The common case of glTF's packed maps: no RGBA copy first.
+                Pixels::R8(match n {
+                    0..=2 => rgb.as_raw().chunks_exact(3).map(|c| c[n]).collect(),
+                    _ => vec![255; rgb.as_raw().len() / 3],
+                })
+            } else {
+                let v = img.to_rgba8();
+                Pixels::R8(v.as_raw().chunks_exact(4).map(|c| c[n]).collect())
+            }
         };
         let pixels = match (channels, sixteen) {
-            (Channels::Rgb, false) => Pixels::Rgb8(img.into_rgb8().into_raw()),
-            (Channels::Rgb, true) => Pixels::Rgb16(img.into_rgb16().into_raw()),
-            (Channels::First, false) => {
-                let rgba = img.into_rgba8().into_raw();
-                Pixels::R8(rgba.chunks_exact(4).map(|c| c[0]).collect())
-            }
-            (Channels::First, true) => Pixels::R16(first_only(img.into_rgba16().into_raw(), 4)),
-            (Channels::Nth(n), false) => {
-                let rgba = img.into_rgba8().into_raw();
-                Pixels::R8(rgba.chunks_exact(4).map(|c| c[n as usize & 3]).collect())
-            }
-            (Channels::Nth(n), true) => {
-                let rgba = img.into_rgba16().into_raw();
-                Pixels::R16(rgba.chunks_exact(4).map(|c| c[n as usize & 3]).collect())
-            }
+            (Channels::Rgb, false) => match img {
+                image::DynamicImage::ImageRgb8(rgb) => Pixels::Rgb8(rgb.as_raw().clone()),
+                _ => Pixels::Rgb8(img.to_rgb8().into_raw()),
+            },
+            (Channels::Rgb, true) => Pixels::Rgb16(img.to_rgb16().into_raw()),
+            (Channels::First, _) => nth(0),
+            (Channels::Nth(n), _) => nth(n as usize & 3),
         };
-        Ok(ImageData {
+        ImageData {
             name,
             width,
             height,
-            pixels,
+            pixels: Arc::new(pixels),
             sampling: Sampling::default(),
-        })
+        }
     }
 
     /// The size and depth an image's header declares — (width, height, 16 bits) — without
@@ -222,6 +189,58 @@ impl ImageData {
                 })?;
         Self::decode(path, &bytes, channels)
     }
+}
+
+/// Decodes an image file (one of `formats`) within the size and memory limits; errors name
+/// `name` and say what to do.
+pub(crate) fn decode_file(
+    name: &Path,
+    bytes: &[u8],
+    formats: &[image::ImageFormat],
+) -> Result<image::DynamicImage> {
+    let mut reader = image::ImageReader::new(std::io::Cursor::new(bytes))
+        .with_guessed_format()
+        .map_err(|e| Error::image(name, e.to_string()))?;
+    match reader.format() {
+        Some(f) if formats.contains(&f) => {}
+        None => {
+            return Err(Error::image(
+                name,
+                "is not a PNG image (unrecognised contents); re-export it as PNG",
+            ))
+        }
+        Some(other) => {
+            let kind = match other {
+                image::ImageFormat::Jpeg => "a JPEG image".to_string(),
+                image::ImageFormat::OpenExr => "an OpenEXR image".to_string(),
+                image::ImageFormat::Hdr => "a Radiance HDR image".to_string(),
+                other => format!(
+                    "an image in the {} format",
+                    other.extensions_str().first().unwrap_or(&"?")
+                ),
+            };
+            return Err(Error::image(
+                name,
+                format!("is {kind}; texture maps are PNG files (8 or 16 bits): convert it to PNG"),
+            ));
+        }
+    }
+    let mut limits = image::Limits::default();
+    limits.max_image_width = Some(MAX_IMAGE_SIDE);
+    limits.max_image_height = Some(MAX_IMAGE_SIDE);
+    limits.max_alloc = Some(MAX_IMAGE_BYTES);
+    reader.limits(limits);
+    let img = reader.decode().map_err(|e| {
+        let hint = match e {
+            image::ImageError::Limits(_) => format!(
+                "is too large to load ({e}); the limit is {MAX_IMAGE_SIDE}x{MAX_IMAGE_SIDE} and {} MiB: scale it down",
+                MAX_IMAGE_BYTES >> 20
+            ),
+            _ => format!("cannot be decoded: {e}. The file is corrupt or truncated; re-export it"),
+        };
+        Error::image(name, hint)
+    })?;
+    Ok(img)
 }
 
 /// An RGB map: an image, or one linear colour everywhere.
@@ -410,21 +429,23 @@ mod tests {
             image::ImageBuffer::from_pixel(2, 2, image::Luma([40000u16])),
         ));
         let d = ImageData::decode("g16.png", &grey, Channels::First).unwrap();
-        assert_eq!(d.pixels, Pixels::R16(vec![40000; 4]));
+        assert_eq!(*d.pixels, Pixels::R16(vec![40000; 4]));
         let rgba = png(image::DynamicImage::ImageRgba16(
             image::ImageBuffer::from_pixel(1, 1, image::Rgba([1u16, 2, 3, 0])),
         ));
         assert_eq!(
             ImageData::decode("c.png", &rgba, Channels::First)
                 .unwrap()
-                .pixels,
-            Pixels::R16(vec![1])
+                .pixels
+                .as_ref(),
+            &Pixels::R16(vec![1])
         );
         assert_eq!(
             ImageData::decode("c.png", &rgba, Channels::Rgb)
                 .unwrap()
-                .pixels,
-            Pixels::Rgb16(vec![1, 2, 3])
+                .pixels
+                .as_ref(),
+            &Pixels::Rgb16(vec![1, 2, 3])
         );
         // 8-bit RGBA: the first channel, alpha ignored.
         let rgba8 = png(image::DynamicImage::ImageRgba8(
@@ -433,14 +454,16 @@ mod tests {
         assert_eq!(
             ImageData::decode("c8.png", &rgba8, Channels::First)
                 .unwrap()
-                .pixels,
-            Pixels::R8(vec![9])
+                .pixels
+                .as_ref(),
+            &Pixels::R8(vec![9])
         );
         assert_eq!(
             ImageData::decode("c8.png", &rgba8, Channels::Rgb)
                 .unwrap()
-                .pixels,
-            Pixels::Rgb8(vec![9, 8, 7])
+                .pixels
+                .as_ref(),
+            &Pixels::Rgb8(vec![9, 8, 7])
         );
     }
 

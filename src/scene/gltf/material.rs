@@ -20,9 +20,11 @@ pub struct UvChoice {
     pub transform: Option<[[f32; 2]; 3]>,
 }
 
-/// Decoded images, by (image index, channels): each decoded once.
+/// Decoded images: each file decoded once (ahead, on every core, by [`Images::prefetch`]),
+/// each (image, channels) selection made once and shared by every material that uses it.
 #[derive(Default)]
 pub struct Images {
+    files: HashMap<usize, image::DynamicImage>,
     decoded: HashMap<(usize, u8), ImageData>,
 }
 
@@ -58,7 +60,81 @@ fn sampling(sampler: gltf::texture::Sampler) -> Sampling {
     }
 }
 
+/// The name an image goes by in messages: its file, or the glTF file's `images/N`.
+fn image_name(ctx: &Ctx, image: &gltf::Image) -> std::path::PathBuf {
+    match image.source() {
+        gltf::image::Source::Uri { uri, .. } if !uri.starts_with("data:") => {
+            ctx.src.show(&ctx.beside(uri))
+        }
+        _ => ctx.name.join(format!("images/{}", image.index())),
+    }
+}
+
 impl Images {
+    /// The maps loaded so far, named, with their costs.
+    fn loaded(&self) -> Vec<(String, u64)> {
+        self.decoded
+            .values()
+            .map(|i| {
+                (
+                    i.name.display().to_string(),
+                    crate::scene::budget::map_cost(i),
+                )
+            })
+            .collect()
+    }
+
+    /// Decodes every image a material of `doc` uses, on every core. Best effort: an image that
+    /// cannot be read, would pass the budget or does not decode is left to [`Images::get`],
+    /// which reports it with its JSON pointer.
+    pub fn prefetch(&mut self, ctx: &Ctx, buffers: &[Vec<u8>], doc: &gltf::Document) {
+        let mut wanted: Vec<gltf::Image> = Vec::new();
+        for m in doc.materials() {
+            let pbr = m.pbr_metallic_roughness();
+            let textures = [
+                pbr.base_color_texture().map(|t| t.texture()),
+                pbr.metallic_roughness_texture().map(|t| t.texture()),
+                m.normal_texture().map(|t| t.texture()),
+                m.occlusion_texture().map(|t| t.texture()),
+                m.emissive_texture().map(|t| t.texture()),
+            ];
+            for t in textures.into_iter().flatten() {
+                let image = t.source();
+                if !wanted.iter().any(|w| w.index() == image.index())
+                    && !self.files.contains_key(&image.index())
+                {
+                    wanted.push(image);
+                }
+            }
+        }
+        let mut costs = self.loaded();
+        let mut jobs = Vec::new();
+        for image in wanted {
+            let Ok(bytes) = super::container::image_bytes(ctx, buffers, &image) else {
+                continue;
+            };
+            let Some((w, h, sixteen)) = ImageData::peek(&bytes) else {
+                continue;
+            };
+            let name = format!("{} ({w}x{h})", image_name(ctx, &image).display());
+            let cost = crate::scene::budget::image_cost(w, h, true, sixteen);
+            if crate::scene::budget::check(costs.clone(), Some((name.clone(), cost))).is_err() {
+                break;
+            }
+            costs.push((name, cost));
+            jobs.push((image.index(), image_name(ctx, &image), bytes));
+        }
+        use image::ImageFormat::{Jpeg, Png};
+        let decoded = crate::input::parallel_map(&jobs, |(_, name, bytes)| {
+            crate::scene::image::decode_file(name, bytes, &[Png, Jpeg]).ok()
+        });
+        for ((index, _, _), img) in jobs.iter().zip(decoded) {
+            if let Some(img) = img {
+                self.files.insert(*index, img);
+            }
+        }
+    }
+
     /// The texture's image, `channels` of it, with the texture's sampler.
     fn get(
         &mut self,
@@ -70,13 +146,7 @@ impl Images {
         let image = texture.source();
         let key = (image.index(), channel_key(channels));
         if !self.decoded.contains_key(&key) {
-            let bytes = super::container::image_bytes(ctx, buffers, &image)?;
-            let name = match image.source() {
-                gltf::image::Source::Uri { uri, .. } if !uri.starts_with("data:") => {
-                    ctx.src.show(&ctx.beside(uri))
-                }
-                _ => ctx.name.join(format!("images/{}", image.index())),
-            };
+            let name = image_name(ctx, &image);
             let name = match channels {
                 Channels::Nth(n @ 1..=3) => {
                     let channel = ["red", "green", "blue", "alpha"][n as usize];
@@ -84,32 +154,35 @@ impl Images {
                 }
                 _ => name,
             };
-            // The budget, from the header, before decoding: a small file may declare a huge
-            // image.
-            if let Some((w, h, sixteen)) = ImageData::peek(&bytes) {
+            let budget = |w: u32, h: u32, sixteen: bool| {
                 let rgb = channels == Channels::Rgb;
                 let cost = crate::scene::budget::image_cost(w, h, rgb, sixteen);
-                let loaded = self
-                    .decoded
-                    .values()
-                    .map(|i| {
-                        (
-                            i.name.display().to_string(),
-                            crate::scene::budget::map_cost(i),
-                        )
-                    })
-                    .collect();
                 let what = format!("{} ({w}x{h})", name.display());
-                crate::scene::budget::check(loaded, Some((what, cost))).map_err(|m| {
+                crate::scene::budget::check(self.loaded(), Some((what, cost))).map_err(|m| {
                     crate::Error::gltf(
                         &ctx.name,
                         format!("/images/{}", image.index()),
                         format!("the scene {m}"),
                     )
-                })?;
-            }
-            let decoded = ImageData::decode_png_or_jpeg(name, &bytes, channels)?;
-            self.decoded.insert(key, decoded);
+                })
+            };
+            let selected = match self.files.get(&image.index()) {
+                Some(file) => {
+                    let sixteen = file.color().bytes_per_pixel() > file.color().channel_count();
+                    budget(file.width(), file.height(), sixteen)?;
+                    ImageData::select(name, file, channels)
+                }
+                None => {
+                    let bytes = super::container::image_bytes(ctx, buffers, &image)?;
+                    // The budget, from the header, before decoding: a small file may declare
+                    // a huge image.
+                    if let Some((w, h, sixteen)) = ImageData::peek(&bytes) {
+                        budget(w, h, sixteen)?;
+                    }
+                    ImageData::decode_png_or_jpeg(name, &bytes, channels)?
+                }
+            };
+            self.decoded.insert(key, selected);
         }
         let mut img = self.decoded[&key].clone();
         img.sampling = sampling(texture.sampler());

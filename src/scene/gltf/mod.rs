@@ -115,10 +115,12 @@ pub(crate) fn load_from(src: &dyn Source, rel: &str, node: Option<&str>) -> Resu
             }
         },
     };
+    let mut images = material::Images::default();
+    images.prefetch(&ctx, &buffers, &doc);
     let mut walk = Walk {
         ctx: &ctx,
         buffers: &buffers,
-        images: material::Images::default(),
+        images,
         materials: HashMap::new(),
         meshes: HashMap::new(),
         out: GltfScene::default(),
