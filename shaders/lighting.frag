@@ -43,8 +43,9 @@ out vec4 o_luminance;
 #endif
 uniform int u_term;
 
-float shadow_visibility(Light l, vec3 P, mat2 rot) {
+float shadow_visibility(Light l, vec3 P, vec3 N, vec3 L, mat2 rot) {
     int mode = int(l.shadow.x);
+    P = normal_offset(l.cube.w, mode, l.shadow_vp, l.position_kind.xyz, P, N, L);
     if (mode == 1) {
         return visibility_map(u_shadow_maps, l.shadow.y, l.shadow_vp, P, u_filter_taps,
                               l.shadow.z, rot);
@@ -93,7 +94,7 @@ void main() {
 #else
         vec3 Lo = surface_shading(s.N, V, L, m.albedo, m.metalness, m.roughness) * radiance;
 #endif
-        sum += Lo * shadow_visibility(u_lights[i], s.P, rot);
+        sum += Lo * shadow_visibility(u_lights[i], s.P, s.N, L, rot);
     }
     o_luminance = vec4(sum, 1.0);
 }

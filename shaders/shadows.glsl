@@ -30,6 +30,26 @@ mat2 disk_rotation() {
     return mat2(c, s, -s, c);
 }
 
+// The normal-offset bias: P moved along its normal (turned towards the light L) by `k` map
+// units — texels × 2 / size — in world units where P is, times the sine of the angle between
+// the normal and L: nothing facing the light, most at grazing light, where the depth of a
+// texel's neighbourhood changes fastest. A 2D map's texel at P is clip.w / |row 0 of vp|
+// wide (orthographic or perspective alike); a cube face's (90°) is the distance to the light.
+vec3 normal_offset(float k, int mode, mat4 vp, vec3 light, vec3 P, vec3 N, vec3 L) {
+    if (k <= 0.0 || mode == 0) return P;
+    float NoL = dot(N, L);
+    vec3 n = NoL < 0.0 ? -N : N;
+    float sine = sqrt(max(1.0 - NoL * NoL, 0.0));
+    float world;
+    if (mode == 1) {
+        vec4 clip = vp * vec4(P, 1.0);
+        world = clip.w / length(vec3(vp[0][0], vp[1][0], vp[2][0]));
+    } else {
+        world = length(P - light);
+    }
+    return P + n * (k * world * sine);
+}
+
 // Layer `layer` of `maps`, seen through `vp` (world → the light's clip space).
 float visibility_map(sampler2DArrayShadow maps, float layer, mat4 vp, vec3 P, int taps,
                      float radius, mat2 rot) {

@@ -49,7 +49,7 @@ impl crate::scene::file::Source for Files {
 /// A scene file's text (lossily UTF-8), with `m.obj` and `t.png` available to it.
 pub fn scene_file(bytes: &[u8]) -> bool {
     let text = String::from_utf8_lossy(bytes);
-    crate::scene::file::load_text(&text, Path::new("fuzz.toml"), &Files(Vec::new())).is_ok()
+    crate::scene::file::load_text(&text, Path::new("fuzz.toml"), &Files(Vec::new()), None).is_ok()
 }
 
 /// An OBJ file's bytes.
@@ -108,6 +108,6 @@ pub fn bundle(bytes: &[u8]) -> bool {
         .collect();
     let text = String::from_utf8_lossy(scene);
     let loaded: crate::Result<Scene> =
-        crate::scene::file::load_text(&text, Path::new("fuzz.toml"), &Files(files));
+        crate::scene::file::load_text(&text, Path::new("fuzz.toml"), &Files(files), None);
     loaded.is_ok()
 }

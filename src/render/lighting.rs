@@ -27,7 +27,9 @@ pub struct GpuLight {
     pub color_cos: [f32; 4],
     /// x mode (0 none, 1 array layer, 2 cube); y layer; z filter radius in texture units.
     pub shadow: [f32; 4],
-    /// x far (cube maps store distance / far); y bias in stored units.
+    /// x far (cube maps store distance / far); y bias in stored units; z 1 for glTF's spot
+    /// ramp; w the normal offset in map units (texels × 2 / size: the shader scales it to
+    /// world units where the point is).
     pub cube: [f32; 4],
     /// World → the light's shadow clip space (mode 1).
     pub shadow_vp: [f32; 16],
@@ -105,7 +107,7 @@ pub fn pack_light(
             far,
             bias,
             (light.spot_ramp == crate::scene::SpotRamp::Squared) as u32 as f32,
-            0.0,
+            settings.bias_normal * 2.0 * texel,
         ],
         shadow_vp: vp.to_cols_array(),
     }

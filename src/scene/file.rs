@@ -2,9 +2,9 @@
 //! The format is documented in `docs/scene-format.md`.
 
 use super::{
-    hex_color, Camera, Channels, ColorMap, Gamma, ImageData, Light, LightKind, Material, MeshData,
-    Object, OrbitRig, RenderSettings, ScalarMap, Scene, ShadowFilter, SpotRamp, SsaoSettings,
-    Transform, MAX_OBJECTS, MAX_SIZE,
+    hex_color, Camera, Channels, ColorMap, Gamma, ImageData, Light, LightKind, Look, Material,
+    MeshData, Object, OrbitRig, RenderSettings, ScalarMap, Scene, ShadowFilter, SpotRamp,
+    SsaoSettings, Transform, MAX_OBJECTS, MAX_SIZE,
 };
 use crate::error::{Error, Result};
 use glam::Vec3;
@@ -51,7 +51,7 @@ impl Source for EmbeddedSource {
     }
 }
 
-pub(crate) fn load_path(path: &Path) -> Result<Scene> {
+pub(crate) fn load_path(path: &Path, look: Option<Look>) -> Result<Scene> {
     let bytes = crate::input::read_limited(path, crate::input::MAX_SCENE_BYTES, "a scene file")
         .map_err(|source| Error::Read {
             path: path.to_path_buf(),
@@ -64,10 +64,13 @@ pub(crate) fn load_path(path: &Path) -> Result<Scene> {
         message: format!("is not UTF-8 text ({e}); save it as UTF-8"),
     })?;
     let base = path.parent().unwrap_or(Path::new("")).to_path_buf();
-    load_text(&text, path, &DirSource(base))
+    load_text(&text, path, &DirSource(base), look)
 }
 
-pub(crate) fn load_embedded(files: &'static [(&'static str, &'static [u8])]) -> Result<Scene> {
+pub(crate) fn load_embedded(
+    files: &'static [(&'static str, &'static [u8])],
+    look: Option<Look>,
+) -> Result<Scene> {
     let src = EmbeddedSource(files);
     let bytes = src
         .read("scene.toml", 0, "")
@@ -76,7 +79,7 @@ pub(crate) fn load_embedded(files: &'static [(&'static str, &'static [u8])]) -> 
             source,
         })?;
     let text = String::from_utf8(bytes).expect("the built-in scene is UTF-8");
-    load_text(&text, &src.show("scene.toml"), &src)
+    load_text(&text, &src.show("scene.toml"), &src, look)
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -133,6 +136,7 @@ struct OrbitFile {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RenderFile {
+    look: Option<Spanned<String>>,
     width: Option<Size>,
     height: Option<Size>,
     exposure: Option<Spanned<Positive>>,
@@ -203,6 +207,7 @@ impl<'de> Deserialize<'de> for SsaoValue {
 struct BiasFile {
     constant: Option<Finite>,
     slope: Option<Finite>,
+    normal: Option<Finite>,
 }
 
 #[derive(Deserialize)]
@@ -757,7 +762,15 @@ impl Ctx<'_> {
     }
 }
 
-pub(crate) fn load_text(text: &str, name: &Path, src: &dyn Source) -> Result<Scene> {
+/// Parses scene-file text. The look the settings start from: `look` (the command line's),
+/// else the file's `[render] look`, else the viewer's for a file of glTF objects only that
+/// sets no light and no environment, else the paper's.
+pub(crate) fn load_text(
+    text: &str,
+    name: &Path,
+    src: &dyn Source,
+    look: Option<Look>,
+) -> Result<Scene> {
     // Counted before parsing: a file of a million tables would take gigabytes to parse.
     for (header, max, what) in [
         ("[[object]]", super::MAX_OBJECTS, "objects"),
@@ -798,7 +811,20 @@ pub(crate) fn load_text(text: &str, name: &Path, src: &dyn Source) -> Result<Sce
         images: HashMap::new(),
     };
     let mut scene = Scene::default();
-
+    let look = match (look, file.render.as_ref().and_then(|r| r.look.as_ref())) {
+        (Some(look), _) => look,
+        (None, Some(word)) => ctx.word(word)?,
+        (None, None) => {
+            let gltf_only = !file.object.is_empty() && file.object.iter().all(|o| o.gltf.is_some());
+            let lit = !file.light.is_empty() || file.lights.is_some() || file.environment.is_some();
+            if gltf_only && !lit {
+                Look::Viewer
+            } else {
+                Look::Paper
+            }
+        }
+    };
+    scene.render = look.settings();
     if let Some(r) = &file.render {
         ctx.render(r, &mut scene.render)?;
     }
@@ -808,10 +834,11 @@ pub(crate) fn load_text(text: &str, name: &Path, src: &dyn Source) -> Result<Sce
     if let Some(LightsFile { orbit: Some(o) }) = &file.lights {
         scene.orbit = Some(orbit_rig(o));
     }
-    if let Some(e) = &file.environment {
-        scene.environment = Some(ctx.environment(e)?);
-    }
-    scene.camera = camera(&ctx, file.camera.as_ref())?;
+    scene.environment = match &file.environment {
+        Some(e) => Some(ctx.environment(e)?),
+        None => look.environment(),
+    };
+    scene.camera = camera(&ctx, file.camera.as_ref(), look)?;
     let lights = scene.lights.len() + scene.orbit.map_or(0, |o| o.count as usize);
     if lights > super::MAX_LIGHTS {
         return Err(ctx.whole_file(format!(
@@ -898,6 +925,7 @@ impl Ctx<'_> {
         if let Some(b) = &r.shadow_bias {
             s.shadow.bias_constant = b.constant.as_ref().map_or(0.0, |v| v.0);
             s.shadow.bias_slope = b.slope.as_ref().map_or(0.0, |v| v.0);
+            s.shadow.bias_normal = b.normal.as_ref().map_or(0.0, |v| v.0);
         }
         if let Some(g) = &r.gbuffer {
             s.gbuffer = self.word(g)?;
@@ -1122,6 +1150,7 @@ impl Ctx<'_> {
             }
             (None, Some(g)) => match g.get_ref().as_str() {
                 "studio" => EnvSource::Studio,
+                "room" => EnvSource::Room,
                 "sky" => {
                     let sun = f.sun.as_ref().map_or(Vec3::new(0.3, 0.6, -0.74), |s| s.get_ref().vec3());
                     if sun.length() <= 1e-6 || !sun.is_finite() {
@@ -1147,12 +1176,12 @@ impl Ctx<'_> {
                 other => {
                     return Err(self.err_at(
                         g.span(),
-                        format!("unknown generated environment {other:?}: use \"studio\", \"sky\" or \"uniform\""),
+                        format!("unknown generated environment {other:?}: use \"room\", \"studio\", \"sky\" or \"uniform\""),
                     ))
                 }
             },
             (None, None) => {
-                return Err(self.err_at(e.span(), "[environment] needs `map = \"file.hdr\"` or `generated = \"studio\" | \"sky\" | \"uniform\"`"))
+                return Err(self.err_at(e.span(), "[environment] needs `map = \"file.hdr\"` or `generated = \"room\" | \"studio\" | \"sky\" | \"uniform\"`"))
             }
         };
         let background = match f
@@ -1311,8 +1340,13 @@ fn orbit_rig(o: &OrbitRigFile) -> OrbitRig {
 /// The camera `[camera]` describes (the original's where it says nothing), checked: a finite
 /// eye and target apart from each other, 0 < fov_y < 170, near < far, |phi| ≤ 90, and not both
 /// `eye` and `orbit`.
-fn camera(ctx: &Ctx, file: Option<&CameraFile>) -> Result<Camera> {
-    let mut camera = Camera::default();
+fn camera(ctx: &Ctx, file: Option<&CameraFile>, look: Look) -> Result<Camera> {
+    let (theta_deg, phi_deg) = look.orbit();
+    let mut camera = Camera {
+        theta_deg,
+        phi_deg,
+        ..Camera::default()
+    };
     let Some(c) = file else {
         return Ok(camera);
     };
@@ -1425,7 +1459,12 @@ mod tests {
     use crate::scene::RenderSettings;
 
     fn parse(text: &str) -> Result<Scene> {
-        load_text(text, Path::new("test.toml"), &DirSource(PathBuf::from(".")))
+        load_text(
+            text,
+            Path::new("test.toml"),
+            &DirSource(PathBuf::from(".")),
+            None,
+        )
     }
 
     fn scene_error(text: &str) -> (usize, usize, String) {
@@ -1503,6 +1542,7 @@ mod tests {
             text,
             Path::new("s.toml"),
             &DirSource(dir.path().to_path_buf()),
+            None,
         )
         .unwrap_err()
         .to_string();
@@ -1515,7 +1555,8 @@ mod tests {
         assert!(load_text(
             text,
             Path::new("s.toml"),
-            &DirSource(dir.path().to_path_buf())
+            &DirSource(dir.path().to_path_buf()),
+            None,
         )
         .is_ok());
     }

@@ -20,7 +20,7 @@ pub use builtin::DEFAULT_SCENE_FILES;
 pub use mesh::{smooth_normals, tangent_frames, MeshData, MAX_OBJ_BYTES};
 pub use overrides::{environment_named, BuiltinScene, Overrides, SceneChoice};
 pub use settings::{
-    Antialiasing, GBufferLayout, Gamma, LightingMode, RenderSettings, Shading, ShadowCull,
+    Antialiasing, GBufferLayout, Gamma, LightingMode, Look, RenderSettings, Shading, ShadowCull,
     ShadowFilter, ShadowSettings, SsaoSettings, ToneMapper, MAX_SIZE,
 };
 
@@ -496,11 +496,17 @@ impl Scene {
     /// Loads a scene file, or a glTF file (`.gltf` / `.glb`, as [`Scene::from_gltf`] with its
     /// first camera); paths in a scene file are relative to its folder.
     pub fn load(path: impl AsRef<Path>) -> Result<Self> {
+        Self::load_with(path, None)
+    }
+
+    /// [`Scene::load`] from the given look instead of the file's own (a scene file's
+    /// `[render] look`, or the one its contents imply; a glTF file's: the viewer look).
+    pub fn load_with(path: impl AsRef<Path>, look: Option<Look>) -> Result<Self> {
         if is_gltf(path.as_ref()) {
-            return Self::from_gltf(path, None);
+            return Self::from_gltf_with(path, None, look.unwrap_or(Look::Viewer));
         }
         let start = std::time::Instant::now();
-        let scene = file::load_path(path.as_ref())?;
+        let scene = file::load_path(path.as_ref(), look)?;
         log::debug!(
             "scene {} loaded (parsed, meshes and maps decoded) in {:.1} ms",
             path.as_ref().display(),
@@ -516,21 +522,35 @@ impl Scene {
             text,
             name.as_ref(),
             &file::DirSource(base.as_ref().to_path_buf()),
+            None,
         )
     }
 
-    /// A glTF file as a scene: its default scene (or first), its camera number `camera` (by
-    /// default its first; with none, the framing orbit camera, as for scene files), its
-    /// lights (with none, the original's rig scaled to the bounds, as the default scene has
-    /// it) and the default render settings — the image shaped by the camera's aspect ratio.
-    /// Without a camera the view is from the front (+Z, glTF's forward) and 60° round towards
-    /// +X, 20° up, framed to the bounds.
+    /// A glTF file as a scene, in the viewer look ([`Look::Viewer`]): its default scene (or
+    /// first), its camera number `camera` (by default its first; with none, a front view from
+    /// 15° above framed to the bounds), its own lights, the neutral room environment.
     pub fn from_gltf(path: impl AsRef<Path>, camera: Option<usize>) -> Result<Self> {
+        Self::from_gltf_with(path, camera, Look::Viewer)
+    }
+
+    /// [`Scene::from_gltf`] in the given look. In the paper's: the default render settings,
+    /// no environment, with no lights of its own the original's rig scaled to the bounds (as
+    /// the default scene has it), and without a camera a three-quarter view from the front
+    /// (+Z, glTF's forward), 60° round towards +X and 20° up.
+    pub fn from_gltf_with(
+        path: impl AsRef<Path>,
+        camera: Option<usize>,
+        look: Look,
+    ) -> Result<Self> {
         let start = std::time::Instant::now();
         let path = path.as_ref();
         let mut g = gltf::load(path)?;
         let cameras = std::mem::take(&mut g.cameras);
-        let mut scene = Scene::default();
+        let mut scene = Scene {
+            render: look.settings(),
+            environment: look.environment(),
+            ..Scene::default()
+        };
         scene.add_gltf_scene(g, Transform::default());
         check_loaded(&scene, path)?;
         let chosen = match camera {
@@ -547,16 +567,21 @@ impl Scene {
             Some(i) => cameras.get(i),
             None => cameras.first(),
         };
-        if scene.lights.is_empty() {
+        if scene.lights.is_empty() && look == Look::Paper {
             scene.orbit = Some(rig_for(&scene));
         }
         match chosen {
             Some(c) => scene.use_camera(c),
             None => {
-                // glTF assets face +Z: a three-quarter view from the front, slightly above.
+                // glTF assets face +Z: seen from the front, a little above (three-quarter in
+                // the paper's look).
+                let (theta_deg, phi_deg) = match look {
+                    Look::Paper => (60.0, 20.0),
+                    Look::Viewer => look.orbit(),
+                };
                 scene.camera = Camera {
-                    theta_deg: 60.0,
-                    phi_deg: 20.0,
+                    theta_deg,
+                    phi_deg,
                     ..Camera::default()
                 };
                 file::frame_scene(&mut scene, true);
@@ -679,8 +704,13 @@ impl Scene {
 
     /// The built-in default scene (its files are compiled into the library).
     pub fn default_scene() -> Result<Self> {
+        Self::default_scene_with(None)
+    }
+
+    /// The built-in default scene from the given look (its own: the paper's).
+    pub fn default_scene_with(look: Option<Look>) -> Result<Self> {
         let start = std::time::Instant::now();
-        let scene = file::load_embedded(DEFAULT_SCENE_FILES)?;
+        let scene = file::load_embedded(DEFAULT_SCENE_FILES, look)?;
         log::debug!(
             "default scene loaded (meshes and maps decoded) in {:.1} ms",
             start.elapsed().as_secs_f64() * 1e3
@@ -713,6 +743,40 @@ impl Scene {
             (Vec3::splat(-0.5), Vec3::splat(0.5))
         } else {
             (lo, hi)
+        }
+    }
+}
+
+impl Look {
+    /// The environment this look lights a scene by when the scene names none: none for the
+    /// paper's; for the viewer's the neutral room, blurred as the background, with specular
+    /// occlusion and the energy the single-scattering lobe loses put back.
+    pub fn environment(self) -> Option<environment::Environment> {
+        match self {
+            Look::Paper => None,
+            Look::Viewer => Some(environment::Environment {
+                background: environment::EnvBackground::Blur,
+                specular_occlusion: true,
+                energy_compensation: true,
+                ..environment::Environment::new(environment::EnvSource::Room)
+            }),
+        }
+    }
+}
+
+impl Scene {
+    /// Puts the scene in `look`: its render settings (keeping the image size), the look's
+    /// environment where the scene has none of its own. For scenes built in code; files take
+    /// their look when they are loaded ([`Scene::load_with`]).
+    pub fn apply_look(&mut self, look: Look) {
+        let (width, height) = (self.render.width, self.render.height);
+        self.render = RenderSettings {
+            width,
+            height,
+            ..look.settings()
+        };
+        if self.environment.is_none() {
+            self.environment = look.environment();
         }
     }
 }

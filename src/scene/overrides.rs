@@ -8,6 +8,11 @@ use crate::error::{Error, Result};
 /// Command-line overrides of a scene's settings (`pbr-gl render|view --width 512 --ssao …`).
 #[derive(Clone, Debug, Default, clap::Args)]
 pub struct Overrides {
+    /// The look the settings start from: paper (the paper's frame: scene files) or viewer
+    /// (a neutral room environment, PBR Neutral at EV 0, antialiased: glTF files, and scene
+    /// files of glTF objects only that set no light). The other flags then change it.
+    #[arg(long)]
+    pub look: Option<super::Look>,
     /// Image width in pixels (default: the scene's, 1024).
     #[arg(long)]
     pub width: Option<u32>,
@@ -34,9 +39,9 @@ pub struct Overrides {
     /// converted parameters, for the paper's comparison).
     #[arg(long)]
     pub shading: Option<super::Shading>,
-    /// Light from an environment: studio or sky (generated), or a map (.hdr or .exr,
+    /// Light from an environment: room, studio or sky (generated), or a map (.hdr or .exr,
     /// equirectangular); its diffuse light replaces the flat ambient term.
-    #[arg(long, value_name = "FILE|studio|sky")]
+    #[arg(long, value_name = "FILE|room|studio|sky")]
     pub environment: Option<String>,
     /// Gamma: a number (pow(c, 1/gamma)) or "srgb" for the exact sRGB curve (default: the scene's, 2.2).
     #[arg(long)]
@@ -47,9 +52,10 @@ pub struct Overrides {
     /// Faces culled by the shadow pass: front (the paper's), back or none.
     #[arg(long)]
     pub shadow_cull: Option<ShadowCull>,
-    /// Shadow depth bias as CONSTANT,SLOPE (glPolygonOffset units), e.g. 2,1.5.
-    #[arg(long, value_name = "CONSTANT,SLOPE", value_parser = parse_bias, allow_negative_numbers = true)]
-    pub shadow_bias: Option<(f32, f32)>,
+    /// Shadow bias as CONSTANT,SLOPE[,NORMAL]: glPolygonOffset units, then the normal offset
+    /// in shadow-map texels, e.g. 2,1.5 or 1,1.5,1.
+    #[arg(long, value_name = "CONSTANT,SLOPE[,NORMAL]", value_parser = parse_bias, allow_negative_numbers = true)]
+    pub shadow_bias: Option<(f32, f32, f32)>,
     /// Shadow filter: hardware (2x2 comparison) or poisson[:TAPS[:RADIUS]] (e.g. poisson:16:2).
     #[arg(long)]
     pub shadow_filter: Option<ShadowFilter>,
@@ -68,17 +74,17 @@ pub struct Overrides {
     pub no_ssao: bool,
 }
 
-fn parse_bias(s: &str) -> Result<(f32, f32), String> {
-    let bad = || format!("{s:?}: write CONSTANT,SLOPE, e.g. 2,1.5");
-    let (c, k) = s.split_once(',').ok_or_else(bad)?;
-    let (c, k): (f32, f32) = (
-        c.trim().parse().map_err(|_| bad())?,
-        k.trim().parse().map_err(|_| bad())?,
-    );
-    if !c.is_finite() || !k.is_finite() {
-        return Err(bad());
+fn parse_bias(s: &str) -> Result<(f32, f32, f32), String> {
+    let bad = || format!("{s:?}: write CONSTANT,SLOPE[,NORMAL], e.g. 2,1.5 or 1,1.5,1");
+    let parts: Vec<f32> = s
+        .split(',')
+        .map(|p| p.trim().parse::<f32>().map_err(|_| bad()))
+        .collect::<Result<_, _>>()?;
+    match parts[..] {
+        [c, k] if c.is_finite() && k.is_finite() => Ok((c, k, 0.0)),
+        [c, k, n] if c.is_finite() && k.is_finite() && n.is_finite() => Ok((c, k, n)),
+        _ => Err(bad()),
     }
-    Ok((c, k))
 }
 
 impl Overrides {
@@ -118,9 +124,10 @@ impl Overrides {
         if let Some(c) = self.shadow_cull {
             r.shadow.cull = c;
         }
-        if let Some((c, k)) = self.shadow_bias {
+        if let Some((c, k, n)) = self.shadow_bias {
             r.shadow.bias_constant = c;
             r.shadow.bias_slope = k;
+            r.shadow.bias_normal = n;
         }
         if let Some(f) = self.shadow_filter {
             r.shadow.filter = f;
@@ -168,6 +175,7 @@ pub fn environment_named(spec: &str) -> Result<super::environment::Environment> 
     use super::environment::{EnvImage, EnvSource, Environment};
     let source = match spec {
         "studio" => EnvSource::Studio,
+        "room" => EnvSource::Room,
         "sky" => EnvSource::Sky {
             sun: glam::Vec3::new(0.3, 0.6, -0.74).normalize(),
             turbidity: 3.0,
@@ -226,17 +234,26 @@ impl SceneChoice {
             what: "command line",
             message,
         };
+        let look = self.overrides.look;
         let mut scene = match (&self.scene, self.camera) {
-            (Some(path), None) => Scene::load(path)?,
-            (Some(path), n) if super::is_gltf(path) => Scene::from_gltf(path, n)?,
+            (Some(path), None) => Scene::load_with(path, look)?,
+            (Some(path), n) if super::is_gltf(path) => {
+                Scene::from_gltf_with(path, n, look.unwrap_or(super::Look::Viewer))?
+            }
             (_, Some(_)) => {
                 return Err(bad(
                     "--camera picks a camera of a glTF file (.gltf, .glb)".into()
                 ))
             }
             (None, None) => match self.builtin.unwrap_or(BuiltinScene::Default) {
-                BuiltinScene::Default => Scene::default_scene()?,
-                BuiltinScene::Spheres => Scene::spheres(),
+                BuiltinScene::Default => Scene::default_scene_with(look)?,
+                BuiltinScene::Spheres => {
+                    let mut scene = Scene::spheres();
+                    if let Some(look) = look {
+                        scene.apply_look(look);
+                    }
+                    scene
+                }
             },
         };
         self.overrides.apply(&mut scene)?;

@@ -205,6 +205,58 @@ impl Antialiasing {
     }
 }
 
+/// The defaults a scene starts from: the paper's frame, or what glTF viewers show.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Look {
+    /// The paper's (and its program's) frame: exposure 0.1, its tone map, gamma 2.2, the
+    /// purple ambient, shadows with front faces culled and no bias. Scene files get it unless
+    /// they hold only glTF objects and set no light and no environment.
+    #[default]
+    Paper,
+    /// What the Khronos Sample Viewer, three.js and model-viewer show a glTF model with:
+    /// the neutral `room` environment (blurred as the background), Khronos PBR Neutral at
+    /// EV 0, the sRGB curve, antialiasing, shadows biased for open and thin geometry, and a
+    /// front view from a little above. A glTF file alone gets it.
+    Viewer,
+}
+
+words!(Look, "look", { Paper => "paper", Viewer => "viewer" });
+
+impl Look {
+    /// The render settings this look starts from (the paper's: [`RenderSettings::default`]).
+    pub fn settings(self) -> RenderSettings {
+        match self {
+            Look::Paper => RenderSettings::default(),
+            Look::Viewer => RenderSettings {
+                exposure: 1.0,
+                tonemap: ToneMapper::PbrNeutral,
+                gamma: Gamma::Srgb,
+                aa: Antialiasing::Fxaa,
+                ambient: Vec3::ZERO,
+                shadow: ShadowSettings {
+                    map_size: 2048,
+                    cull: ShadowCull::None,
+                    bias_constant: 1.0,
+                    bias_slope: 1.5,
+                    bias_normal: 1.5,
+                    filter: ShadowFilter::Hardware,
+                },
+                ..RenderSettings::default()
+            },
+        }
+    }
+
+    /// The orbit angles (azimuth θ from +X towards +Z, elevation φ, degrees) a camera left
+    /// open by the scene starts from: the paper's three-quarter view, or the front (+Z, where
+    /// glTF models face) from 15° above.
+    pub fn orbit(self) -> (f32, f32) {
+        match self {
+            Look::Paper => (45.0, 35.264),
+            Look::Viewer => (90.0, 15.0),
+        }
+    }
+}
+
 /// What the G-buffer holds.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum GBufferLayout {
@@ -302,6 +354,10 @@ pub struct ShadowSettings {
     pub bias_constant: f32,
     /// Slope-scaled depth bias (`glPolygonOffset` factor).
     pub bias_slope: f32,
+    /// Normal-offset bias, in shadow-map texels: the lit point is moved this many texels (their
+    /// world size where it is) along its normal, times the sine of the angle to the light,
+    /// before the map is read (Holbert 2011, as Filament and Unreal do). 0: none (the paper's).
+    pub bias_normal: f32,
     /// Filtering of the comparison.
     pub filter: ShadowFilter,
 }
@@ -314,6 +370,7 @@ impl Default for ShadowSettings {
             cull: ShadowCull::Front,
             bias_constant: 0.0,
             bias_slope: 0.0,
+            bias_normal: 0.0,
             filter: ShadowFilter::Hardware,
         }
     }
@@ -466,6 +523,12 @@ impl RenderSettings {
             return invalid(
                 "shadow bias",
                 format!("{}, {}: give finite numbers", s.bias_constant, s.bias_slope),
+            );
+        }
+        if !(0.0..=64.0).contains(&s.bias_normal) {
+            return invalid(
+                "shadow bias",
+                format!("normal offset {}: give 0..=64 texels", s.bias_normal),
             );
         }
         s.filter

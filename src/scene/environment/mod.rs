@@ -59,6 +59,10 @@ pub enum EnvSource {
     Map(EnvImage),
     /// A dark room with soft-box panels: a bright one above-front, two dimmer at the sides.
     Studio,
+    /// A light grey room lit by six panels (the viewer look's neutral light, after the "room
+    /// environment" of model-viewer and three.js): a white diffuse surface facing up or
+    /// towards the front comes out near 1.
+    Room,
     /// Preetham et al.'s analytic clear sky over a grey ground, with a sun disc
     /// ([`super::sky`]).
     Sky {
@@ -301,6 +305,18 @@ impl EnvImage {
 }
 
 impl EnvSource {
+    /// The width the precomputation generates this source at (a map's own for a map): 1024,
+    /// and 256 for the room, whose panels and walls are smooth enough for it (1.4° a texel)
+    /// and which the viewer look prefilters at every start (~0.1 s on llvmpipe at 256, ~0.6 s
+    /// at 1024).
+    pub fn width(&self) -> u32 {
+        match self {
+            EnvSource::Map(img) => img.width,
+            EnvSource::Room => 256,
+            _ => 1024,
+        }
+    }
+
     /// The equirectangular map of this source (generated ones at `width`).
     pub fn image(&self, width: u32) -> EnvImage {
         match self {
@@ -310,6 +326,8 @@ impl EnvSource {
                 EnvImage::from_fn("uniform", width, |_| c)
             }
             EnvSource::Studio => EnvImage::from_fn("studio", width, studio),
+            // 4 x 4 samples a texel: the panels' edges antialiased.
+            EnvSource::Room => EnvImage::from_fn("room", width * 4, room).downsampled(width),
             EnvSource::Sky { sun, turbidity } => {
                 let sun = sun.as_dvec3().normalize();
                 let t = *turbidity as f64;
@@ -333,6 +351,55 @@ fn studio(d: DVec3) -> DVec3 {
         + panel(DVec3::new(1.0, 0.3, 0.0), 12.0, 3.0)
         + panel(DVec3::new(-1.0, 0.3, 0.2), 12.0, 3.0);
     DVec3::splat(room + lights)
+}
+
+/// The room: the radiance seen from its centre along `d`, traced to the box
+/// x, z ∈ ±6, y ∈ −2..8 (the floor 2 below the eye). Grey walls (0.3–0.45, brighter towards
+/// the lit ceiling) and six emitting panels: a large one overhead (radiance 9), a key panel on
+/// the wall behind the usual camera (+Z, 7), a fill on −X (3.5), a rim strip on the back wall
+/// (−Z, 6), a small one high on +X (5) and a low warm-neutral bounce strip on −X (1.5).
+fn room(d: DVec3) -> DVec3 {
+    const LO: DVec3 = DVec3::new(-6.0, -2.0, -6.0);
+    const HI: DVec3 = DVec3::new(6.0, 8.0, 6.0);
+    // The nearest wall along d: the smallest positive exit distance over the three axes.
+    let t = (0..3)
+        .filter(|&k| d[k].abs() > 1e-12)
+        .map(|k| {
+            if d[k] > 0.0 {
+                HI[k] / d[k]
+            } else {
+                LO[k] / d[k]
+            }
+        })
+        .fold(f64::INFINITY, f64::min);
+    let p = d * t;
+    // (axis, wall at, panel: [(a0, a1), (b0, b1)] in the other two axes in order, radiance)
+    type Panel = (usize, f64, [(f64, f64); 2], f64);
+    let panels: [Panel; 6] = [
+        (1, HI.y, [(-2.5, 2.5), (-2.0, 2.0)], 9.0),
+        (2, HI.z, [(-3.0, 3.0), (1.0, 5.0)], 7.0),
+        (0, LO.x, [(0.5, 5.0), (-2.5, 2.5)], 3.5),
+        (2, LO.z, [(-4.0, 4.0), (4.5, 6.0)], 6.0),
+        (0, HI.x, [(4.0, 6.5), (-1.5, 1.5)], 5.0),
+        (0, LO.x, [(-1.8, -0.8), (-5.0, 5.0)], 1.5),
+    ];
+    for (axis, at, [(a0, a1), (b0, b1)], radiance) in panels {
+        let (a, b) = match axis {
+            0 => (p.y, p.z),
+            1 => (p.x, p.z),
+            _ => (p.x, p.y),
+        };
+        if (p[axis] - at).abs() < 1e-6 && (a0..=a1).contains(&a) && (b0..=b1).contains(&b) {
+            return DVec3::splat(radiance);
+        }
+    }
+    // Walls: lit from above, brighter near the ceiling, the floor darkest.
+    let grey = if (p.y - LO.y).abs() < 1e-6 {
+        0.3
+    } else {
+        0.32 + 0.13 * ((p.y - LO.y) / (HI.y - LO.y))
+    };
+    DVec3::splat(grey)
 }
 
 /// What the GPU's precomputation starts from, made on the CPU.
@@ -405,7 +472,7 @@ fn parallel_rows<T: Send>(height: usize, row: impl Fn(usize) -> T + Sync) -> Vec
 impl Environment {
     /// The inputs of the precomputation (generated sources at 1024 x 512).
     pub fn inputs(&self) -> EnvInputs {
-        let (level0, sun) = extract_sun(&source_level(&self.source.image(1024)));
+        let (level0, sun) = extract_sun(&source_level(&self.source.image(self.source.width())));
         let chain = mip_chain(level0);
         let irradiance = irradiance_map(&chain[0]);
         let ceiling = chain[0].max_radiance().max(irradiance.max_radiance() / PI);
