@@ -8,11 +8,11 @@
 //   layer c = (albedo, occlusion)
 // The background (no object) holds zeros: a zero normal.
 
-#include "material.glsl"
-
 uniform sampler2D u_layer_a;
 uniform sampler2D u_layer_b;
 uniform sampler2D u_layer_c;
+
+#include "material.glsl"
 uniform bool u_material_layer;
 
 // The object's maps, bound per object (the paper's layout only).
@@ -59,10 +59,12 @@ SurfaceMaterial read_material(Surface s, ivec2 px) {
         m.roughness = b.z;
         m.metalness = b.w;
     } else {
-        m.albedo = sample_material(u_albedo, s.uv).rgb;
-        m.metalness = sample_material(u_metalness, s.uv).r;
-        m.roughness = sample_material(u_roughness, s.uv).r;
-        m.occlusion = sample_material(u_occlusion, s.uv).r;
+        vec2 dx = uv_step(u_layer_b, px, ivec2(1, 0), s.uv);
+        vec2 dy = uv_step(u_layer_b, px, ivec2(0, 1), s.uv);
+        m.albedo = sample_material(u_albedo, s.uv, dx, dy).rgb;
+        m.metalness = sample_material(u_metalness, s.uv, dx, dy).r;
+        m.roughness = sample_material(u_roughness, s.uv, dx, dy).r;
+        m.occlusion = sample_material(u_occlusion, s.uv, dx, dy).r;
     }
     return m;
 }

@@ -1,16 +1,27 @@
 // material.glsl — sampling an object's maps through the uv stored in the G-buffer.
 //
 // A fullscreen pass has no mesh, so the mip level comes from how the G-buffer's uv changes
-// between neighbouring pixels. Where a neighbour belongs to another surface (a silhouette, a
-// UV seam) that difference is meaningless and would select the blurriest mip: such jumps are
-// treated as magnification instead.
+// between neighbouring pixels. Across a silhouette or a UV seam the change is meaningless (it
+// would select the blurriest mip), but a seam or an edge is only ever on one side of a pixel:
+// along each axis the smaller of the two one-sided differences, to the pixel before and to the
+// pixel after, is the surface's own. A neighbour on the background (all of layer b zero) is
+// left out. So a tiled floor minified at a distance gets its mips, and a seam stays sharp.
 
-const float MAX_UV_STEP = 0.1; // a change in uv larger than this per pixel is a discontinuity
+// The uv change per pixel along `axis` at `px`, from layer b of the paper's G-buffer.
+vec2 uv_step(sampler2D layer_b, ivec2 px, ivec2 axis, vec2 uv) {
+    ivec2 last = textureSize(layer_b, 0) - 1;
+    vec4 before = texelFetch(layer_b, clamp(px - axis, ivec2(0), last), 0);
+    vec4 after = texelFetch(layer_b, clamp(px + axis, ivec2(0), last), 0);
+    vec2 d0 = uv - before.zw;
+    vec2 d1 = after.zw - uv;
+    bool has0 = before != vec4(0.0) && px - axis == clamp(px - axis, ivec2(0), last);
+    bool has1 = after != vec4(0.0) && px + axis == clamp(px + axis, ivec2(0), last);
+    if (has0 && has1) return dot(d0, d0) <= dot(d1, d1) ? d0 : d1;
+    if (has0) return d0;
+    if (has1) return d1;
+    return vec2(0.0);
+}
 
-vec4 sample_material(sampler2D map, vec2 uv) {
-    vec2 dx = dFdx(uv);
-    vec2 dy = dFdy(uv);
-    if (dot(dx, dx) > MAX_UV_STEP * MAX_UV_STEP) dx = vec2(0.0);
-    if (dot(dy, dy) > MAX_UV_STEP * MAX_UV_STEP) dy = vec2(0.0);
+vec4 sample_material(sampler2D map, vec2 uv, vec2 dx, vec2 dy) {
     return textureGrad(map, uv, dx, dy);
 }

@@ -279,7 +279,9 @@ fn render(on: On) -> pbr_gl::Frame {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("features.glb");
     std::fs::write(&path, scene_glb(on)).unwrap();
-    let mut scene = pbr_gl::Scene::from_gltf(&path, None).unwrap_or_else(|e| panic!("{e}"));
+    // The paper's look: the file's light alone, so that the amounts below are exact.
+    let mut scene = pbr_gl::Scene::from_gltf_with(&path, None, pbr_gl::scene::Look::Paper)
+        .unwrap_or_else(|e| panic!("{e}"));
     assert!(
         scene.camera.ortho_half_height.is_some(),
         "the file's orthographic camera"
@@ -365,6 +367,51 @@ fn each_gltf_feature_changes_the_pixel_it_must() {
 /// KHR_lights_punctual range: glTF's window (1 − (d/range)⁴)², computed here, on the spot's
 /// light at the floor straight below it (d = 1.5 + 0.02); a range shorter than d leaves no
 /// light at all.
+/// KHR_texture_transform's rotation: +90° turns the coordinates counter-clockwise in glTF's
+/// v-down uv space, u' = cos·u + sin·v = v (three.js, Babylon.js, Blender, the Sample Viewer).
+/// A red | green texture, clamped: the split, vertical without rotation, becomes horizontal —
+/// red where v < 0.5 (world z < 0 on this quad), green where v > 0.5. The README's transposed
+/// matrix gives u' = −v instead, clamped to red everywhere.
+#[test]
+fn texture_transform_rotation_turns_the_way_the_viewers_do() {
+    let mut g = Glb::default();
+    let rg = g.texture([255, 0, 0, 255], [0, 255, 0, 255]);
+    let info = json!({"index": rg, "extensions": {"KHR_texture_transform": {"rotation": std::f64::consts::FRAC_PI_2}}});
+    let m = g.material(
+        json!({"pbrMetallicRoughness": {"baseColorTexture": info, "metallicFactor": 0.0}}),
+    );
+    let q = g.quad(4.0, 1.0, 5123, json!({}), m);
+    g.node(json!({"mesh": q}));
+    g.lights
+        .push(json!({"type": "directional", "intensity": 2.0}));
+    let h = std::f64::consts::FRAC_1_SQRT_2;
+    let down = [-h, 0.0, 0.0, h];
+    g.node(json!({"extensions": {"KHR_lights_punctual": {"light": 0}}, "rotation": down}));
+    g.node(json!({"camera": 0, "rotation": down, "translation": [0.0, 5.0, 0.0]}));
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("rotated.glb");
+    std::fs::write(&path, g.bytes()).unwrap();
+    let mut scene = pbr_gl::Scene::from_gltf_with(&path, None, pbr_gl::scene::Look::Paper)
+        .unwrap_or_else(|e| panic!("{e}"));
+    scene.render.width = SIZE;
+    scene.render.height = SIZE;
+    let frame = renderer().render(&scene, 0.0).unwrap();
+    for (at, red) in [
+        ([-1.0, -1.0], true),
+        ([1.0, -1.0], true),
+        ([-1.0, 1.0], false),
+        ([1.0, 1.0], false),
+    ] {
+        let c = lum(&frame, at);
+        let (want, other) = if red { (c[0], c[1]) } else { (c[1], c[0]) };
+        assert!(
+            want > 0.1 && want > 10.0 * other,
+            "at world (x, z) {at:?}: {c:?}, expected {}",
+            if red { "red" } else { "green" }
+        );
+    }
+}
+
 #[test]
 fn a_spot_lights_range_windows_its_light_as_gltf_says() {
     let none = render(On::default());
@@ -605,7 +652,7 @@ fn three_hundred_primitives_each_keep_their_material() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("many.glb");
     std::fs::write(&path, g.bytes()).unwrap();
-    let mut scene = pbr_gl::Scene::from_gltf(&path, None).unwrap();
+    let mut scene = pbr_gl::Scene::from_gltf_with(&path, None, pbr_gl::scene::Look::Paper).unwrap();
     assert_eq!(scene.objects.len(), 300);
     scene.render.width = SIZE;
     scene.render.height = SIZE;
@@ -712,7 +759,8 @@ fn quantized_instanced_two_primitive_mesh_with_a_jpeg_and_node_selection() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("parts.glb");
     std::fs::write(&path, &bytes).unwrap();
-    let mut scene = pbr_gl::Scene::from_gltf(&path, None).unwrap_or_else(|e| panic!("{e}"));
+    let mut scene = pbr_gl::Scene::from_gltf_with(&path, None, pbr_gl::scene::Look::Paper)
+        .unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(scene.objects.len(), 4, "2 nodes x 2 primitives");
     assert!(
         std::sync::Arc::ptr_eq(&scene.objects[0].mesh, &scene.objects[2].mesh),
@@ -792,7 +840,7 @@ fn occlusion_strength_and_normal_scale_do_what_gltf_says() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("maps.glb");
     std::fs::write(&path, g.bytes()).unwrap();
-    let mut scene = pbr_gl::Scene::from_gltf(&path, None).unwrap();
+    let mut scene = pbr_gl::Scene::from_gltf_with(&path, None, pbr_gl::scene::Look::Paper).unwrap();
     scene.render.width = SIZE;
     scene.render.height = SIZE;
     // Ambient only.
@@ -809,8 +857,9 @@ fn occlusion_strength_and_normal_scale_do_what_gltf_says() {
         open > 0.1 && closed.abs() < 1e-6,
         "strength 1: occlusion 0 ({open} → {closed})"
     );
+    // The strength is applied to the map's bytes (it stays 8-bit on the GPU): half a step.
     assert!(
-        (half / open - 0.5).abs() < 1e-3,
+        (half / open - 0.5).abs() <= 0.5 / 255.0 + 1e-4,
         "strength 0.5: half the ambient ({half} of {open})"
     );
     // One light at a slant: the tilted normal changes the shading; scale 0 does not.

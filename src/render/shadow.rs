@@ -259,7 +259,7 @@ impl ShadowPass {
         Ok(&self.cubes[&size])
     }
 
-    fn state(settings: &ShadowSettings) -> DrawState {
+    fn state(settings: &ShadowSettings, double_sided: bool) -> DrawState {
         let bias = settings.bias_constant != 0.0 || settings.bias_slope != 0.0;
         DrawState {
             depth_test: DepthTest::Less,
@@ -268,6 +268,8 @@ impl ShadowPass {
                 ShadowCull::Front => Cull::Front,
                 ShadowCull::Back => Cull::Back,
                 ShadowCull::None => Cull::None,
+                ShadowCull::Material if double_sided => Cull::None,
+                ShadowCull::Material => Cull::Back,
             },
             polygon_offset: bias.then_some((settings.bias_slope, settings.bias_constant)),
             ..Default::default()
@@ -294,7 +296,7 @@ impl ShadowPass {
             // A mirrored object's faces wind the other way: cull by what is front for it.
             DrawState {
                 front_face: object.front_face,
-                ..Self::state(settings)
+                ..Self::state(settings, object.double_sided)
             }
             .apply(&self.gl);
             program.set_mat4("u_model", &object.model);

@@ -49,7 +49,8 @@ pub struct Overrides {
     /// Shadow map side in texels (default: the scene's, 512).
     #[arg(long)]
     pub shadow_map_size: Option<u32>,
-    /// Faces culled by the shadow pass: front (the paper's), back or none.
+    /// Faces culled by the shadow pass: front (the paper's), back, none, or material (a
+    /// single-sided object's back faces, as the G-buffer pass culls them: the viewer look's).
     #[arg(long)]
     pub shadow_cull: Option<ShadowCull>,
     /// Shadow bias as CONSTANT,SLOPE[,NORMAL]: glPolygonOffset units, then the normal offset

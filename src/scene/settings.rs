@@ -108,9 +108,15 @@ pub enum ShadowCull {
     Back,
     /// None: both (open meshes cast shadows; needs a bias).
     None,
+    /// As the G-buffer pass culls them: a single-sided object's back faces (a ray from behind
+    /// passes through it, as the camera's do), none of a double-sided one's. Needs a bias;
+    /// the viewer look's.
+    Material,
 }
 
-words!(ShadowCull, "shadow cull", { Front => "front", Back => "back", None => "none" });
+words!(ShadowCull, "shadow cull", {
+    Front => "front", Back => "back", None => "none", Material => "material"
+});
 
 /// How the lights' contributions are computed. Every mode gives the same luminance within
 /// float error (`tests/lights.rs`).
@@ -235,7 +241,7 @@ impl Look {
                 ambient: Vec3::ZERO,
                 shadow: ShadowSettings {
                     map_size: 2048,
-                    cull: ShadowCull::None,
+                    cull: ShadowCull::Material,
                     bias_constant: 1.0,
                     bias_slope: 1.5,
                     bias_normal: 1.5,

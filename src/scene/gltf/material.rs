@@ -196,10 +196,14 @@ struct Ref<'a> {
     uv: UvChoice,
 }
 
-/// uv' = T · R · S · uv (KHR_texture_transform), as three columns of a 2x3 matrix.
+/// uv' = T · R · S · uv (KHR_texture_transform), as three columns of a 2x3 matrix. R turns
+/// the coordinates counter-clockwise in glTF's u-right, v-down space, `[[c, s], [−s, c]]` by
+/// rows: the transpose of the GLSL listing in the extension's README, which is known to be
+/// wrong (KhronosGroup/glTF issue 1563); three.js, Babylon.js, Blender and the Khronos Sample
+/// Viewer all rotate this way.
 fn affine([ox, oy]: [f32; 2], rotation: f32, [sx, sy]: [f32; 2]) -> [[f32; 2]; 3] {
     let (s, c) = rotation.sin_cos();
-    [[c * sx, s * sx], [-s * sy, c * sy], [ox, oy]]
+    [[c * sx, -s * sx], [s * sy, c * sy], [ox, oy]]
 }
 
 /// `None` for the identity (a transform that changes nothing is no transform).
