@@ -179,3 +179,73 @@ fn fxaa_keeps_sharp_interior_texture_detail() {
     assert!(contrast > 150, "the checker shows: contrast {contrast}");
     assert!(diff < 0.03, "FXAA blurs the texture: mean change {diff:.4}");
 }
+
+/// The figures docs/frame.md gives for choosing the viewer look's antialiasing: every Khronos
+/// sample model in the shared assets as a glTF file alone renders it (the viewer look), 256²,
+/// each mode against SSAA8 by FLIP, and the frame's cost (median of 5, the upload excluded).
+/// A measurement, not a check (timings belong to commands that print them):
+/// `cargo test --release --test antialiasing -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn antialiasing_on_the_gltf_path_quality_and_cost() {
+    let Some(shared) = shared_assets("antialiasing_on_the_gltf_path_quality_and_cost") else {
+        return;
+    };
+    let mut r = renderer();
+    let modes = [
+        Antialiasing::None,
+        Antialiasing::Fxaa,
+        Antialiasing::Ssaa2,
+        Antialiasing::Ssaa4,
+    ];
+    println!("| model | none | fxaa | ssaa2 | ssaa4 | ms: none | fxaa | ssaa2 | ssaa4 |");
+    println!("|---|---|---|---|---|---|---|---|---|");
+    let (mut flips, mut times) = ([0.0f64; 4], [0.0f64; 4]);
+    let files = [
+        "Avocado/Avocado.gltf",
+        "BoomBoxWithAxes/BoomBoxWithAxes.gltf",
+        "Cameras/Cameras.gltf",
+        "NormalTangentTest/NormalTangentTest.gltf",
+        "Suzanne/Suzanne.gltf",
+        "TextureCoordinateTest/TextureCoordinateTest.gltf",
+        "TextureSettingsTest/TextureSettingsTest.glb",
+    ];
+    for file in files {
+        let mut scene = Scene::from_gltf(shared.join("khronos-gltf").join(file), None).unwrap();
+        let aspect = scene.render.width as f32 / scene.render.height as f32;
+        scene.render.height = 256;
+        scene.render.width = (256.0 * aspect).round() as u32;
+        let mut frame = |aa: Antialiasing| {
+            let mut s = scene.clone();
+            s.render.aa = aa;
+            let gpu = r.renderer().upload(&s).unwrap();
+            let view = pbr_gl::View::of(&s, 0.0);
+            let mut ms = Vec::new();
+            let mut image = None;
+            for _ in 0..5 {
+                let t = std::time::Instant::now();
+                image = Some(r.renderer().render_image(&gpu, &view).unwrap());
+                ms.push(t.elapsed().as_secs_f64() * 1e3);
+            }
+            ms.sort_by(f64::total_cmp);
+            (image.unwrap(), ms[2])
+        };
+        let (reference, _) = frame(Antialiasing::Ssaa8);
+        let mut row = (Vec::new(), Vec::new());
+        for (i, aa) in modes.iter().enumerate() {
+            let (img, ms) = frame(*aa);
+            let (stats, _, _) = pbr_gl::compare::flip(&reference, &img).unwrap();
+            flips[i] += stats.mean as f64 / files.len() as f64;
+            times[i] += ms / files.len() as f64;
+            row.0.push(format!("{:.4}", stats.mean));
+            row.1.push(format!("{ms:.1}"));
+        }
+        let name = file.split('/').next().unwrap();
+        println!("| {name} | {} | {} |", row.0.join(" | "), row.1.join(" | "));
+    }
+    println!(
+        "| mean | {} | {} |",
+        flips.map(|f| format!("{f:.4}")).join(" | "),
+        times.map(|t| format!("{t:.1}")).join(" | ")
+    );
+}

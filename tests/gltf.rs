@@ -303,3 +303,97 @@ fn avocado_gltf_and_obj_render_alike() {
     eprintln!("glTF vs OBJ: {stats}\nglTF vs OBJ with MikkTSpace tangents: {mikk_stats}");
     assert!(stats.mean < 0.03 && stats.p99 < 0.2, "glTF vs OBJ: {stats}");
 }
+
+/// Every Khronos sample model in the shared assets, as a glTF file alone renders it (the
+/// viewer look): finite, framed (the model's pixels touch no edge of the image but fill a fair
+/// part of it) and lit (the model's mean tone-mapped brightness above a floor, and its
+/// brightest pixels not clipped away); the default scene in the viewer look as well.
+/// (Acne under a light is tests/acne.rs's.)
+#[test]
+fn every_sample_model_renders_framed_and_lit_in_the_viewer_look() {
+    let Some(shared) =
+        shared_assets("every_sample_model_renders_framed_and_lit_in_the_viewer_look")
+    else {
+        return;
+    };
+    let mut r = renderer();
+    let mut scenes: Vec<(String, Scene)> = [
+        "Avocado/Avocado.gltf",
+        "BoomBoxWithAxes/BoomBoxWithAxes.gltf",
+        "Cameras/Cameras.gltf",
+        "NormalTangentTest/NormalTangentTest.gltf",
+        "Suzanne/Suzanne.gltf",
+        "TextureCoordinateTest/TextureCoordinateTest.gltf",
+        "TextureSettingsTest/TextureSettingsTest.glb",
+    ]
+    .iter()
+    .map(|f| {
+        let s = Scene::from_gltf(shared.join("khronos-gltf").join(f), None)
+            .unwrap_or_else(|e| panic!("{f}: {e}"));
+        (f.to_string(), s)
+    })
+    .collect();
+    scenes.push((
+        "the default scene".into(),
+        Scene::default_scene_with(Some(pbr_gl::scene::Look::Viewer)).unwrap(),
+    ));
+    for (name, mut s) in scenes {
+        assert!(
+            s.environment.is_some(),
+            "{name}: the viewer look's environment"
+        );
+        let aspect = s.render.width as f32 / s.render.height as f32;
+        s.render.height = 160;
+        s.render.width = (160.0 * aspect).round() as u32;
+        let frame = r.render(&s, 0.0).unwrap();
+        assert_finite(&name, &frame.luminance);
+        let (layer_a, layer_b) = r.renderer().read_gbuffer();
+        let (w, h) = (layer_a.width(), layer_a.height());
+        let (mut lo, mut hi) = ((w, h), (0, 0));
+        let (mut covered, mut sum, mut bright) = (0u32, 0.0f64, 0u32);
+        for (x, y, a) in layer_a.enumerate_pixels() {
+            let b = layer_b.get_pixel(x, y);
+            if a[3] == 0.0 && b[0] == 0.0 && b[1] == 0.0 {
+                continue;
+            }
+            // The G-buffer is bottom-up; the image top-down.
+            let p = frame.image.get_pixel(x, h - 1 - y);
+            let v = (p[0] as f64 + p[1] as f64 + p[2] as f64) / (3.0 * 255.0);
+            covered += 1;
+            sum += v;
+            bright += (v > 0.98) as u32;
+            lo = (lo.0.min(x), lo.1.min(y));
+            hi = (hi.0.max(x), hi.1.max(y));
+        }
+        let share = covered as f64 / (w * h) as f64;
+        let mean = sum / covered.max(1) as f64;
+        eprintln!(
+            "{name}: covers {:.0}% of the image, box x {}..{} y {}..{} of {w}x{h}, mean brightness {mean:.3}, clipped {:.2}%",
+            share * 100.0,
+            lo.0,
+            hi.0,
+            lo.1,
+            hi.1,
+            100.0 * bright as f64 / covered.max(1) as f64
+        );
+        assert!(
+            share > 0.08,
+            "{name}: the model fills {:.1}% of the image",
+            share * 100.0
+        );
+        if name != "the default scene" {
+            // The default scene's floor reaches past the frame by design.
+            assert!(
+                lo.0 > 0 && lo.1 > 0 && hi.0 < w - 1 && hi.1 < h - 1,
+                "{name}: the model touches the image's edge ({lo:?}..{hi:?} of {w}x{h})"
+            );
+        }
+        assert!(mean > 0.12, "{name}: too dark, mean brightness {mean:.3}");
+        // Not blown out (the Cameras model's square has glTF's default material, white metal,
+        // which the room shows near white: 42% of its pixels).
+        assert!(
+            (bright as f64) < 0.5 * covered as f64,
+            "{name}: {bright} of {covered} pixels clipped to white"
+        );
+    }
+}

@@ -166,7 +166,7 @@ fn shaders_reload_and_a_broken_one_keeps_the_last_good() {
         ("ssao.frag", "float noise_angle(ivec2 q) {"),
         (
             "material.glsl",
-            "vec4 sample_material(sampler2D map, vec2 uv) {",
+            "vec4 sample_material(sampler2D map, vec2 uv, vec2 dx, vec2 dy) {",
         ),
     ] {
         let original = std::fs::read_to_string(dir.path().join(file)).unwrap();

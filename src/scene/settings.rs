@@ -559,6 +559,9 @@ mod tests {
         for w in GBufferLayout::WORDS {
             assert_eq!(w.parse::<GBufferLayout>().unwrap().to_string(), *w);
         }
+        for w in Look::WORDS {
+            assert_eq!(w.parse::<Look>().unwrap().to_string(), *w);
+        }
         for f in ["hardware", "poisson:16:1.5", "poisson:4:2"] {
             assert_eq!(f.parse::<ShadowFilter>().unwrap().to_string(), f);
         }
@@ -581,7 +584,10 @@ mod tests {
         assert_eq!("srgb".parse::<Gamma>(), Ok(Gamma::Srgb));
         assert_eq!("2.2".parse::<Gamma>().unwrap().to_string(), "2.2");
         let e = "sideways".parse::<ShadowCull>().unwrap_err();
-        assert!(e.contains("\"front\", \"back\" or \"none\""), "{e}");
+        assert!(
+            e.contains("\"front\", \"back\", \"none\" or \"material\""),
+            "{e}"
+        );
     }
 
     #[test]
