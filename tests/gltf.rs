@@ -345,6 +345,8 @@ fn every_sample_model_renders_framed_and_lit_in_the_viewer_look() {
         let aspect = s.render.width as f32 / s.render.height as f32;
         s.render.height = 160;
         s.render.width = (160.0 * aspect).round() as u32;
+        // One G-buffer texel a pixel, so that the two can be matched.
+        s.render.aa = pbr_gl::scene::Antialiasing::None;
         let frame = r.render(&s, 0.0).unwrap();
         assert_finite(&name, &frame.luminance);
         let (layer_a, layer_b) = r.renderer().read_gbuffer();

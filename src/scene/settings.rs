@@ -221,8 +221,8 @@ pub enum Look {
     Paper,
     /// What the Khronos Sample Viewer, three.js and model-viewer show a glTF model with:
     /// the neutral `room` environment (blurred as the background), Khronos PBR Neutral at
-    /// EV 0, the sRGB curve, antialiasing, shadows biased for open and thin geometry, and a
-    /// front view from a little above. A glTF file alone gets it.
+    /// EV 0, the sRGB curve, 2 x 2 supersampling, shadows biased for open and thin geometry,
+    /// and a front view from a little above. A glTF file alone gets it.
     Viewer,
 }
 
@@ -237,7 +237,9 @@ impl Look {
                 exposure: 1.0,
                 tonemap: ToneMapper::PbrNeutral,
                 gamma: Gamma::Srgb,
-                aa: Antialiasing::Fxaa,
+                // Measured on the Khronos models against SSAA8 (docs/frame.md): FXAA no better
+                // than none by FLIP (it blurs their texture detail), SSAA2 half the error.
+                aa: Antialiasing::Ssaa2,
                 ambient: Vec3::ZERO,
                 shadow: ShadowSettings {
                     map_size: 2048,
