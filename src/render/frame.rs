@@ -1,5 +1,6 @@
 //! One frame, start to end. This is the only place that knows the order of the passes.
 
+use super::environment::GpuEnvironment;
 use super::gpu_scene::ObjectDraws;
 use super::inspect::{InspectPass, Source};
 use super::lighting::{pack_light, LightShadow, LightingPass, ShadowMaps, LOOP_LIGHTS};
@@ -7,8 +8,10 @@ use super::shadow::{plan, ShadowMap, ShadowPass, ShadowProjection};
 use super::{GpuScene, Inspect, Pass, Passes, Programs, Shaders, Show, PASSES};
 use crate::error::{Error, Result};
 use crate::gl::{self, Framebuffer, FullscreenTriangle, Gl};
+use crate::scene::environment::Environment;
 use crate::scene::{Camera, GBufferLayout, Light, LightingMode, RenderSettings, Scene};
 use glam::{Mat4, Vec2, Vec3};
+use std::rc::Rc;
 
 /// What to render a [`GpuScene`] with: camera, settings and the lights of this frame.
 #[derive(Clone, Debug)]
@@ -262,6 +265,10 @@ pub struct Renderer {
     scissor: bool,
     /// With [`Renderer::set_timing`], every frame's pass times (the last frame's).
     timing: Option<PassTimes>,
+    /// The last environment precomputed, and what it was precomputed from: the next upload
+    /// of the same environment (a dataset's scenes under one sky, every glTF file under the
+    /// viewer look's room) shares it instead of precomputing it again.
+    last_environment: std::cell::RefCell<Option<(Environment, Rc<GpuEnvironment>)>>,
 }
 
 /// A teaching view, rendered: the picture and a one-line caption (e.g. the false colour's range).
@@ -288,6 +295,7 @@ impl Renderer {
             inspect: InspectPass::new(&gl)?,
             scissor: true,
             timing: None,
+            last_environment: std::cell::RefCell::new(None),
             gl,
         };
         gl::check_error(&renderer.gl, "creating the renderer")?;
@@ -298,6 +306,8 @@ impl Renderer {
     /// replaced: on an error (returned, with the file and line) the last good programs stay.
     pub fn reload_shaders(&mut self, shaders: &Shaders) -> Result<()> {
         self.programs = Programs::recompile(&self.gl, shaders, &self.programs)?;
+        // The prefilter may have changed: precompute environments again.
+        self.last_environment.replace(None);
         // The replaced programs are freed now; return their memory (see the function).
         gl::release_freed_memory();
         Ok(())
@@ -326,18 +336,29 @@ impl Renderer {
         &self.gl
     }
 
-    /// Uploads a scene's meshes and maps, and precomputes its environment (on the GPU).
+    /// Uploads a scene's meshes and maps, and precomputes its environment (on the GPU), or
+    /// shares the last one precomputed when it is the same environment.
     pub fn upload(&self, scene: &Scene) -> Result<GpuScene> {
         let mut gpu = GpuScene::new(&self.gl, scene)?;
         if let Some(env) = &scene.environment {
+            if let Some((last, shared)) = self.last_environment.borrow().as_ref() {
+                if last == env {
+                    log::debug!("environment: the same as the last upload's, shared");
+                    gpu.environment = Some(shared.clone());
+                    return Ok(gpu);
+                }
+            }
             let start = std::time::Instant::now();
             self.programs
                 .prepare(&["environment_prefilter", "environment_lut"])?;
-            gpu.environment = Some(self.passes.environment.precompute(
+            let precomputed = Rc::new(self.passes.environment.precompute(
                 &self.programs,
                 &self.quad,
                 env,
             )?);
+            self.last_environment
+                .replace(Some((env.clone(), precomputed.clone())));
+            gpu.environment = Some(precomputed);
             if log::log_enabled!(log::Level::Debug) {
                 gl::finish(&self.gl); // only to time the GPU's part too
             }

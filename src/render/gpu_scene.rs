@@ -179,7 +179,7 @@ pub struct GpuScene {
     /// Radius of the scene's bounding sphere.
     pub radius: f32,
     /// The environment's maps, when the scene has one.
-    pub environment: Option<super::environment::GpuEnvironment>,
+    pub environment: Option<Rc<super::environment::GpuEnvironment>>,
 }
 
 impl GpuScene {
