@@ -38,7 +38,10 @@ fn main() -> anyhow::Result<()> {
         let first = ms[0];
         ms.sort_by(f64::total_cmp);
         total += ms[REPEATS / 2];
-        let name = std::path::Path::new(file).file_stem().unwrap().to_string_lossy();
+        let name = std::path::Path::new(file)
+            .file_stem()
+            .unwrap()
+            .to_string_lossy();
         println!(
             "pbr-gl: {name}: load + render median {:.0} ms (first {first:.0})",
             ms[REPEATS / 2]
