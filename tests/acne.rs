@@ -291,15 +291,7 @@ fn khronos_sample_models_show_no_acne() {
         return;
     };
     let mut r = renderer();
-    for file in [
-        "Avocado/Avocado.gltf",
-        "BoomBoxWithAxes/BoomBoxWithAxes.gltf",
-        "Cameras/Cameras.gltf",
-        "NormalTangentTest/NormalTangentTest.gltf",
-        "Suzanne/Suzanne.gltf",
-        "TextureCoordinateTest/TextureCoordinateTest.gltf",
-        "TextureSettingsTest/TextureSettingsTest.glb",
-    ] {
+    for file in KHRONOS_MODELS {
         let mut s = Scene::from_gltf(shared.join("khronos-gltf").join(file), None)
             .unwrap_or_else(|e| panic!("{file}: {e}"));
         let aspect = s.render.width as f32 / s.render.height as f32;

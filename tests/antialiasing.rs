@@ -201,15 +201,7 @@ fn antialiasing_on_the_gltf_path_quality_and_cost() {
     println!("| model | none | fxaa | ssaa2 | ssaa4 | ms: none | fxaa | ssaa2 | ssaa4 |");
     println!("|---|---|---|---|---|---|---|---|---|");
     let (mut flips, mut times) = ([0.0f64; 4], [0.0f64; 4]);
-    let files = [
-        "Avocado/Avocado.gltf",
-        "BoomBoxWithAxes/BoomBoxWithAxes.gltf",
-        "Cameras/Cameras.gltf",
-        "NormalTangentTest/NormalTangentTest.gltf",
-        "Suzanne/Suzanne.gltf",
-        "TextureCoordinateTest/TextureCoordinateTest.gltf",
-        "TextureSettingsTest/TextureSettingsTest.glb",
-    ];
+    let files = KHRONOS_MODELS;
     for file in files {
         let mut scene = Scene::from_gltf(shared.join("khronos-gltf").join(file), None).unwrap();
         let aspect = scene.render.width as f32 / scene.render.height as f32;

@@ -213,6 +213,8 @@ fn gltf_cameras_frame_the_square_where_their_parameters_say() {
         );
         scene.render.width = 256;
         scene.render.height = 256;
+        // One G-buffer texel a pixel (the viewer look supersamples).
+        scene.render.aa = pbr_gl::scene::Antialiasing::None;
         let size = 256.0;
         r.render(&scene, 0.0).unwrap();
         let (layer_a, layer_b) = r.renderer().read_gbuffer();
@@ -317,22 +319,14 @@ fn every_sample_model_renders_framed_and_lit_in_the_viewer_look() {
         return;
     };
     let mut r = renderer();
-    let mut scenes: Vec<(String, Scene)> = [
-        "Avocado/Avocado.gltf",
-        "BoomBoxWithAxes/BoomBoxWithAxes.gltf",
-        "Cameras/Cameras.gltf",
-        "NormalTangentTest/NormalTangentTest.gltf",
-        "Suzanne/Suzanne.gltf",
-        "TextureCoordinateTest/TextureCoordinateTest.gltf",
-        "TextureSettingsTest/TextureSettingsTest.glb",
-    ]
-    .iter()
-    .map(|f| {
-        let s = Scene::from_gltf(shared.join("khronos-gltf").join(f), None)
-            .unwrap_or_else(|e| panic!("{f}: {e}"));
-        (f.to_string(), s)
-    })
-    .collect();
+    let mut scenes: Vec<(String, Scene)> = KHRONOS_MODELS
+        .iter()
+        .map(|f| {
+            let s = Scene::from_gltf(shared.join("khronos-gltf").join(f), None)
+                .unwrap_or_else(|e| panic!("{f}: {e}"));
+            (f.to_string(), s)
+        })
+        .collect();
     scenes.push((
         "the default scene".into(),
         Scene::default_scene_with(Some(pbr_gl::scene::Look::Viewer)).unwrap(),

@@ -128,6 +128,17 @@ impl Glb {
         self.nodes.push(n);
     }
 
+    /// A directional light straight down (light 0) and the orthographic camera 5 above the
+    /// origin, looking down (screen up = −Z).
+    fn sun_and_camera_above(&mut self) {
+        self.lights
+            .push(json!({"type": "directional", "intensity": 2.0}));
+        let h = std::f64::consts::FRAC_1_SQRT_2;
+        let down = [-h, 0.0, 0.0, h]; // −90° about X: −Z becomes −Y
+        self.node(json!({"extensions": {"KHR_lights_punctual": {"light": 0}}, "rotation": down}));
+        self.node(json!({"camera": 0, "rotation": down, "translation": [0.0, 5.0, 0.0]}));
+    }
+
     fn bytes(mut self) -> Vec<u8> {
         while self.bin.len() % 4 != 0 {
             self.bin.push(0);
@@ -382,12 +393,7 @@ fn texture_transform_rotation_turns_the_way_the_viewers_do() {
     );
     let q = g.quad(4.0, 1.0, 5123, json!({}), m);
     g.node(json!({"mesh": q}));
-    g.lights
-        .push(json!({"type": "directional", "intensity": 2.0}));
-    let h = std::f64::consts::FRAC_1_SQRT_2;
-    let down = [-h, 0.0, 0.0, h];
-    g.node(json!({"extensions": {"KHR_lights_punctual": {"light": 0}}, "rotation": down}));
-    g.node(json!({"camera": 0, "rotation": down, "translation": [0.0, 5.0, 0.0]}));
+    g.sun_and_camera_above();
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("rotated.glb");
     std::fs::write(&path, g.bytes()).unwrap();
@@ -643,12 +649,7 @@ fn three_hundred_primitives_each_keep_their_material() {
         let (x, z) = (-2.85 + 0.3 * (i % nx) as f32, -2.1 + 0.3 * (i / nx) as f32);
         g.node(json!({"mesh": q, "translation": [x, 0.0, z]}));
     }
-    g.lights
-        .push(json!({"type": "directional", "intensity": 2.0}));
-    let h = std::f64::consts::FRAC_1_SQRT_2;
-    let down = [-h, 0.0, 0.0, h];
-    g.node(json!({"extensions": {"KHR_lights_punctual": {"light": 0}}, "rotation": down}));
-    g.node(json!({"camera": 0, "rotation": down, "translation": [0.0, 5.0, 0.0]}));
+    g.sun_and_camera_above();
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("many.glb");
     std::fs::write(&path, g.bytes()).unwrap();
@@ -727,12 +728,7 @@ fn quantized_instanced_two_primitive_mesh_with_a_jpeg_and_node_selection() {
     let mesh = g.meshes.len() - 1;
     g.node(json!({"name": "left", "mesh": mesh, "translation": [-1.0, 0.0, -1.5], "scale": [0.01, 0.01, 0.01]}));
     g.node(json!({"name": "right", "mesh": mesh, "translation": [-1.0, 0.0, 1.5], "scale": [0.01, 0.01, 0.01]}));
-    g.lights
-        .push(json!({"type": "directional", "intensity": 2.0}));
-    let h = std::f64::consts::FRAC_1_SQRT_2;
-    let down = [-h, 0.0, 0.0, h];
-    g.node(json!({"extensions": {"KHR_lights_punctual": {"light": 0}}, "rotation": down}));
-    g.node(json!({"camera": 0, "rotation": down, "translation": [0.0, 5.0, 0.0]}));
+    g.sun_and_camera_above();
     let mut bytes = g.bytes();
     // Declare the quantization as required, as such files do (the JSON chunk is padded).
     let text = String::from_utf8_lossy(&bytes[20..]).into_owned();

@@ -512,18 +512,23 @@ fn upload_bytes(gl: &Gl, img: &ImageData, bytes: &[u8], internal: u32) -> Result
     };
     Texture::new(
         gl,
-        TextureDesc {
-            internal_format: internal,
-            width: img.width,
-            height: img.height,
-            format,
-            ty: glow::UNSIGNED_BYTE,
-            mipmaps: true,
-            filter: glow::LINEAR,
-            wrap: glow::REPEAT,
-        },
+        mipmapped(img, internal, format, glow::UNSIGNED_BYTE),
         Some(&crate::gl::flip_rows(bytes, img.width as usize * n)),
     )
+}
+
+/// A trilinear, repeating, mipmapped texture of `img`'s size.
+fn mipmapped(img: &ImageData, internal: u32, format: u32, ty: u32) -> TextureDesc {
+    TextureDesc {
+        internal_format: internal,
+        width: img.width,
+        height: img.height,
+        format,
+        ty,
+        mipmaps: true,
+        filter: glow::LINEAR,
+        wrap: glow::REPEAT,
+    }
 }
 
 fn apply_sampling(texture: &Texture, s: &crate::scene::Sampling) {
@@ -569,16 +574,7 @@ fn upload_floats(gl: &Gl, img: &ImageData, values: &[f32], n: usize) -> Result<T
     let flipped = crate::gl::flip_rows(values, img.width as usize * n);
     Texture::new(
         gl,
-        TextureDesc {
-            internal_format: internal,
-            width: img.width,
-            height: img.height,
-            format,
-            ty: glow::FLOAT,
-            mipmaps: true,
-            filter: glow::LINEAR,
-            wrap: glow::REPEAT,
-        },
+        mipmapped(img, internal, format, glow::FLOAT),
         Some(bytemuck::cast_slice(&flipped)),
     )
 }
@@ -619,40 +615,21 @@ fn upload_affine(gl: &Gl, img: &ImageData, a: f32, b: f32) -> Result<Texture> {
     upload_floats(gl, img, &out, n)
 }
 
-/// The remaining cases, unchanged on the way up: 16-bit images (sRGB colour decoded on the CPU
-/// by the exact curve into floats, as no 16-bit sRGB format exists).
+/// An image's values as they are: 8-bit as bytes, 16-bit as 16-bit unorm. (16-bit colour never
+/// comes here: no 16-bit sRGB format exists, so it is decoded on the CPU into floats.)
 fn upload_image(gl: &Gl, img: &ImageData) -> Result<Texture> {
-    let (w, h) = (img.width, img.height);
-    let desc = |internal, format, ty| TextureDesc {
-        internal_format: internal,
-        width: w,
-        height: h,
-        format,
-        ty,
-        mipmaps: true,
-        filter: glow::LINEAR,
-        wrap: glow::REPEAT,
-    };
-    let w = w as usize;
+    let w = img.width as usize;
     match img.pixels.as_ref() {
-        Pixels::Rgb8(p) => Texture::new(
-            gl,
-            desc(glow::RGB8, glow::RGB, glow::UNSIGNED_BYTE),
-            Some(&crate::gl::flip_rows(p, w * 3)),
-        ),
+        Pixels::Rgb8(p) => upload_bytes(gl, img, p, glow::RGB8),
+        Pixels::R8(p) => upload_bytes(gl, img, p, glow::R8),
         Pixels::Rgb16(p) => Texture::new(
             gl,
-            desc(glow::RGB16, glow::RGB, glow::UNSIGNED_SHORT),
+            mipmapped(img, glow::RGB16, glow::RGB, glow::UNSIGNED_SHORT),
             Some(bytemuck::cast_slice(&crate::gl::flip_rows(p, w * 3))),
-        ),
-        Pixels::R8(p) => Texture::new(
-            gl,
-            desc(glow::R8, glow::RED, glow::UNSIGNED_BYTE),
-            Some(&crate::gl::flip_rows(p, w)),
         ),
         Pixels::R16(p) => Texture::new(
             gl,
-            desc(glow::R16, glow::RED, glow::UNSIGNED_SHORT),
+            mipmapped(img, glow::R16, glow::RED, glow::UNSIGNED_SHORT),
             Some(bytemuck::cast_slice(&crate::gl::flip_rows(p, w))),
         ),
     }

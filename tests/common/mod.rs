@@ -218,3 +218,14 @@ pub fn sphere_pixels(s: &pbr_gl::Scene, min_nov: f64) -> Vec<(DVec3, DVec3, DVec
     }
     out
 }
+
+/// The Khronos sample models of the shared assets, under `khronos-gltf/`.
+pub const KHRONOS_MODELS: [&str; 7] = [
+    "Avocado/Avocado.gltf",
+    "BoomBoxWithAxes/BoomBoxWithAxes.gltf",
+    "Cameras/Cameras.gltf",
+    "NormalTangentTest/NormalTangentTest.gltf",
+    "Suzanne/Suzanne.gltf",
+    "TextureCoordinateTest/TextureCoordinateTest.gltf",
+    "TextureSettingsTest/TextureSettingsTest.glb",
+];
