@@ -139,13 +139,16 @@ struct BenchArgs {
     /// Scene file. Without one: the built-in default scene.
     scene: Option<PathBuf>,
     /// Light counts to measure (the original's orbiting rig), comma-separated.
-    #[arg(long, value_delimiter = ',', default_value = "1,5,10,20,50")]
+    #[arg(long, value_delimiter = ',', default_value = "1,5,10,20,50", allow_negative_numbers = true,
+          value_parser = clap::value_parser!(u32).range(0..=pbr_gl::scene::MAX_LIGHTS as i64))]
     lights: Vec<u32>,
     /// Square image sizes to measure, comma-separated.
-    #[arg(long, value_delimiter = ',', default_value = "512,1024")]
+    #[arg(long, value_delimiter = ',', default_value = "512,1024", allow_negative_numbers = true,
+          value_parser = clap::value_parser!(u32).range(1..=pbr_gl::scene::MAX_SIZE as i64))]
     size: Vec<u32>,
-    /// Frames per configuration (after one warm-up frame).
-    #[arg(long, default_value_t = 11)]
+    /// Frames per configuration (after one warm-up frame), 1..=10000.
+    #[arg(long, default_value_t = 11, allow_negative_numbers = true,
+          value_parser = clap::value_parser!(u32).range(1..=10_000))]
     frames: u32,
     /// Also measure the cost of drawing objects separately (stencil-tested lighting draws):
     /// the same pixels as 1 object and as 36, and a full-screen pass for reference.
@@ -163,9 +166,10 @@ struct BenchArgs {
     /// Turn screen-space ambient occlusion on (to measure its pass).
     #[arg(long)]
     ssao: bool,
-    /// Instead of the table: N renders of different 256² scenes through one reused renderer
-    /// (upload + frame + read-back each), the screenshot-test use.
-    #[arg(long, value_name = "N")]
+    /// Instead of the table: N renders (1..=100000) of different 256² scenes through one
+    /// reused renderer (upload + frame + read-back each), the screenshot-test use.
+    #[arg(long, value_name = "N", allow_negative_numbers = true,
+          value_parser = clap::value_parser!(u32).range(1..=100_000))]
     screenshots: Option<u32>,
     /// Antialiasing to measure: fxaa (in the tonemap column) or ssaa2/4/8 (every pass).
     #[arg(long)]

@@ -630,6 +630,261 @@ fn malformed_gltf_files_fail_through_the_binary_naming_the_json_pointer() {
     }
 }
 
+/// Hostile input, round 3: each class of glTF that used to hang, overflow, render blank or
+/// be clamped silently is refused when loaded, naming the file and the JSON pointer of the
+/// culprit; the node graph is checked before it is walked (a 3 KB file of nodes that each
+/// list the same child twice made an exponential walk).
+#[test]
+fn round_three_gltf_input_is_refused_at_its_pointer() {
+    let dir = tempfile::tempdir().unwrap();
+    type Edit = Box<dyn Fn(&mut Value)>;
+    let light = |j: &mut Value, l: Value| {
+        j["extensionsUsed"] = json!(["KHR_lights_punctual"]);
+        j["extensions"] = json!({"KHR_lights_punctual": {"lights": [l]}});
+        j["nodes"] = json!([{"mesh": 0}, {"extensions": {"KHR_lights_punctual": {"light": 0}}}]);
+        j["scenes"] = json!([{"nodes": [0, 1]}]);
+    };
+    let camera = |j: &mut Value, c: Value| {
+        j["cameras"] = json!([c]);
+        j["nodes"] = json!([{"mesh": 0}, {"camera": 0, "translation": [0.0, 0.0, 3.0]}]);
+        j["scenes"] = json!([{"nodes": [0, 1]}]);
+    };
+    let factor = |key: &'static str, v: Value| -> Edit {
+        Box::new(move |j: &mut Value| {
+            j["materials"] = json!([{"pbrMetallicRoughness": {key: v.clone()}}]);
+            j["meshes"][0]["primitives"][0]["material"] = json!(0);
+        })
+    };
+    let edits: Vec<(&str, Edit, &str)> = vec![
+        (
+            "a child listed twice",
+            Box::new(|j| {
+                j["nodes"] = json!([{"children": [1, 1]}, {"mesh": 0}]);
+            }),
+            "/nodes/0/children/1",
+        ),
+        (
+            "an exponential graph: 40 nodes each listing the next twice",
+            Box::new(|j| {
+                let mut nodes: Vec<Value> = (0..40)
+                    .map(|i| json!({"children": [i + 1, i + 1]}))
+                    .collect();
+                nodes.push(json!({"mesh": 0}));
+                j["nodes"] = json!(nodes);
+            }),
+            "/nodes/0/children/1",
+        ),
+        (
+            "a node with two parents",
+            Box::new(|j| {
+                j["nodes"] = json!([{"children": [2]}, {"children": [2]}, {"mesh": 0}]);
+                j["scenes"] = json!([{"nodes": [0, 1]}]);
+            }),
+            "/nodes/1/children/0",
+        ),
+        (
+            "a cycle",
+            Box::new(|j| {
+                j["nodes"] = json!([{"children": [1], "mesh": 0}, {"children": [0]}]);
+            }),
+            "/nodes/0/children",
+        ),
+        (
+            "a scene listing a child",
+            Box::new(|j| {
+                j["nodes"] = json!([{"children": [1]}, {"mesh": 0}]);
+                j["scenes"] = json!([{"nodes": [0, 1]}]);
+            }),
+            "/scenes/0/nodes/1",
+        ),
+        (
+            "glTF 1.0",
+            Box::new(|j| j["asset"]["version"] = json!("1.0")),
+            "/asset/version",
+        ),
+        (
+            "matrix with TRS",
+            Box::new(|j| {
+                j["nodes"][0]["matrix"] = json!([
+                    1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0
+                ]);
+                j["nodes"][0]["translation"] = json!([1.0, 0.0, 0.0]);
+            }),
+            "/nodes/0/matrix",
+        ),
+        (
+            "a misaligned accessor",
+            Box::new(|j| j["accessors"][1]["byteOffset"] = json!(1)),
+            "/accessors/1/byteOffset",
+        ),
+        (
+            "baseColorFactor 1e39",
+            factor("baseColorFactor", json!([1e39, 0.5, 0.5, 1.0])),
+            "/materials/0/pbrMetallicRoughness/baseColorFactor",
+        ),
+        (
+            "baseColorFactor −1",
+            factor("baseColorFactor", json!([-1.0, 0.5, 0.5, 1.0])),
+            "/materials/0/pbrMetallicRoughness/baseColorFactor",
+        ),
+        (
+            "metallicFactor 5",
+            factor("metallicFactor", json!(5.0)),
+            "/materials/0/pbrMetallicRoughness/metallicFactor",
+        ),
+        (
+            "roughnessFactor −3",
+            factor("roughnessFactor", json!(-3.0)),
+            "/materials/0/pbrMetallicRoughness/roughnessFactor",
+        ),
+        (
+            "emissiveStrength −50",
+            Box::new(|j| {
+                j["extensionsUsed"] = json!(["KHR_materials_emissive_strength"]);
+                j["materials"] = json!([{"emissiveFactor": [1.0, 1.0, 1.0], "extensions": {"KHR_materials_emissive_strength": {"emissiveStrength": -50.0}}}]);
+                j["meshes"][0]["primitives"][0]["material"] = json!(0);
+            }),
+            "/materials/0/extensions/KHR_materials_emissive_strength/emissiveStrength",
+        ),
+        (
+            "alphaCutoff −1",
+            Box::new(|j| {
+                j["materials"] = json!([{"alphaMode": "MASK", "alphaCutoff": -1.0}]);
+                j["meshes"][0]["primitives"][0]["material"] = json!(0);
+            }),
+            "/materials/0/alphaCutoff",
+        ),
+        (
+            "a texture-transform offset of 3e38",
+            Box::new(|j| {
+                j["extensionsUsed"] = json!(["KHR_texture_transform"]);
+                j["images"] = json!([{"uri": "missing.png"}]);
+                j["textures"] = json!([{"source": 0}]);
+                j["materials"] = json!([{"pbrMetallicRoughness": {"baseColorTexture": {"index": 0, "extensions": {"KHR_texture_transform": {"offset": [3e38, 0.0]}}}}}]);
+                j["meshes"][0]["primitives"][0]["material"] = json!(0);
+            }),
+            "/materials/0/pbrMetallicRoughness/baseColorTexture/extensions/KHR_texture_transform",
+        ),
+        (
+            "a light of intensity −10",
+            Box::new(move |j| light(j, json!({"type": "point", "intensity": -10.0}))),
+            "/extensions/KHR_lights_punctual/lights/0/intensity",
+        ),
+        (
+            "a light colour of 5",
+            Box::new(move |j| light(j, json!({"type": "point", "color": [5.0, 1.0, 1.0]}))),
+            "/extensions/KHR_lights_punctual/lights/0/color",
+        ),
+        (
+            "a spot's inner cone past its outer",
+            Box::new(move |j| {
+                light(
+                    j,
+                    json!({"type": "spot", "spot": {"innerConeAngle": 0.7, "outerConeAngle": 0.5}}),
+                )
+            }),
+            "/extensions/KHR_lights_punctual/lights/0/spot/innerConeAngle",
+        ),
+        (
+            "zfar < znear",
+            Box::new(move |j| {
+                camera(
+                    j,
+                    json!({"type": "perspective", "perspective": {"yfov": 0.8, "znear": 1.0, "zfar": 0.5}}),
+                )
+            }),
+            "/cameras/0/perspective/zfar",
+        ),
+        (
+            "yfov 0",
+            Box::new(move |j| {
+                camera(
+                    j,
+                    json!({"type": "perspective", "perspective": {"yfov": 0.0, "znear": 0.1}}),
+                )
+            }),
+            "/cameras/0/perspective/yfov",
+        ),
+        (
+            "xmag 0",
+            Box::new(move |j| {
+                camera(
+                    j,
+                    json!({"type": "orthographic", "orthographic": {"xmag": 0.0, "ymag": 1.0, "znear": 0.1, "zfar": 10.0}}),
+                )
+            }),
+            "/cameras/0/orthographic/xmag",
+        ),
+    ];
+    for (what, edit, pointer) in &edits {
+        let mut j = triangle_json();
+        edit(&mut j);
+        let path = dir.path().join("bad.gltf");
+        std::fs::write(&path, serde_json::to_vec(&j).unwrap()).unwrap();
+        let start = std::time::Instant::now();
+        let err = match pbr_gl::Scene::load(&path) {
+            Ok(_) => panic!("{what}: must be refused"),
+            Err(e) => e.to_string(),
+        };
+        assert!(
+            err.contains("bad.gltf") && err.contains(pointer),
+            "{what}: the message names the file and {pointer:?}:\n{err}"
+        );
+        assert!(
+            start.elapsed().as_secs() < 5,
+            "{what}: took {:?}",
+            start.elapsed()
+        );
+    }
+    // Through the binary: exit status, no output, and the extension spelt as the JSON does.
+    let out = dir.path().join("out.png");
+    let mut j = triangle_json();
+    light(&mut j, json!({"type": "point", "intensity": -10.0}));
+    let path = dir.path().join("bad.gltf");
+    std::fs::write(&path, serde_json::to_vec(&j).unwrap()).unwrap();
+    let (ok, err) = run_binary(&path, &out);
+    assert!(
+        !ok && !out.exists() && err.contains("KHR_lights_punctual"),
+        "{err}"
+    );
+}
+
+/// A valid camera with znear 1e-7 and no zfar (glTF's infinite projection) sees the scene: the
+/// far plane goes past it and znear is raised to keep the depth buffer's precision, with a
+/// warning, instead of a far plane of 1e-1 m and a blank image.
+#[test]
+fn an_infinite_camera_with_a_tiny_znear_sees_the_scene() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut j = triangle_json();
+    j["cameras"] = json!([{"type": "perspective", "perspective": {"yfov": 0.8, "znear": 1e-7}}]);
+    j["nodes"] = json!([{"mesh": 0}, {"camera": 0, "translation": [0.3, 0.3, 3.0]}]);
+    j["scenes"] = json!([{"nodes": [0, 1]}]);
+    j["materials"] = json!([{"doubleSided": true}]);
+    j["meshes"][0]["primitives"][0]["material"] = json!(0);
+    let path = dir.path().join("far.gltf");
+    std::fs::write(&path, serde_json::to_vec(&j).unwrap()).unwrap();
+    let mut scene = pbr_gl::Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    assert!(
+        scene.camera.far > 3.0 && scene.camera.far.is_finite(),
+        "far {}",
+        scene.camera.far
+    );
+    assert!(
+        scene.camera.near >= scene.camera.far * 1e-6,
+        "near {}",
+        scene.camera.near
+    );
+    scene.render.width = 64;
+    scene.render.height = 64;
+    scene.render.aa = pbr_gl::scene::Antialiasing::None;
+    let mut r = renderer();
+    r.render(&scene, 0.0).unwrap();
+    let (_, layer_b) = r.renderer().read_gbuffer();
+    // The triangle faces +Z: its normal's z is layer b's second channel.
+    let covered = layer_b.pixels().filter(|p| p[1] > 0.5).count();
+    assert!(covered > 100, "the triangle covers {covered} pixels");
+}
+
 /// 300 primitives (real glTF scenes have hundreds; the paper's stencil tags tell 255 apart):
 /// every quad renders in its own colour, drawn through the material-layer G-buffer.
 #[test]

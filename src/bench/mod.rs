@@ -197,6 +197,12 @@ pub fn slope(points: &[(f64, f64)]) -> f64 {
 /// upload, frame, 8-bit read-back — as a screenshot-test suite would. Returns the per-render
 /// statistics (ms) and the mean.
 pub fn screenshots(renderer: &mut Renderer, n: u32, size: u32) -> Result<(Stat, f64)> {
+    if n == 0 {
+        return Err(crate::Error::Invalid {
+            what: "bench",
+            message: "--screenshots 0: give at least one render".into(),
+        });
+    }
     let base = Scene::spheres();
     let mut times = Vec::with_capacity(n as usize);
     for i in 0..n {

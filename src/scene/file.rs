@@ -850,6 +850,12 @@ pub(crate) fn load_text(
     }
     super::budget::check(super::budget::items(&scene), None)
         .map_err(|m| ctx.whole_file(format!("the scene {m}")))?;
+    let (lo, hi) = scene.bounds();
+    if !(hi - lo).length().is_finite() {
+        return Err(ctx.whole_file(format!(
+            "places its objects between {lo} and {hi}: too far apart to frame or to shade in 32-bit floats; fix the `translate` / `scale` keys or the meshes"
+        )));
+    }
     if needs_framing(file.camera.as_ref()) && !scene.objects.is_empty() {
         frame_scene(
             &mut scene,
@@ -1447,6 +1453,13 @@ pub(crate) fn frame_scene(scene: &mut Scene, fit_target: bool) {
         .flat_map(|(a, b)| [lo, hi].map(move |c| Vec3::new(a.x, b.y, c.z)))
         .map(|corner| (corner - t).length())
         .fold(0.0f32, f32::max);
+    // Every vertex at one point: frame a unit around it (a distance of 0 sees nothing).
+    let radius = if radius > 1e-6 * (1.0 + t.length()) {
+        radius
+    } else {
+        log::warn!("the scene's objects all lie at one point ({t}); framed as if 1 across");
+        0.5
+    };
     let aspect = scene.render.width as f32 / scene.render.height as f32;
     scene.camera.distance = scene.camera.framing_distance(radius, aspect);
     scene.camera.far = scene.camera.far.max(scene.camera.distance + 2.0 * radius);

@@ -637,11 +637,31 @@ impl Scene {
             camera.target = eye + forward * along;
             camera.set_eye(eye);
         }
+        // No zfar (glTF's infinite projection) or one far beyond the scene: just past it.
         camera.far = camera
             .far
             .min(((center - eye).length() + 2.0 * radius).max(camera.near * 10.0));
+        // A 24-bit depth buffer keeps ~10⁶ steps apart: a znear far under that of the far
+        // plane leaves none for the scene.
+        if camera.near < camera.far * 1e-6 {
+            log::warn!(
+                "camera {:?}: znear {} is under a millionth of the far plane {}; taken as {} (depth precision)",
+                c.name,
+                camera.near,
+                camera.far,
+                camera.far * 1e-6
+            );
+            camera.near = camera.far * 1e-6;
+        }
         self.camera = camera;
-        if let Some(aspect) = c.aspect.filter(|a| a.is_finite() && *a > 0.0) {
+        if let Some(given) = c.aspect.filter(|a| a.is_finite() && *a > 0.0) {
+            let aspect = given.clamp(1.0 / 16.0, 16.0);
+            if aspect != given {
+                log::warn!(
+                    "camera {:?}: aspect ratio {given} taken as {aspect} (an image of at most 16:1)",
+                    c.name
+                );
+            }
             let side = self.render.width.max(self.render.height) as f32;
             let (w, h) = if aspect >= 1.0 {
                 (side, side / aspect)
@@ -797,6 +817,16 @@ fn check_loaded(scene: &Scene, path: &Path) -> Result<()> {
             format!(
                 "makes {} objects (primitives × nodes); at most {MAX_SCENE_OBJECTS} fit in a scene",
                 scene.objects.len()
+            ),
+        ));
+    }
+    let (lo, hi) = scene.bounds();
+    if !(hi - lo).length().is_finite() {
+        return Err(crate::Error::gltf(
+            path,
+            "",
+            format!(
+                "places its objects between {lo} and {hi}: too far apart to frame or to shade in 32-bit floats; fix the node transforms or the positions"
             ),
         ));
     }

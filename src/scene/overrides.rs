@@ -14,14 +14,14 @@ pub struct Overrides {
     #[arg(long)]
     pub look: Option<super::Look>,
     /// Image width in pixels (default: the scene's, 1024).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = clap::value_parser!(u32).range(1..=super::MAX_SIZE as i64))]
     pub width: Option<u32>,
     /// Image height in pixels (default: the scene's, 1024).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = clap::value_parser!(u32).range(1..=super::MAX_SIZE as i64))]
     pub height: Option<u32>,
     /// Number of lights in the original's orbiting rig (adds the rig if the scene has none;
     /// 0 removes it).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = clap::value_parser!(u32).range(0..=super::MAX_LIGHTS as i64))]
     pub lights: Option<u32>,
     /// Exposure for tone mapping, 1 − exp(−L·exposure) (default: the scene's, 0.1).
     #[arg(long, allow_negative_numbers = true, conflicts_with = "exposure_ev")]
@@ -47,7 +47,7 @@ pub struct Overrides {
     #[arg(long)]
     pub gamma: Option<Gamma>,
     /// Shadow map side in texels (default: the scene's, 512).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = clap::value_parser!(u32).range(1..=super::MAX_SIZE as i64))]
     pub shadow_map_size: Option<u32>,
     /// Faces culled by the shadow pass: front (the paper's), back, none, or material (a
     /// single-sided object's back faces, as the G-buffer pass culls them: the viewer look's).

@@ -117,6 +117,16 @@ pub fn pointer(path: &str) -> String {
     out
 }
 
+/// The gltf crate's paths spell extensions in camelCase; pointers spell them as the JSON does.
+const EXTENSION_NAMES: &[(&str, &str)] = &[
+    ("khrLightsPunctual", "KHR_lights_punctual"),
+    ("khrTextureTransform", "KHR_texture_transform"),
+    (
+        "khrMaterialsEmissiveStrength",
+        "KHR_materials_emissive_strength",
+    ),
+];
+
 /// Parses and validates the JSON.
 pub fn document(ctx: &Ctx, json: &[u8]) -> Result<gltf::Document> {
     let mut root: gltf::json::Root = gltf::json::deserialize::from_slice(json).map_err(|e| {
@@ -134,9 +144,13 @@ pub fn document(ctx: &Ctx, json: &[u8]) -> Result<gltf::Document> {
                 1 => String::new(),
                 n => format!(" (and {} more problems)", n - 1),
             };
+            let mut at = pointer(&path.to_string());
+            for (crate_name, json_name) in EXTENSION_NAMES {
+                at = at.replace(crate_name, json_name);
+            }
             Error::gltf(
                 &ctx.name,
-                pointer(&path.to_string()),
+                at,
                 format!("{first}{more}; the file breaks the glTF 2.0 schema: re-export it"),
             )
         }

@@ -39,6 +39,8 @@ pub fn check(ctx: &Ctx, root: &mut gltf::json::Root) -> Result<()> {
             );
         }
     }
+    schema_rules(ctx, root)?;
+    node_forest(ctx, root)?;
     // Unchecked by the crate's validation, unwrapped by its API (found by fuzzing): an image
     // with neither a URI nor a buffer view, or a buffer view and no MIME type.
     for (i, image) in root.images.iter().enumerate() {
@@ -96,6 +98,128 @@ pub fn check(ctx: &Ctx, root: &mut gltf::json::Root) -> Result<()> {
                         ),
                     ));
                 }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Rules of the glTF 2.0 specification the gltf crate's validation does not check: the major
+/// version, a node's `matrix` given with TRS, accessor offsets aligned to their component.
+fn schema_rules(ctx: &Ctx, root: &gltf::json::Root) -> Result<()> {
+    let version = &root.asset.version;
+    if version.split('.').next() != Some("2") {
+        return Err(Error::gltf(
+            &ctx.name,
+            "/asset/version",
+            format!(
+                "says glTF {version:?}; pbr-gl reads glTF 2.0 (convert a glTF 1.0 file, e.g. with the Khronos glTF-Pipeline or Blender)"
+            ),
+        ));
+    }
+    for (i, node) in root.nodes.iter().enumerate() {
+        if node.matrix.is_some()
+            && (node.translation.is_some() || node.rotation.is_some() || node.scale.is_some())
+        {
+            return Err(Error::gltf(
+                &ctx.name,
+                format!("/nodes/{i}/matrix"),
+                "is given together with translation, rotation or scale; glTF allows one or the other: keep one",
+            ));
+        }
+    }
+    for (i, a) in root.accessors.iter().enumerate() {
+        let gltf::json::validation::Checked::Valid(ty) = &a.component_type else {
+            continue;
+        };
+        let size = ty.0.size() as u64;
+        let offset = a.byte_offset.map_or(0, |o| o.0);
+        if offset % size != 0 {
+            return Err(Error::gltf(
+                &ctx.name,
+                format!("/accessors/{i}/byteOffset"),
+                format!(
+                    "{offset} is not a multiple of its component's {size} bytes, as glTF requires; re-export the file"
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// glTF's nodes form trees: no node is the child of two nodes (or listed twice by one), none is
+/// its own ancestor, and a scene lists only roots, once each. Checked here, in one pass over
+/// the parents, because the walk expands what it is given: a few dozen nodes listing the same
+/// child twice would make an exponential walk.
+fn node_forest(ctx: &Ctx, root: &gltf::json::Root) -> Result<()> {
+    let n = root.nodes.len();
+    let mut parent: Vec<Option<usize>> = vec![None; n];
+    for (i, node) in root.nodes.iter().enumerate() {
+        for (k, child) in node.children.iter().flatten().enumerate() {
+            let c = child.value();
+            if c >= n {
+                continue; // the crate's validation names it
+            }
+            if let Some(p) = parent[c] {
+                let already = if p == i {
+                    "which this node lists already".to_string()
+                } else {
+                    format!("which is already a child of node {p}")
+                };
+                return Err(Error::gltf(
+                    &ctx.name,
+                    format!("/nodes/{i}/children/{k}"),
+                    format!(
+                        "lists node {c}, {already}: glTF's nodes form trees, each with at most one parent; \
+                         to show a mesh twice, give it a second node"
+                    ),
+                ));
+            }
+            parent[c] = Some(i);
+        }
+    }
+    // A cycle: following the parents from some node comes back to it. Each node is walked up
+    // once (0 unvisited, 1 on the current path, 2 done).
+    let mut state = vec![0u8; n];
+    for start in 0..n {
+        let (mut at, mut path) = (Some(start), Vec::new());
+        while let Some(i) = at.filter(|&i| state[i] == 0) {
+            state[i] = 1;
+            path.push(i);
+            at = parent[i];
+        }
+        // Stopped on a node of this very path: the parents led back to it.
+        if let Some(i) = at.filter(|&i| state[i] == 1) {
+            return Err(Error::gltf(
+                &ctx.name,
+                format!("/nodes/{i}/children"),
+                "makes the node its own ancestor (a cycle); glTF's nodes form trees",
+            ));
+        }
+        for i in path {
+            state[i] = 2;
+        }
+    }
+    for (s, scene) in root.scenes.iter().enumerate() {
+        let mut seen = std::collections::HashSet::new();
+        for (k, node) in scene.nodes.iter().enumerate() {
+            let v = node.value();
+            if v >= n {
+                continue;
+            }
+            if let Some(p) = parent[v] {
+                return Err(Error::gltf(
+                    &ctx.name,
+                    format!("/scenes/{s}/nodes/{k}"),
+                    format!("lists node {v}, a child of node {p}: a scene lists root nodes only"),
+                ));
+            }
+            if !seen.insert(v) {
+                return Err(Error::gltf(
+                    &ctx.name,
+                    format!("/scenes/{s}/nodes/{k}"),
+                    format!("lists node {v} twice; list each root once"),
+                ));
             }
         }
     }

@@ -190,6 +190,77 @@ impl Images {
     }
 }
 
+/// The largest offset or scale (times the rotation) a KHR_texture_transform may give.
+const MAX_TRANSFORM: f32 = 1e4;
+/// The largest KHR_materials_emissive_strength: a luminance of 10⁴ cd/m² for a white
+/// emissive texel, far under the half floats' 65504.
+const MAX_EMISSIVE_STRENGTH: f32 = 1e4;
+
+/// "TEXCOORD_1 through a KHR_texture_transform", for messages.
+fn describe_uv(uv: &UvChoice) -> String {
+    match uv.transform {
+        Some(_) => format!("TEXCOORD_{} through a KHR_texture_transform", uv.set),
+        None => format!("TEXCOORD_{}", uv.set),
+    }
+}
+
+/// The material's factors, in the ranges glTF gives them (each error names its JSON pointer):
+/// colours, metalness, roughness and occlusion strength in 0..1, an emissive strength in
+/// 0..=10⁴, a normal scale within ±100, an alpha cutoff ≥ 0.
+fn check_factors(ctx: &Ctx, m: &gltf::Material, at: &str) -> Result<()> {
+    let bad = |key: &str, v: f32, range: &str| -> Result<()> {
+        Err(crate::Error::gltf(
+            &ctx.name,
+            format!("{at}/{key}"),
+            format!("is {v}; glTF gives it in {range}: fix the material"),
+        ))
+    };
+    let unit = |v: &f32| (0.0..=1.0).contains(v);
+    let pbr = m.pbr_metallic_roughness();
+    if let Some(v) = pbr.base_color_factor().iter().find(|v| !unit(v)) {
+        return bad("pbrMetallicRoughness/baseColorFactor", *v, "0..1");
+    }
+    for (key, v) in [
+        ("pbrMetallicRoughness/metallicFactor", pbr.metallic_factor()),
+        (
+            "pbrMetallicRoughness/roughnessFactor",
+            pbr.roughness_factor(),
+        ),
+    ] {
+        if !unit(&v) {
+            return bad(key, v, "0..1");
+        }
+    }
+    if let Some(v) = m.emissive_factor().iter().find(|v| !unit(v)) {
+        return bad("emissiveFactor", *v, "0..1");
+    }
+    if let Some(v) = m.emissive_strength() {
+        if !(0.0..=MAX_EMISSIVE_STRENGTH).contains(&v) {
+            return bad(
+                "extensions/KHR_materials_emissive_strength/emissiveStrength",
+                v,
+                "0..=10000 here (a luminance of 10⁴ cd/m² at the most)",
+            );
+        }
+    }
+    if let Some(n) = m.normal_texture() {
+        if !(-100.0..=100.0).contains(&n.scale()) {
+            return bad("normalTexture/scale", n.scale(), "±100 here");
+        }
+    }
+    if let Some(o) = m.occlusion_texture() {
+        if !unit(&o.strength()) {
+            return bad("occlusionTexture/strength", o.strength(), "0..1");
+        }
+    }
+    if let Some(c) = m.alpha_cutoff() {
+        if !(c >= 0.0 && c.is_finite()) {
+            return bad("alphaCutoff", c, "numbers ≥ 0");
+        }
+    }
+    Ok(())
+}
+
 /// A texture reference: its texture, texCoord set and transform.
 struct Ref<'a> {
     texture: gltf::Texture<'a>,
@@ -262,6 +333,7 @@ pub fn convert(
     let at = m.index().map_or("the default material".to_string(), |i| {
         format!("/materials/{i}")
     });
+    check_factors(ctx, m, &at)?;
     let pbr = m.pbr_metallic_roughness();
     let base = pbr.base_color_texture().map(|i| info_ref(&i));
     let mr = pbr.metallic_roughness_texture().map(|i| info_ref(&i));
@@ -284,19 +356,31 @@ pub fn convert(
             set: 0,
             transform: None,
         });
-    for (r, what) in refs.iter().zip([
-        "baseColor",
-        "metallicRoughness",
-        "normal",
-        "occlusion",
-        "emissive",
+    for (r, slot) in refs.iter().zip([
+        "pbrMetallicRoughness/baseColorTexture",
+        "pbrMetallicRoughness/metallicRoughnessTexture",
+        "normalTexture",
+        "occlusionTexture",
+        "emissiveTexture",
     ]) {
         if let Some(r) = r {
+            if let Some(t) = r.uv.transform {
+                if !t.iter().flatten().all(|v| v.abs() <= MAX_TRANSFORM) {
+                    return Err(crate::Error::gltf(
+                        &ctx.name,
+                        format!("{at}/{slot}/extensions/KHR_texture_transform"),
+                        format!(
+                            "scales or offsets the texture coordinates by more than {MAX_TRANSFORM} (its matrix {t:?}); give an offset and a scale within ±{MAX_TRANSFORM}"
+                        ),
+                    ));
+                }
+            }
             if r.uv != uv {
                 log::warn!(
-                    "{}: {at}: the {what} texture uses other texture coordinates ({:?}) than the material's first texture ({uv:?}); pbr-gl's meshes carry one set, so it reads the first's",
+                    "{}: {at}/{slot}: reads {} while the material's first texture reads {}; pbr-gl's meshes carry one set of texture coordinates, so it reads the first's",
                     ctx.name.display(),
-                    r.uv
+                    describe_uv(&r.uv),
+                    describe_uv(&uv)
                 );
             }
         }

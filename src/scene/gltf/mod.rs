@@ -197,10 +197,14 @@ impl Walk<'_, '_> {
             self.mesh(&mesh, &name, world)?;
         }
         if let Some(light) = node.light() {
-            self.out.lights.push(convert_light(self.ctx, &light, world));
+            self.out
+                .lights
+                .push(convert_light(self.ctx, &light, world)?);
         }
         if let Some(camera) = node.camera() {
-            self.out.cameras.push(convert_camera(&camera, &name, world));
+            self.out
+                .cameras
+                .push(convert_camera(self.ctx, &camera, &name, world)?);
         }
         for child in node.children() {
             self.node(&child, world, depth + 1)?;
@@ -268,8 +272,60 @@ impl Walk<'_, '_> {
 /// KHR_lights_punctual → pbr-gl: position = the node's origin, direction = its −Z. Intensity
 /// is taken 1:1 (candela for point and spot, lux for directional) as pbr-gl's intensity,
 /// whose equations are the same (E = I / d², E = I): see docs/gltf.md.
-fn convert_light(ctx: &Ctx, light: &gltf::khr_lights_punctual::Light, world: Mat4) -> Light {
+fn convert_light(
+    ctx: &Ctx,
+    light: &gltf::khr_lights_punctual::Light,
+    world: Mat4,
+) -> Result<Light> {
     use gltf::khr_lights_punctual::Kind;
+    let at = format!("/extensions/KHR_lights_punctual/lights/{}", light.index());
+    let bad = |key: &str, message: String| -> Result<Light> {
+        Err(Error::gltf(&ctx.name, format!("{at}/{key}"), message))
+    };
+    if let Some(c) = light.color().iter().find(|c| !(0.0..=1.0).contains(*c)) {
+        return bad(
+            "color",
+            format!(
+                "holds {c}; glTF gives a light's colour in 0..1 (its brightness is `intensity`)"
+            ),
+        );
+    }
+    if !(light.intensity() >= 0.0 && light.intensity() <= MAX_LIGHT_INTENSITY) {
+        return bad(
+            "intensity",
+            format!(
+                "is {}; give 0..=1e9 (candela for point and spot lights, lux for directional ones)",
+                light.intensity()
+            ),
+        );
+    }
+    if let Some(r) = light.range().filter(|r| !(*r > 0.0 && r.is_finite())) {
+        return bad(
+            "range",
+            format!("is {r}; glTF asks for a range > 0 (or none: unlimited)"),
+        );
+    }
+    if let Kind::Spot {
+        inner_cone_angle,
+        outer_cone_angle,
+    } = light.kind()
+    {
+        let half_pi = std::f32::consts::FRAC_PI_2;
+        if !(0.0..=half_pi).contains(&outer_cone_angle) || outer_cone_angle == 0.0 {
+            return bad(
+                "spot/outerConeAngle",
+                format!("is {outer_cone_angle}; glTF gives it in (0, π/2]"),
+            );
+        }
+        if !(0.0..outer_cone_angle).contains(&inner_cone_angle) {
+            return bad(
+                "spot/innerConeAngle",
+                format!(
+                    "is {inner_cone_angle}; glTF asks for 0 ≤ inner < outer ({outer_cone_angle})"
+                ),
+            );
+        }
+    }
     let position = world.transform_point3(Vec3::ZERO);
     let direction = world
         .transform_vector3(Vec3::NEG_Z)
@@ -298,15 +354,28 @@ fn convert_light(ctx: &Ctx, light: &gltf::khr_lights_punctual::Light, world: Mat
         }
     };
     if !matches!(out.kind, LightKind::Directional { .. }) {
-        out.range = light.range().filter(|r| *r > 0.0 && r.is_finite());
+        out.range = light.range();
     }
-    out
+    Ok(out)
 }
+
+/// The brightest KHR_lights_punctual light accepted (candela or lux): ten thousand times the
+/// sun's 10⁵ lux.
+const MAX_LIGHT_INTENSITY: f32 = 1e9;
 
 /// A glTF camera → pbr-gl's: the eye at the node's origin looking along its −Z, the target a
 /// unit ahead (the framing sets the orbit distance later when it matters), its +Y the view's
 /// up.
-fn convert_camera(camera: &gltf::Camera, node_name: &str, world: Mat4) -> GltfCamera {
+fn convert_camera(
+    ctx: &Ctx,
+    camera: &gltf::Camera,
+    node_name: &str,
+    world: Mat4,
+) -> Result<GltfCamera> {
+    let at = format!("/cameras/{}", camera.index());
+    let bad = |key: &str, message: String| -> Result<GltfCamera> {
+        Err(Error::gltf(&ctx.name, format!("{at}/{key}"), message))
+    };
     let eye = world.transform_point3(Vec3::ZERO);
     let forward = world
         .transform_vector3(Vec3::NEG_Z)
@@ -320,21 +389,71 @@ fn convert_camera(camera: &gltf::Camera, node_name: &str, world: Mat4) -> GltfCa
     c.set_eye(eye);
     let aspect = match camera.projection() {
         gltf::camera::Projection::Perspective(p) => {
-            c.fov_y_deg = p.yfov().to_degrees().clamp(0.1, 169.0);
-            c.near = p.znear().max(1e-6);
-            c.far = p.zfar().unwrap_or(c.near * 1e6).max(c.near * 1.001);
+            let yfov = p.yfov();
+            if !(yfov > 0.0 && yfov.to_degrees() < 170.0) {
+                return bad(
+                    "perspective/yfov",
+                    format!(
+                        "is {yfov} radians; give a field of view in (0, 170°) (glTF: > 0, below π)"
+                    ),
+                );
+            }
+            if !(p.znear() > 0.0 && p.znear().is_finite()) {
+                return bad(
+                    "perspective/znear",
+                    format!("is {}; glTF asks for znear > 0", p.znear()),
+                );
+            }
+            if let Some(far) = p.zfar().filter(|f| !(*f > p.znear() && f.is_finite())) {
+                return bad(
+                    "perspective/zfar",
+                    format!("is {far}, not beyond znear {}; give zfar > znear, or none (an infinite far plane)", p.znear()),
+                );
+            }
+            if let Some(a) = p.aspect_ratio().filter(|a| !(*a > 0.0 && a.is_finite())) {
+                return bad(
+                    "perspective/aspectRatio",
+                    format!("is {a}; glTF asks for an aspect ratio > 0"),
+                );
+            }
+            c.fov_y_deg = yfov.to_degrees();
+            c.near = p.znear();
+            // No zfar: glTF's infinite projection. The far plane is put beyond the scene
+            // when the camera is used (Scene::use_camera).
+            c.far = p.zfar().unwrap_or(f32::INFINITY);
             p.aspect_ratio()
         }
         gltf::camera::Projection::Orthographic(o) => {
-            c.ortho_half_height = Some(o.ymag().abs().max(1e-6));
-            c.near = o.znear().max(0.0).max(1e-6);
-            c.far = o.zfar().max(c.near * 1.001);
-            (o.ymag() != 0.0).then(|| (o.xmag() / o.ymag()).abs())
+            for (key, v) in [
+                ("orthographic/xmag", o.xmag()),
+                ("orthographic/ymag", o.ymag()),
+            ] {
+                if !(v != 0.0 && v.is_finite()) {
+                    return bad(
+                        key,
+                        format!("is {v}; glTF asks for a magnification other than 0"),
+                    );
+                }
+            }
+            if !(o.znear() >= 0.0 && o.zfar() > o.znear() && o.zfar().is_finite()) {
+                return bad(
+                    "orthographic/zfar",
+                    format!(
+                        "is {} with znear {}; glTF asks for 0 ≤ znear < zfar",
+                        o.zfar(),
+                        o.znear()
+                    ),
+                );
+            }
+            c.ortho_half_height = Some(o.ymag().abs());
+            c.near = o.znear().max(1e-6).min(o.zfar() * 1e-3);
+            c.far = o.zfar();
+            Some((o.xmag() / o.ymag()).abs())
         }
     };
-    GltfCamera {
+    Ok(GltfCamera {
         name: camera.name().unwrap_or(node_name).to_string(),
         camera: c,
         aspect,
-    }
+    })
 }

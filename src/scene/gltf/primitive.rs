@@ -78,6 +78,10 @@ fn triangles(mode: Mode, idx: Vec<u32>) -> Option<Vec<u32>> {
     }
 }
 
+/// The largest texture coordinate accepted, after the transform: f32 keeps a texel of a 4096²
+/// map apart only below ~10³ repeats; past 10⁶ nothing is left.
+const MAX_UV: f32 = 1e6;
+
 /// Applies the texture transform and turns glTF's v (down) into pbr-gl's (up).
 fn uv_to_pbr(uv: [f32; 2], t: Option<[[f32; 2]; 3]>) -> [f32; 2] {
     let [u, v] = match t {
@@ -185,6 +189,34 @@ pub fn convert(
         &accessor::COLOR,
         n,
     )?;
+    // Checked here, in glTF's terms, before the mesh's own checks (which speak OBJ).
+    if let Some(t) = uvs
+        .iter()
+        .flatten()
+        .find(|t| !t.iter().all(|c| c.abs() <= MAX_UV))
+    {
+        return Err(Error::gltf(
+            &ctx.name,
+            format!("{at}/attributes/{set_name}"),
+            format!(
+                "gives a texture coordinate of {t:?}{}; coordinates past ±{MAX_UV} lose all precision: fix the coordinates{}",
+                if uv.transform.is_some() { " after the KHR_texture_transform" } else { "" },
+                if uv.transform.is_some() { " or the transform" } else { "" }
+            ),
+        ));
+    }
+    if let Some(c) = colors
+        .iter()
+        .flatten()
+        .flat_map(|c| c.iter())
+        .find(|c| !(0.0..=1.0).contains(*c))
+    {
+        return Err(Error::gltf(
+            &ctx.name,
+            format!("{at}/attributes/COLOR_0"),
+            format!("holds {c}; glTF's vertex colours are in 0..1: fix the colours"),
+        ));
+    }
     let name = ctx.name.join(at.trim_start_matches('/'));
     let mut mesh = build(&name, positions, normals, uvs, colors, indices)?;
     match tangents {
