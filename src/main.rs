@@ -227,6 +227,7 @@ fn render(args: RenderArgs) -> Result<()> {
     }
     let (renderer, scene) = HeadlessRenderer::new_alongside(args.device, || args.scene.load());
     let (scene, mut renderer) = (scene?, renderer?); // a scene's error first, as it names a line
+    refuse_overwriting_inputs(&args, &scene)?;
     let what = args.view.get();
     let gpu = renderer.renderer().upload(&scene)?;
     let view = View::of(&scene, args.scene.time.unwrap_or(0.0));
@@ -245,11 +246,83 @@ fn render(args: RenderArgs) -> Result<()> {
         log::info!("{}", shown.caption);
         shown.image
     };
-    if let Some(dir) = &args.dump_passes {
-        pbr_gl::render::dump_views(renderer.renderer(), &gpu, &view, dir)?;
+    // Every output is encoded before any is written, then all are written together: a
+    // command that fails leaves none of them behind (--dump-passes included).
+    let dumped = match &args.dump_passes {
+        Some(dir) => {
+            let views = pbr_gl::render::render_all_views(renderer.renderer(), &gpu, &view)?;
+            pbr_gl::render::encode_views(dir, views)?
+        }
+        None => Vec::new(),
+    };
+    let mut outputs = vec![(
+        args.output.as_path(),
+        pbr_gl::output::encode_png(&args.output, &image)?,
+    )];
+    if let (Some(path), Some(lum)) = (&args.hdr, &luminance) {
+        outputs.push((path.as_path(), pbr_gl::output::encode_exr(path, lum)?));
     }
-    let hdr = args.hdr.as_deref().zip(luminance.as_ref());
-    Ok(pbr_gl::output::write_render(&args.output, &image, hdr)?)
+    outputs.extend(dumped.iter().map(|(p, b)| (p.as_path(), b.clone())));
+    let made_dir = match &args.dump_passes {
+        Some(dir) if !dir.exists() => {
+            std::fs::create_dir_all(dir)
+                .with_context(|| format!("making --dump-passes {}", dir.display()))?;
+            Some(dir)
+        }
+        _ => None,
+    };
+    if let Err(e) = pbr_gl::output::write_all_atomic(&outputs) {
+        if let Some(dir) = made_dir {
+            let _ = std::fs::remove_dir(dir); // empty: nothing was written into it
+        }
+        return Err(e.into());
+    }
+    log::info!("wrote {}", args.output.display());
+    if let Some(h) = &args.hdr {
+        log::info!("wrote {}", h.display());
+    }
+    Ok(())
+}
+
+/// An output naming one of the command's inputs (the scene file, a mesh, a map) is refused
+/// before anything is rendered: writing it would destroy the input.
+fn refuse_overwriting_inputs(args: &RenderArgs, scene: &Scene) -> Result<()> {
+    let canonical = |p: &std::path::Path| -> Option<PathBuf> {
+        let dir = match p.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d,
+            _ => std::path::Path::new("."),
+        };
+        Some(dir.canonicalize().ok()?.join(p.file_name()?))
+    };
+    let mut inputs = scene.input_files();
+    inputs.extend(args.scene.scene.clone());
+    let inputs: Vec<(PathBuf, PathBuf)> = inputs
+        .into_iter()
+        .filter_map(|i| Some((canonical(&i)?, i)))
+        .collect();
+    let mut outputs = vec![("--output", args.output.clone())];
+    outputs.extend(args.hdr.clone().map(|h| ("--hdr", h)));
+    if let Some(dir) = &args.dump_passes {
+        // The views' files: an input named like one (albedo.png) in that folder would go.
+        outputs.extend(
+            Inspect::names()
+                .into_iter()
+                .map(|n| ("--dump-passes", dir.join(format!("{n}.png")))),
+        );
+    }
+    for (flag, out) in &outputs {
+        let Some(target) = canonical(out) else {
+            continue;
+        };
+        if let Some((_, input)) = inputs.iter().find(|(c, _)| *c == target) {
+            anyhow::bail!(
+                "{flag} {} is one of this render's inputs ({}); writing it would destroy it: choose another name",
+                out.display(),
+                input.display()
+            );
+        }
+    }
+    Ok(())
 }
 
 fn main() {

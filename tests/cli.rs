@@ -366,3 +366,91 @@ fn dump_passes_writes_every_view_it_can_make() {
     }
     assert!(names.len() >= 18);
 }
+
+/// `--dump-passes` is part of the all-or-nothing write: when another output fails, no view's
+/// PNG is left behind, and a folder it made is gone again.
+#[test]
+fn a_failing_output_leaves_no_dumped_views() {
+    let dir = scene_dir();
+    let dump = dir.path().join("views");
+    let hdr = dir.path().join("missing-dir").join("x.exr");
+    let d = dump.to_str().unwrap();
+    fails(
+        dir.path(),
+        &[
+            "--width",
+            "8",
+            "--height",
+            "8",
+            "--dump-passes",
+            d,
+            "--hdr",
+            hdr.to_str().unwrap(),
+        ],
+        &["x.exr"],
+    );
+    assert!(!dump.exists(), "the views' folder was left behind");
+}
+
+/// An output naming one of the render's inputs (here the scene's albedo map) is refused before
+/// anything is written, and the input is left as it was.
+#[test]
+fn an_output_that_would_overwrite_an_input_is_refused() {
+    let dir = scene_dir();
+    let toml = "[render]\nwidth = 8\nheight = 8\n[[object]]\nmesh = \"plane.obj\"\nalbedo = \"good.png\"\n";
+    let scene = dir.path().join("scene.toml");
+    std::fs::write(&scene, toml).unwrap();
+    let map = dir.path().join("good.png");
+    let before = std::fs::read(&map).unwrap();
+    for (flag, target) in [("-o", map.clone()), ("--hdr", dir.path().join("scene.exr"))] {
+        let mut args = vec!["render".to_string(), scene.display().to_string()];
+        match flag {
+            "-o" => args.extend(["-o".into(), target.display().to_string()]),
+            _ => {
+                // An .exr named like the scene file is fine: not an input.
+                args.extend(["-o".into(), dir.path().join("ok.png").display().to_string()]);
+                args.extend(["--hdr".into(), target.display().to_string()]);
+            }
+        }
+        let o = pbr_gl().args(&args).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        if flag == "-o" {
+            assert!(!o.status.success(), "{err}");
+            assert!(
+                err.contains("one of this render's inputs") && err.contains("good.png"),
+                "{err}"
+            );
+            assert_eq!(
+                std::fs::read(&map).unwrap(),
+                before,
+                "the map was overwritten"
+            );
+        } else {
+            assert!(o.status.success(), "{err}");
+        }
+    }
+}
+
+/// A camera that sees none of the objects still renders (the background), with a warning
+/// that says so.
+#[test]
+fn a_camera_that_sees_nothing_is_warned_about() {
+    let dir = scene_dir();
+    let toml = "[render]\nwidth = 8\nheight = 8\n[camera]\neye = [0.0, 1.0, 5.0]\ntarget = [0.0, 1.0, 10.0]\n\
+                [[object]]\nmesh = \"plane.obj\"\n";
+    let scene = dir.path().join("away.toml");
+    std::fs::write(&scene, toml).unwrap();
+    let out = dir.path().join("away.png");
+    let o = pbr_gl()
+        .args([
+            "render",
+            scene.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success() && out.exists(), "{err}");
+    assert!(err.contains("sees none of the scene's 1 objects"), "{err}");
+}

@@ -849,6 +849,56 @@ fn round_three_gltf_input_is_refused_at_its_pointer() {
     );
 }
 
+/// A buffer or image URI that leaves the glTF file's folder (`../`, `%2e%2e/`, an absolute
+/// path) is refused, naming the pointer and the opt-in; `--allow-outside-uris` reads it.
+#[test]
+fn uris_outside_the_models_folder_need_an_opt_in() {
+    use base64::Engine;
+    let dir = tempfile::tempdir().unwrap();
+    let model_dir = dir.path().join("model");
+    std::fs::create_dir(&model_dir).unwrap();
+    // The triangle's buffer, as a file one folder up.
+    let good = triangle_json();
+    let uri = good["buffers"][0]["uri"].as_str().unwrap();
+    let data = base64::engine::general_purpose::STANDARD
+        .decode(uri.split_once(',').unwrap().1)
+        .unwrap();
+    std::fs::write(dir.path().join("secret.bin"), &data).unwrap();
+    let out = dir.path().join("out.png");
+    for uri in [
+        "../secret.bin".to_string(),
+        "%2e%2e/secret.bin".to_string(),
+        dir.path().join("secret.bin").display().to_string(),
+    ] {
+        let mut j = triangle_json();
+        j["buffers"][0]["uri"] = json!(uri);
+        let path = model_dir.join("outside.gltf");
+        std::fs::write(&path, serde_json::to_vec(&j).unwrap()).unwrap();
+        let (ok, err) = run_binary(&path, &out);
+        assert!(!ok && !out.exists(), "{uri}: must be refused");
+        assert!(
+            err.contains("/buffers/0") && err.contains("--allow-outside-uris"),
+            "{uri}:\n{err}"
+        );
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_pbr-gl"))
+            .args([
+                "render",
+                path.to_str().unwrap(),
+                "-o",
+                out.to_str().unwrap(),
+            ])
+            .args(["--width", "16", "--height", "16", "--allow-outside-uris"])
+            .output()
+            .unwrap();
+        assert!(
+            o.status.success() && out.exists(),
+            "{uri} with the opt-in: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        std::fs::remove_file(&out).unwrap();
+    }
+}
+
 /// A valid camera with znear 1e-7 and no zfar (glTF's infinite projection) sees the scene: the
 /// far plane goes past it and znear is raised to keep the depth buffer's precision, with a
 /// warning, instead of a far plane of 1e-1 m and a blank image.
@@ -1134,4 +1184,46 @@ fn occlusion_strength_and_normal_scale_do_what_gltf_says() {
         (one / flat - 1.0).abs() > 0.1,
         "scale 1 tilts the normal: {one} vs {flat}"
     );
+}
+
+/// Primitives whose materials use the same glTF image share its decoded pixels and its
+/// texture: one decode and one upload however many use it (64 quads, each its own material,
+/// all one base colour texture and one metallic-roughness texture).
+#[test]
+fn primitives_sharing_an_image_share_one_texture() {
+    let mut g = Glb::default();
+    let t = g.texture([200, 100, 50, 255], [50, 100, 200, 255]);
+    for i in 0..64 {
+        let m = g.material(json!({"pbrMetallicRoughness": {"baseColorTexture": {"index": t}, "metallicRoughnessTexture": {"index": t}}}));
+        let q = g.quad(0.3, 1.0, 5123, json!({}), m);
+        g.node(json!({"mesh": q, "translation": [(i % 8) as f32 * 0.4 - 1.4, 0.0, (i / 8) as f32 * 0.4 - 1.4]}));
+    }
+    g.sun_and_camera_above();
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("shared.glb");
+    std::fs::write(&path, g.bytes()).unwrap();
+    let scene = pbr_gl::Scene::from_gltf(&path, None).unwrap();
+    assert_eq!(scene.objects.len(), 64);
+    let first = &scene.objects[0].material;
+    let pixels = |m: &pbr_gl::scene::Material| match &m.albedo {
+        pbr_gl::scene::ColorMap::Image(i) => i.pixels.clone(),
+        _ => panic!("an albedo image"),
+    };
+    for o in &scene.objects {
+        assert!(
+            std::sync::Arc::ptr_eq(&pixels(&o.material), &pixels(first)),
+            "one decode"
+        );
+    }
+    let mut r = renderer();
+    let gpu = r.renderer().upload(&scene).unwrap();
+    let (a, m) = (&gpu.objects[0].albedo, &gpu.objects[0].metalness);
+    for o in &gpu.objects {
+        assert!(
+            std::rc::Rc::ptr_eq(&o.albedo, a) && std::rc::Rc::ptr_eq(&o.metalness, m),
+            "one upload"
+        );
+    }
+    // Metalness and roughness come from one packed image but are two textures (two channels).
+    assert!(!std::rc::Rc::ptr_eq(&gpu.objects[0].roughness, m));
 }

@@ -117,6 +117,17 @@ pub fn run(
             message: "give at least one size, one light count and one frame".into(),
         });
     }
+    // The largest size must fit the memory budget before anything is allocated.
+    if let Some(&side) = options.sizes.iter().max() {
+        let mut biggest = scene.clone();
+        biggest.render.width = side;
+        biggest.render.height = side;
+        biggest.render.validate()?;
+        crate::scene::budget::check_scene(&biggest).map_err(|e| Error::Invalid {
+            what: "bench",
+            message: format!("--size {side}: {e}"),
+        })?;
+    }
     let gpu = renderer.upload(scene)?;
     let configs: Vec<(u32, u32)> = options
         .sizes

@@ -338,7 +338,17 @@ impl Renderer {
 
     /// Uploads a scene's meshes and maps, and precomputes its environment (on the GPU), or
     /// shares the last one precomputed when it is the same environment.
+    /// A camera that sees none of the objects is warned about (the image would be the
+    /// background alone).
     pub fn upload(&self, scene: &Scene) -> Result<GpuScene> {
+        if !scene.camera_sees_objects() {
+            log::warn!(
+                "the camera (eye {}, looking at {}) sees none of the scene's {} objects: the image will be the background alone; move the camera or its target",
+                scene.camera.eye(),
+                scene.camera.target,
+                scene.objects.len()
+            );
+        }
         let mut gpu = GpuScene::new(&self.gl, scene)?;
         if let Some(env) = &scene.environment {
             if let Some((last, shared)) = self.last_environment.borrow().as_ref() {

@@ -24,7 +24,10 @@ mod views;
 
 pub use frame::{luminance_range, Frame, Inspected, PassTimes, Renderer, View};
 pub use gpu_scene::{GpuObject, GpuScene};
-pub use views::{dump as dump_views, Inspect, Show, ViewDesc};
+pub use views::{
+    dump as dump_views, encode_all as encode_views, render_all as render_all_views, Inspect, Show,
+    ViewDesc,
+};
 
 use crate::error::{Error, Result};
 use crate::gl::{Gl, Program, ShaderSource, Texture};

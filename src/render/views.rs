@@ -131,33 +131,61 @@ impl std::fmt::Display for Inspect {
     }
 }
 
-/// Writes every view of the frame of `view` into `dir` as `NAME.png` (per-light views of
-/// light 0, false colour with its legend), for a handout; a view this frame cannot make (`ao`
-/// with SSAO off, `shadow` for a cube-map light) is skipped with a log line. Returns the files
-/// written.
-pub fn dump(
+/// Every view of the frame, rendered into memory: (file name `NAME.png`, picture, caption), in
+/// the order of [`Inspect::all`] (per-light views of light 0, false colour with its legend); a
+/// view this frame cannot make (`ao` with SSAO off, `shadow` for a cube-map light) is skipped
+/// with a log line.
+pub fn render_all(
     renderer: &mut super::Renderer,
     scene: &super::GpuScene,
     view: &super::View,
-    dir: &std::path::Path,
-) -> crate::Result<Vec<std::path::PathBuf>> {
-    std::fs::create_dir_all(dir).map_err(|e| crate::Error::write(dir, e))?;
-    let mut written = Vec::new();
+) -> crate::Result<Vec<(String, image::RgbaImage, String)>> {
+    let mut out = Vec::new();
     for what in Inspect::all() {
         match renderer.inspect(scene, view, what) {
-            Ok(shown) => {
-                let path = dir.join(format!("{}.png", what.name()));
-                crate::output::write_render(&path, &shown.image, None)?;
-                log::info!("{}: {}", path.display(), shown.caption);
-                written.push(path);
-            }
+            Ok(shown) => out.push((format!("{}.png", what.name()), shown.image, shown.caption)),
             Err(e @ crate::Error::Invalid { .. }) => {
                 log::info!("{}: skipped ({e})", what.name());
             }
             Err(e) => return Err(e),
         }
     }
-    Ok(written)
+    Ok(out)
+}
+
+/// Writes every view of the frame as `NAME.png` into `dir` (made if missing), for a handout,
+/// all or none: they are rendered and encoded first, then written together
+/// ([`crate::output::write_all_atomic`]). Returns the files written.
+pub fn dump(
+    renderer: &mut super::Renderer,
+    scene: &super::GpuScene,
+    view: &super::View,
+    dir: &std::path::Path,
+) -> crate::Result<Vec<std::path::PathBuf>> {
+    let outputs = encode_all(dir, render_all(renderer, scene, view)?)?;
+    std::fs::create_dir_all(dir).map_err(|e| crate::Error::write(dir, e))?;
+    let refs: Vec<(&std::path::Path, Vec<u8>)> = outputs
+        .iter()
+        .map(|(p, b)| (p.as_path(), b.clone()))
+        .collect();
+    crate::output::write_all_atomic(&refs)?;
+    Ok(outputs.into_iter().map(|(p, _)| p).collect())
+}
+
+/// The views as PNG files of `dir`: (path, encoded bytes); each caption logged.
+pub fn encode_all(
+    dir: &std::path::Path,
+    views: Vec<(String, image::RgbaImage, String)>,
+) -> crate::Result<Vec<(std::path::PathBuf, Vec<u8>)>> {
+    views
+        .into_iter()
+        .map(|(name, image, caption)| {
+            let path = dir.join(name);
+            log::info!("{}: {caption}", path.display());
+            let bytes = crate::output::encode_png(&path, &image)?;
+            Ok((path, bytes))
+        })
+        .collect()
 }
 
 #[cfg(test)]

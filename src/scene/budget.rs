@@ -3,22 +3,23 @@
 //! refused over [`MEMORY_BUDGET`] with the biggest items named — before an image is decoded,
 //! from its header, so that a small file declaring a huge image costs nothing.
 
-use super::{ColorMap, ImageData, Pixels, ScalarMap, Scene};
+use super::{ColorMap, ImageData, Pixels, RenderSettings, ScalarMap, Scene};
 use crate::error::{Error, Result};
 
 /// The most memory a scene may need, in bytes: 4 GiB.
 pub const MEMORY_BUDGET: u64 = 4 << 30;
 
 /// Bytes per pixel that loading and uploading a map needs at its peak: the decoder's buffer,
-/// the converted pixels, and the GPU texture with its mip chain (4/3). An RGB map is costed as
-/// albedo, the dearest (decoded on the CPU to linear floats, uploaded as half floats).
+/// the selected channels, the upload's flipped copy, the driver's RGBA copy of an RGB upload,
+/// and the GPU texture with its mip chain (4/3; drivers keep RGB as RGBA). 8-bit maps stay
+/// 8-bit; 16-bit ones go through floats.
 pub fn image_cost(width: u32, height: u32, rgb: bool, sixteen: bool) -> u64 {
     let px = width as u64 * height as u64;
     let per_px = match (rgb, sixteen) {
-        (true, false) => 4 + 3 + 12 + 8, // RGBA8 decode, RGB8, linear f32, RGB16F + mips
-        (true, true) => 8 + 6 + 12 + 16, // RGBA16, RGB16, f32, RGB32F + mips
-        (false, false) => 4 + 1 + 2,     // RGBA8 decode, R8, R8 + mips
-        (false, true) => 8 + 2 + 3,
+        (true, false) => 4 + 3 + 3 + 4 + 6, // RGBA8 decode, RGB8, flipped, driver, RGBA8 + mips
+        (true, true) => 8 + 6 + 12 + 16,    // RGBA16, RGB16, f32, RGB16F as RGBA + mips
+        (false, false) => 4 + 1 + 1 + 2,    // RGBA8 decode, R8, flipped, R8 + mips
+        (false, true) => 8 + 2 + 4 + 3,
     };
     px * per_px
 }
@@ -65,23 +66,53 @@ pub fn items(scene: &Scene) -> Vec<(String, u64)> {
             items.push((o.mesh.name.display().to_string(), bytes));
         }
     }
-    let r = &scene.render;
-    let px = r.width as u64 * r.height as u64;
-    // Layers a, b (RGBA32F), c (RGBA16F), depth-stencil, luminance (RGBA32F), the 8-bit target
-    // and a teaching view's, SSAO's half-resolution buffers: at most 76 bytes a pixel.
-    items.push((
-        format!("render targets at {}x{}", r.width, r.height),
-        px * 76,
-    ));
-    let lights = scene.lights.len() + scene.orbit.map_or(0, |o| o.count as usize);
-    let side = r.shadow.map_size as u64;
-    // One reused map (or cube map, six faces) per size, and the single-pass array of 16.
-    let maps = if lights == 0 { 0 } else { 6 + 16 };
-    items.push((
-        format!("shadow maps of {side}² (a cube and an array of 16)"),
-        side * side * 4 * maps,
-    ));
+    items.extend(render_targets(&scene.render));
+    if let Some(env) = &scene.environment {
+        // On the GPU, RGBA16F with mips: the map's chain at its power-of-two width, and the
+        // prefiltered chain at half that (at most 1024 wide).
+        let w = (env.source.width().next_power_of_two()).clamp(64, 4096) as u64;
+        let f = (w / 2).min(1024);
+        items.push((
+            format!("the environment's maps ({w} wide)"),
+            (w * w / 2 + f * f / 2) * 8 * 4 / 3,
+        ));
+    }
+    let mut sizes: Vec<u32> = scene
+        .lights_at(0.0)
+        .iter()
+        .filter(|l| l.shadow)
+        .map(|l| l.shadow_map_size.unwrap_or(scene.render.shadow.map_size))
+        .collect();
+    sizes.sort_unstable();
+    sizes.dedup();
+    for side in sizes {
+        // One reused map and cube map (six faces) per size, and the single-pass array of 16.
+        let side = side as u64;
+        items.push((
+            format!("shadow maps of {side}² (a map, a cube and an array of 16)"),
+            side * side * 4 * (1 + 6 + 16),
+        ));
+    }
     items
+}
+
+/// The render targets of a frame at `r`'s size, supersampled as it says: layers a, b
+/// (RGBA32F), c (RGBA16F), depth-stencil, luminance (RGBA32F), SSAO's buffers — at most 76
+/// bytes a sample — and the 8-bit output and a teaching view's at the image's size.
+pub fn render_targets(r: &RenderSettings) -> Vec<(String, u64)> {
+    let k = r.aa.factor() as u64;
+    let px = r.width as u64 * r.height as u64;
+    let what = match k {
+        1 => format!("render targets at {}x{}", r.width, r.height),
+        _ => format!(
+            "render targets at {}x{} ({k}x{k} supersampled: {}x{})",
+            r.width,
+            r.height,
+            r.width as u64 * k,
+            r.height as u64 * k
+        ),
+    };
+    vec![(what, px * k * k * 76 + px * 8)]
 }
 
 fn scalar(m: &ScalarMap) -> Option<&ImageData> {

@@ -39,7 +39,7 @@ pub const MAX_LIGHTS: usize = 256;
 
 use crate::error::Result;
 use glam::{EulerRot, Mat4, Quat, Vec3};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 /// Where an object is: scale, then rotation (degrees about X, then Y, then Z), then translation.
@@ -747,6 +747,90 @@ impl Scene {
         lights
     }
 
+    /// The files the scene was read from that still exist: its meshes, maps and environment
+    /// map (not the scene file itself, which the caller knows). For refusing an output that
+    /// would overwrite an input.
+    pub fn input_files(&self) -> Vec<PathBuf> {
+        let mut names: Vec<&Path> = Vec::new();
+        for o in &self.objects {
+            names.push(&o.mesh.name);
+            let m = &o.material;
+            let maps = [
+                match &m.albedo {
+                    ColorMap::Image(i) => Some(i),
+                    ColorMap::Constant(_) => None,
+                },
+                m.normal.as_ref(),
+                match &m.metalness {
+                    ScalarMap::Image(i) => Some(i),
+                    ScalarMap::Constant(_) => None,
+                },
+                match &m.roughness {
+                    ScalarMap::Image(i) => Some(i),
+                    ScalarMap::Constant(_) => None,
+                },
+                match &m.occlusion {
+                    ScalarMap::Image(i) => Some(i),
+                    ScalarMap::Constant(_) => None,
+                },
+                match &m.emissive {
+                    ColorMap::Image(i) => Some(i),
+                    ColorMap::Constant(_) => None,
+                },
+            ];
+            names.extend(maps.into_iter().flatten().map(|i| i.name.as_path()));
+        }
+        if let Some(environment::EnvSource::Map(img)) = self.environment.as_ref().map(|e| &e.source)
+        {
+            names.push(&img.name);
+        }
+        let mut files: Vec<PathBuf> = names
+            .into_iter()
+            .map(|n| {
+                // A map of one channel is named "file.png (green)".
+                let text = n.to_string_lossy();
+                match text.rsplit_once(" (") {
+                    Some((file, _)) if text.ends_with(')') => PathBuf::from(file),
+                    _ => n.to_path_buf(),
+                }
+            })
+            .filter(|p| p.is_file())
+            .collect();
+        files.sort();
+        files.dedup();
+        files
+    }
+
+    /// Whether the camera can see any of the objects: `false` when the objects' bounding box
+    /// lies wholly outside one plane of the view's frustum (behind the camera, past the far
+    /// plane, off to a side) — the image would be the background alone.
+    pub fn camera_sees_objects(&self) -> bool {
+        if self.objects.is_empty() {
+            return true;
+        }
+        let (lo, hi) = self.bounds();
+        let aspect = self.render.width as f32 / self.render.height.max(1) as f32;
+        let vp = self.camera.projection(aspect) * self.camera.view();
+        let clip: Vec<glam::Vec4> = (0..8)
+            .map(|i| {
+                let c = Vec3::new(
+                    if i & 1 == 0 { lo.x } else { hi.x },
+                    if i & 2 == 0 { lo.y } else { hi.y },
+                    if i & 4 == 0 { lo.z } else { hi.z },
+                );
+                vp * c.extend(1.0)
+            })
+            .collect();
+        // Each plane of the frustum: -w ≤ x, y, z ≤ w.
+        let outside = |f: &dyn Fn(&glam::Vec4) -> bool| clip.iter().all(f);
+        !(outside(&|c| c.x < -c.w)
+            || outside(&|c| c.x > c.w)
+            || outside(&|c| c.y < -c.w)
+            || outside(&|c| c.y > c.w)
+            || outside(&|c| c.z < -c.w)
+            || outside(&|c| c.z > c.w))
+    }
+
     /// World-space bounds (min, max) of all objects; a unit box at the origin when empty.
     pub fn bounds(&self) -> (Vec3, Vec3) {
         let mut lo = Vec3::splat(f32::INFINITY);
@@ -867,6 +951,17 @@ pub fn hex_color(s: &str) -> Option<Vec3> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_camera_looking_away_sees_no_objects() {
+        let mut scene = Scene::default_scene().unwrap();
+        assert!(scene.camera_sees_objects());
+        // The target behind the eye: every object behind the camera.
+        let eye = scene.camera.eye();
+        scene.camera.target = eye + (eye - scene.camera.target).normalize() * 2.0;
+        scene.camera.set_eye(eye);
+        assert!(!scene.camera_sees_objects());
+    }
 
     #[test]
     fn default_camera_looks_along_minus_one_minus_one_minus_one() {

@@ -220,6 +220,10 @@ pub struct SceneChoice {
     /// Which camera of a glTF file to look through, from 0 (default: its first).
     #[arg(long, value_name = "N")]
     pub camera: Option<usize>,
+    /// Let glTF files read buffers and images outside their own folder (`../`, absolute
+    /// paths): refused by default, as a file from someone else could read any of yours.
+    #[arg(long)]
+    pub allow_outside_uris: bool,
     /// Time in seconds: where the orbiting lights are (render: default 0; view: freezes time).
     #[arg(long, allow_negative_numbers = true)]
     pub time: Option<f32>,
@@ -235,6 +239,7 @@ impl SceneChoice {
             what: "command line",
             message,
         };
+        super::gltf::allow_outside_uris(self.allow_outside_uris);
         let look = self.overrides.look;
         let mut scene = match (&self.scene, self.camera) {
             (Some(path), None) => Scene::load_with(path, look)?,

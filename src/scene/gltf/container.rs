@@ -219,6 +219,25 @@ fn percent_decoded(uri: &str) -> String {
     String::from_utf8_lossy(&out).into_owned()
 }
 
+/// Why a (decoded) relative URI leaves the glTF file's folder, or `None` when it stays in it:
+/// an absolute path, or more `..` than folders before them.
+fn leaves_folder(uri: &str) -> Option<&'static str> {
+    use std::path::Component;
+    let mut depth = 0i64;
+    for c in std::path::Path::new(uri).components() {
+        match c {
+            Component::Prefix(_) | Component::RootDir => return Some("is an absolute path"),
+            Component::ParentDir => depth -= 1,
+            Component::Normal(_) => depth += 1,
+            Component::CurDir => {}
+        }
+        if depth < 0 {
+            return Some("climbs out with `..`");
+        }
+    }
+    None
+}
+
 /// The bytes a URI names: a data URI's, or a file's beside the glTF file.
 pub fn uri_bytes(ctx: &Ctx, uri: &str, at: &str, what: &str) -> Result<Vec<u8>> {
     if let Some(bytes) = data_uri(ctx, uri, at, MAX_GLTF_FILE_BYTES) {
@@ -231,7 +250,20 @@ pub fn uri_bytes(ctx: &Ctx, uri: &str, at: &str, what: &str) -> Result<Vec<u8>> 
             format!("`{uri}` is a remote URL; pbr-gl reads local files only: download it beside the glTF file"),
         ));
     }
-    let rel = ctx.beside(&percent_decoded(uri));
+    let decoded = percent_decoded(uri);
+    if let Some(why) = leaves_folder(&decoded).filter(|_| !super::outside_uris_allowed()) {
+        return Err(Error::gltf(
+            &ctx.name,
+            at,
+            format!(
+                "`{uri}` {why}, outside the glTF file's folder; pbr-gl reads only the files in that \
+                 folder and below, as a file from someone else could otherwise read any file: move \
+                 the file beside the model, or allow it with --allow-outside-uris \
+                 (`pbr_gl::scene::gltf::allow_outside_uris(true)` in code)"
+            ),
+        ));
+    }
+    let rel = ctx.beside(&decoded);
     ctx.src.read(&rel, MAX_GLTF_FILE_BYTES, what).map_err(|e| {
         Error::gltf(
             &ctx.name,
@@ -313,6 +345,23 @@ pub fn image_bytes(ctx: &Ctx, buffers: &[Vec<u8>], image: &gltf::Image) -> Resul
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn uris_leaving_the_folder_are_told_apart() {
+        for inside in [
+            "a.bin",
+            "textures/a.png",
+            "./a.bin",
+            "t/../a.png",
+            "my%20model.bin",
+        ] {
+            assert_eq!(leaves_folder(inside), None, "{inside}");
+        }
+        for outside in ["../a.bin", "t/../../a.png", "/etc/passwd", "./../x"] {
+            assert!(leaves_folder(outside).is_some(), "{outside}");
+        }
+        assert!(leaves_folder(&percent_decoded("%2e%2e/secret.bin")).is_some());
+    }
 
     #[test]
     fn crate_paths_become_json_pointers() {

@@ -65,6 +65,19 @@ impl Ctx<'_> {
     }
 }
 
+static OUTSIDE_URIS: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Lets glTF files read buffers and images outside their own folder (`../`, absolute paths),
+/// for this process: off by default, since a glTF file from a stranger could otherwise read
+/// any file the user can (`--allow-outside-uris`).
+pub fn allow_outside_uris(allow: bool) {
+    OUTSIDE_URIS.store(allow, std::sync::atomic::Ordering::Relaxed);
+}
+
+fn outside_uris_allowed() -> bool {
+    OUTSIDE_URIS.load(std::sync::atomic::Ordering::Relaxed)
+}
+
 /// Loads a glTF file from disk.
 pub fn load(path: &Path) -> Result<GltfScene> {
     let dir = path.parent().unwrap_or(Path::new("")).to_path_buf();
