@@ -7,7 +7,7 @@ use std::path::PathBuf;
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
     /// A file could not be read.
-    #[error("cannot read {path}: {source}. Check the path (paths in a scene file are relative to the scene file).")]
+    #[error("cannot read {path}: {source}. Check the path.")]
     Read {
         /// The file.
         path: PathBuf,

@@ -111,3 +111,211 @@ pub fn bundle(bytes: &[u8]) -> bool {
         crate::scene::file::load_text(&text, Path::new("fuzz.toml"), &Files(files), None);
     loaded.is_ok()
 }
+
+/// Reads choices from fuzz bytes: each call takes what it needs, zeros once they run out.
+struct Choices<'a>(&'a [u8]);
+
+impl Choices<'_> {
+    fn byte(&mut self) -> u8 {
+        match self.0.split_first() {
+            Some((b, rest)) => {
+                self.0 = rest;
+                *b
+            }
+            None => 0,
+        }
+    }
+
+    /// 0..n.
+    fn below(&mut self, n: usize) -> usize {
+        self.byte() as usize % n.max(1)
+    }
+
+    /// A number from the edges that broke things before: ranges' ends, negatives, the half
+    /// floats' largest, past f32, tiny.
+    fn number(&mut self) -> f64 {
+        const EDGES: [f64; 16] = [
+            0.0, 1.0, 0.5, -1.0, 2.0, 5.0, -3.0, 1e-7, 65504.0, 65600.0, 1e30, 3e38, 1e39, -1e39,
+            0.001, 100.0,
+        ];
+        EDGES[self.below(EDGES.len())]
+    }
+
+    fn numbers(&mut self, n: usize) -> Vec<f64> {
+        (0..n).map(|_| self.number()).collect()
+    }
+
+    fn flag(&mut self) -> bool {
+        self.byte() & 1 == 1
+    }
+
+    /// True once in sixteen: how often a value is taken from the edges instead of the valid
+    /// range, so that most documents get past the first check.
+    fn rare(&mut self) -> bool {
+        self.byte() < 16
+    }
+}
+
+/// A glTF document built from fuzz bytes (the structure-aware mode): node graphs with shared
+/// children, cycles and deep chains, materials with factors in and out of range, texture
+/// transforms, cameras and lights with edge values, over one valid triangle buffer and `t.png`
+/// — so the fuzzer spends its time in the checks and conversions, not in the JSON parser.
+pub fn gltf_json(bytes: &[u8]) -> String {
+    use base64::Engine;
+    let mut c = Choices(bytes);
+    let p: [f32; 9] = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0];
+    let mut bin: Vec<u8> = bytemuck::cast_slice(&p).to_vec();
+    let uv: [f32; 6] = [0.0, 0.0, 1.0, 0.0, 0.0, 1.0];
+    bin.extend(bytemuck::cast_slice(&uv));
+    bin.extend([0u16, 1, 2].iter().flat_map(|i| i.to_le_bytes()));
+    bin.extend([0u8; 2]);
+    let uri = format!(
+        "data:application/octet-stream;base64,{}",
+        base64::engine::general_purpose::STANDARD.encode(&bin)
+    );
+    let nodes_n = 1 + c.below(12);
+    let mut nodes = Vec::new();
+    let mut nodes_taken: Vec<usize> = Vec::new();
+    for i in 0..nodes_n {
+        let mut fields = Vec::new();
+        if c.flag() {
+            fields.push("\"mesh\": 0".to_string());
+        }
+        // Mostly a tree (children after their parent, each taken once), sometimes any node:
+        // shared children, cycles, indices past the end.
+        let mut kids: Vec<String> = Vec::new();
+        for _ in 0..c.below(3) {
+            let k = if c.rare() {
+                c.below(nodes_n + 1)
+            } else {
+                i + 1 + c.below(nodes_n)
+            };
+            if k < nodes_n && !nodes_taken.contains(&k) || c.rare() {
+                nodes_taken.push(k);
+                kids.push(k.to_string());
+            }
+        }
+        if !kids.is_empty() {
+            fields.push(format!("\"children\": [{}]", kids.join(", ")));
+        }
+        match c.below(8) {
+            0 => fields.push(format!("\"translation\": {:?}", c.numbers(3))),
+            1 => fields.push(format!("\"scale\": {:?}", c.numbers(3))),
+            2 if c.rare() => fields.push(format!("\"matrix\": {:?}", c.numbers(16))),
+            3 => fields.push(format!(
+                "\"translation\": [{}, 0.0, 0.0]",
+                c.byte() as f64 / 16.0
+            )),
+            _ => {}
+        }
+        if c.below(4) == 0 {
+            fields.push("\"camera\": 0".into());
+        }
+        if c.below(4) == 0 {
+            fields.push("\"extensions\": {\"KHR_lights_punctual\": {\"light\": 0}}".into());
+        }
+        nodes.push(format!("{{{}}}", fields.join(", ")));
+    }
+    // The roots: the nodes no other node took (or, rarely, any).
+    let mut roots: Vec<String> = (0..nodes_n)
+        .filter(|i| !nodes_taken.contains(i))
+        .map(|i| i.to_string())
+        .collect();
+    if c.rare() {
+        roots.push(c.below(nodes_n + 1).to_string());
+    }
+    let unit = |c: &mut Choices| {
+        if c.rare() {
+            c.number()
+        } else {
+            (c.byte() as f64) / 255.0
+        }
+    };
+    let edge_or = |c: &mut Choices, valid: f64| if c.rare() { c.number() } else { valid };
+    let transform = |c: &mut Choices| {
+        if c.below(4) == 0 {
+            format!(
+                ", \"extensions\": {{\"KHR_texture_transform\": {{\"offset\": {:?}, \"scale\": {:?}, \"rotation\": {}}}}}",
+                c.numbers(2),
+                c.numbers(2),
+                c.number()
+            )
+        } else {
+            String::new()
+        }
+    };
+    let base = transform(&mut c);
+    let normal = transform(&mut c);
+    let material = format!(
+        "{{\"pbrMetallicRoughness\": {{\"baseColorFactor\": [{}, {}, {}, {}], \"metallicFactor\": {}, \"roughnessFactor\": {}, \
+          \"baseColorTexture\": {{\"index\": 0{base}}}, \"metallicRoughnessTexture\": {{\"index\": 0}}}}, \
+          \"normalTexture\": {{\"index\": 0, \"scale\": {}{normal}}}, \"occlusionTexture\": {{\"index\": 0, \"strength\": {}}}, \
+          \"emissiveTexture\": {{\"index\": 0}}, \"emissiveFactor\": [{}, {}, {}], \"alphaMode\": \"{}\", \"alphaCutoff\": {}, \
+          \"doubleSided\": {}, \"extensions\": {{\"KHR_materials_emissive_strength\": {{\"emissiveStrength\": {}}}}}}}",
+        unit(&mut c), unit(&mut c), unit(&mut c), unit(&mut c), unit(&mut c), unit(&mut c),
+        edge_or(&mut c, 1.0), unit(&mut c), unit(&mut c), unit(&mut c), unit(&mut c),
+        ["OPAQUE", "MASK", "BLEND"][c.below(3)], edge_or(&mut c, 0.5), c.flag(), edge_or(&mut c, 1.0)
+    );
+    let camera = match c.below(3) {
+        0 => format!(
+            "{{\"type\": \"perspective\", \"perspective\": {{\"yfov\": {}, \"znear\": {}{}{}}}}}",
+            edge_or(&mut c, 0.8),
+            edge_or(&mut c, 0.01),
+            if c.flag() { format!(", \"zfar\": {}", edge_or(&mut c, 100.0)) } else { String::new() },
+            if c.flag() { format!(", \"aspectRatio\": {}", edge_or(&mut c, 1.5)) } else { String::new() }
+        ),
+        _ => format!(
+            "{{\"type\": \"orthographic\", \"orthographic\": {{\"xmag\": {}, \"ymag\": {}, \"znear\": {}, \"zfar\": {}}}}}",
+            edge_or(&mut c, 2.0), edge_or(&mut c, 2.0), edge_or(&mut c, 0.01), edge_or(&mut c, 50.0)
+        ),
+    };
+    let light = format!(
+        "{{\"type\": \"{}\", \"color\": [{}, {}, {}], \"intensity\": {}{}, \"spot\": {{\"innerConeAngle\": {}, \"outerConeAngle\": {}}}}}",
+        ["point", "spot", "directional"][c.below(3)],
+        unit(&mut c), unit(&mut c), unit(&mut c), edge_or(&mut c, 10.0),
+        if c.flag() { format!(", \"range\": {}", edge_or(&mut c, 5.0)) } else { String::new() },
+        unit(&mut c) * 0.5, 0.5 + unit(&mut c)
+    );
+    let sampler = format!(
+        "{{\"magFilter\": {}, \"minFilter\": {}, \"wrapS\": {}, \"wrapT\": {}}}",
+        [9728, 9729][c.below(2)],
+        [9728, 9729, 9984, 9985, 9986, 9987][c.below(6)],
+        [33071, 33648, 10497][c.below(3)],
+        [33071, 33648, 10497][c.below(3)]
+    );
+    format!(
+        "{{\"asset\": {{\"version\": \"{}\"}}, \"extensionsUsed\": [\"KHR_lights_punctual\", \"KHR_texture_transform\", \"KHR_materials_emissive_strength\"], \
+          \"scene\": 0, \"scenes\": [{{\"nodes\": [{}]}}], \"nodes\": [{}], \
+          \"meshes\": [{{\"primitives\": [{{\"attributes\": {{\"POSITION\": 0, \"TEXCOORD_0\": 1}}, \"indices\": 2, \"material\": 0, \"mode\": {}}}]}}], \
+          \"materials\": [{material}], \"textures\": [{{\"source\": 0, \"sampler\": 0}}], \"samplers\": [{sampler}], \"images\": [{{\"uri\": \"{}\"}}], \
+          \"cameras\": [{camera}], \"extensions\": {{\"KHR_lights_punctual\": {{\"lights\": [{light}]}}}}, \
+          \"accessors\": [{{\"bufferView\": 0, \"componentType\": 5126, \"count\": 3, \"type\": \"VEC3\", \"min\": [0.0, 0.0, 0.0], \"max\": [1.0, 1.0, 0.0]}}, \
+                          {{\"bufferView\": 1, \"componentType\": 5126, \"count\": 3, \"type\": \"VEC2\"}}, \
+                          {{\"bufferView\": 2, \"componentType\": 5123, \"count\": 3, \"type\": \"SCALAR\", \"byteOffset\": {}}}], \
+          \"bufferViews\": [{{\"buffer\": 0, \"byteOffset\": 0, \"byteLength\": 36}}, {{\"buffer\": 0, \"byteOffset\": 36, \"byteLength\": 24}}, {{\"buffer\": 0, \"byteOffset\": 60, \"byteLength\": 6}}], \
+          \"buffers\": [{{\"byteLength\": {}, \"uri\": \"{uri}\"}}]}}",
+        if c.rare() { ["2.1", "1.0"][c.below(2)] } else { "2.0" },
+        roots.join(", "),
+        nodes.join(", "),
+        if c.rare() { [5, 6, 0, 1][c.below(4)] } else { 4 },
+        if c.rare() { ["../t.png", "missing.png", "%2e%2e/t.png"][c.below(3)] } else { "t.png" },
+        if c.rare() { 1 } else { 0 },
+        bin.len()
+    )
+}
+
+/// The structure-aware glTF target: a document built by [`gltf_json`] from the bytes, loaded
+/// and then checked as a scene (settings, budget, framing) as the command line would.
+pub fn gltf_structured(bytes: &[u8]) -> bool {
+    let json = gltf_json(bytes);
+    let files = Files(vec![("fuzz.gltf".into(), json.into_bytes())]);
+    let scene = crate::scene::gltf::load_from(&files, "fuzz.gltf", None).and_then(|g| {
+        Scene::from_loaded_gltf(g, Path::new("fuzz.gltf"), None, crate::scene::Look::Viewer)
+    });
+    match scene {
+        Ok(s) => {
+            s.render.validate().is_ok() && s.camera.validate().is_ok() && s.camera_sees_objects()
+        }
+        Err(_) => false,
+    }
+}

@@ -35,6 +35,7 @@ fn every_seed_and_found_input_replays_without_a_panic() {
         ("png", png, 3),
         ("bundle", bundle, 1),
         ("gltf", gltf, 2),
+        ("gltf_structured", gltf_structured, 3),
     ] {
         let (n, accepted) = replay(target, run);
         println!("{target}: {n} inputs, {accepted} accepted");

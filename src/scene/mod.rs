@@ -544,7 +544,24 @@ impl Scene {
     ) -> Result<Self> {
         let start = std::time::Instant::now();
         let path = path.as_ref();
-        let mut g = gltf::load(path)?;
+        let scene = Self::from_loaded_gltf(gltf::load(path)?, path, camera, look)?;
+        log::debug!(
+            "glTF {} loaded ({} objects, {} lights) in {:.1} ms",
+            path.display(),
+            scene.objects.len(),
+            scene.lights.len(),
+            start.elapsed().as_secs_f64() * 1e3
+        );
+        Ok(scene)
+    }
+
+    /// [`Scene::from_gltf_with`] of a file already read (`path` names it in messages).
+    pub(crate) fn from_loaded_gltf(
+        mut g: gltf::GltfScene,
+        path: &Path,
+        camera: Option<usize>,
+        look: Look,
+    ) -> Result<Self> {
         let cameras = std::mem::take(&mut g.cameras);
         let mut scene = Scene {
             render: look.settings(),
@@ -587,14 +604,6 @@ impl Scene {
                 file::frame_scene(&mut scene, true);
             }
         }
-        log::debug!(
-            "glTF {} loaded ({} objects, {} lights, {} cameras) in {:.1} ms",
-            path.display(),
-            scene.objects.len(),
-            scene.lights.len(),
-            cameras.len(),
-            start.elapsed().as_secs_f64() * 1e3
-        );
         Ok(scene)
     }
 
