@@ -698,6 +698,14 @@ fn round_three_gltf_input_is_refused_at_its_pointer() {
             "/scenes/0/nodes/1",
         ),
         (
+            "more objects than a scene holds: 70000 nodes placing one mesh",
+            Box::new(|j| {
+                j["nodes"] = json!(vec![json!({"mesh": 0}); 70_000]);
+                j["scenes"] = json!([{"nodes": (0..70_000).collect::<Vec<_>>()}]);
+            }),
+            "/meshes/0",
+        ),
+        (
             "glTF 1.0",
             Box::new(|j| j["asset"]["version"] = json!("1.0")),
             "/asset/version",

@@ -233,6 +233,19 @@ impl Walk<'_, '_> {
             );
             return Ok(());
         }
+        // The scene's object limit, as the objects are made: a file of many nodes each
+        // placing a mesh of many primitives must not allocate them all first.
+        let made = self.out.objects.len() + mesh.primitives().len();
+        if made > crate::scene::MAX_SCENE_OBJECTS {
+            return Err(Error::gltf(
+                &self.ctx.name,
+                format!("/meshes/{}", mesh.index()),
+                format!(
+                    "placed by node {node_name:?} makes the scene's objects (primitives × the nodes placing them) {made}, over the {} a scene holds",
+                    crate::scene::MAX_SCENE_OBJECTS
+                ),
+            ));
+        }
         for prim in mesh.primitives() {
             let at = format!("/meshes/{}/primitives/{}", mesh.index(), prim.index());
             let m = prim.material();
