@@ -3,7 +3,7 @@
 //! refused over [`MEMORY_BUDGET`] with the biggest items named — before an image is decoded,
 //! from its header, so that a small file declaring a huge image costs nothing.
 
-use super::{ColorMap, ImageData, Pixels, RenderSettings, ScalarMap, Scene};
+use super::{ImageData, Pixels, RenderSettings, Scene};
 use crate::error::{Error, Result};
 
 /// The most memory a scene may need, in bytes: 4 GiB.
@@ -40,23 +40,7 @@ pub fn items(scene: &Scene) -> Vec<(String, u64)> {
     let mut items: Vec<(String, u64)> = Vec::new();
     let mut seen = std::collections::HashSet::new();
     for o in &scene.objects {
-        let m = &o.material;
-        let maps = [
-            match &m.albedo {
-                ColorMap::Image(i) => Some(i),
-                ColorMap::Constant(_) => None,
-            },
-            m.normal.as_ref(),
-            scalar(&m.metalness),
-            scalar(&m.roughness),
-            scalar(&m.occlusion),
-            match &m.emissive {
-                ColorMap::Image(i) => Some(i),
-                ColorMap::Constant(_) => None,
-            },
-            m.alpha.as_ref().and_then(|a| scalar(&a.coverage)),
-        ];
-        for img in maps.into_iter().flatten() {
+        for img in o.material.images() {
             if seen.insert(img.name.clone()) {
                 items.push((img.name.display().to_string(), map_cost(img)));
             }
@@ -113,13 +97,6 @@ pub fn render_targets(r: &RenderSettings) -> Vec<(String, u64)> {
         ),
     };
     vec![(what, px * k * k * 76 + px * 8)]
-}
-
-fn scalar(m: &ScalarMap) -> Option<&ImageData> {
-    match m {
-        ScalarMap::Image(i) => Some(i),
-        ScalarMap::Constant(_) => None,
-    }
 }
 
 /// Refuses `items` (plus `extra`, an item about to be loaded) over the budget, naming the

@@ -362,21 +362,38 @@ impl Default for Material {
 }
 
 impl Material {
+    /// The maps that are images: albedo, normal, metalness, roughness, occlusion, emissive and
+    /// the alpha mask's coverage, in that order.
+    pub fn images(&self) -> impl Iterator<Item = &ImageData> {
+        fn color(c: &ColorMap) -> Option<&ImageData> {
+            match c {
+                ColorMap::Image(i) => Some(i),
+                ColorMap::Constant(_) => None,
+            }
+        }
+        fn scalar(c: &ScalarMap) -> Option<&ImageData> {
+            match c {
+                ScalarMap::Image(i) => Some(i),
+                ScalarMap::Constant(_) => None,
+            }
+        }
+        let mask = self.alpha.as_ref().and_then(|a| scalar(&a.coverage));
+        [
+            color(&self.albedo),
+            self.normal.as_ref(),
+            scalar(&self.metalness),
+            scalar(&self.roughness),
+            scalar(&self.occlusion),
+            color(&self.emissive),
+            mask,
+        ]
+        .into_iter()
+        .flatten()
+    }
+
     /// Whether any map is an image (and so needs texture coordinates on the mesh).
     pub fn uses_images(&self) -> bool {
-        matches!(self.albedo, ColorMap::Image(_))
-            || self.normal.is_some()
-            || matches!(self.metalness, ScalarMap::Image(_))
-            || matches!(self.roughness, ScalarMap::Image(_))
-            || matches!(self.occlusion, ScalarMap::Image(_))
-            || matches!(self.emissive, ColorMap::Image(_))
-            || matches!(
-                self.alpha,
-                Some(AlphaMask {
-                    coverage: ScalarMap::Image(_),
-                    ..
-                })
-            )
+        self.images().next().is_some()
     }
 
     /// Whether the surface emits light at all.

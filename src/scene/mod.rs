@@ -763,31 +763,7 @@ impl Scene {
         let mut names: Vec<&Path> = Vec::new();
         for o in &self.objects {
             names.push(&o.mesh.name);
-            let m = &o.material;
-            let maps = [
-                match &m.albedo {
-                    ColorMap::Image(i) => Some(i),
-                    ColorMap::Constant(_) => None,
-                },
-                m.normal.as_ref(),
-                match &m.metalness {
-                    ScalarMap::Image(i) => Some(i),
-                    ScalarMap::Constant(_) => None,
-                },
-                match &m.roughness {
-                    ScalarMap::Image(i) => Some(i),
-                    ScalarMap::Constant(_) => None,
-                },
-                match &m.occlusion {
-                    ScalarMap::Image(i) => Some(i),
-                    ScalarMap::Constant(_) => None,
-                },
-                match &m.emissive {
-                    ColorMap::Image(i) => Some(i),
-                    ColorMap::Constant(_) => None,
-                },
-            ];
-            names.extend(maps.into_iter().flatten().map(|i| i.name.as_path()));
+            names.extend(o.material.images().map(|i| i.name.as_path()));
         }
         if let Some(environment::EnvSource::Map(img)) = self.environment.as_ref().map(|e| &e.source)
         {
