@@ -156,42 +156,43 @@ impl Choices<'_> {
     }
 }
 
-/// A glTF document built from fuzz bytes (the structure-aware mode): node graphs with shared
-/// children, cycles and deep chains, materials with factors in and out of range, texture
-/// transforms, cameras and lights with edge values, over one valid triangle buffer and `t.png`
-/// — so the fuzzer spends its time in the checks and conversions, not in the JSON parser.
-pub fn gltf_json(bytes: &[u8]) -> String {
-    use base64::Engine;
-    let mut c = Choices(bytes);
-    let p: [f32; 9] = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0];
-    let mut bin: Vec<u8> = bytemuck::cast_slice(&p).to_vec();
-    let uv: [f32; 6] = [0.0, 0.0, 1.0, 0.0, 0.0, 1.0];
-    bin.extend(bytemuck::cast_slice(&uv));
-    bin.extend([0u16, 1, 2].iter().flat_map(|i| i.to_le_bytes()));
-    bin.extend([0u8; 2]);
-    let uri = format!(
-        "data:application/octet-stream;base64,{}",
-        base64::engine::general_purpose::STANDARD.encode(&bin)
-    );
-    let nodes_n = 1 + c.below(12);
-    let mut nodes = Vec::new();
-    let mut nodes_taken: Vec<usize> = Vec::new();
-    for i in 0..nodes_n {
+/// A number in 0..1, or (rarely) one from the edges.
+fn unit(c: &mut Choices) -> f64 {
+    if c.rare() {
+        c.number()
+    } else {
+        c.byte() as f64 / 255.0
+    }
+}
+
+/// `valid`, or (rarely) a number from the edges.
+fn edge_or(c: &mut Choices, valid: f64) -> f64 {
+    if c.rare() {
+        c.number()
+    } else {
+        valid
+    }
+}
+
+/// The nodes (JSON objects) and the scene's roots: mostly a tree (children after their parent,
+/// each taken once), sometimes any node — shared children, cycles, indices past the end.
+fn nodes_json(c: &mut Choices) -> (Vec<String>, Vec<String>) {
+    let n = 1 + c.below(12);
+    let (mut nodes, mut taken) = (Vec::new(), Vec::<usize>::new());
+    for i in 0..n {
         let mut fields = Vec::new();
         if c.flag() {
             fields.push("\"mesh\": 0".to_string());
         }
-        // Mostly a tree (children after their parent, each taken once), sometimes any node:
-        // shared children, cycles, indices past the end.
         let mut kids: Vec<String> = Vec::new();
         for _ in 0..c.below(3) {
             let k = if c.rare() {
-                c.below(nodes_n + 1)
+                c.below(n + 1)
             } else {
-                i + 1 + c.below(nodes_n)
+                i + 1 + c.below(n)
             };
-            if k < nodes_n && !nodes_taken.contains(&k) || c.rare() {
-                nodes_taken.push(k);
+            if k < n && !taken.contains(&k) || c.rare() {
+                taken.push(k);
                 kids.push(k.to_string());
             }
         }
@@ -216,66 +217,112 @@ pub fn gltf_json(bytes: &[u8]) -> String {
         }
         nodes.push(format!("{{{}}}", fields.join(", ")));
     }
-    // The roots: the nodes no other node took (or, rarely, any).
-    let mut roots: Vec<String> = (0..nodes_n)
-        .filter(|i| !nodes_taken.contains(i))
+    let mut roots: Vec<String> = (0..n)
+        .filter(|i| !taken.contains(i))
         .map(|i| i.to_string())
         .collect();
     if c.rare() {
-        roots.push(c.below(nodes_n + 1).to_string());
+        roots.push(c.below(n + 1).to_string());
     }
-    let unit = |c: &mut Choices| {
-        if c.rare() {
+    (nodes, roots)
+}
+
+/// A KHR_texture_transform extension (a quarter of the time), or nothing.
+fn transform_json(c: &mut Choices) -> String {
+    if c.below(4) == 0 {
+        format!(
+            ", \"extensions\": {{\"KHR_texture_transform\": {{\"offset\": {:?}, \"scale\": {:?}, \"rotation\": {}}}}}",
+            c.numbers(2),
+            c.numbers(2),
             c.number()
-        } else {
-            (c.byte() as f64) / 255.0
-        }
-    };
-    let edge_or = |c: &mut Choices, valid: f64| if c.rare() { c.number() } else { valid };
-    let transform = |c: &mut Choices| {
-        if c.below(4) == 0 {
-            format!(
-                ", \"extensions\": {{\"KHR_texture_transform\": {{\"offset\": {:?}, \"scale\": {:?}, \"rotation\": {}}}}}",
-                c.numbers(2),
-                c.numbers(2),
-                c.number()
-            )
-        } else {
-            String::new()
-        }
-    };
-    let base = transform(&mut c);
-    let normal = transform(&mut c);
-    let material = format!(
+        )
+    } else {
+        String::new()
+    }
+}
+
+/// The one material: every factor, every texture slot (all `t.png`), alpha mode and strength.
+fn material_json(c: &mut Choices) -> String {
+    let (base, normal) = (transform_json(c), transform_json(c));
+    let f: Vec<f64> = (0..6).map(|_| unit(c)).collect();
+    let scale = edge_or(c, 1.0);
+    let e: Vec<f64> = (0..4).map(|_| unit(c)).collect();
+    format!(
         "{{\"pbrMetallicRoughness\": {{\"baseColorFactor\": [{}, {}, {}, {}], \"metallicFactor\": {}, \"roughnessFactor\": {}, \
           \"baseColorTexture\": {{\"index\": 0{base}}}, \"metallicRoughnessTexture\": {{\"index\": 0}}}}, \
-          \"normalTexture\": {{\"index\": 0, \"scale\": {}{normal}}}, \"occlusionTexture\": {{\"index\": 0, \"strength\": {}}}, \
+          \"normalTexture\": {{\"index\": 0, \"scale\": {scale}{normal}}}, \"occlusionTexture\": {{\"index\": 0, \"strength\": {}}}, \
           \"emissiveTexture\": {{\"index\": 0}}, \"emissiveFactor\": [{}, {}, {}], \"alphaMode\": \"{}\", \"alphaCutoff\": {}, \
           \"doubleSided\": {}, \"extensions\": {{\"KHR_materials_emissive_strength\": {{\"emissiveStrength\": {}}}}}}}",
-        unit(&mut c), unit(&mut c), unit(&mut c), unit(&mut c), unit(&mut c), unit(&mut c),
-        edge_or(&mut c, 1.0), unit(&mut c), unit(&mut c), unit(&mut c), unit(&mut c),
-        ["OPAQUE", "MASK", "BLEND"][c.below(3)], edge_or(&mut c, 0.5), c.flag(), edge_or(&mut c, 1.0)
-    );
-    let camera = match c.below(3) {
-        0 => format!(
-            "{{\"type\": \"perspective\", \"perspective\": {{\"yfov\": {}, \"znear\": {}{}{}}}}}",
-            edge_or(&mut c, 0.8),
-            edge_or(&mut c, 0.01),
-            if c.flag() { format!(", \"zfar\": {}", edge_or(&mut c, 100.0)) } else { String::new() },
-            if c.flag() { format!(", \"aspectRatio\": {}", edge_or(&mut c, 1.5)) } else { String::new() }
-        ),
-        _ => format!(
+        f[0], f[1], f[2], f[3], f[4], f[5], e[0], e[1], e[2], e[3],
+        ["OPAQUE", "MASK", "BLEND"][c.below(3)],
+        edge_or(c, 0.5),
+        c.flag(),
+        edge_or(c, 1.0)
+    )
+}
+
+/// The one camera, perspective or orthographic.
+fn camera_json(c: &mut Choices) -> String {
+    if c.below(3) == 0 {
+        let (yfov, znear) = (edge_or(c, 0.8), edge_or(c, 0.01));
+        let zfar = match c.flag() {
+            true => format!(", \"zfar\": {}", edge_or(c, 100.0)),
+            false => String::new(),
+        };
+        let aspect = match c.flag() {
+            true => format!(", \"aspectRatio\": {}", edge_or(c, 1.5)),
+            false => String::new(),
+        };
+        format!("{{\"type\": \"perspective\", \"perspective\": {{\"yfov\": {yfov}, \"znear\": {znear}{zfar}{aspect}}}}}")
+    } else {
+        let m: Vec<f64> = [2.0, 2.0, 0.01, 50.0]
+            .iter()
+            .map(|v| edge_or(c, *v))
+            .collect();
+        format!(
             "{{\"type\": \"orthographic\", \"orthographic\": {{\"xmag\": {}, \"ymag\": {}, \"znear\": {}, \"zfar\": {}}}}}",
-            edge_or(&mut c, 2.0), edge_or(&mut c, 2.0), edge_or(&mut c, 0.01), edge_or(&mut c, 50.0)
-        ),
+            m[0], m[1], m[2], m[3]
+        )
+    }
+}
+
+/// The one KHR_lights_punctual light.
+fn light_json(c: &mut Choices) -> String {
+    let kind = ["point", "spot", "directional"][c.below(3)];
+    let rgb: Vec<f64> = (0..3).map(|_| unit(c)).collect();
+    let intensity = edge_or(c, 10.0);
+    let range = match c.flag() {
+        true => format!(", \"range\": {}", edge_or(c, 5.0)),
+        false => String::new(),
     };
-    let light = format!(
-        "{{\"type\": \"{}\", \"color\": [{}, {}, {}], \"intensity\": {}{}, \"spot\": {{\"innerConeAngle\": {}, \"outerConeAngle\": {}}}}}",
-        ["point", "spot", "directional"][c.below(3)],
-        unit(&mut c), unit(&mut c), unit(&mut c), edge_or(&mut c, 10.0),
-        if c.flag() { format!(", \"range\": {}", edge_or(&mut c, 5.0)) } else { String::new() },
-        unit(&mut c) * 0.5, 0.5 + unit(&mut c)
+    let (inner, outer) = (unit(c) * 0.5, 0.5 + unit(c));
+    format!(
+        "{{\"type\": \"{kind}\", \"color\": [{}, {}, {}], \"intensity\": {intensity}{range}, \"spot\": {{\"innerConeAngle\": {inner}, \"outerConeAngle\": {outer}}}}}",
+        rgb[0], rgb[1], rgb[2]
+    )
+}
+
+/// A glTF document built from fuzz bytes (the structure-aware mode): node graphs with shared
+/// children, cycles and deep chains, materials with factors in and out of range, texture
+/// transforms, cameras and lights with edge values, over one valid triangle buffer and `t.png`
+/// — so the fuzzer spends its time in the checks and conversions, not in the JSON parser.
+pub fn gltf_json(bytes: &[u8]) -> String {
+    use base64::Engine;
+    let mut c = Choices(bytes);
+    let p: [f32; 9] = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0];
+    let mut bin: Vec<u8> = bytemuck::cast_slice(&p).to_vec();
+    let uv: [f32; 6] = [0.0, 0.0, 1.0, 0.0, 0.0, 1.0];
+    bin.extend(bytemuck::cast_slice(&uv));
+    bin.extend([0u16, 1, 2].iter().flat_map(|i| i.to_le_bytes()));
+    bin.extend([0u8; 2]);
+    let uri = format!(
+        "data:application/octet-stream;base64,{}",
+        base64::engine::general_purpose::STANDARD.encode(&bin)
     );
+    let (nodes, roots) = nodes_json(&mut c);
+    let material = material_json(&mut c);
+    let camera = camera_json(&mut c);
+    let light = light_json(&mut c);
     let sampler = format!(
         "{{\"magFilter\": {}, \"minFilter\": {}, \"wrapS\": {}, \"wrapT\": {}}}",
         [9728, 9729][c.below(2)],
@@ -283,23 +330,35 @@ pub fn gltf_json(bytes: &[u8]) -> String {
         [33071, 33648, 10497][c.below(3)],
         [33071, 33648, 10497][c.below(3)]
     );
+    let version = if c.rare() {
+        ["2.1", "1.0"][c.below(2)]
+    } else {
+        "2.0"
+    };
+    let mode = if c.rare() {
+        [5, 6, 0, 1][c.below(4)]
+    } else {
+        4
+    };
+    let image = if c.rare() {
+        ["../t.png", "missing.png", "%2e%2e/t.png"][c.below(3)]
+    } else {
+        "t.png"
+    };
+    let offset = if c.rare() { 1 } else { 0 };
     format!(
-        "{{\"asset\": {{\"version\": \"{}\"}}, \"extensionsUsed\": [\"KHR_lights_punctual\", \"KHR_texture_transform\", \"KHR_materials_emissive_strength\"], \
+        "{{\"asset\": {{\"version\": \"{version}\"}}, \"extensionsUsed\": [\"KHR_lights_punctual\", \"KHR_texture_transform\", \"KHR_materials_emissive_strength\"], \
           \"scene\": 0, \"scenes\": [{{\"nodes\": [{}]}}], \"nodes\": [{}], \
-          \"meshes\": [{{\"primitives\": [{{\"attributes\": {{\"POSITION\": 0, \"TEXCOORD_0\": 1}}, \"indices\": 2, \"material\": 0, \"mode\": {}}}]}}], \
-          \"materials\": [{material}], \"textures\": [{{\"source\": 0, \"sampler\": 0}}], \"samplers\": [{sampler}], \"images\": [{{\"uri\": \"{}\"}}], \
+          \"meshes\": [{{\"primitives\": [{{\"attributes\": {{\"POSITION\": 0, \"TEXCOORD_0\": 1}}, \"indices\": 2, \"material\": 0, \"mode\": {mode}}}]}}], \
+          \"materials\": [{material}], \"textures\": [{{\"source\": 0, \"sampler\": 0}}], \"samplers\": [{sampler}], \"images\": [{{\"uri\": \"{image}\"}}], \
           \"cameras\": [{camera}], \"extensions\": {{\"KHR_lights_punctual\": {{\"lights\": [{light}]}}}}, \
           \"accessors\": [{{\"bufferView\": 0, \"componentType\": 5126, \"count\": 3, \"type\": \"VEC3\", \"min\": [0.0, 0.0, 0.0], \"max\": [1.0, 1.0, 0.0]}}, \
                           {{\"bufferView\": 1, \"componentType\": 5126, \"count\": 3, \"type\": \"VEC2\"}}, \
-                          {{\"bufferView\": 2, \"componentType\": 5123, \"count\": 3, \"type\": \"SCALAR\", \"byteOffset\": {}}}], \
+                          {{\"bufferView\": 2, \"componentType\": 5123, \"count\": 3, \"type\": \"SCALAR\", \"byteOffset\": {offset}}}], \
           \"bufferViews\": [{{\"buffer\": 0, \"byteOffset\": 0, \"byteLength\": 36}}, {{\"buffer\": 0, \"byteOffset\": 36, \"byteLength\": 24}}, {{\"buffer\": 0, \"byteOffset\": 60, \"byteLength\": 6}}], \
           \"buffers\": [{{\"byteLength\": {}, \"uri\": \"{uri}\"}}]}}",
-        if c.rare() { ["2.1", "1.0"][c.below(2)] } else { "2.0" },
         roots.join(", "),
         nodes.join(", "),
-        if c.rare() { [5, 6, 0, 1][c.below(4)] } else { 4 },
-        if c.rare() { ["../t.png", "missing.png", "%2e%2e/t.png"][c.below(3)] } else { "t.png" },
-        if c.rare() { 1 } else { 0 },
         bin.len()
     )
 }

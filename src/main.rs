@@ -139,16 +139,13 @@ struct BenchArgs {
     /// Scene file. Without one: the built-in default scene.
     scene: Option<PathBuf>,
     /// Light counts to measure (the original's orbiting rig), comma-separated.
-    #[arg(long, value_delimiter = ',', default_value = "1,5,10,20,50", allow_negative_numbers = true,
-          value_parser = clap::value_parser!(u32).range(0..=pbr_gl::scene::MAX_LIGHTS as i64))]
+    #[arg(long, value_delimiter = ',', default_value = "1,5,10,20,50", allow_negative_numbers = true, value_parser = clap::value_parser!(u32).range(0..=pbr_gl::scene::MAX_LIGHTS as i64))]
     lights: Vec<u32>,
     /// Square image sizes to measure, comma-separated.
-    #[arg(long, value_delimiter = ',', default_value = "512,1024", allow_negative_numbers = true,
-          value_parser = clap::value_parser!(u32).range(1..=pbr_gl::scene::MAX_SIZE as i64))]
+    #[arg(long, value_delimiter = ',', default_value = "512,1024", allow_negative_numbers = true, value_parser = clap::value_parser!(u32).range(1..=pbr_gl::scene::MAX_SIZE as i64))]
     size: Vec<u32>,
     /// Frames per configuration (after one warm-up frame), 1..=10000.
-    #[arg(long, default_value_t = 11, allow_negative_numbers = true,
-          value_parser = clap::value_parser!(u32).range(1..=10_000))]
+    #[arg(long, default_value_t = 11, allow_negative_numbers = true, value_parser = clap::value_parser!(u32).range(1..=10_000))]
     frames: u32,
     /// Also measure the cost of drawing objects separately (stencil-tested lighting draws):
     /// the same pixels as 1 object and as 36, and a full-screen pass for reference.
@@ -168,8 +165,7 @@ struct BenchArgs {
     ssao: bool,
     /// Instead of the table: N renders (1..=100000) of different 256² scenes through one
     /// reused renderer (upload + frame + read-back each), the screenshot-test use.
-    #[arg(long, value_name = "N", allow_negative_numbers = true,
-          value_parser = clap::value_parser!(u32).range(1..=100_000))]
+    #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = clap::value_parser!(u32).range(1..=100_000))]
     screenshots: Option<u32>,
     /// Antialiasing to measure: fxaa (in the tonemap column) or ssaa2/4/8 (every pass).
     #[arg(long)]
@@ -226,103 +222,31 @@ fn render(args: RenderArgs) -> Result<()> {
         pbr_gl::output::check_extension(h, "exr", "--hdr")?;
     }
     let (renderer, scene) = HeadlessRenderer::new_alongside(args.device, || args.scene.load());
-    let (scene, mut renderer) = (scene?, renderer?); // a scene's error first, as it names a line
-    refuse_overwriting_inputs(&args, &scene)?;
+    // A scene's error first, as it names a line; then an output that would overwrite an input.
+    let (scene, mut renderer) = (scene?, renderer?);
+    let (out, scene_file) = (&args.output, args.scene.scene.as_deref());
+    let (hdr, dump) = (args.hdr.as_deref(), args.dump_passes.as_deref());
+    pbr_gl::output::refuse_overwriting_inputs(&scene, scene_file, out, hdr, dump)?;
     let what = args.view.get();
     let gpu = renderer.renderer().upload(&scene)?;
     let view = View::of(&scene, args.scene.time.unwrap_or(0.0));
     // The float luminance is read back only when --hdr writes it.
-    let (image, luminance) = match &args.hdr {
+    let (mut image, luminance) = match &args.hdr {
         Some(_) => {
             let frame = renderer.renderer().render(&gpu, &view)?;
             (frame.image, Some(frame.luminance))
         }
         None => (renderer.renderer().render_image(&gpu, &view)?, None),
     };
-    let image = if what == Inspect::FINAL {
-        image
-    } else {
+    if what != Inspect::FINAL {
         let shown = renderer.renderer().inspect(&gpu, &view, what)?;
         log::info!("{}", shown.caption);
-        shown.image
-    };
-    // Every output is encoded before any is written, then all are written together: a
-    // command that fails leaves none of them behind (--dump-passes included).
-    let dumped = match &args.dump_passes {
-        Some(dir) => {
-            let views = pbr_gl::render::render_all_views(renderer.renderer(), &gpu, &view)?;
-            pbr_gl::render::encode_views(dir, views)?
-        }
-        None => Vec::new(),
-    };
-    let mut outputs = vec![(
-        args.output.as_path(),
-        pbr_gl::output::encode_png(&args.output, &image)?,
-    )];
-    if let (Some(path), Some(lum)) = (&args.hdr, &luminance) {
-        outputs.push((path.as_path(), pbr_gl::output::encode_exr(path, lum)?));
+        image = shown.image;
     }
-    outputs.extend(dumped.iter().map(|(p, b)| (p.as_path(), b.clone())));
-    let made_dir = match &args.dump_passes {
-        Some(dir) if !dir.exists() => {
-            std::fs::create_dir_all(dir)
-                .with_context(|| format!("making --dump-passes {}", dir.display()))?;
-            Some(dir)
-        }
-        _ => None,
-    };
-    if let Err(e) = pbr_gl::output::write_all_atomic(&outputs) {
-        if let Some(dir) = made_dir {
-            let _ = std::fs::remove_dir(dir); // empty: nothing was written into it
-        }
-        return Err(e.into());
-    }
-    log::info!("wrote {}", args.output.display());
-    if let Some(h) = &args.hdr {
-        log::info!("wrote {}", h.display());
-    }
-    Ok(())
-}
-
-/// An output naming one of the command's inputs (the scene file, a mesh, a map) is refused
-/// before anything is rendered: writing it would destroy the input.
-fn refuse_overwriting_inputs(args: &RenderArgs, scene: &Scene) -> Result<()> {
-    let canonical = |p: &std::path::Path| -> Option<PathBuf> {
-        let dir = match p.parent() {
-            Some(d) if !d.as_os_str().is_empty() => d,
-            _ => std::path::Path::new("."),
-        };
-        Some(dir.canonicalize().ok()?.join(p.file_name()?))
-    };
-    let mut inputs = scene.input_files();
-    inputs.extend(args.scene.scene.clone());
-    let inputs: Vec<(PathBuf, PathBuf)> = inputs
-        .into_iter()
-        .filter_map(|i| Some((canonical(&i)?, i)))
-        .collect();
-    let mut outputs = vec![("--output", args.output.clone())];
-    outputs.extend(args.hdr.clone().map(|h| ("--hdr", h)));
-    if let Some(dir) = &args.dump_passes {
-        // The views' files: an input named like one (albedo.png) in that folder would go.
-        outputs.extend(
-            Inspect::names()
-                .into_iter()
-                .map(|n| ("--dump-passes", dir.join(format!("{n}.png")))),
-        );
-    }
-    for (flag, out) in &outputs {
-        let Some(target) = canonical(out) else {
-            continue;
-        };
-        if let Some((_, input)) = inputs.iter().find(|(c, _)| *c == target) {
-            anyhow::bail!(
-                "{flag} {} is one of this render's inputs ({}); writing it would destroy it: choose another name",
-                out.display(),
-                input.display()
-            );
-        }
-    }
-    Ok(())
+    let (r, hdr) = (renderer.renderer(), hdr.zip(luminance.as_ref()));
+    Ok(pbr_gl::render::write_frame_outputs(
+        r, &gpu, &view, out, &image, hdr, dump,
+    )?)
 }
 
 fn main() {

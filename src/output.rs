@@ -5,7 +5,7 @@
 
 use crate::error::{Error, Result};
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// Checks that `path` (given with the command-line flag `flag`) ends in `.ext`.
 pub fn check_extension(path: &Path, ext: &str, flag: &'static str) -> Result<()> {
@@ -124,6 +124,97 @@ pub fn write_render(
     );
     for (path, _) in &outputs {
         log::info!("wrote {}", path.display());
+    }
+    Ok(())
+}
+
+/// A render's outputs and, if asked, every view of its frame into a folder, all or none: each
+/// is encoded first, then all are written together ([`write_all_atomic`]); a folder made for
+/// the views is removed again when the write fails.
+pub fn write_render_and_views(
+    png: &Path,
+    image: &image::RgbaImage,
+    hdr: Option<(&Path, &image::Rgba32FImage)>,
+    views: Option<(&Path, Vec<crate::render::RenderedView>)>,
+) -> Result<()> {
+    let Some((dir, views)) = views else {
+        return write_render(png, image, hdr);
+    };
+    let dumped = crate::render::encode_views(dir, views)?;
+    let mut outputs = vec![(png, encode_png(png, image)?)];
+    if let Some((path, luminance)) = hdr {
+        outputs.push((path, encode_exr(path, luminance)?));
+    }
+    outputs.extend(dumped.iter().map(|(p, b)| (p.as_path(), b.clone())));
+    let made = !dir.exists();
+    std::fs::create_dir_all(dir).map_err(|e| Error::write(dir, e))?;
+    if let Err(e) = write_all_atomic(&outputs) {
+        if made {
+            let _ = std::fs::remove_dir(dir); // empty: nothing was written into it
+        }
+        return Err(e);
+    }
+    log::info!(
+        "wrote {} and {} views into {}",
+        png.display(),
+        dumped.len(),
+        dir.display()
+    );
+    Ok(())
+}
+
+/// Refuses a render's output, `--hdr` or `--dump-passes` file that names one of its inputs:
+/// the scene file, and the scene's meshes, maps and environment map ([`refuse_overwriting`]).
+pub fn refuse_overwriting_inputs(
+    scene: &crate::Scene,
+    scene_file: Option<&Path>,
+    output: &Path,
+    hdr: Option<&Path>,
+    dump_dir: Option<&Path>,
+) -> Result<()> {
+    let mut inputs = scene.input_files();
+    inputs.extend(scene_file.map(Path::to_path_buf));
+    let mut outputs = vec![("--output", output.to_path_buf())];
+    outputs.extend(hdr.map(|h| ("--hdr", h.to_path_buf())));
+    if let Some(dir) = dump_dir {
+        // The views' files: an input named like one (albedo.png) in that folder would go.
+        outputs.extend(
+            crate::render::Inspect::names()
+                .into_iter()
+                .map(|n| ("--dump-passes", dir.join(format!("{n}.png")))),
+        );
+    }
+    refuse_overwriting(&outputs, &inputs)
+}
+
+/// Refuses any of `outputs` (flag, path) that names one of `inputs` (compared as canonical
+/// paths): writing it would destroy an input of the same command.
+pub fn refuse_overwriting(outputs: &[(&str, PathBuf)], inputs: &[PathBuf]) -> Result<()> {
+    let canonical = |p: &Path| -> Option<PathBuf> {
+        let dir = match p.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d,
+            _ => Path::new("."),
+        };
+        Some(dir.canonicalize().ok()?.join(p.file_name()?))
+    };
+    let inputs: Vec<(PathBuf, &PathBuf)> = inputs
+        .iter()
+        .filter_map(|i| Some((canonical(i)?, i)))
+        .collect();
+    for (flag, out) in outputs {
+        let Some(target) = canonical(out) else {
+            continue;
+        };
+        if let Some((_, input)) = inputs.iter().find(|(c, _)| *c == target) {
+            return Err(Error::Invalid {
+                what: "output",
+                message: format!(
+                    "{flag} {} is one of this render's inputs ({}); writing it would destroy it: choose another name",
+                    out.display(),
+                    input.display()
+                ),
+            });
+        }
     }
     Ok(())
 }

@@ -25,8 +25,8 @@ mod views;
 pub use frame::{luminance_range, Frame, Inspected, PassTimes, Renderer, View};
 pub use gpu_scene::{GpuObject, GpuScene};
 pub use views::{
-    dump as dump_views, encode_all as encode_views, render_all as render_all_views, Inspect, Show,
-    ViewDesc,
+    dump as dump_views, encode_all as encode_views, render_all as render_all_views,
+    write_frame_outputs, Inspect, RenderedView, Show, ViewDesc,
 };
 
 use crate::error::{Error, Result};

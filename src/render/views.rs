@@ -131,6 +131,9 @@ impl std::fmt::Display for Inspect {
     }
 }
 
+/// A view rendered: its file name (`NAME.png`), the picture, the caption.
+pub type RenderedView = (String, image::RgbaImage, String);
+
 /// Every view of the frame, rendered into memory: (file name `NAME.png`, picture, caption), in
 /// the order of [`Inspect::all`] (per-light views of light 0, false colour with its legend); a
 /// view this frame cannot make (`ao` with SSAO off, `shadow` for a cube-map light) is skipped
@@ -139,7 +142,7 @@ pub fn render_all(
     renderer: &mut super::Renderer,
     scene: &super::GpuScene,
     view: &super::View,
-) -> crate::Result<Vec<(String, image::RgbaImage, String)>> {
+) -> crate::Result<Vec<RenderedView>> {
     let mut out = Vec::new();
     for what in Inspect::all() {
         match renderer.inspect(scene, view, what) {
@@ -172,10 +175,29 @@ pub fn dump(
     Ok(outputs.into_iter().map(|(p, _)| p).collect())
 }
 
+/// A render's outputs — the PNG, the EXR if asked, and every view of the frame into `dump_dir`
+/// if asked — all or none ([`crate::output::write_render_and_views`]): what `pbr-gl render`
+/// writes.
+pub fn write_frame_outputs(
+    renderer: &mut super::Renderer,
+    scene: &super::GpuScene,
+    view: &super::View,
+    png: &std::path::Path,
+    image: &image::RgbaImage,
+    hdr: Option<(&std::path::Path, &image::Rgba32FImage)>,
+    dump_dir: Option<&std::path::Path>,
+) -> crate::Result<()> {
+    let views = match dump_dir {
+        Some(dir) => Some((dir, render_all(renderer, scene, view)?)),
+        None => None,
+    };
+    crate::output::write_render_and_views(png, image, hdr, views)
+}
+
 /// The views as PNG files of `dir`: (path, encoded bytes); each caption logged.
 pub fn encode_all(
     dir: &std::path::Path,
-    views: Vec<(String, image::RgbaImage, String)>,
+    views: Vec<RenderedView>,
 ) -> crate::Result<Vec<(std::path::PathBuf, Vec<u8>)>> {
     views
         .into_iter()

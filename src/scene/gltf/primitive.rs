@@ -78,6 +78,47 @@ fn triangles(mode: Mode, idx: Vec<u32>) -> Option<Vec<u32>> {
     }
 }
 
+/// Texture coordinates (after the transform) within ±[`MAX_UV`] and vertex colours in 0..1,
+/// checked in glTF's terms, at their pointers, before the mesh's own checks (which speak OBJ).
+fn check_uvs_and_colors(
+    ctx: &Ctx,
+    at: &str,
+    set_name: &str,
+    uv: UvChoice,
+    uvs: Option<&[[f32; 2]]>,
+    colors: Option<&[[f32; 4]]>,
+) -> Result<()> {
+    if let Some(t) = uvs
+        .into_iter()
+        .flatten()
+        .find(|t| !t.iter().all(|c| c.abs() <= MAX_UV))
+    {
+        let transformed = uv.transform.is_some();
+        return Err(Error::gltf(
+            &ctx.name,
+            format!("{at}/attributes/{set_name}"),
+            format!(
+                "gives a texture coordinate of {t:?}{}; coordinates past ±{MAX_UV} lose all precision: fix the coordinates{}",
+                if transformed { " after the KHR_texture_transform" } else { "" },
+                if transformed { " or the transform" } else { "" }
+            ),
+        ));
+    }
+    if let Some(c) = colors
+        .into_iter()
+        .flatten()
+        .flat_map(|c| c.iter())
+        .find(|c| !(0.0..=1.0).contains(*c))
+    {
+        return Err(Error::gltf(
+            &ctx.name,
+            format!("{at}/attributes/COLOR_0"),
+            format!("holds {c}; glTF's vertex colours are in 0..1: fix the colours"),
+        ));
+    }
+    Ok(())
+}
+
 /// The largest texture coordinate accepted, after the transform: f32 keeps a texel of a 4096²
 /// map apart only below ~10³ repeats; past 10⁶ nothing is left.
 const MAX_UV: f32 = 1e6;
@@ -189,34 +230,7 @@ pub fn convert(
         &accessor::COLOR,
         n,
     )?;
-    // Checked here, in glTF's terms, before the mesh's own checks (which speak OBJ).
-    if let Some(t) = uvs
-        .iter()
-        .flatten()
-        .find(|t| !t.iter().all(|c| c.abs() <= MAX_UV))
-    {
-        return Err(Error::gltf(
-            &ctx.name,
-            format!("{at}/attributes/{set_name}"),
-            format!(
-                "gives a texture coordinate of {t:?}{}; coordinates past ±{MAX_UV} lose all precision: fix the coordinates{}",
-                if uv.transform.is_some() { " after the KHR_texture_transform" } else { "" },
-                if uv.transform.is_some() { " or the transform" } else { "" }
-            ),
-        ));
-    }
-    if let Some(c) = colors
-        .iter()
-        .flatten()
-        .flat_map(|c| c.iter())
-        .find(|c| !(0.0..=1.0).contains(*c))
-    {
-        return Err(Error::gltf(
-            &ctx.name,
-            format!("{at}/attributes/COLOR_0"),
-            format!("holds {c}; glTF's vertex colours are in 0..1: fix the colours"),
-        ));
-    }
+    check_uvs_and_colors(ctx, at, &set_name, uv, uvs.as_deref(), colors.as_deref())?;
     let name = ctx.name.join(at.trim_start_matches('/'));
     let mut mesh = build(&name, positions, normals, uvs, colors, indices)?;
     match tangents {
