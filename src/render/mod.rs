@@ -20,6 +20,7 @@
 mod frame;
 mod gpu_scene;
 pub(crate) mod legend;
+mod textures;
 mod views;
 
 pub use frame::{luminance_range, Frame, Inspected, PassTimes, Renderer, View};
