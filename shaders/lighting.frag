@@ -26,13 +26,17 @@ uniform float u_phong_shininess;            // < 0: converted
 out vec4 o_luminance;
 
 // Compiled in, one program each (a uniform would make llvmpipe run both sides everywhere):
-// SHADING 0 the paper's PBR, 1 Blinn-Phong (the comparison); CUBE_SHADOWS 0 for the loop,
-// whose lights never have cube maps (frame.rs's schedule).
+// SHADING 0 the paper's PBR, 1 Blinn-Phong (the comparison); no cube shadow lookup in the
+// loop (MAX_LIGHTS > 1), whose lights never have cube maps (the lighting pass's schedule).
 #ifndef SHADING
 #define SHADING 0
 #endif
 #ifndef CUBE_SHADOWS
+#if defined(MAX_LIGHTS) && MAX_LIGHTS > 1
+#define CUBE_SHADOWS 0
+#else
 #define CUBE_SHADOWS 1
+#endif
 #endif
 
 // The BRDF term views (`--view brdf-d` ...) compile this file with TERM_VIEW 1 and MAX_LIGHTS 1:

@@ -15,8 +15,10 @@ fn a_frame_compiles_only_the_programs_it_draws() {
     scene.render.height = 32;
     r.render(&scene, 0.0).unwrap();
     let (plain, _) = r.renderer().programs_compiled();
-    // G-buffer, ambient, two shadow programs, two lighting programs, emissive, tone map.
-    assert_eq!(plain, 8, "of {declared}");
+    // G-buffer, ambient, the 2D shadow map, the paper's lighting, emissive, tone map: each
+    // compiled at its first draw, so a frame with one spot light compiles neither the loop
+    // nor the cube map's program.
+    assert_eq!(plain, 6, "of {declared}");
     scene.render.ssao.enabled = true;
     scene.render.aa = pbr_gl::scene::Antialiasing::Fxaa;
     r.render(&scene, 0.0).unwrap();
@@ -60,4 +62,37 @@ fn a_frame_compiles_only_the_programs_it_draws() {
     assert!(e.contains("environment.frag"), "{e}");
     assert_eq!(r.renderer().programs_compiled(), (plain + 5, declared));
     r.render(&scene, 0.0).unwrap();
+}
+
+#[test]
+fn a_shader_error_at_first_use_is_an_error_with_file_and_line_not_a_panic() {
+    // Sources that compile for a plain frame, with FXAA's broken: the frame that first draws
+    // FXAA returns the driver's error, named by file and line, and the renderer goes on.
+    let dir = std::env::temp_dir().join(format!("pbr-gl-first-use-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let source = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("shaders");
+    for f in std::fs::read_dir(&source).unwrap() {
+        let f = f.unwrap().path();
+        std::fs::copy(&f, dir.join(f.file_name().unwrap())).unwrap();
+    }
+    let fxaa = dir.join("fxaa.frag");
+    let text = std::fs::read_to_string(&fxaa).unwrap();
+    let line = 1 + text.lines().position(|l| l.starts_with("void main")).unwrap();
+    std::fs::write(&fxaa, text.replacen("void main", "nonsense; void main", 1)).unwrap();
+    let shaders = pbr_gl::render::Shaders::load_dir(&dir).unwrap();
+    std::fs::remove_dir_all(&dir).unwrap();
+    let mut h = common::renderer();
+    let gl = h.renderer().gl().clone();
+    let mut r = pbr_gl::render::Renderer::with_shaders(gl, &shaders).unwrap();
+    let mut scene = Scene::default_scene().unwrap();
+    scene.render.width = 32;
+    scene.render.height = 32;
+    let gpu = r.upload(&scene).unwrap();
+    let view = pbr_gl::render::View::of(&scene, 0.0);
+    r.render(&gpu, &view).unwrap();
+    let mut fxaa_view = view.clone();
+    fxaa_view.settings.aa = pbr_gl::scene::Antialiasing::Fxaa;
+    let e = r.render(&gpu, &fxaa_view).err().expect("FXAA does not compile").to_string();
+    assert!(e.contains(&format!("fxaa.frag:{line}")), "{e}");
+    r.render(&gpu, &view).unwrap();
 }

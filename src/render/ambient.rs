@@ -4,7 +4,7 @@
 //! pass. Drawn once per object with a stencil test, so that object's maps are the ones bound.
 
 use super::gpu_scene::ObjectDraws;
-use super::{Pass, PassInfo, ProgramDesc, Programs, Show, ViewDesc};
+use super::{Define, Pass, PassInfo, Programs, Shader, Show, ViewDesc};
 use crate::error::Result;
 use crate::gl::{Blend, Clear, Framebuffer, Gl, Texture};
 use glam::Vec3;
@@ -19,10 +19,7 @@ impl Pass for AmbientPass {
         name: "ambient",
         about: "the ambient term, ambient · albedo · ambient occlusion, and the background",
         timed: true,
-        programs: &[
-            ProgramDesc::fullscreen("ambient", "ambient.frag"),
-            ProgramDesc::fullscreen_with("ambient_ssao", "ambient.frag", &["SSAO 1"]),
-        ],
+        programs: &[&AMBIENT],
         views: &[ViewDesc {
             name: "ambient",
             about: "the ambient term alone (no lights, no environment): ambient · albedo · occlusion, tone-mapped",
@@ -35,12 +32,13 @@ impl Pass for AmbientPass {
     }
 }
 
-impl AmbientPass {
-    /// The program it draws with, as SSAO ran or not.
-    pub fn program(ssao: bool) -> &'static str {
-        super::ssao::with_ssao(ssao, "ambient", "ambient_ssao")
-    }
+/// The ambient term, with or without the SSAO result (`SSAO`).
+static AMBIENT: Shader = Shader::fullscreen("ambient", "ambient.frag").varying(&[Define {
+    name: "SSAO",
+    values: &[0, 1],
+}]);
 
+impl AmbientPass {
     /// Clears `target` to `background` and writes the ambient term on every object's pixels,
     /// darkened by `ssao` (the SSAO pass's half-resolution result, and its radius) when it ran.
     pub fn draw(
@@ -51,14 +49,16 @@ impl AmbientPass {
         ssao: Option<(&Texture, f32)>,
         ambient: Vec3,
         background: Vec3,
-    ) {
+    ) -> Result<()> {
         let b = background;
         target.clear(&[Clear::Color(0, [b.x, b.y, b.z, 1.0])]);
-        let p = programs.get(Self::program(ssao.is_some()));
+        let program = programs.get(AMBIENT.variant(&[i32::from(ssao.is_some())]))?;
+        let p = &*program;
         p.bind();
         objects.gbuffer.bind(p);
         p.set_vec3("u_ambient", ambient);
         super::ssao::bind_result(p, ssao, &objects.view);
         objects.draw(&self.gl, p, Blend::Replace);
+        Ok(())
     }
 }

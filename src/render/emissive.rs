@@ -3,7 +3,7 @@
 //! (shared by the luminance framebuffer) so only its visible pixels receive it, added ONE/ONE,
 //! unshadowed. Objects that emit nothing cost nothing; without any, the pass draws nothing.
 
-use super::{Pass, PassInfo, ProgramDesc, Programs};
+use super::{Pass, PassInfo, Programs, Shader};
 use crate::error::Result;
 use crate::gl::{Blend, DepthTest, DrawState, Framebuffer, Gl};
 use glam::Mat4;
@@ -18,12 +18,7 @@ impl Pass for EmissivePass {
         name: "emissive",
         about: "emitted light of glTF emissive materials, added unshadowed into the luminance",
         timed: true,
-        programs: &[ProgramDesc {
-            name: "emissive",
-            vertex: "gbuffer.vert",
-            fragment: "emissive.frag",
-            defines: &[],
-        }],
+        programs: &[&EMISSIVE],
         views: &[],
     };
 
@@ -41,9 +36,10 @@ impl EmissivePass {
         scene: &super::GpuScene,
         target: &Framebuffer,
         view_projection: &Mat4,
-    ) -> usize {
+    ) -> Result<usize> {
         let emitting = scene.objects.iter().filter_map(|o| Some((o, o.emissive.as_ref()?)));
-        let p = programs.get("emissive");
+        let program = programs.get(EMISSIVE.plain())?;
+        let p = &*program;
         let mut drawn = 0;
         for (object, emissive) in emitting {
             if drawn == 0 {
@@ -67,6 +63,9 @@ impl EmissivePass {
             object.mesh.draw();
             drawn += 1;
         }
-        drawn
+        Ok(drawn)
     }
 }
+
+/// Emitting objects drawn again, their emitted radiance added.
+static EMISSIVE: Shader = Shader::new("emissive", "gbuffer.vert", "emissive.frag");

@@ -10,7 +10,7 @@
 //! tests compare).
 
 use super::gpu_scene::ObjectDraws;
-use super::{Pass, PassInfo, ProgramDesc, Programs, Show, ViewDesc};
+use super::{Define, Pass, PassInfo, Programs, Shader, Show, ViewDesc};
 use crate::error::Result;
 use crate::gl::{
     self, Blend, DrawState, Framebuffer, FullscreenTriangle, Gl, StencilTest, Texture, TextureDesc,
@@ -132,26 +132,7 @@ impl Pass for EnvironmentPass {
         name: "environment",
         about: "light from an environment map: convolved irradiance and split-sum specular, added",
         timed: true,
-        programs: &[
-            ProgramDesc::fullscreen_with("environment", "environment.frag", &["STAGE 0"]),
-            ProgramDesc::fullscreen_with(
-                "environment_ssao",
-                "environment.frag",
-                &["STAGE 0", "SSAO 1"],
-            ),
-            ProgramDesc {
-                name: "environment_prefilter",
-                vertex: "fullscreen.vert",
-                fragment: "environment.frag",
-                defines: &["STAGE 1"],
-            },
-            ProgramDesc {
-                name: "environment_lut",
-                vertex: "fullscreen.vert",
-                fragment: "environment.frag",
-                defines: &["STAGE 2"],
-            },
-        ],
+        programs: &[&LIGHT, &PREFILTER, &LUT],
         views: &[
             ViewDesc {
                 name: "environment",
@@ -176,12 +157,20 @@ impl Pass for EnvironmentPass {
     }
 }
 
-impl EnvironmentPass {
-    /// The program its light and views draw with, as SSAO ran or not.
-    pub fn program(ssao: bool) -> &'static str {
-        super::ssao::with_ssao(ssao, "environment", "environment_ssao")
-    }
+/// Stage 0 of environment.frag: the light and the background, with or without SSAO.
+static LIGHT: Shader = Shader::fullscreen("environment", "environment.frag")
+    .fixed(&["STAGE 0"])
+    .varying(&[Define {
+        name: "SSAO",
+        values: &[0, 1],
+    }]);
+/// Stage 1: the prefiltered chain, one level per draw.
+static PREFILTER: Shader =
+    Shader::fullscreen("environment_prefilter", "environment.frag").fixed(&["STAGE 1"]);
+/// Stage 2: the split-sum table.
+static LUT: Shader = Shader::fullscreen("environment_lut", "environment.frag").fixed(&["STAGE 2"]);
 
+impl EnvironmentPass {
     /// Precomputes `env` and uploads it: the CPU's inputs, then the prefiltered chain and the
     /// split-sum table drawn on the GPU.
     pub fn precompute(
@@ -204,7 +193,8 @@ impl EnvironmentPass {
         let prefiltered =
             Texture::new_float_levels(gl, glow::RGBA16F, glow::RGBA, widths[0], widths[0] / 2, &none)?;
         DrawState::default().apply(gl);
-        let p = programs.get("environment_prefilter");
+        let program = programs.get(PREFILTER.plain())?;
+        let p = &*program;
         p.bind();
         p.texture("u_source", &map);
         let source = &inputs.chain[0];
@@ -229,7 +219,8 @@ impl EnvironmentPass {
         let lut = Texture::new(gl, lut_desc, None)?;
         let fb = Framebuffer::new(gl, &[&lut], None)?;
         fb.bind();
-        let p = programs.get("environment_lut");
+        let program = programs.get(LUT.plain())?;
+        let p = &*program;
         p.bind();
         p.set_i32("u_samples", LUT_SAMPLES as i32);
         p.set_vec2("u_size", Vec2::splat(LUT_SIDE as f32));
@@ -290,8 +281,9 @@ impl EnvironmentPass {
         env: &GpuEnvironment,
         eye: Vec3,
         part: EnvPart,
-    ) {
-        let p = programs.get(Self::program(ssao.is_some()));
+    ) -> Result<()> {
+        let program = programs.get(LIGHT.variant(&[i32::from(ssao.is_some())]))?;
+        let p = &*program;
         target.bind();
         p.bind();
         objects.gbuffer.bind(p);
@@ -343,5 +335,6 @@ impl EnvironmentPass {
                 }
             }
         }
+        Ok(())
     }
 }

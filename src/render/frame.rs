@@ -122,45 +122,6 @@ impl<'a> Clock<'a> {
     }
 }
 
-/// What the teaching views draw beyond a frame (which prepares its own programs).
-const VIEW_PROGRAMS: &[&str] = &[
-    "inspect",
-    "lighting_terms",
-    "environment",
-    "environment_ssao",
-    "shadow",
-    "shadow_cube",
-];
-
-/// The programs a frame draws with this layout and these settings, as the passes choose them
-/// (each pass's `program`): compiled before its first draw ([`Programs::prepare`]) so that a
-/// driver's error is returned. The others are compiled when first used, or never
-/// (docs/performance.md).
-fn frame_programs(
-    layout: GBufferLayout,
-    s: &RenderSettings,
-    environment: bool,
-    floor: bool,
-) -> Vec<&'static str> {
-    let ssao = s.ssao.enabled;
-    let mut names = vec![
-        super::gbuffer::GBufferPass::program(layout),
-        super::ambient::AmbientPass::program(ssao),
-        "shadow",
-        "shadow_cube",
-        LightingPass::program(1, floor, s.shading),
-        LightingPass::program(LOOP_LIGHTS, floor, s.shading),
-        "emissive",
-    ];
-    if ssao {
-        names.extend(["ssao", "ssao_blur"]);
-    }
-    if environment {
-        names.push(super::environment::EnvironmentPass::program(ssao));
-    }
-    names
-}
-
 /// How a frame's lights are drawn: each light with its shadow projection, either in a pass of
 /// its own (the paper's) or looped over with others in one pass.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -359,8 +320,6 @@ impl Renderer {
                 }
             }
             let start = std::time::Instant::now();
-            self.programs
-                .prepare(&["environment_prefilter", "environment_lut"])?;
             let precomputed = Rc::new(self.passes.environment.precompute(
                 &self.programs,
                 &self.quad,
@@ -427,12 +386,6 @@ impl Renderer {
         let s = &view.settings;
         let layout = frame_layout(scene, view)?;
         let environment = scene.environment.as_ref().filter(|_| with_environment);
-        self.programs.prepare(&frame_programs(
-            layout,
-            s,
-            environment.is_some(),
-            self.passes.lighting.floor,
-        ))?;
         let mut clock = Clock::new(&self.gl, times);
         let p = &mut self.passes;
         // Supersampling: every pass at k x k the pixels; the tone-map pass averages them.
@@ -449,7 +402,7 @@ impl Renderer {
 
         // 1. G-buffer.
         let view_projection = view.view_projection();
-        p.gbuffer.draw(&self.programs, scene, &view_projection);
+        p.gbuffer.draw(&self.programs, scene, &view_projection)?;
         clock.lap(<super::gbuffer::GBufferPass as Pass>::INFO.name);
 
         let objects = ObjectDraws {
@@ -475,13 +428,13 @@ impl Renderer {
             _ => s.ambient,
         };
         p.ambient
-            .draw(&self.programs, &objects, target, ssao, ambient, s.ambient);
+            .draw(&self.programs, &objects, target, ssao, ambient, s.ambient)?;
         clock.lap(<super::ambient::AmbientPass as Pass>::INFO.name);
         if let Some(env) = environment {
             let eye = view.camera.eye();
             let part = super::environment::EnvPart::Light;
             p.environment
-                .draw(&self.programs, &objects, target, ssao, env, eye, part);
+                .draw(&self.programs, &objects, target, ssao, env, eye, part)?;
         }
         clock.lap(<super::environment::EnvironmentPass as Pass>::INFO.name);
         draw_lights(
@@ -498,7 +451,7 @@ impl Renderer {
             scene,
             p.lighting.framebuffer(),
             &view_projection,
-        );
+        )?;
         clock.lap(<super::emissive::EmissivePass as Pass>::INFO.name);
         gl::check_error(&self.gl, "drawing the frame")
     }
@@ -506,10 +459,6 @@ impl Renderer {
     /// The final pass alone, into its 8-bit target, then FXAA when it is on (for timing;
     /// `render` also reads back).
     pub fn tonemap(&mut self, settings: &RenderSettings) -> Result<&Framebuffer> {
-        let fxaa = settings.aa == crate::scene::Antialiasing::Fxaa;
-        let tonemap = super::tonemap::program(settings.tonemap);
-        self.programs
-            .prepare(&[tonemap, "fxaa"][..1 + usize::from(fxaa)])?;
         let p = &mut self.passes;
         p.tonemap
             .draw(&self.programs, &p.lighting.luminance, settings, &self.quad)?;
@@ -604,7 +553,6 @@ impl Renderer {
             ),
         });
         let show = what.desc().show;
-        self.programs.prepare(VIEW_PROGRAMS)?;
         // The teaching views show the buffers as they are: supersampling only for the images.
         let mut plain = view.clone();
         if !matches!(show, Show::Final | Show::LightAlone | Show::AmbientAlone) {
@@ -706,7 +654,7 @@ impl Renderer {
         lighting
             .framebuffer()
             .clear(&[crate::gl::Clear::Color(0, [0.0; 4])]);
-        lighting.draw_term(&self.programs, &objects, view.camera.eye(), &packed, term);
+        lighting.draw_term(&self.programs, &objects, view.camera.eye(), &packed, term)?;
         let about = what
             .desc()
             .about
@@ -764,7 +712,7 @@ impl Renderer {
         let eye = view.camera.eye();
         passes
             .environment
-            .draw(&self.programs, &objects, target, ssao, env, eye, part);
+            .draw(&self.programs, &objects, target, ssao, env, eye, part)?;
         let caption = format!("{}: {}", what.name(), what.desc().about);
         Ok((self.tonemap(&view.settings)?, caption, None))
     }
@@ -929,7 +877,7 @@ fn draw_lights(
                     ShadowProjection::Map {
                         view_projection, ..
                     } => {
-                        shadow.draw_layer(programs, scene, &view_projection, layer, &s.shadow);
+                        shadow.draw_layer(programs, scene, &view_projection, layer, &s.shadow)?;
                         layer += 1;
                         LightShadow::Layer {
                             layer: layer as u32 - 1,
@@ -945,7 +893,7 @@ fn draw_lights(
                 array: shadow.array_ref(),
                 cube: None,
             };
-            lighting.draw(programs, objects, eye, &packed, maps, s);
+            lighting.draw(programs, objects, eye, &packed, maps, s)?;
             clock.lap(<LightingPass as Pass>::INFO.name);
         }
     }
@@ -979,7 +927,7 @@ fn draw_lights(
             _ => (LightShadow::None, ShadowMaps::default()),
         };
         let packed = [pack_light(light, sh, size, &s.shadow)];
-        lighting.draw(programs, objects, eye, &packed, maps, s);
+        lighting.draw(programs, objects, eye, &packed, maps, s)?;
         clock.lap(<LightingPass as Pass>::INFO.name);
     }
     Ok(())

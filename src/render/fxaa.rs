@@ -1,11 +1,14 @@
 //! FXAA, beyond the paper: FXAA 3.11's edge search and blend on the tone-mapped 8-bit image,
 //! into a second 8-bit target of the same format (`[render] aa = "fxaa"`).
 
-use super::{Pass, PassInfo, ProgramDesc, Programs};
+use super::{Pass, PassInfo, Programs, Shader};
 use crate::error::Result;
 use crate::gl::{Framebuffer, FullscreenTriangle, Gl, Texture};
 
 use super::tonemap::Target;
+
+/// FXAA 3.11.
+static FXAA: Shader = Shader::fullscreen("fxaa", "fxaa.frag");
 
 /// The FXAA pass: its 8-bit target.
 pub struct FxaaPass {
@@ -19,7 +22,7 @@ impl Pass for FxaaPass {
         about: "FXAA 3.11 on the tone-mapped image (when aa = \"fxaa\")",
         // Drawn by `Renderer::tonemap`, after the timed frame: its time is in "tonemap".
         timed: false,
-        programs: &[ProgramDesc::fullscreen("fxaa", "fxaa.frag")],
+        programs: &[&FXAA],
         views: &[],
     };
 
@@ -47,7 +50,7 @@ impl FxaaPass {
             (image.width(), image.height()),
             srgb,
         )?;
-        let p = programs.get("fxaa");
+        let p = programs.get(FXAA.plain())?;
         p.bind();
         p.texture("u_image", image);
         quad.draw();

@@ -1,7 +1,7 @@
 //! Pass 1: the G-buffer. Every object is drawn once; each pixel keeps the nearest surface's
 //! world position, normal (normal map applied) and uv, and the stencil keeps which object it was.
 
-use super::{GpuScene, Pass, PassInfo, ProgramDesc, Programs, Show, ViewDesc};
+use super::{Define, GpuScene, Pass, PassInfo, Programs, Shader, Show, ViewDesc};
 use crate::error::Result;
 use crate::gl::{Clear, DepthTest, DrawState, Framebuffer, Gl, StencilTest, Texture, TextureDesc};
 use crate::scene::GBufferLayout;
@@ -125,20 +125,7 @@ impl Pass for GBufferPass {
         name: "gbuffer",
         about: "objects → world position, normal (normal map applied) and uv per pixel",
         timed: true,
-        programs: &[
-            ProgramDesc {
-                name: "gbuffer",
-                vertex: "gbuffer.vert",
-                fragment: "gbuffer.frag",
-                defines: &["MATERIAL_LAYER 0"],
-            },
-            ProgramDesc {
-                name: "gbuffer_material_layer",
-                vertex: "gbuffer.vert",
-                fragment: "gbuffer.frag",
-                defines: &["MATERIAL_LAYER 1"],
-            },
-        ],
+        programs: &[&GBUFFER],
         views: &[
             ViewDesc {
                 name: "position",
@@ -186,15 +173,13 @@ impl Pass for GBufferPass {
     }
 }
 
-impl GBufferPass {
-    /// The program it draws with for `layout`.
-    pub fn program(layout: GBufferLayout) -> &'static str {
-        match layout {
-            GBufferLayout::Paper => "gbuffer",
-            GBufferLayout::MaterialLayer => "gbuffer_material_layer",
-        }
-    }
+/// The objects into the G-buffer, in the paper's layout or with the material layer.
+static GBUFFER: Shader = Shader::new("gbuffer", "gbuffer.vert", "gbuffer.frag").varying(&[Define {
+    name: "MATERIAL_LAYER",
+    values: &[0, 1],
+}]);
 
+impl GBufferPass {
     /// Reallocates the targets if the size or the layout changed.
     pub fn resize(&mut self, width: u32, height: u32, layout: GBufferLayout) -> Result<()> {
         let t = &self.targets;
@@ -206,7 +191,7 @@ impl GBufferPass {
 
     /// Draws every object. Depth test LEQUAL; back faces are culled only for single-sided
     /// (glTF) materials, since OBJ meshes are often open and must show from behind.
-    pub fn draw(&self, programs: &Programs, scene: &GpuScene, view_projection: &Mat4) {
+    pub fn draw(&self, programs: &Programs, scene: &GpuScene, view_projection: &Mat4) -> Result<()> {
         let mut clears = vec![
             Clear::Color(0, [0.0; 4]),
             Clear::Color(1, [0.0; 4]),
@@ -216,7 +201,9 @@ impl GBufferPass {
             clears.push(Clear::Color(2, [0.0; 4]));
         }
         self.targets.framebuffer.clear(&clears);
-        let program = programs.get(Self::program(self.targets.layout()));
+        let layer = self.targets.layout() == GBufferLayout::MaterialLayer;
+        let program = programs.get(GBUFFER.variant(&[i32::from(layer)]))?;
+        let program = &*program;
         program.bind();
         program.set_mat4("u_view_projection", view_projection);
         for (i, object) in scene.objects.iter().enumerate() {
@@ -238,5 +225,6 @@ impl GBufferPass {
             object.bind_alpha(program);
             object.mesh.draw();
         }
+        Ok(())
     }
 }

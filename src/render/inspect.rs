@@ -4,10 +4,13 @@
 
 use super::gbuffer::GBuffer;
 use super::gpu_scene::ObjectDraws;
-use super::{Pass, PassInfo, ProgramDesc, Programs, Show};
+use super::{Pass, PassInfo, Programs, Shader, Show};
 use crate::error::{Error, Result};
 use crate::gl::{Blend, Clear, DrawState, Framebuffer, Gl, Sampler, Texture, TextureDesc};
 use glam::Vec2;
+
+/// Every view inspect.frag draws, by `u_mode`.
+static INSPECT: Shader = Shader::fullscreen("inspect", "inspect.frag");
 
 /// The inspect pass: its RGBA8 target and the sampler that reads raw shadow depth.
 pub struct InspectPass {
@@ -22,7 +25,7 @@ impl Pass for InspectPass {
         name: "inspect",
         about: "the teaching views: an intermediate buffer as a picture",
         timed: false,
-        programs: &[ProgramDesc::fullscreen("inspect", "inspect.frag")],
+        programs: &[&INSPECT],
         views: &[],
     };
 
@@ -107,7 +110,8 @@ impl InspectPass {
         let fb = &self.target.as_ref().expect("made above").1;
         let raw_depth = &self.raw_depth;
         fb.clear(&[Clear::Color(0, [0.0, 0.0, 0.0, 1.0])]);
-        let p = programs.get("inspect");
+        let program = programs.get(INSPECT.plain())?;
+        let p = &*program;
         p.bind();
         g.bind(p);
         let scene = objects.scene;

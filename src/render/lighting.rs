@@ -6,7 +6,7 @@
 
 use super::gpu_scene::ObjectDraws;
 use super::gbuffer::GBuffer;
-use super::{Pass, PassInfo, ProgramDesc, Programs, Show, ViewDesc};
+use super::{Define, Pass, PassInfo, ProgramKey, Programs, Shader, Show, ViewDesc};
 use crate::error::Result;
 use crate::gl::{Blend, Framebuffer, Gl, Texture, TextureDesc, UniformBuffer};
 use crate::scene::{Light, LightKind, ShadowFilter, ShadowSettings};
@@ -144,30 +144,7 @@ impl Pass for LightingPass {
         // shadow lookup are compiled in, not chosen by uniforms: llvmpipe runs both sides of a
         // uniform branch, which cost the PBR frame the Blinn-Phong and cube code at every
         // pixel (docs/performance.md). A frame compiles only the programs it uses.
-        programs: &[
-            ProgramDesc::fullscreen_with("lighting", "lighting.frag", &["MAX_LIGHTS 1"]),
-            ProgramDesc::fullscreen_with(
-                "lighting_loop",
-                "lighting.frag",
-                &["MAX_LIGHTS 16", "CUBE_SHADOWS 0"],
-            ),
-            ProgramDesc::fullscreen_with(
-                "lighting_phong",
-                "lighting.frag",
-                &["MAX_LIGHTS 1", "SHADING 1"],
-            ),
-            ProgramDesc::fullscreen_with(
-                "lighting_loop_phong",
-                "lighting.frag",
-                &["MAX_LIGHTS 16", "CUBE_SHADOWS 0", "SHADING 1"],
-            ),
-            ProgramDesc::fullscreen("floor", "floor.frag"),
-            ProgramDesc::fullscreen_with(
-                "lighting_terms",
-                "lighting.frag",
-                &["MAX_LIGHTS 1", "TERM_VIEW 1"],
-            ),
-        ],
+        programs: &[&LIGHTING, &TERMS, &FLOOR],
         views: &[
             ViewDesc {
                 name: "light",
@@ -295,22 +272,22 @@ impl LightingPass {
         eye: Vec3,
         light: &GpuLight,
         term: i32,
-    ) {
-        let p = self.bind(programs.get("lighting_terms"), objects, eye, std::slice::from_ref(light));
+    ) -> Result<()> {
+        let program = programs.get(TERMS.plain())?;
+        let p = self.bind(&program, objects, eye, std::slice::from_ref(light));
         p.set_i32("u_term", term);
         objects.draw(&self.gl, p, Blend::Replace);
+        Ok(())
     }
 
     /// The program a pass of `lights` lights draws with: the paper's per-light program for one,
     /// the loop for more, in the `shading` model (the bench's floor instead, for one light).
-    pub fn program(lights: usize, floor: bool, shading: crate::scene::Shading) -> &'static str {
-        let phong = shading == crate::scene::Shading::Phong;
-        match (lights, floor, phong) {
-            (1, true, _) => "floor",
-            (1, false, false) => "lighting",
-            (1, false, true) => "lighting_phong",
-            (_, _, false) => "lighting_loop",
-            (_, _, true) => "lighting_loop_phong",
+    fn program(lights: usize, floor: bool, shading: crate::scene::Shading) -> ProgramKey {
+        let phong = i32::from(shading == crate::scene::Shading::Phong);
+        match (lights, floor) {
+            (1, true) => FLOOR.plain(),
+            (1, false) => LIGHTING.variant(&[1, phong]),
+            _ => LIGHTING.variant(&[LOOP_LIGHTS as i32, phong]),
         }
     }
 
@@ -324,11 +301,11 @@ impl LightingPass {
         lights: &[GpuLight],
         maps: ShadowMaps,
         render: &crate::scene::RenderSettings,
-    ) {
+    ) -> Result<()> {
         let settings = &render.shadow;
         assert!(lights.len() <= LOOP_LIGHTS, "at most {LOOP_LIGHTS} lights a pass");
-        let program = programs.get(Self::program(lights.len(), self.floor, render.shading));
-        let p = self.bind(program, objects, eye, lights);
+        let program = programs.get(Self::program(lights.len(), self.floor, render.shading))?;
+        let p = self.bind(&program, objects, eye, lights);
         p.set_i32(
             "u_filter_taps",
             match settings.filter {
@@ -343,5 +320,26 @@ impl LightingPass {
             p.texture("u_shadow_cube", c);
         }
         objects.draw(&self.gl, p, Blend::Additive);
+        Ok(())
     }
 }
+
+/// Cook-Torrance (or Blinn-Phong: `SHADING 1`) for one light per pass, the paper's, or a loop
+/// over up to [`LOOP_LIGHTS`] (`MAX_LIGHTS 16`, whose lights never have cube maps). Compiled
+/// in, not chosen by uniforms: llvmpipe runs both sides of a uniform branch, which cost the
+/// PBR frame the Blinn-Phong and cube code at every pixel (docs/performance.md).
+static LIGHTING: Shader = Shader::fullscreen("lighting", "lighting.frag").varying(&[
+    Define {
+        name: "MAX_LIGHTS",
+        values: &[1, LOOP_LIGHTS as i32],
+    },
+    Define {
+        name: "SHADING",
+        values: &[0, 1],
+    },
+]);
+/// One factor of the BRDF, for the teaching views.
+static TERMS: Shader =
+    Shader::fullscreen("lighting_terms", "lighting.frag").fixed(&["MAX_LIGHTS 1", "TERM_VIEW 1"]);
+/// The bench's floor: the lighting pass's reads and blending, none of its math.
+static FLOOR: Shader = Shader::fullscreen("floor", "floor.frag");

@@ -6,7 +6,7 @@
 //! Unlike the original's fixed 20° frustum, every projection is fitted to the scene's bounding
 //! sphere (see [`plan`] and `docs/shadows.md`).
 
-use super::{GpuScene, Pass, PassInfo, ProgramDesc, Programs, Show, ViewDesc};
+use super::{GpuScene, Pass, PassInfo, Programs, Shader, Show, ViewDesc};
 use crate::error::Result;
 use crate::gl::{Clear, Cull, DepthTest, DrawState, Framebuffer, Gl, Program, Texture};
 use crate::scene::{Light, LightKind, ShadowCull, ShadowSettings};
@@ -203,20 +203,7 @@ impl Pass for ShadowPass {
         name: "shadow",
         about: "each light's depth map, front faces culled (the paper's)",
         timed: true,
-        programs: &[
-            ProgramDesc {
-                name: "shadow",
-                vertex: "shadow.vert",
-                fragment: "shadow.frag",
-                defines: &[],
-            },
-            ProgramDesc {
-                name: "shadow_cube",
-                vertex: "shadow.vert",
-                fragment: "shadow_cube.frag",
-                defines: &[],
-            },
-        ],
+        programs: &[&MAP, &CUBE],
         views: &[ViewDesc {
             name: "shadow",
             about: "light K's shadow map, linear depth, near = white",
@@ -333,13 +320,14 @@ impl ShadowPass {
         view_projection: &Mat4,
         layer: usize,
         settings: &ShadowSettings,
-    ) {
+    ) -> Result<()> {
         let Some(array) = self.array.as_ref() else {
-            return;
+            return Ok(());
         };
-        let p = programs.get("shadow");
+        let p = programs.get(MAP.plain())?;
         p.bind();
-        self.draw_objects(&array.layers[layer], p, scene, view_projection, settings);
+        self.draw_objects(&array.layers[layer], &p, scene, view_projection, settings);
+        Ok(())
     }
 
     /// Renders the shadow map(s) of one light — depth of the faces left by `settings.cull`,
@@ -360,9 +348,9 @@ impl ShadowPass {
             } => {
                 self.map(size)?;
                 let map = &self.maps[&size];
-                let p = programs.get("shadow");
+                let p = programs.get(MAP.plain())?;
                 p.bind();
-                self.draw_objects(&map.layers[0], p, scene, &view_projection, settings);
+                self.draw_objects(&map.layers[0], &p, scene, &view_projection, settings);
                 Ok(ShadowMap::Layer(&map.depth, 0))
             }
             ShadowProjection::Cube {
@@ -372,18 +360,23 @@ impl ShadowPass {
             } => {
                 self.cube(size)?;
                 let cube = &self.cubes[&size];
-                let p = programs.get("shadow_cube");
+                let p = programs.get(CUBE.plain())?;
                 p.bind();
                 p.set_vec3("u_light_position", position);
                 p.set_f32("u_far", far);
                 for (face, vp) in cube_faces(position, near, far).iter().enumerate() {
-                    self.draw_objects(&cube.faces[face], p, scene, vp, settings);
+                    self.draw_objects(&cube.faces[face], &p, scene, vp, settings);
                 }
                 Ok(ShadowMap::Cube(&cube.depth))
             }
         }
     }
 }
+
+/// A light's depth, into a 2D map (or a layer of the array).
+static MAP: Shader = Shader::new("shadow", "shadow.vert", "shadow.frag");
+/// A point light's distance, into one face of a cube map.
+static CUBE: Shader = Shader::new("shadow_cube", "shadow.vert", "shadow_cube.frag");
 
 #[cfg(test)]
 mod tests {

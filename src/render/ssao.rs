@@ -6,7 +6,7 @@
 
 use super::gbuffer::GBuffer;
 use super::gpu_scene::ObjectDraws;
-use super::{Pass, PassInfo, ProgramDesc, Programs, Show, ViewDesc};
+use super::{Pass, PassInfo, ProgramKey, Programs, Shader, Show, ViewDesc};
 use crate::error::Result;
 use crate::gl::{DrawState, Framebuffer, Gl, Texture, TextureDesc};
 use crate::scene::{Camera, SsaoSettings};
@@ -35,20 +35,7 @@ impl Pass for SsaoPass {
         name: "ssao",
         about: "screen-space ambient occlusion from the G-buffer, at half resolution, blurred",
         timed: true,
-        programs: &[
-            ProgramDesc {
-                name: "ssao",
-                vertex: "fullscreen.vert",
-                fragment: "ssao.frag",
-                defines: &["STAGE 0"],
-            },
-            ProgramDesc {
-                name: "ssao_blur",
-                vertex: "fullscreen.vert",
-                fragment: "ssao.frag",
-                defines: &["STAGE 1"],
-            },
-        ],
+        programs: &[&OCCLUSION, &BLUR],
         views: &[ViewDesc {
             name: "ao",
             about: "screen-space ambient occlusion, 1 = open (white), 0 = closed",
@@ -75,21 +62,12 @@ impl Pass for SsaoPass {
 
 /// Binds the SSAO pass's result (its texture and radius; `None` when it did not run) by the
 /// names `ssao_sample.glsl` reads it by, for the passes it darkens (their programs compiled with
-/// `SSAO 1`; see [`with_ssao`]).
+/// `SSAO 1`).
 pub fn bind_result(p: &crate::gl::Program, ssao: Option<(&Texture, f32)>, view: &glam::Mat4) {
     if let Some((t, radius)) = ssao {
         p.texture("u_ssao", t);
         p.set_f32("u_ssao_radius", radius);
         p.set_mat4("u_view", view);
-    }
-}
-
-/// The program of a pass that reads the SSAO result: `plain`, or `with` when SSAO ran.
-pub fn with_ssao(ran: bool, plain: &'static str, with: &'static str) -> &'static str {
-    if ran {
-        with
-    } else {
-        plain
     }
 }
 
@@ -185,11 +163,11 @@ impl SsaoPass {
         let kernel = &self.kernel;
         let t = self.targets.as_ref().expect("made above");
         let viewport = glam::Vec2::new(g.layer_a.width() as f32, g.layer_a.height() as f32);
-        let stage = |name: &str, fb: &Framebuffer, input: Option<&Texture>| {
+        let stage = |key: ProgramKey, fb: &Framebuffer, input: Option<&Texture>| {
             fb.bind();
-            let p = programs.get(name);
+            let p = programs.get(key)?;
             p.bind();
-            g.bind(p);
+            g.bind(&p);
             if let Some(input) = input {
                 p.texture("u_half", input);
             }
@@ -199,7 +177,7 @@ impl SsaoPass {
             p.texture("u_depth", &g.depth_stencil);
             p.set_vec2("u_near_far", glam::Vec2::new(camera.near, camera.far));
             DrawState::default().apply(&gl);
-            p
+            Ok::<_, crate::error::Error>(p)
         };
 
         let timing = log::log_enabled!(log::Level::Trace);
@@ -211,7 +189,7 @@ impl SsaoPass {
                 clock = std::time::Instant::now();
             }
         };
-        let p = stage("ssao", &t.raw_fb, None);
+        let p = stage(OCCLUSION.plain(), &t.raw_fb, None)?;
         p.set_i32("u_samples", kernel.len() as i32);
         p.set_vec3_array("u_kernel", kernel);
         p.set_f32("u_bias", settings.bias);
@@ -222,11 +200,11 @@ impl SsaoPass {
         quad.draw();
         lap("occlusion");
         // The separable blur: raw → blurred across, blurred → raw down.
-        let p = stage("ssao_blur", &t.blurred_fb, Some(&t.raw));
+        let p = stage(BLUR.plain(), &t.blurred_fb, Some(&t.raw))?;
         p.set_ivec2("u_step", [1, 0]);
         quad.draw();
         lap("blur across");
-        let p = stage("ssao_blur", &t.raw_fb, Some(&t.blurred));
+        let p = stage(BLUR.plain(), &t.raw_fb, Some(&t.blurred))?;
         p.set_ivec2("u_step", [0, 1]);
         quad.draw();
         lap("blur down");
@@ -234,6 +212,11 @@ impl SsaoPass {
         crate::gl::check_error(&gl, "drawing the SSAO pass")
     }
 }
+
+/// Stage 0 of ssao.frag: the occlusion, at half resolution.
+static OCCLUSION: Shader = Shader::fullscreen("ssao", "ssao.frag").fixed(&["STAGE 0"]);
+/// Stage 1: the separable blur, one direction per draw.
+static BLUR: Shader = Shader::fullscreen("ssao_blur", "ssao.frag").fixed(&["STAGE 1"]);
 
 #[cfg(test)]
 mod tests {

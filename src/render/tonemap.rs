@@ -2,7 +2,7 @@
 //! With a power-law gamma the shader encodes and the target is RGBA8; with `Gamma::Srgb` the
 //! target is SRGB8_ALPHA8 and `GL_FRAMEBUFFER_SRGB` applies the exact sRGB curve on write.
 
-use super::{Pass, PassInfo, ProgramDesc, Programs, Show, ViewDesc};
+use super::{Define, Pass, PassInfo, ProgramKey, Programs, Shader, Show, ViewDesc};
 use crate::error::Result;
 use crate::gl::{DrawState, Framebuffer, FullscreenTriangle, Gl, Texture, TextureDesc};
 use crate::scene::{Gamma, RenderSettings, ToneMapper};
@@ -55,16 +55,25 @@ impl Target {
     }
 }
 
+/// One program per tone mapper (`OPERATOR`, tonemap.frag's numbering): with the choice a
+/// uniform, llvmpipe ran every operator at every pixel, about twice the pass's time
+/// (docs/performance.md). A frame compiles only its own.
+static TONEMAP: Shader = Shader::fullscreen("tonemap", "tonemap.frag").varying(&[Define {
+    name: "OPERATOR",
+    values: &[0, 1, 2, 3, 4, 5],
+}]);
+
 /// The program that applies `tone_mapper`.
-pub fn program(tone_mapper: ToneMapper) -> &'static str {
-    match tone_mapper {
-        ToneMapper::Paper => "tonemap",
-        ToneMapper::Reinhard => "tonemap_reinhard",
-        ToneMapper::Aces => "tonemap_aces",
-        ToneMapper::PbrNeutral => "tonemap_pbr_neutral",
-        ToneMapper::Agx => "tonemap_agx",
-        ToneMapper::Linear => "tonemap_linear",
-    }
+fn program(tone_mapper: ToneMapper) -> ProgramKey {
+    let operator = match tone_mapper {
+        ToneMapper::Paper => 0,
+        ToneMapper::Reinhard => 1,
+        ToneMapper::Aces => 2,
+        ToneMapper::PbrNeutral => 3,
+        ToneMapper::Agx => 4,
+        ToneMapper::Linear => 5,
+    };
+    TONEMAP.variant(&[operator])
 }
 
 /// The final pass: its 8-bit target.
@@ -78,17 +87,7 @@ impl Pass for TonemapPass {
         name: "tonemap",
         about: "luminance → 8-bit: 1 − exp(−L · exposure) (or another tone mapper), then gamma",
         timed: true,
-        // One program per tone mapper (`OPERATOR`): with the choice a uniform, llvmpipe ran
-        // every operator at every pixel, about twice the pass's time (docs/performance.md).
-        // A frame compiles only its own.
-        programs: &[
-            ProgramDesc::fullscreen_with("tonemap", "tonemap.frag", &["OPERATOR 0"]),
-            ProgramDesc::fullscreen_with("tonemap_reinhard", "tonemap.frag", &["OPERATOR 1"]),
-            ProgramDesc::fullscreen_with("tonemap_aces", "tonemap.frag", &["OPERATOR 2"]),
-            ProgramDesc::fullscreen_with("tonemap_pbr_neutral", "tonemap.frag", &["OPERATOR 3"]),
-            ProgramDesc::fullscreen_with("tonemap_agx", "tonemap.frag", &["OPERATOR 4"]),
-            ProgramDesc::fullscreen_with("tonemap_linear", "tonemap.frag", &["OPERATOR 5"]),
-        ],
+        programs: &[&TONEMAP],
         views: &[ViewDesc {
             name: "final",
             about: "the final image",
@@ -130,7 +129,7 @@ impl TonemapPass {
             (settings.width, settings.height),
             gamma == Gamma::Srgb,
         )?;
-        let p = programs.get(program(settings.tonemap));
+        let p = programs.get(program(settings.tonemap))?;
         p.bind();
         p.texture("u_luminance", luminance);
         p.set_f32("u_exposure", settings.exposure);
