@@ -244,7 +244,7 @@ fn render(args: RenderArgs) -> Result<()> {
         image = shown.image;
     }
     let (r, hdr) = (renderer.renderer(), hdr.zip(luminance.as_ref()));
-    Ok(pbr_gl::render::write_frame_outputs(
+    Ok(pbr_gl::output::write_frame_outputs(
         r, &gpu, &view, out, &image, hdr, dump,
     )?)
 }

@@ -128,6 +128,60 @@ pub fn write_render(
     Ok(())
 }
 
+/// Writes every view of the frame as `NAME.png` into `dir` (made if missing), for a handout,
+/// all or none: they are rendered and encoded first, then written together
+/// ([`write_all_atomic`]). Returns the files written.
+pub fn dump_views(
+    renderer: &mut crate::render::Renderer,
+    scene: &crate::render::GpuScene,
+    view: &crate::render::View,
+    dir: &std::path::Path,
+) -> Result<Vec<std::path::PathBuf>> {
+    let outputs = encode_views(dir, crate::render::render_all_views(renderer, scene, view)?)?;
+    std::fs::create_dir_all(dir).map_err(|e| Error::write(dir, e))?;
+    let refs: Vec<(&std::path::Path, Vec<u8>)> = outputs
+        .iter()
+        .map(|(p, b)| (p.as_path(), b.clone()))
+        .collect();
+    write_all_atomic(&refs)?;
+    Ok(outputs.into_iter().map(|(p, _)| p).collect())
+}
+
+/// A render's outputs — the PNG, the EXR if asked, and every view of the frame into `dump_dir`
+/// if asked — all or none ([`write_render_and_views`]): what `pbr-gl render`
+/// writes.
+pub fn write_frame_outputs(
+    renderer: &mut crate::render::Renderer,
+    scene: &crate::render::GpuScene,
+    view: &crate::render::View,
+    png: &std::path::Path,
+    image: &image::RgbaImage,
+    hdr: Option<(&std::path::Path, &image::Rgba32FImage)>,
+    dump_dir: Option<&std::path::Path>,
+) -> Result<()> {
+    let views = match dump_dir {
+        Some(dir) => Some((dir, crate::render::render_all_views(renderer, scene, view)?)),
+        None => None,
+    };
+    write_render_and_views(png, image, hdr, views)
+}
+
+/// The views as PNG files of `dir`: (path, encoded bytes); each caption logged.
+pub fn encode_views(
+    dir: &std::path::Path,
+    views: Vec<crate::render::RenderedView>,
+) -> Result<Vec<(std::path::PathBuf, Vec<u8>)>> {
+    views
+        .into_iter()
+        .map(|(name, image, caption)| {
+            let path = dir.join(name);
+            log::info!("{}: {caption}", path.display());
+            let bytes = encode_png(&path, &image)?;
+            Ok((path, bytes))
+        })
+        .collect()
+}
+
 /// A render's outputs and, if asked, every view of its frame into a folder, all or none: each
 /// is encoded first, then all are written together ([`write_all_atomic`]); a folder made for
 /// the views is removed again when the write fails.
@@ -140,7 +194,7 @@ pub fn write_render_and_views(
     let Some((dir, views)) = views else {
         return write_render(png, image, hdr);
     };
-    let dumped = crate::render::encode_views(dir, views)?;
+    let dumped = encode_views(dir, views)?;
     let mut outputs = vec![(png, encode_png(png, image)?)];
     if let Some((path, luminance)) = hdr {
         outputs.push((path, encode_exr(path, luminance)?));

@@ -126,3 +126,195 @@ fn every_pass_module_is_registered_and_every_shader_is_used() {
         );
     }
 }
+
+/// A source file's module path: `src/render/ssao.rs` → `["render", "ssao"]`.
+fn module_of(file: &Path) -> Vec<String> {
+    let rel = file.strip_prefix(src()).unwrap();
+    let mut parts: Vec<String> = rel
+        .iter()
+        .map(|p| p.to_string_lossy().into_owned())
+        .collect();
+    let last = parts.pop().unwrap();
+    let stem = last.trim_end_matches(".rs");
+    if !matches!(stem, "mod" | "lib" | "main") {
+        parts.push(stem.to_string());
+    }
+    parts
+}
+
+/// The paths a file names through `crate::` and `super::` (grouped `use` items expanded one
+/// level), each made absolute.
+fn referenced_paths(module: &[String], text: &str) -> Vec<Vec<String>> {
+    let ident = |s: &str| -> usize {
+        s.char_indices()
+            .find(|(_, c)| !(c.is_alphanumeric() || *c == '_'))
+            .map_or(s.len(), |(i, _)| i)
+    };
+    let mut out = Vec::new();
+    let code: String = text
+        .lines()
+        .map(|l| {
+            let t = l.trim_start();
+            if t.starts_with("//") {
+                ""
+            } else {
+                code(l)
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    let bytes = code.as_str();
+    let mut i = 0;
+    while i < bytes.len() {
+        let rest = &bytes[i..];
+        let prev_ok = i == 0 || {
+            let c = bytes[..i].chars().last().unwrap();
+            !(c.is_alphanumeric() || c == '_' || c == ':')
+        };
+        let (mut base, mut at) = if prev_ok && rest.starts_with("crate::") {
+            (Vec::new(), 7)
+        } else if prev_ok && rest.starts_with("super::") {
+            // `super` of a mod.rs is its parent's module; of a file, the folder's.
+            // (`module` is a mod.rs's own path, and a file's: one `super` pops one segment
+            // either way.)
+            let mut b = module.to_vec();
+            let mut at = 0;
+            while rest[at..].starts_with("super::") {
+                b.pop();
+                at += 7;
+            }
+            (b, at)
+        } else {
+            i += rest.chars().next().unwrap().len_utf8();
+            continue;
+        };
+        loop {
+            let r = &rest[at..];
+            if r.starts_with('{') {
+                // A group: its items' first segments.
+                let end = r.find('}').unwrap_or(r.len());
+                for item in r[1..end].split(',') {
+                    let item = item.trim();
+                    let n = ident(item);
+                    if n > 0 {
+                        let mut p = base.clone();
+                        p.push(item[..n].to_string());
+                        out.push(p);
+                    }
+                }
+                at += end;
+                break;
+            }
+            let n = ident(r);
+            if n == 0 {
+                out.push(base.clone());
+                break;
+            }
+            base.push(r[..n].to_string());
+            at += n;
+            if rest[at..].starts_with("::") {
+                at += 2;
+            } else {
+                out.push(base.clone());
+                break;
+            }
+        }
+        i += at.max(1);
+    }
+    out
+}
+
+/// For every module with children, the edges between its children: `a → b` where a file in
+/// `a` (or below) names something in `b` (or below).
+fn sibling_edges() -> std::collections::BTreeMap<Vec<String>, Vec<(String, String, String)>> {
+    let files = sources(&src());
+    let modules: Vec<Vec<String>> = files.iter().map(|f| module_of(f)).collect();
+    let mut edges = std::collections::BTreeMap::<_, Vec<_>>::new();
+    for (f, m) in files.iter().zip(&modules) {
+        if m.is_empty() {
+            continue; // lib.rs and main.rs declare the crate's modules
+        }
+        let text = std::fs::read_to_string(f).unwrap();
+        for path in referenced_paths(m, &text) {
+            // The longest prefix that is a module.
+            let target = (0..=path.len())
+                .rev()
+                .map(|n| path[..n].to_vec())
+                .find(|p| modules.contains(p))
+                .unwrap_or_default();
+            let common = m.iter().zip(&target).take_while(|(a, b)| a == b).count();
+            if common < m.len() && common < target.len() {
+                let rel = f
+                    .strip_prefix(src())
+                    .unwrap()
+                    .to_string_lossy()
+                    .into_owned();
+                edges.entry(m[..common].to_vec()).or_default().push((
+                    m[common].clone(),
+                    target[common].clone(),
+                    rel,
+                ));
+            }
+        }
+    }
+    edges
+}
+
+#[test]
+fn no_two_modules_import_each_other_and_passes_import_no_pass() {
+    let edges = sibling_edges();
+    let mut cycles = Vec::new();
+    for (parent, list) in &edges {
+        let reaches = |from: &String, to: &String| {
+            let mut seen = std::collections::BTreeSet::new();
+            let mut stack = vec![from];
+            while let Some(n) = stack.pop() {
+                if n == to {
+                    return true;
+                }
+                if seen.insert(n) {
+                    stack.extend(list.iter().filter(|(a, _, _)| a == n).map(|(_, b, _)| b));
+                }
+            }
+            false
+        };
+        for (a, b, file) in list {
+            if reaches(b, a) {
+                cycles.push(format!(
+                    "{}: {a} → {b} (src/{file}), and {b} reaches {a} back",
+                    if parent.is_empty() {
+                        "crate".to_string()
+                    } else {
+                        parent.join("::")
+                    }
+                ));
+            }
+        }
+    }
+    cycles.sort();
+    cycles.dedup();
+    assert!(cycles.is_empty(), "import cycles:\n{}", cycles.join("\n"));
+
+    // The passes of render/mod.rs's `passes!`: they share render/shared.rs, not each other.
+    let registry = std::fs::read_to_string(src().join("render/mod.rs")).unwrap();
+    let decl = &registry[registry.find("passes! {").unwrap()..];
+    let decl = &decl[..decl.find("\n}").unwrap()];
+    let passes: Vec<String> = decl
+        .split(|c: char| c.is_whitespace() || c == ',' || c == '[')
+        .filter_map(|w| w.split_once("::").map(|(m, _)| m.to_string()))
+        .collect();
+    assert!(passes.len() >= 10, "{passes:?}");
+    let render = vec!["render".to_string()];
+    let between: Vec<String> = edges
+        .get(&render)
+        .into_iter()
+        .flatten()
+        .filter(|(a, b, _)| passes.contains(a) && passes.contains(b))
+        .map(|(a, b, f)| format!("{a} → {b} (src/{f})"))
+        .collect();
+    assert!(
+        between.is_empty(),
+        "passes importing passes (move what they share to render/shared.rs):\n{}",
+        between.join("\n")
+    );
+}

@@ -77,7 +77,10 @@ fn a_shader_error_at_first_use_is_an_error_with_file_and_line_not_a_panic() {
     }
     let fxaa = dir.join("fxaa.frag");
     let text = std::fs::read_to_string(&fxaa).unwrap();
-    let line = 1 + text.lines().position(|l| l.starts_with("void main")).unwrap();
+    let line = 1 + text
+        .lines()
+        .position(|l| l.starts_with("void main"))
+        .unwrap();
     std::fs::write(&fxaa, text.replacen("void main", "nonsense; void main", 1)).unwrap();
     let shaders = pbr_gl::render::Shaders::load_dir(&dir).unwrap();
     std::fs::remove_dir_all(&dir).unwrap();
@@ -92,7 +95,11 @@ fn a_shader_error_at_first_use_is_an_error_with_file_and_line_not_a_panic() {
     r.render(&gpu, &view).unwrap();
     let mut fxaa_view = view.clone();
     fxaa_view.settings.aa = pbr_gl::scene::Antialiasing::Fxaa;
-    let e = r.render(&gpu, &fxaa_view).err().expect("FXAA does not compile").to_string();
+    let e = r
+        .render(&gpu, &fxaa_view)
+        .err()
+        .expect("FXAA does not compile")
+        .to_string();
     assert!(e.contains(&format!("fxaa.frag:{line}")), "{e}");
     r.render(&gpu, &view).unwrap();
 }

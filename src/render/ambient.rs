@@ -3,7 +3,7 @@
 //! the paper's flat ambient, darkened by each object's AO map and, when it is on, by the SSAO
 //! pass. Drawn once per object with a stencil test, so that object's maps are the ones bound.
 
-use super::gpu_scene::ObjectDraws;
+use super::shared::ObjectDraws;
 use super::{Define, Pass, PassInfo, Programs, Shader, Show, ViewDesc};
 use crate::error::Result;
 use crate::gl::{Blend, Clear, Framebuffer, Gl, Texture};
@@ -57,7 +57,7 @@ impl AmbientPass {
         p.bind();
         objects.gbuffer.bind(p);
         p.set_vec3("u_ambient", ambient);
-        super::ssao::bind_result(p, ssao, &objects.view);
+        super::shared::bind_ao(p, ssao, &objects.view);
         objects.draw(&self.gl, p, Blend::Replace);
         Ok(())
     }

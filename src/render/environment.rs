@@ -9,52 +9,18 @@
 //! (stages 1 and 2 of environment.frag; `scene::environment` is their CPU mirror, which the
 //! tests compare).
 
-use super::gpu_scene::ObjectDraws;
+use super::gpu_scene::{GpuEnvironment, GpuSun};
+use super::shared::{EnvPart, ObjectDraws};
 use super::{Define, Pass, PassInfo, Programs, Shader, Show, ViewDesc};
 use crate::error::Result;
 use crate::gl::{
     self, Blend, DrawState, Framebuffer, FullscreenTriangle, Gl, StencilTest, Texture, TextureDesc,
 };
 use crate::scene::environment::{
-    into_environment, level_alpha, level_count, level_widths, EnvBackground, EnvImage, Environment, BLUR_ROUGHNESS, LUT_SAMPLES,
+    into_environment, level_alpha, level_widths, EnvBackground, EnvImage, Environment, BLUR_ROUGHNESS, LUT_SAMPLES,
     LUT_SIDE, PREFILTER_LOD_BIAS, prefilter_samples,
 };
 use glam::{Vec2, Vec3};
-
-/// An environment on the GPU.
-pub struct GpuEnvironment {
-    gl: Gl,
-    /// The map and its mip chain (the background, the mirror, the prefilter's source).
-    map: Texture,
-    prefiltered: Texture,
-    irradiance: Texture,
-    lut: Texture,
-    /// The intensity times the power of two the maps were divided by.
-    intensity: f32,
-    /// That power of two.
-    scale: f32,
-    /// The sun, lit apart (irradiance 0 without one).
-    sun: GpuSun,
-    rotation: f32,
-    /// What the background shows where no object is: the map (`Some(-1)`), a prefiltered
-    /// level of it (`Some(roughness)`), or the ambient colour (`None`).
-    background_level: Option<f32>,
-    /// Keep the flat ambient term too.
-    pub keep_ambient: bool,
-    specular_occlusion: bool,
-    energy_compensation: bool,
-}
-
-/// The map's sun as the pass's uniforms take it.
-#[derive(Clone, Copy, Debug)]
-struct GpuSun {
-    /// Unit, in the world (the environment's rotation applied).
-    direction: Vec3,
-    /// In the maps' units (divided by their scale).
-    irradiance: Vec3,
-    /// Angular radius, radians.
-    radius: f32,
-}
 
 /// Equirectangular levels (a mip chain, or one map) as one RGB16F texture, each texel divided
 /// by `scale`.
@@ -74,57 +40,9 @@ fn upload_levels(gl: &Gl, levels: &[EnvImage], scale: f32) -> Result<Texture> {
     )
 }
 
-impl GpuEnvironment {
-    /// Prefiltered level `level` read back: RGBA per texel, rows top-down (v = 0 first), as
-    /// [`EnvImage`] holds them, in the map's units.
-    pub fn read_prefiltered(&self, level: u32) -> Result<Vec<[f32; 4]>> {
-        self.read_level(&self.prefiltered, level)
-    }
-
-    /// The irradiance map read back, as [`Self::read_prefiltered`].
-    pub fn read_irradiance(&self) -> Result<Vec<[f32; 4]>> {
-        self.read_level(&self.irradiance, 0)
-    }
-
-    fn read_level(&self, texture: &Texture, level: u32) -> Result<Vec<[f32; 4]>> {
-        let fb = Framebuffer::color_level(&self.gl, texture, level)?;
-        let mut out = vec![[0f32; 4]; (fb.width() * fb.height()) as usize];
-        fb.read(0, glow::RGBA, glow::FLOAT, bytemuck::cast_slice_mut(&mut out));
-        let scale = self.scale;
-        Ok(out
-            .into_iter()
-            .map(|t| [t[0] * scale, t[1] * scale, t[2] * scale, t[3]])
-            .collect())
-    }
-
-    /// The number of prefiltered levels.
-    pub fn levels(&self) -> u32 {
-        level_count(self.map.width())
-    }
-
-    /// The split-sum table read back, n·v across, roughness down (as `split_sum_table`).
-    pub fn read_lut(&self) -> Result<Vec<[f32; 2]>> {
-        let fb = Framebuffer::new(&self.gl, &[&self.lut], None)?;
-        let mut out = vec![[0f32; 2]; LUT_SIDE * LUT_SIDE];
-        fb.read(0, glow::RG, glow::FLOAT, bytemuck::cast_slice_mut(&mut out));
-        Ok(out)
-    }
-}
-
 /// The environment pass (it draws into the lighting pass's luminance buffer).
 pub struct EnvironmentPass {
     gl: Gl,
-}
-
-/// Which part of the environment's light a draw adds.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum EnvPart {
-    /// Its light on the objects, then the background (the frame's).
-    Light,
-    /// The map itself over the whole target (the `environment` view).
-    Map,
-    /// The irradiance E(n) / π on the objects (the `irradiance` view).
-    Irradiance,
 }
 
 impl Pass for EnvironmentPass {
@@ -304,7 +222,7 @@ impl EnvironmentPass {
         p.set_vec3("u_camera_position", eye);
         p.set_i32("u_specular_occlusion", env.specular_occlusion as i32);
         p.set_i32("u_energy_compensation", env.energy_compensation as i32);
-        super::ssao::bind_result(p, ssao, &objects.view);
+        super::shared::bind_ao(p, ssao, &objects.view);
         let background = |stencil: StencilTest, level: f32| {
             // The map replaces what the ambient pass cleared the background to.
             DrawState {

@@ -1,10 +1,11 @@
 //! One frame, start to end. This is the only place that knows the order of the passes.
 
-use super::environment::GpuEnvironment;
-use super::gpu_scene::ObjectDraws;
+use super::gpu_scene::GpuEnvironment;
 use super::inspect::{InspectPass, Source};
 use super::lighting::{pack_light, LightShadow, LightingPass, ShadowMaps, LOOP_LIGHTS};
 use super::shadow::{plan, ShadowMap, ShadowPass, ShadowProjection};
+use super::shared::EnvPart;
+use super::shared::ObjectDraws;
 use super::{GpuScene, Inspect, Pass, Passes, Programs, Shaders, Show, PASSES};
 use crate::error::{Error, Result};
 use crate::gl::{self, Framebuffer, FullscreenTriangle, Gl};
@@ -432,7 +433,7 @@ impl Renderer {
         clock.lap(<super::ambient::AmbientPass as Pass>::INFO.name);
         if let Some(env) = environment {
             let eye = view.camera.eye();
-            let part = super::environment::EnvPart::Light;
+            let part = EnvPart::Light;
             p.environment
                 .draw(&self.programs, &objects, target, ssao, env, eye, part)?;
         }
@@ -687,7 +688,7 @@ impl Renderer {
         scene: &GpuScene,
         view: &View,
         what: Inspect,
-        part: super::environment::EnvPart,
+        part: EnvPart,
     ) -> Result<(&Framebuffer, String, Option<Vec2>)> {
         let Some(env) = &scene.environment else {
             return Err(Error::Invalid {

@@ -5,7 +5,7 @@ use super::{Pass, PassInfo, Programs, Shader};
 use crate::error::Result;
 use crate::gl::{Framebuffer, FullscreenTriangle, Gl, Texture};
 
-use super::tonemap::Target;
+use super::shared::Target;
 
 /// FXAA 3.11.
 static FXAA: Shader = Shader::fullscreen("fxaa", "fxaa.frag");

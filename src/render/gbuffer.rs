@@ -3,113 +3,11 @@
 
 use super::{Define, GpuScene, Pass, PassInfo, Programs, Shader, Show, ViewDesc};
 use crate::error::Result;
-use crate::gl::{Clear, DepthTest, DrawState, Framebuffer, Gl, StencilTest, Texture, TextureDesc};
+use crate::gl::{Clear, DepthTest, DrawState, Gl, StencilTest};
 use crate::scene::GBufferLayout;
 use glam::Mat4;
 
-/// The G-buffer targets: layer a = (position.xyz, normal.x), layer b = (normal.yz, uv),
-/// and a depth-stencil texture (the stencil holds object index + 1; 0 is background).
-pub struct GBuffer {
-    /// RGBA32F: position.xyz, normal.x.
-    pub layer_a: Texture,
-    /// RGBA32F: normal.y, normal.z, uv.x, uv.y.
-    pub layer_b: Texture,
-    /// DEPTH24_STENCIL8, shared with the luminance buffer for stencil-tested lighting.
-    pub depth_stencil: Texture,
-    /// RGBA16F: albedo, occlusion — only in the material-layer variant (then layer b holds
-    /// normal.y, normal.z, roughness, metalness instead of the uv).
-    pub layer_c: Option<Texture>,
-    /// Unique for each allocation, so that passes sharing these targets notice a new G-buffer
-    /// (GL may hand a new texture an old texture's name).
-    pub generation: u64,
-    framebuffer: Framebuffer,
-}
-
-static GENERATION: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
-
-impl GBuffer {
-    fn new(gl: &Gl, width: u32, height: u32, layout: GBufferLayout) -> Result<Self> {
-        Self::allocate(gl, width, height, layout).map_err(|e| match e {
-            crate::Error::Gl(m) => crate::Error::Gl(format!(
-                "the G-buffer at {width}x{height} ({} MiB with the luminance buffer): {m}; \
-                 render smaller (--width, --height) or with less supersampling (--aa)",
-                (width as u64 * height as u64 * 52).div_ceil(1 << 20)
-            )),
-            other => other,
-        })
-    }
-
-    fn allocate(gl: &Gl, width: u32, height: u32, layout: GBufferLayout) -> Result<Self> {
-        let layer = || {
-            Texture::new(
-                gl,
-                TextureDesc::target(glow::RGBA32F, glow::RGBA, glow::FLOAT, width, height),
-                None,
-            )
-        };
-        let layer_a = layer()?;
-        let layer_b = layer()?;
-        let depth_stencil = Texture::new(
-            gl,
-            TextureDesc::target(
-                glow::DEPTH24_STENCIL8,
-                glow::DEPTH_STENCIL,
-                glow::UNSIGNED_INT_24_8,
-                width,
-                height,
-            ),
-            None,
-        )?;
-        let layer_c = if layout == GBufferLayout::MaterialLayer {
-            Some(Texture::new(
-                gl,
-                TextureDesc::target(glow::RGBA16F, glow::RGBA, glow::FLOAT, width, height),
-                None,
-            )?)
-        } else {
-            None
-        };
-        let mut colors = vec![&layer_a, &layer_b];
-        colors.extend(layer_c.as_ref());
-        let framebuffer = Framebuffer::new(
-            gl,
-            &colors,
-            Some((&depth_stencil, glow::DEPTH_STENCIL_ATTACHMENT)),
-        )?;
-        Ok(GBuffer {
-            layer_a,
-            layer_b,
-            depth_stencil,
-            layer_c,
-            generation: GENERATION.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
-            framebuffer,
-        })
-    }
-
-    /// The framebuffer, for reading layers back.
-    pub fn framebuffer(&self) -> &Framebuffer {
-        &self.framebuffer
-    }
-
-    /// Which layout these targets have.
-    pub fn layout(&self) -> GBufferLayout {
-        if self.layer_c.is_some() {
-            GBufferLayout::MaterialLayer
-        } else {
-            GBufferLayout::Paper
-        }
-    }
-
-    /// Binds the layers by the names `gbuffer.glsl` reads them by, and tells it the layout.
-    pub fn bind(&self, program: &crate::gl::Program) {
-        program.texture("u_layer_a", &self.layer_a);
-        program.texture("u_layer_b", &self.layer_b);
-        if let Some(c) = &self.layer_c {
-            program.texture("u_layer_c", c);
-        }
-        program.set_i32("u_material_layer", self.layer_c.is_some() as i32);
-    }
-}
+use super::shared::GBuffer;
 
 /// The G-buffer pass: its targets (its programs are in [`Programs`]).
 pub struct GBufferPass {
@@ -200,7 +98,7 @@ impl GBufferPass {
         if self.targets.layer_c.is_some() {
             clears.push(Clear::Color(2, [0.0; 4]));
         }
-        self.targets.framebuffer.clear(&clears);
+        self.targets.framebuffer().clear(&clears);
         let layer = self.targets.layout() == GBufferLayout::MaterialLayer;
         let program = programs.get(GBUFFER.variant(&[i32::from(layer)]))?;
         let program = &*program;

@@ -2,7 +2,9 @@
 
 use super::textures::{constant, Map, Textures};
 use crate::error::{Error, Result};
-use crate::gl::{Blend, DrawState, Gl, GpuMesh, StencilTest, Texture};
+use crate::gl::Framebuffer;
+use crate::gl::{Gl, GpuMesh, Texture};
+use crate::scene::environment::{level_count, LUT_SIDE};
 use crate::scene::Scene;
 use glam::{Mat3, Mat4, Vec3};
 use std::collections::HashMap;
@@ -106,69 +108,12 @@ impl GpuObject {
 }
 
 /// Sets lighting.frag's per-object Blinn-Phong uniforms: given (w = 1) or converted.
-fn set_phong(program: &crate::gl::Program, phong: &crate::scene::Phong) {
+pub(super) fn set_phong(program: &crate::gl::Program, phong: &crate::scene::Phong) {
     let given =
         |c: Option<[f32; 3]>| c.map_or(glam::Vec4::ZERO, |c| Vec3::from_array(c).extend(1.0));
     program.set_vec4("u_phong_diffuse", given(phong.diffuse));
     program.set_vec4("u_phong_specular", given(phong.specular));
     program.set_f32("u_phong_shininess", phong.shininess.unwrap_or(-1.0));
-}
-
-/// A fullscreen program drawn once per object, on that object's pixels only: the stencil equal
-/// to its tag from the G-buffer pass (the hardware rejects the other pixels before the fragment
-/// shader runs), scissored to its screen rectangle, with its maps bound — so several objects,
-/// each with its own maps, share the paper's two-layer G-buffer. With the material layer the
-/// maps are in the G-buffer already, and one draw covers every object.
-pub struct ObjectDraws<'a> {
-    /// The scene.
-    pub scene: &'a GpuScene,
-    /// Its G-buffer.
-    pub gbuffer: &'a super::gbuffer::GBuffer,
-    /// The camera's view-projection, for the scissor rectangles.
-    pub view_projection: Mat4,
-    /// The camera's view matrix (world → view).
-    pub view: Mat4,
-    /// The fullscreen triangle.
-    pub quad: &'a crate::gl::FullscreenTriangle,
-    /// Scissor each draw to its object's rectangle (on by default; off only to measure: the
-    /// stencil test alone still makes the rasterizer visit every pixel of the view for every
-    /// object, ~0.25 ms per draw at 512² on llvmpipe, see docs/frame.md).
-    pub scissor: bool,
-}
-
-impl ObjectDraws<'_> {
-    /// Draws the bound `program` over every object's pixels with `blend`.
-    pub fn draw(&self, gl: &glow::Context, program: &crate::gl::Program, blend: Blend) {
-        if self.gbuffer.layer_c.is_some() {
-            // One draw for every object: per-object Phong parameters cannot apply (a Phong
-            // frame with this layout refuses them, `Renderer::draw`).
-            set_phong(program, &crate::scene::Phong::default());
-            DrawState {
-                blend,
-                stencil: StencilTest::Covered,
-                ..Default::default()
-            }
-            .apply(gl);
-            self.quad.draw();
-            return;
-        }
-        let (w, h) = (self.gbuffer.layer_a.width(), self.gbuffer.layer_a.height());
-        for (i, object) in self.scene.objects.iter().enumerate() {
-            DrawState {
-                blend,
-                stencil: StencilTest::Equal(i as u8 + 1),
-                scissor: if self.scissor {
-                    object.screen_rect(&self.view_projection, w, h)
-                } else {
-                    None
-                },
-                ..Default::default()
-            }
-            .apply(gl);
-            object.bind_maps(program);
-            self.quad.draw();
-        }
-    }
 }
 
 /// Everything of a scene that lives on the GPU, plus its bounding sphere.
@@ -180,7 +125,7 @@ pub struct GpuScene {
     /// Radius of the scene's bounding sphere.
     pub radius: f32,
     /// The environment's maps, when the scene has one.
-    pub environment: Option<Rc<super::environment::GpuEnvironment>>,
+    pub environment: Option<Rc<GpuEnvironment>>,
 }
 
 impl GpuScene {
@@ -338,4 +283,81 @@ fn object(
         },
         phong: o.material.phong,
     })
+}
+
+/// An environment on the GPU.
+pub struct GpuEnvironment {
+    pub(super) gl: Gl,
+    /// The map and its mip chain (the background, the mirror, the prefilter's source).
+    pub(super) map: Texture,
+    pub(super) prefiltered: Texture,
+    pub(super) irradiance: Texture,
+    pub(super) lut: Texture,
+    /// The intensity times the power of two the maps were divided by.
+    pub(super) intensity: f32,
+    /// That power of two.
+    pub(super) scale: f32,
+    /// The sun, lit apart (irradiance 0 without one).
+    pub(super) sun: GpuSun,
+    pub(super) rotation: f32,
+    /// What the background shows where no object is: the map (`Some(-1)`), a prefiltered
+    /// level of it (`Some(roughness)`), or the ambient colour (`None`).
+    pub(super) background_level: Option<f32>,
+    /// Keep the flat ambient term too.
+    pub keep_ambient: bool,
+    pub(super) specular_occlusion: bool,
+    pub(super) energy_compensation: bool,
+}
+
+/// The map's sun as the pass's uniforms take it.
+#[derive(Clone, Copy, Debug)]
+pub struct GpuSun {
+    /// Unit, in the world (the environment's rotation applied).
+    pub(super) direction: Vec3,
+    /// In the maps' units (divided by their scale).
+    pub(super) irradiance: Vec3,
+    /// Angular radius, radians.
+    pub(super) radius: f32,
+}
+
+impl GpuEnvironment {
+    /// Prefiltered level `level` read back: RGBA per texel, rows top-down (v = 0 first), as
+    /// [`EnvImage`] holds them, in the map's units.
+    pub fn read_prefiltered(&self, level: u32) -> Result<Vec<[f32; 4]>> {
+        self.read_level(&self.prefiltered, level)
+    }
+
+    /// The irradiance map read back, as [`Self::read_prefiltered`].
+    pub fn read_irradiance(&self) -> Result<Vec<[f32; 4]>> {
+        self.read_level(&self.irradiance, 0)
+    }
+
+    fn read_level(&self, texture: &Texture, level: u32) -> Result<Vec<[f32; 4]>> {
+        let fb = Framebuffer::color_level(&self.gl, texture, level)?;
+        let mut out = vec![[0f32; 4]; (fb.width() * fb.height()) as usize];
+        fb.read(
+            0,
+            glow::RGBA,
+            glow::FLOAT,
+            bytemuck::cast_slice_mut(&mut out),
+        );
+        let scale = self.scale;
+        Ok(out
+            .into_iter()
+            .map(|t| [t[0] * scale, t[1] * scale, t[2] * scale, t[3]])
+            .collect())
+    }
+
+    /// The number of prefiltered levels.
+    pub fn levels(&self) -> u32 {
+        level_count(self.map.width())
+    }
+
+    /// The split-sum table read back, n·v across, roughness down (as `split_sum_table`).
+    pub fn read_lut(&self) -> Result<Vec<[f32; 2]>> {
+        let fb = Framebuffer::new(&self.gl, &[&self.lut], None)?;
+        let mut out = vec![[0f32; 2]; LUT_SIDE * LUT_SIDE];
+        fb.read(0, glow::RG, glow::FLOAT, bytemuck::cast_slice_mut(&mut out));
+        Ok(out)
+    }
 }

@@ -2,8 +2,8 @@
 //! RGBA8 target, in the mode its [`super::ViewDesc`] names (`inspect.frag`); `frame.rs`
 //! decides what to draw first.
 
-use super::gbuffer::GBuffer;
-use super::gpu_scene::ObjectDraws;
+use super::shared::GBuffer;
+use super::shared::ObjectDraws;
 use super::{Pass, PassInfo, Programs, Shader, Show};
 use crate::error::{Error, Result};
 use crate::gl::{Blend, Clear, DrawState, Framebuffer, Gl, Sampler, Texture, TextureDesc};

@@ -4,8 +4,8 @@
 //! the single-pass mode loops over up to [`LOOP_LIGHTS`] lights in one pass. Both read the
 //! lights from one uniform block that [`pack_light`] fills.
 
-use super::gpu_scene::ObjectDraws;
-use super::gbuffer::GBuffer;
+use super::shared::ObjectDraws;
+use super::shared::GBuffer;
 use super::{Define, Pass, PassInfo, ProgramKey, Programs, Shader, Show, ViewDesc};
 use crate::error::Result;
 use crate::gl::{Blend, Framebuffer, Gl, Texture, TextureDesc, UniformBuffer};

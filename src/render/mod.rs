@@ -19,17 +19,15 @@
 
 mod frame;
 mod gpu_scene;
-mod programs;
 pub(crate) mod legend;
+mod programs;
+pub mod shared;
 mod textures;
 mod views;
 
 pub use frame::{luminance_range, Frame, Inspected, PassTimes, Renderer, View};
-pub use gpu_scene::{GpuObject, GpuScene};
-pub use views::{
-    dump as dump_views, encode_all as encode_views, render_all as render_all_views,
-    write_frame_outputs, Inspect, RenderedView, Show, ViewDesc,
-};
+pub use gpu_scene::{GpuEnvironment, GpuObject, GpuScene};
+pub use views::{render_all as render_all_views, Inspect, RenderedView, Show, ViewDesc};
 
 pub use programs::{Define, ProgramKey, Programs, Shader, Shaders};
 
@@ -113,4 +111,3 @@ passes! {
     ],
     views: inspect::InspectPass,
 }
-

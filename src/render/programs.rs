@@ -66,7 +66,10 @@ impl Shader {
 
     /// The same, varying by `defines` (at most three).
     pub const fn varying(self, defines: &'static [Define]) -> Self {
-        assert!(defines.len() <= MAX_DEFINES, "at most three varying #defines");
+        assert!(
+            defines.len() <= MAX_DEFINES,
+            "at most three varying #defines"
+        );
         Shader { defines, ..self }
     }
 
@@ -261,7 +264,6 @@ impl Shaders {
         )
     }
 }
-
 
 /// Every variant of every pass's shaders, compiled when first asked for. A plain frame draws
 /// with 8 of them (`tests/startup.rs`): SSAO, the environment, FXAA, the teaching views, the

@@ -4,8 +4,8 @@
 //! lights). Off unless `[render] ssao` turns it on. The method and its choices: `ssao.frag`
 //! and docs/frame.md.
 
-use super::gbuffer::GBuffer;
-use super::gpu_scene::ObjectDraws;
+use super::shared::GBuffer;
+use super::shared::ObjectDraws;
 use super::{Pass, PassInfo, ProgramKey, Programs, Shader, Show, ViewDesc};
 use crate::error::Result;
 use crate::gl::{DrawState, Framebuffer, Gl, Texture, TextureDesc};
@@ -57,17 +57,6 @@ impl Pass for SsaoPass {
             ("ao", Some(t)) if self.ran => Some(&t.raw),
             _ => None,
         }
-    }
-}
-
-/// Binds the SSAO pass's result (its texture and radius; `None` when it did not run) by the
-/// names `ssao_sample.glsl` reads it by, for the passes it darkens (their programs compiled with
-/// `SSAO 1`).
-pub fn bind_result(p: &crate::gl::Program, ssao: Option<(&Texture, f32)>, view: &glam::Mat4) {
-    if let Some((t, radius)) = ssao {
-        p.texture("u_ssao", t);
-        p.set_f32("u_ssao_radius", radius);
-        p.set_mat4("u_view", view);
     }
 }
 

@@ -4,56 +4,9 @@
 
 use super::{Define, Pass, PassInfo, ProgramKey, Programs, Shader, Show, ViewDesc};
 use crate::error::Result;
-use crate::gl::{DrawState, Framebuffer, FullscreenTriangle, Gl, Texture, TextureDesc};
+use super::shared::Target;
+use crate::gl::{Framebuffer, FullscreenTriangle, Gl, Texture};
 use crate::scene::{Gamma, RenderSettings, ToneMapper};
-
-/// An 8-bit colour target (RGBA8, or SRGB8_ALPHA8 written through `GL_FRAMEBUFFER_SRGB`),
-/// bilinear for a following pass's half-texel samples: the tone map's and FXAA's.
-pub(super) struct Target {
-    pub(super) color: Texture,
-    pub(super) framebuffer: Framebuffer,
-    srgb: bool,
-}
-
-impl Target {
-    /// The target in `slot`, remade when the size or encoding changed, bound, with the draw
-    /// state for full-screen writes.
-    pub(super) fn fit<'a>(
-        slot: &'a mut Option<Target>,
-        gl: &Gl,
-        (w, h): (u32, u32),
-        srgb: bool,
-    ) -> Result<&'a Target> {
-        let stale = match slot {
-            Some(t) => (t.color.width(), t.color.height(), t.srgb) != (w, h, srgb),
-            None => true,
-        };
-        if stale {
-            let format = if srgb {
-                glow::SRGB8_ALPHA8
-            } else {
-                glow::RGBA8
-            };
-            let mut desc = TextureDesc::target(format, glow::RGBA, glow::UNSIGNED_BYTE, w, h);
-            desc.filter = glow::LINEAR;
-            let color = Texture::new(gl, desc, None)?;
-            let framebuffer = Framebuffer::new(gl, &[&color], None)?;
-            *slot = Some(Target {
-                color,
-                framebuffer,
-                srgb,
-            });
-        }
-        let target = slot.as_ref().expect("made above");
-        target.framebuffer.bind();
-        DrawState {
-            srgb_write: srgb,
-            ..Default::default()
-        }
-        .apply(gl);
-        Ok(target)
-    }
-}
 
 /// One program per tone mapper (`OPERATOR`, tonemap.frag's numbering): with the choice a
 /// uniform, llvmpipe ran every operator at every pixel, about twice the pass's time

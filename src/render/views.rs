@@ -25,7 +25,7 @@ pub enum Show {
     Term(i32),
     /// One part of the environment's light alone, tone-mapped (the scene must have an
     /// environment).
-    Environment(super::environment::EnvPart),
+    Environment(super::shared::EnvPart),
     /// A pass's one-channel output of that name ([`super::Pass::output`]) in grey, 0 black,
     /// 1 white.
     Grey(&'static str),
@@ -154,60 +154,6 @@ pub fn render_all(
         }
     }
     Ok(out)
-}
-
-/// Writes every view of the frame as `NAME.png` into `dir` (made if missing), for a handout,
-/// all or none: they are rendered and encoded first, then written together
-/// ([`crate::output::write_all_atomic`]). Returns the files written.
-pub fn dump(
-    renderer: &mut super::Renderer,
-    scene: &super::GpuScene,
-    view: &super::View,
-    dir: &std::path::Path,
-) -> crate::Result<Vec<std::path::PathBuf>> {
-    let outputs = encode_all(dir, render_all(renderer, scene, view)?)?;
-    std::fs::create_dir_all(dir).map_err(|e| crate::Error::write(dir, e))?;
-    let refs: Vec<(&std::path::Path, Vec<u8>)> = outputs
-        .iter()
-        .map(|(p, b)| (p.as_path(), b.clone()))
-        .collect();
-    crate::output::write_all_atomic(&refs)?;
-    Ok(outputs.into_iter().map(|(p, _)| p).collect())
-}
-
-/// A render's outputs — the PNG, the EXR if asked, and every view of the frame into `dump_dir`
-/// if asked — all or none ([`crate::output::write_render_and_views`]): what `pbr-gl render`
-/// writes.
-pub fn write_frame_outputs(
-    renderer: &mut super::Renderer,
-    scene: &super::GpuScene,
-    view: &super::View,
-    png: &std::path::Path,
-    image: &image::RgbaImage,
-    hdr: Option<(&std::path::Path, &image::Rgba32FImage)>,
-    dump_dir: Option<&std::path::Path>,
-) -> crate::Result<()> {
-    let views = match dump_dir {
-        Some(dir) => Some((dir, render_all(renderer, scene, view)?)),
-        None => None,
-    };
-    crate::output::write_render_and_views(png, image, hdr, views)
-}
-
-/// The views as PNG files of `dir`: (path, encoded bytes); each caption logged.
-pub fn encode_all(
-    dir: &std::path::Path,
-    views: Vec<RenderedView>,
-) -> crate::Result<Vec<(std::path::PathBuf, Vec<u8>)>> {
-    views
-        .into_iter()
-        .map(|(name, image, caption)| {
-            let path = dir.join(name);
-            log::info!("{}: {caption}", path.display());
-            let bytes = crate::output::encode_png(&path, &image)?;
-            Ok((path, bytes))
-        })
-        .collect()
 }
 
 #[cfg(test)]

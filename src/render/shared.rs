@@ -1,0 +1,253 @@
+//! What passes share, so that they import this and never each other: the G-buffer's targets
+//! (read through `gbuffer.glsl`), the per-object fullscreen draws, the SSAO result as the
+//! passes it darkens read it (`ssao_sample.glsl`), the 8-bit colour target of the post passes,
+//! and the parts of the environment's light. Each is made by one pass (the G-buffer pass,
+//! SSAO) and read by others. Beneath it lies the uploaded scene (`gpu_scene.rs`), which holds
+//! the environment as its pass precomputed it.
+
+use super::GpuScene;
+use crate::error::Result;
+use crate::gl::{Blend, DrawState, Framebuffer, Gl, StencilTest, Texture, TextureDesc};
+use crate::scene::GBufferLayout;
+use glam::Mat4;
+
+// ---- The G-buffer (gbuffer.glsl) ---------------------------------------------------------
+
+/// The G-buffer targets: layer a = (position.xyz, normal.x), layer b = (normal.yz, uv),
+/// and a depth-stencil texture (the stencil holds object index + 1; 0 is background).
+pub struct GBuffer {
+    /// RGBA32F: position.xyz, normal.x.
+    pub layer_a: Texture,
+    /// RGBA32F: normal.y, normal.z, uv.x, uv.y.
+    pub layer_b: Texture,
+    /// DEPTH24_STENCIL8, shared with the luminance buffer for stencil-tested lighting.
+    pub depth_stencil: Texture,
+    /// RGBA16F: albedo, occlusion — only in the material-layer variant (then layer b holds
+    /// normal.y, normal.z, roughness, metalness instead of the uv).
+    pub layer_c: Option<Texture>,
+    /// Unique for each allocation, so that passes sharing these targets notice a new G-buffer
+    /// (GL may hand a new texture an old texture's name).
+    pub generation: u64,
+    framebuffer: Framebuffer,
+}
+
+static GENERATION: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
+
+impl GBuffer {
+    pub(super) fn new(gl: &Gl, width: u32, height: u32, layout: GBufferLayout) -> Result<Self> {
+        Self::allocate(gl, width, height, layout).map_err(|e| match e {
+            crate::Error::Gl(m) => crate::Error::Gl(format!(
+                "the G-buffer at {width}x{height} ({} MiB with the luminance buffer): {m}; \
+                 render smaller (--width, --height) or with less supersampling (--aa)",
+                (width as u64 * height as u64 * 52).div_ceil(1 << 20)
+            )),
+            other => other,
+        })
+    }
+
+    fn allocate(gl: &Gl, width: u32, height: u32, layout: GBufferLayout) -> Result<Self> {
+        let layer = || {
+            Texture::new(
+                gl,
+                TextureDesc::target(glow::RGBA32F, glow::RGBA, glow::FLOAT, width, height),
+                None,
+            )
+        };
+        let layer_a = layer()?;
+        let layer_b = layer()?;
+        let depth_stencil = Texture::new(
+            gl,
+            TextureDesc::target(
+                glow::DEPTH24_STENCIL8,
+                glow::DEPTH_STENCIL,
+                glow::UNSIGNED_INT_24_8,
+                width,
+                height,
+            ),
+            None,
+        )?;
+        let layer_c = if layout == GBufferLayout::MaterialLayer {
+            Some(Texture::new(
+                gl,
+                TextureDesc::target(glow::RGBA16F, glow::RGBA, glow::FLOAT, width, height),
+                None,
+            )?)
+        } else {
+            None
+        };
+        let mut colors = vec![&layer_a, &layer_b];
+        colors.extend(layer_c.as_ref());
+        let framebuffer = Framebuffer::new(
+            gl,
+            &colors,
+            Some((&depth_stencil, glow::DEPTH_STENCIL_ATTACHMENT)),
+        )?;
+        Ok(GBuffer {
+            layer_a,
+            layer_b,
+            depth_stencil,
+            layer_c,
+            generation: GENERATION.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
+            framebuffer,
+        })
+    }
+
+    /// The framebuffer, for reading layers back.
+    pub fn framebuffer(&self) -> &Framebuffer {
+        &self.framebuffer
+    }
+
+    /// Which layout these targets have.
+    pub fn layout(&self) -> GBufferLayout {
+        if self.layer_c.is_some() {
+            GBufferLayout::MaterialLayer
+        } else {
+            GBufferLayout::Paper
+        }
+    }
+
+    /// Binds the layers by the names `gbuffer.glsl` reads them by, and tells it the layout.
+    pub fn bind(&self, program: &crate::gl::Program) {
+        program.texture("u_layer_a", &self.layer_a);
+        program.texture("u_layer_b", &self.layer_b);
+        if let Some(c) = &self.layer_c {
+            program.texture("u_layer_c", c);
+        }
+        program.set_i32("u_material_layer", self.layer_c.is_some() as i32);
+    }
+}
+
+// ---- Per-object fullscreen draws -------------------------------------------------------
+
+/// A fullscreen program drawn once per object, on that object's pixels only: the stencil equal
+/// to its tag from the G-buffer pass (the hardware rejects the other pixels before the fragment
+/// shader runs), scissored to its screen rectangle, with its maps bound — so several objects,
+/// each with its own maps, share the paper's two-layer G-buffer. With the material layer the
+/// maps are in the G-buffer already, and one draw covers every object.
+pub struct ObjectDraws<'a> {
+    /// The scene.
+    pub scene: &'a GpuScene,
+    /// Its G-buffer.
+    pub gbuffer: &'a GBuffer,
+    /// The camera's view-projection, for the scissor rectangles.
+    pub view_projection: Mat4,
+    /// The camera's view matrix (world → view).
+    pub view: Mat4,
+    /// The fullscreen triangle.
+    pub quad: &'a crate::gl::FullscreenTriangle,
+    /// Scissor each draw to its object's rectangle (on by default; off only to measure: the
+    /// stencil test alone still makes the rasterizer visit every pixel of the view for every
+    /// object, ~0.25 ms per draw at 512² on llvmpipe, see docs/frame.md).
+    pub scissor: bool,
+}
+
+impl ObjectDraws<'_> {
+    /// Draws the bound `program` over every object's pixels with `blend`.
+    pub fn draw(&self, gl: &glow::Context, program: &crate::gl::Program, blend: Blend) {
+        if self.gbuffer.layer_c.is_some() {
+            // One draw for every object: per-object Phong parameters cannot apply (a Phong
+            // frame with this layout refuses them, `Renderer::draw`).
+            super::gpu_scene::set_phong(program, &crate::scene::Phong::default());
+            DrawState {
+                blend,
+                stencil: StencilTest::Covered,
+                ..Default::default()
+            }
+            .apply(gl);
+            self.quad.draw();
+            return;
+        }
+        let (w, h) = (self.gbuffer.layer_a.width(), self.gbuffer.layer_a.height());
+        for (i, object) in self.scene.objects.iter().enumerate() {
+            DrawState {
+                blend,
+                stencil: StencilTest::Equal(i as u8 + 1),
+                scissor: if self.scissor {
+                    object.screen_rect(&self.view_projection, w, h)
+                } else {
+                    None
+                },
+                ..Default::default()
+            }
+            .apply(gl);
+            object.bind_maps(program);
+            self.quad.draw();
+        }
+    }
+}
+
+// ---- The SSAO result (ssao_sample.glsl) ---------------------------------------------------
+
+/// Binds the SSAO pass's result (its texture and radius; `None` when it did not run) by the
+/// names `ssao_sample.glsl` reads it by, for the passes it darkens (their programs compiled with
+/// `SSAO 1`).
+pub fn bind_ao(p: &crate::gl::Program, ssao: Option<(&Texture, f32)>, view: &glam::Mat4) {
+    if let Some((t, radius)) = ssao {
+        p.texture("u_ssao", t);
+        p.set_f32("u_ssao_radius", radius);
+        p.set_mat4("u_view", view);
+    }
+}
+
+// ---- The post passes' 8-bit target -------------------------------------------------------
+
+/// An 8-bit colour target (RGBA8, or SRGB8_ALPHA8 written through `GL_FRAMEBUFFER_SRGB`),
+/// bilinear for a following pass's half-texel samples: the tone map's and FXAA's.
+pub struct Target {
+    pub(super) color: Texture,
+    pub(super) framebuffer: Framebuffer,
+    pub(super) srgb: bool,
+}
+
+impl Target {
+    /// The target in `slot`, remade when the size or encoding changed, bound, with the draw
+    /// state for full-screen writes.
+    pub(super) fn fit<'a>(
+        slot: &'a mut Option<Target>,
+        gl: &Gl,
+        (w, h): (u32, u32),
+        srgb: bool,
+    ) -> Result<&'a Target> {
+        let stale = match slot {
+            Some(t) => (t.color.width(), t.color.height(), t.srgb) != (w, h, srgb),
+            None => true,
+        };
+        if stale {
+            let format = if srgb {
+                glow::SRGB8_ALPHA8
+            } else {
+                glow::RGBA8
+            };
+            let mut desc = TextureDesc::target(format, glow::RGBA, glow::UNSIGNED_BYTE, w, h);
+            desc.filter = glow::LINEAR;
+            let color = Texture::new(gl, desc, None)?;
+            let framebuffer = Framebuffer::new(gl, &[&color], None)?;
+            *slot = Some(Target {
+                color,
+                framebuffer,
+                srgb,
+            });
+        }
+        let target = slot.as_ref().expect("made above");
+        target.framebuffer.bind();
+        DrawState {
+            srgb_write: srgb,
+            ..Default::default()
+        }
+        .apply(gl);
+        Ok(target)
+    }
+}
+
+// ---- The parts of the environment's light ----------------------------------------------
+
+/// Which part of the environment's light a draw adds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum EnvPart {
+    /// Its light on the objects, then the background (the frame's).
+    Light,
+    /// The map itself over the whole target (the `environment` view).
+    Map,
+    /// The irradiance E(n) / π on the objects (the `irradiance` view).
+    Irradiance,
+}
