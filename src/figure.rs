@@ -110,7 +110,8 @@ pub fn tonemap_ramp(width: u32) -> image::RgbaImage {
         );
         for x in 0..width {
             let l = 10f64.powf(-3.0 + 6.0 * x as f64 / (width - 1) as f64);
-            let [r, g, b] = crate::tonemap::bytes(*op, glam::DVec3::splat(l), 1.0, 4.0, 2.2);
+            let [r, g, b] =
+                crate::reference::tonemap::bytes(*op, glam::DVec3::splat(l), 1.0, 4.0, 2.2);
             for y in y0..y0 + band {
                 out.put_pixel(label_w + x, y, image::Rgba([r, g, b, 255]));
             }

@@ -24,7 +24,7 @@ fn fixed(rel: &str) -> Option<Vec<u8>> {
 /// In-memory files for a scene: the fixed ones, and any a bundle adds.
 struct Files(Vec<(String, Vec<u8>)>);
 
-impl crate::scene::file::Source for Files {
+impl crate::scene::source::Source for Files {
     fn read(&self, rel: &str, limit: u64, _what: &str) -> std::io::Result<Vec<u8>> {
         let f = self
             .0

@@ -34,7 +34,6 @@
 
 pub mod assets;
 pub mod bench;
-pub mod brdf;
 pub mod color;
 #[cfg(feature = "flip")]
 pub mod compare;
@@ -46,9 +45,9 @@ pub mod gl;
 pub mod input;
 pub mod output;
 pub mod platform;
+pub mod reference;
 pub mod render;
 pub mod scene;
-pub mod tonemap;
 #[cfg(feature = "viewer")]
 pub mod ui;
 #[cfg(feature = "viewer")]

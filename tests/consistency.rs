@@ -4,7 +4,7 @@
 //! on the consistency figure the program draws.
 
 use glam::DVec3;
-use pbr_gl::brdf;
+use pbr_gl::reference::brdf;
 
 const COPPER: DVec3 = DVec3::new(0.955, 0.638, 0.538);
 

@@ -10,9 +10,10 @@ mod common;
 
 use common::*;
 use glam::{DVec3, Vec3};
-use pbr_gl::brdf;
+use pbr_gl::reference::brdf;
+use pbr_gl::reference::environment::{frame, precompute, prefilter_at};
 use pbr_gl::scene::environment::{
-    frame, prefilter_at, uv_to_direction, EnvBackground, EnvImage, EnvSource, Environment,
+    uv_to_direction, EnvBackground, EnvImage, EnvSource, Environment,
 };
 use pbr_gl::scene::{MeshData, Transform};
 
@@ -298,7 +299,7 @@ fn the_gpu_precomputation_matches_its_cpu_mirror() {
         let mut r = renderer();
         let gpu = r.renderer().upload(&s).unwrap();
         let env = gpu.environment.as_ref().unwrap();
-        let cpu = s.environment.as_ref().unwrap().precompute();
+        let cpu = precompute(s.environment.as_ref().unwrap());
         assert_eq!(env.levels() as usize, cpu.prefiltered.len());
         let irradiance = env.read_irradiance().unwrap();
         let levels = cpu.prefiltered.iter().enumerate().map(|(i, l)| {
@@ -523,7 +524,7 @@ fn every_option_at_once_stays_finite_and_the_backgrounds_are_where_the_cpu_says(
     // The top rows are sky: each pixel the map there (sharp), or the CPU's prefiltered level
     // at roughness 0.4 there (blurred; both bilinear between texel centres, as the GPU reads).
     let env = scene.environment.as_ref().unwrap();
-    let maps = env.precompute();
+    let maps = precompute(env);
     let mut worst = (0f64, 0f64);
     for x in (0..128).step_by(9) {
         let (_, d) = pixel_ray(&scene, x, 3);
@@ -552,7 +553,8 @@ fn every_option_at_once_stays_finite_and_the_backgrounds_are_where_the_cpu_says(
 #[test]
 #[ignore]
 fn the_prefilters_choices_measured() {
-    use pbr_gl::scene::environment::{mip_chain, source_level, split_sum};
+    use pbr_gl::reference::environment::split_sum;
+    use pbr_gl::scene::environment::{mip_chain, source_level};
     let chain = mip_chain(source_level(&EnvSource::Studio.image(1024)));
     let dirs: Vec<DVec3> = (0..400)
         .map(|i| uv_to_direction((i as f64 * 0.618034).fract(), (i as f64 + 0.5) / 400.0))

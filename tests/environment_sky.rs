@@ -12,7 +12,7 @@ mod common;
 
 use common::*;
 use glam::{DVec3, Vec3};
-use pbr_gl::brdf;
+use pbr_gl::reference::brdf;
 use pbr_gl::scene::environment::{uv_to_direction, EnvImage, EnvSource, Environment};
 use pbr_gl::scene::{MeshData, Transform};
 use std::f64::consts::PI;
@@ -130,7 +130,7 @@ impl Reference {
         let rr = r.clamp(brdf::MIN_ROUGHNESS, 1.0);
         let alpha = rr * rr;
         let specular_share = if metal >= 1.0 { 1.0 } else { 0.5 };
-        let (t, b) = pbr_gl::scene::environment::frame(n);
+        let (t, b) = pbr_gl::reference::environment::frame(n);
         let pdf_brdf = |l: DVec3| {
             let hh = (v + l).normalize();
             let (noh, voh) = (n.dot(hh).max(0.0), v.dot(hh).max(1e-9));
@@ -461,7 +461,13 @@ fn figure_spheres_under_real_skies_against_the_reference() {
         return;
     };
     let tone = |l: DVec3| {
-        let b = pbr_gl::tonemap::bytes(pbr_gl::scene::ToneMapper::PbrNeutral, l, 1.0, 1.0, 2.2);
+        let b = pbr_gl::reference::tonemap::bytes(
+            pbr_gl::scene::ToneMapper::PbrNeutral,
+            l,
+            1.0,
+            1.0,
+            2.2,
+        );
         image::Rgb(b)
     };
     for (name, file) in [

@@ -1,11 +1,11 @@
 //! Spot and directional lights, point lights inside the scene (cube shadow maps), and many
-//! shadowed lights at once: against the CPU mirror (`brdf::shade`) and CPU ray casts.
+//! shadowed lights at once: against the CPU mirror (`lights::shade`) and CPU ray casts.
 
 mod common;
 
 use common::*;
 use glam::{DVec3, Vec3};
-use pbr_gl::brdf::{self, Surface};
+use pbr_gl::reference::{lights, lights::Surface};
 use pbr_gl::scene::{MeshData, Transform};
 use pbr_gl::{Light, Scene, View};
 
@@ -87,7 +87,7 @@ fn a_point_light_between_two_boxes_shadows_the_floor_on_both_sides() {
                 assert_eq!(g, 0.0, "floor {x},{y} behind box {side} is lit ({g})");
                 umbra[side] += 1;
             } else if !boxes.iter().any(grown) {
-                let cpu = brdf::shade(&floor_surface(hit.p), eye, &light).x;
+                let cpu = lights::shade(&floor_surface(hit.p), eye, &light).x;
                 assert!(
                     (g - cpu).abs() <= 1e-3 * cpu + 1e-5,
                     "{x},{y}: GPU {g} vs CPU {cpu}"
@@ -134,7 +134,7 @@ fn a_spot_light_gives_nothing_outside_its_cone_and_the_mirror_inside() {
                 .dot(DVec3::NEG_Y))
             .acos()
             .to_degrees();
-            let cpu = brdf::shade(&floor_surface(hit.p), eye, &spot);
+            let cpu = lights::shade(&floor_surface(hit.p), eye, &spot);
             if angle > 25.5 {
                 assert_eq!(g[..3], [0.0; 3], "{x},{y} at {angle:.1}° lit");
                 outside += 1;
@@ -147,7 +147,7 @@ fn a_spot_light_gives_nothing_outside_its_cone_and_the_mirror_inside() {
                 }
                 if angle < 14.5 {
                     // Inside the inner cone: the full amount, as an unrestricted point light gives.
-                    let full = brdf::shade(
+                    let full = lights::shade(
                         &floor_surface(hit.p),
                         eye,
                         &Light::point(spot.position, spot.color, spot.intensity),

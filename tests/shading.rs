@@ -5,7 +5,7 @@ mod common;
 
 use common::*;
 use glam::{DVec3, Vec3};
-use pbr_gl::brdf;
+use pbr_gl::reference::{brdf, lights, tonemap};
 use pbr_gl::scene::{MeshData, OrbitRig, Shading, Transform};
 use pbr_gl::{Gamma, Light, Scene};
 
@@ -90,7 +90,7 @@ fn check_against_cpu(scene: &Scene) {
             let (albedo, metal, rough) = albedo_metal_rough(scene, hit.object);
             let mut cpu = ambient * albedo;
             for l in &lights {
-                let surface = brdf::Surface {
+                let surface = lights::Surface {
                     p: hit.p,
                     n: hit.n,
                     albedo,
@@ -98,14 +98,14 @@ fn check_against_cpu(scene: &Scene) {
                     roughness: rough,
                 };
                 cpu += match scene.render.shading {
-                    Shading::Pbr => brdf::point_light(
+                    Shading::Pbr => lights::point_light(
                         &surface,
                         eye,
                         l.position.as_dvec3(),
                         (l.color * l.intensity).as_dvec3(),
                     ),
                     Shading::Phong => {
-                        let (dir, d2) = brdf::towards(hit.p, l.position.as_dvec3());
+                        let (dir, d2) = lights::towards(hit.p, l.position.as_dvec3());
                         let v = (eye - hit.p).normalize();
                         // The object's own parameters where given, else converted.
                         let own = scene.objects[hit.object].material.phong;
@@ -333,14 +333,14 @@ fn an_occluder_shadows_the_floor_where_each_light_says() {
                     );
                     umbra[k] += 1;
                 } else if !blocked(hit.p, lp, 1.4) {
-                    let surface = brdf::Surface {
+                    let surface = lights::Surface {
                         p: hit.p,
                         n: hit.n,
                         albedo: DVec3::splat(0.5),
                         metalness: 0.0,
                         roughness: 0.8,
                     };
-                    let cpu = brdf::point_light(&surface, eye, lp, DVec3::splat(30.0));
+                    let cpu = lights::point_light(&surface, eye, lp, DVec3::splat(30.0));
                     assert!(
                         (g - cpu.x).abs() <= 1e-3 * cpu.x + 1e-5,
                         "light {k}: {x},{y} lit: GPU {g} vs CPU {}",
@@ -401,7 +401,7 @@ fn srgb_albedo_bytes_decode_by_the_srgb_curve() {
         let frame = r.render(&scene, 0.0).unwrap();
         for p in frame.luminance.pixels() {
             for c in 0..3 {
-                let want = brdf::srgb_to_linear(px[c] as f64 / 255.0);
+                let want = tonemap::srgb_to_linear(px[c] as f64 / 255.0);
                 let got = p[c] as f64;
                 let tolerance = 0.03 * want + 1e-7;
                 assert!(
@@ -456,7 +456,7 @@ fn known_luminance_tone_maps_to_the_expected_byte() {
                 };
                 let p = frame.image.get_pixel(2, 2).0;
                 for c in 0..3 {
-                    let want = brdf::tonemap_byte(l[c] as f64, exposure as f64, g);
+                    let want = tonemap::tonemap_byte(l[c] as f64, exposure as f64, g);
                     // The power curve is computed in the shader and rounded by the UNORM8
                     // conversion: exact. The sRGB curve is the render target's: GL lets its
                     // encoder differ from the exact curve, and llvmpipe's does by one step.
@@ -633,7 +633,8 @@ fn every_tone_mapper_matches_its_cpu_mirror() {
                 s.render.white_point = 3.0;
                 let frame = r.render(&s, 0.0).unwrap();
                 let p = frame.image.get_pixel(2, 2).0;
-                let want = pbr_gl::tonemap::bytes(op, (l * tint).as_dvec3(), 0.8, 3.0, 2.2);
+                let want =
+                    pbr_gl::reference::tonemap::bytes(op, (l * tint).as_dvec3(), 0.8, 3.0, 2.2);
                 for c in 0..3 {
                     let d = (p[c] as i32 - want[c] as i32).abs();
                     worst = worst.max(d);
@@ -743,7 +744,7 @@ fn brdf_term_views_hold_the_cpu_mirrors_terms() {
                     continue; // a silhouette pixel
                 }
                 let (albedo, metal, rough) = albedo_metal_rough(&s, hit.object);
-                let (l, _) = brdf::towards(hit.p, light);
+                let (l, _) = lights::towards(hit.p, light);
                 let t = brdf::terms(hit.n, (eye - hit.p).normalize(), l, albedo, metal, rough);
                 let want = [
                     DVec3::splat(t.d),

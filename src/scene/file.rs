@@ -12,44 +12,11 @@ use serde::de::{self, Deserializer, SeqAccess, Visitor};
 use serde::Deserialize;
 use std::collections::HashMap;
 use std::fmt;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::Arc;
 use toml::Spanned;
 
-/// Where a scene's files come from: a folder on disk, or files compiled into the binary.
-pub(crate) trait Source {
-    /// Reads the file at `rel` (relative to the scene file), of at most `limit` bytes (`what`
-    /// names its kind for that message).
-    fn read(&self, rel: &str, limit: u64, what: &str) -> std::io::Result<Vec<u8>>;
-    /// The path to show in messages.
-    fn show(&self, rel: &str) -> PathBuf;
-}
-
-pub(crate) struct DirSource(pub PathBuf);
-
-impl Source for DirSource {
-    fn read(&self, rel: &str, limit: u64, what: &str) -> std::io::Result<Vec<u8>> {
-        crate::input::read_limited(&self.0.join(rel), limit, what)
-    }
-    fn show(&self, rel: &str) -> PathBuf {
-        self.0.join(rel)
-    }
-}
-
-struct EmbeddedSource(&'static [(&'static str, &'static [u8])]);
-
-impl Source for EmbeddedSource {
-    fn read(&self, rel: &str, _limit: u64, _what: &str) -> std::io::Result<Vec<u8>> {
-        self.0
-            .iter()
-            .find(|(name, _)| *name == rel)
-            .map(|(_, bytes)| bytes.to_vec())
-            .ok_or_else(|| std::io::Error::new(std::io::ErrorKind::NotFound, "not built in"))
-    }
-    fn show(&self, rel: &str) -> PathBuf {
-        PathBuf::from(format!("<built-in>/{rel}"))
-    }
-}
+use super::source::{DirSource, EmbeddedSource, Source};
 
 pub(crate) fn load_path(path: &Path, look: Option<Look>) -> Result<Scene> {
     let bytes = crate::input::read_limited(path, crate::input::MAX_SCENE_BYTES, "a scene file")
@@ -1475,7 +1442,7 @@ mod tests {
         load_text(
             text,
             Path::new("test.toml"),
-            &DirSource(PathBuf::from(".")),
+            &DirSource(std::path::PathBuf::from(".")),
             None,
         )
     }

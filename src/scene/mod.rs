@@ -12,6 +12,7 @@ mod mesh;
 mod overrides;
 mod settings;
 pub mod sky;
+pub(crate) mod source;
 
 pub use self::image::{
     AlphaMask, Channels, ColorMap, Factors, ImageData, Material, Phong, Pixels, Sampling,
@@ -522,7 +523,7 @@ impl Scene {
         file::load_text(
             text,
             name.as_ref(),
-            &file::DirSource(base.as_ref().to_path_buf()),
+            &source::DirSource(base.as_ref().to_path_buf()),
             None,
         )
     }

@@ -139,7 +139,7 @@ words!(LightingMode, "lighting", {
 });
 
 /// The tone-mapping operator of the final pass, applied to `L · exposure` (CPU mirror:
-/// `crate::tonemap`).
+/// `crate::reference::tonemap`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum ToneMapper {
     /// The paper's: `1 − exp(−x)`.

@@ -106,7 +106,7 @@ pub fn sample_chain(chain: &[EnvImage], d: DVec3, lod: f64) -> DVec3 {
 /// [`IRRADIANCE_WIDTH`] wide: the [`HOT_TEXELS`] most powerful texels summed each at its own
 #[cfg(test)]
 mod tests {
-    use super::super::prefilter::{level_alpha, level_widths};
+    use super::super::levels::{level_alpha, level_widths};
     use super::*;
 
     #[test]

@@ -17,12 +17,12 @@ use std::path::{Path, PathBuf};
 
 mod chain;
 mod irradiance;
-mod prefilter;
+mod levels;
 mod sun;
 
 pub use chain::*;
 pub use irradiance::*;
-pub use prefilter::*;
+pub use levels::*;
 pub use sun::*;
 
 /// The largest map side accepted, in pixels.
@@ -417,17 +417,6 @@ pub struct EnvInputs {
     pub scale: f32,
 }
 
-/// Everything the environment pass reads, precomputed on the CPU.
-#[derive(Clone, Debug)]
-pub struct EnvMaps {
-    /// The inputs: the map's chain, the irradiance, the scale.
-    pub inputs: EnvInputs,
-    /// The prefiltered radiance, level `j` [`first_level_width`] / 2^j wide, filtered at
-    /// α = [`LOBE_TEXELS`] / its width.
-    pub prefiltered: Vec<EnvImage>,
-    /// The split sum's (scale, bias) of F0, n·v across, roughness down, `LUT_SIDE`².
-    pub lut: Vec<[f32; 2]>,
-}
 /// Rec. 709 luminance of a texel.
 fn luminance(t: &[f32; 3]) -> f64 {
     0.2126 * t[0] as f64 + 0.7152 * t[1] as f64 + 0.0722 * t[2] as f64
@@ -439,7 +428,7 @@ fn rgb(t: [f32; 3]) -> DVec3 {
 }
 
 /// The direction of the centre of texel (x, y) of a map `width` x `height`.
-fn texel_direction(x: usize, y: usize, width: usize, height: usize) -> DVec3 {
+pub fn texel_direction(x: usize, y: usize, width: usize, height: usize) -> DVec3 {
     uv_to_direction(
         (x as f64 + 0.5) / width as f64,
         (y as f64 + 0.5) / height as f64,
@@ -447,7 +436,7 @@ fn texel_direction(x: usize, y: usize, width: usize, height: usize) -> DVec3 {
 }
 
 /// `row(y)` for every y in 0..height, on every core.
-fn parallel_rows<T: Send>(height: usize, row: impl Fn(usize) -> T + Sync) -> Vec<T> {
+pub fn parallel_rows<T: Send>(height: usize, row: impl Fn(usize) -> T + Sync) -> Vec<T> {
     let threads = std::thread::available_parallelism()
         .map_or(1, |n| n.get())
         .min(height.max(1));
@@ -488,25 +477,8 @@ impl Environment {
             scale,
         }
     }
-
-    /// Precomputes what the environment pass reads, all on the CPU: the reference the GPU's
-    /// precomputation (`render::environment`, the same sampling) is tested against.
-    pub fn precompute(&self) -> EnvMaps {
-        let inputs = self.inputs();
-        let prefiltered = level_widths(inputs.chain[0].width)
-            .into_iter()
-            .map(|w| prefilter(&inputs.chain, w, prefilter_samples(w)))
-            .collect();
-        EnvMaps {
-            inputs,
-            prefiltered,
-            lut: split_sum_table(LUT_SAMPLES),
-        }
-    }
 }
 
-/// The split-sum table, `LUT_SIDE`² entries, n·v across, roughness down, both from 0 to 1
-/// inclusive (entry i at i / (LUT_SIDE − 1): the shader reads texel centres, so roughness 1 and
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -529,20 +501,6 @@ mod tests {
         // at −Z what was at +X.
         let seen = into_environment(DVec3::NEG_Z, 90.0);
         assert!((seen - DVec3::X).length() < 1e-9, "{seen}");
-    }
-
-    #[test]
-    fn a_uniform_environment_has_irradiance_pi_and_a_flat_prefilter() {
-        let env = Environment::new(EnvSource::Uniform([1.0; 3]));
-        let maps = env.precompute();
-        for n in [DVec3::Y, DVec3::X, DVec3::new(0.3, -0.7, 0.2).normalize()] {
-            let e = maps.inputs.irradiance.sample(n);
-            assert!((e.x - PI).abs() < 0.01 * PI, "{e}");
-        }
-        for level in maps.prefiltered.iter().chain(&maps.inputs.chain) {
-            assert!(level.texels.iter().all(|t| (t[0] - 1.0).abs() < 1e-4));
-        }
-        assert_eq!(maps.inputs.scale, 1.0);
     }
 
     /// A map whose brightest texel is far past half floats' 65504 gets a scale that brings it

@@ -17,7 +17,7 @@ pub use container::MAX_GLTF_FILE_BYTES;
 pub use extensions::SUPPORTED as SUPPORTED_EXTENSIONS;
 pub use primitive::mikktspace;
 
-use super::file::Source;
+use super::source::Source;
 use super::{Camera, Light, LightKind, Object, SpotRamp, Transform};
 use crate::error::{Error, Result};
 use glam::{Mat4, Vec3};
@@ -84,7 +84,7 @@ pub fn load(path: &Path) -> Result<GltfScene> {
     let file = path
         .file_name()
         .map_or_else(String::new, |f| f.to_string_lossy().into_owned());
-    load_from(&super::file::DirSource(dir), &file, None)
+    load_from(&super::source::DirSource(dir), &file, None)
 }
 
 /// Loads `rel` from `src`: its default scene (or its first), or only the node named `node`

@@ -110,10 +110,28 @@ pub fn bytes(op: ToneMapper, l: DVec3, exposure: f64, white: f64, gamma: f64) ->
         .map(|c| (255.0 * c.powf(1.0 / gamma).clamp(0.0, 1.0)).round() as u8)
 }
 
+pub use crate::color::{linear_to_srgb, srgb_to_linear};
+
+/// The final pass for one channel, as tonemap.frag with an RGBA8 target: the output byte for
+/// luminance `l`. `gamma = None` is the sRGB curve.
+pub fn tonemap_byte(l: f64, exposure: f64, gamma: Option<f64>) -> u8 {
+    let c = 1.0 - (-l * exposure).exp();
+    let e = match gamma {
+        Some(g) => c.powf(1.0 / g),
+        None => linear_to_srgb(c),
+    };
+    (255.0 * e.clamp(0.0, 1.0)).round() as u8
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
+    #[test]
+    fn tonemap_bytes_reach_both_ends() {
+        assert_eq!(tonemap_byte(0.0, 0.1, Some(2.2)), 0);
+        assert_eq!(tonemap_byte(1e9, 0.1, None), 255);
+    }
     fn close(a: f64, b: f64, tol: f64) -> bool {
         (a - b).abs() <= tol
     }

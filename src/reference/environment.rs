@@ -1,59 +1,40 @@
-//! The CPU mirror of the GPU's prefiltered chain (stage 1 of environment.frag: filtered
-//! importance sampling of the paper's GGX lobe) and of its split-sum table (stage 2), and of
-//! the pass's lookup of the chain.
+//! The CPU mirror of the environment pass's precompute, `shaders/environment.frag`: stage 1's
+//! prefiltered chain (filtered importance sampling of the paper's GGX lobe), stage 2's
+//! split-sum table, and the pass's lookup of the chain — what the tests compare the GPU's
+//! maps with.
 
-use super::{parallel_rows, sample_chain, texel_direction, EnvImage, EnvMaps};
+use crate::scene::environment::{
+    level_alpha, level_widths, parallel_rows, prefilter_samples, sample_chain, texel_direction,
+    EnvImage, EnvInputs, Environment, LUT_SAMPLES, LUT_SIDE, PREFILTER_LOD_BIAS,
+};
 use glam::DVec3;
 use std::f64::consts::PI;
 use std::path::PathBuf;
 
-/// The prefiltered chain's levels halve in width and double in α = roughness²; level `w`
-/// wide is filtered at α = `LOBE_TEXELS / w`, so each level's lobe spans the same number of
-/// its texels and the last, [`LOBE_TEXELS`] wide, is α = 1.
-pub const LOBE_TEXELS: u32 = 16;
-/// The widest prefiltered level: half the source, at most this.
-pub const MAX_FIRST_LEVEL_WIDTH: u32 = 1024;
-/// Filtered-importance samples per prefiltered texel (Křivánek & Colbert 2008: each reads the
-/// source's mip level whose texels are the sample's share of the lobe), by the level's width:
-/// 2¹⁶ / width, 64 to 1024 — the narrow levels have the most texels and the smallest lobes.
-/// Against 4096 unfiltered samples on the studio, 256 leave a mean error of 1.6–3.3%, 1024 of
-/// 0.5–0.8% (`the_prefilters_choices_measured` in tests/environment.rs prints these).
-pub fn prefilter_samples(width: u32) -> u32 {
-    (65536 / width.max(1)).clamp(64, 1024)
+/// Everything the environment pass reads, precomputed on the CPU.
+#[derive(Clone, Debug)]
+pub struct EnvMaps {
+    /// The inputs: the map's chain, the irradiance, the scale.
+    pub inputs: EnvInputs,
+    /// The prefiltered radiance, level `j` [`first_level_width`](crate::scene::environment::first_level_width) / 2^j wide, filtered at
+    /// α = [`LOBE_TEXELS`](crate::scene::environment::LOBE_TEXELS) / its width.
+    pub prefiltered: Vec<EnvImage>,
+    /// The split sum's (scale, bias) of F0, n·v across, roughness down, `LUT_SIDE`².
+    pub lut: Vec<[f32; 2]>,
 }
-/// The lod bias of the filtered importance sampling: 0. Křivánek & Colbert's +1 (footprints
-/// four times the sample's share) blurs the lobe: at 64 samples it triples the error (4.6 →
-/// 15% at α = 1/16, 11 → 39% at α = 1); with the sun taken out ([`extract_sun`]) nothing is
-/// left bright enough to need it.
-pub const PREFILTER_LOD_BIAS: f64 = 0.0;
-/// Side of the split-sum table (n·v across, roughness down).
-pub const LUT_SIDE: usize = 32;
-/// Samples per split-sum table entry.
-pub const LUT_SAMPLES: u32 = 1024;
-
-/// The width of the first prefiltered level for a source `source_width` wide.
-pub fn first_level_width(source_width: u32) -> u32 {
-    (source_width / 2).min(MAX_FIRST_LEVEL_WIDTH)
-}
-
-/// The number of prefiltered levels for a source `source_width` wide (at least 32 wide).
-pub fn level_count(source_width: u32) -> u32 {
-    (first_level_width(source_width) / LOBE_TEXELS)
-        .max(1)
-        .ilog2()
-        + 1
-}
-
-/// The widths of the prefiltered levels: from [`first_level_width`] halving to [`LOBE_TEXELS`].
-pub fn level_widths(source_width: u32) -> Vec<u32> {
-    (0..level_count(source_width))
-        .map(|j| first_level_width(source_width) >> j)
-        .collect()
-}
-
-/// The α (roughness²) a level `width` wide is filtered at.
-pub fn level_alpha(width: u32) -> f64 {
-    LOBE_TEXELS as f64 / width as f64
+/// Precomputes what the environment pass reads, all on the CPU: the reference the GPU's
+/// precomputation (`render::environment`, the same sampling) is tested against.
+pub fn precompute(env: &Environment) -> EnvMaps {
+    let inputs = env.inputs();
+    let prefiltered = level_widths(inputs.chain[0].width)
+        .into_iter()
+        .map(|w| prefilter(&inputs.chain, w, prefilter_samples(w)))
+        .collect();
+    EnvMaps {
+        inputs,
+        prefiltered,
+        lut: split_sum_table(LUT_SAMPLES),
+    }
 }
 
 /// The i-th point of a 2D Hammersley set of `n`.
@@ -91,7 +72,7 @@ pub fn frame(n: DVec3) -> (DVec3, DVec3) {
 /// sampling (Křivánek & Colbert 2008): lod = ½ log2(Ωs / Ωp) + bias, Ωs = 1 / (N pdf(l)) the
 /// sample's solid angle, pdf(l) = D(h) / 4 with n = v, Ωp a level-0 texel's at l.
 pub fn prefilter_at(chain: &[EnvImage], n: DVec3, alpha: f64, samples: u32, bias: f64) -> DVec3 {
-    let r = alpha.sqrt().clamp(crate::brdf::MIN_ROUGHNESS, 1.0);
+    let r = alpha.sqrt().clamp(super::brdf::MIN_ROUGHNESS, 1.0);
     let alpha = r * r;
     let (w0, h0) = (chain[0].width as f64, chain[0].height as f64);
     let (t, b) = frame(n);
@@ -104,14 +85,14 @@ pub fn prefilter_at(chain: &[EnvImage], n: DVec3, alpha: f64, samples: u32, bias
         let l = 2.0 * n.dot(h) * h - n;
         let nol = n.dot(l);
         if nol > 0.0 {
-            let pdf = crate::brdf::d_ggx(noh, r) / 4.0;
+            let pdf = super::brdf::d_ggx(noh, r) / 4.0;
             let omega_s = 1.0 / (samples as f64 * pdf);
             let sin_theta = (1.0 - l.y * l.y).max(0.0).sqrt().max(1.0 / h0);
             let omega_p = (2.0 * PI / w0) * (PI / h0) * sin_theta;
             let lod = (0.5 * (omega_s / omega_p).log2() + bias).max(0.0);
             // With n = v, D G F / (4 n·v n·l) n·l over l's density D / 4 is G(n·l) F: each
             // sample weighs the paper's shadowing G1(n·l) (F left to the table).
-            let w = crate::brdf::g_schlick_ggx(nol, r);
+            let w = super::brdf::g_schlick_ggx(nol, r);
             sum += sample_chain(chain, l.normalize(), lod) * w;
             weight += w;
         }
@@ -151,7 +132,7 @@ impl EnvMaps {
     /// `prefiltered` in environment.frag reads it: below the first level's α, the map itself
     /// mixed with that level by α / α₀; above, the chain at lod log2(α / α₀), trilinear.
     pub fn prefiltered_at(&self, d: DVec3, roughness: f64) -> DVec3 {
-        let alpha = roughness.clamp(crate::brdf::MIN_ROUGHNESS, 1.0).powi(2);
+        let alpha = roughness.clamp(super::brdf::MIN_ROUGHNESS, 1.0).powi(2);
         let alpha0 = level_alpha(self.prefiltered[0].width);
         let lod = (alpha / alpha0).log2();
         let blurred = sample_chain(&self.prefiltered, d, lod);
@@ -169,7 +150,7 @@ impl EnvMaps {
 /// The paper's k (not Karis's α/2 for image lighting) so that a uniform environment gives
 /// exactly the directional albedo of the BRDF the lights use.
 pub fn split_sum(nov: f64, roughness: f64, samples: u32) -> (f64, f64) {
-    let r = roughness.clamp(crate::brdf::MIN_ROUGHNESS, 1.0);
+    let r = roughness.clamp(super::brdf::MIN_ROUGHNESS, 1.0);
     let nov = nov.max(1e-4);
     let v = DVec3::new((1.0 - nov * nov).max(0.0).sqrt(), 0.0, nov);
     let (mut a_sum, mut b_sum) = (0.0, 0.0);
@@ -183,7 +164,7 @@ pub fn split_sum(nov: f64, roughness: f64, samples: u32) -> (f64, f64) {
         }
         // With H drawn from D·(n·h), the estimator of ∫ D G F / (4 n·v n·l) · n·l dω is
         // G · v·h / (n·h · n·v) · F (the 0.001 of the denominator is left out: < 0.1%).
-        let g = crate::brdf::g_smith(nov, nol, r);
+        let g = super::brdf::g_smith(nov, nol, r);
         let g_vis = g * voh / (noh * nov).max(1e-12);
         let fc = (1.0 - voh).powi(5);
         a_sum += (1.0 - fc) * g_vis;
@@ -192,6 +173,8 @@ pub fn split_sum(nov: f64, roughness: f64, samples: u32) -> (f64, f64) {
     (a_sum / samples as f64, b_sum / samples as f64)
 }
 
+/// The split-sum table, `LUT_SIDE`² entries, n·v across, roughness down, both from 0 to 1
+/// inclusive (entry i at i / (LUT_SIDE − 1): the shader reads texel centres, so roughness 1 and
 /// n·v 1 are entries, not clamped to the nearest centre).
 pub fn split_sum_table(samples: u32) -> Vec<[f32; 2]> {
     let mut lut = Vec::with_capacity(LUT_SIDE * LUT_SIDE);
@@ -219,7 +202,7 @@ mod tests {
             for nov in [0.2, 0.6, 0.95] {
                 let (a, b) = split_sum(nov, r, 4096);
                 let v = DVec3::new((1.0 - nov * nov).sqrt(), 0.0, nov);
-                let cpu = crate::brdf::directional_albedo(v, DVec3::ONE, 1.0, r, 96).x;
+                let cpu = super::super::brdf::directional_albedo(v, DVec3::ONE, 1.0, r, 96).x;
                 assert!(
                     ((a + b) - cpu).abs() < 0.02 * cpu.max(0.1),
                     "r {r} n·v {nov}: {} vs {cpu}",
@@ -227,5 +210,19 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn a_uniform_environment_has_irradiance_pi_and_a_flat_prefilter() {
+        let env = Environment::new(crate::scene::environment::EnvSource::Uniform([1.0; 3]));
+        let maps = precompute(&env);
+        for n in [DVec3::Y, DVec3::X, DVec3::new(0.3, -0.7, 0.2).normalize()] {
+            let e = maps.inputs.irradiance.sample(n);
+            assert!((e.x - PI).abs() < 0.01 * PI, "{e}");
+        }
+        for level in maps.prefiltered.iter().chain(&maps.inputs.chain) {
+            assert!(level.texels.iter().all(|t| (t[0] - 1.0).abs() < 1e-4));
+        }
+        assert_eq!(maps.inputs.scale, 1.0);
     }
 }
