@@ -6,6 +6,7 @@
 use crate::color::{linear_to_srgb, srgb_to_linear};
 use crate::error::{Error, Result};
 use crate::render::PassTimes;
+use crate::scene::declared::Control;
 use crate::scene::{ColorMap, Object, ScalarMap};
 use glam::Vec3;
 use std::sync::Arc;
@@ -33,18 +34,14 @@ pub struct PanelModel<'a> {
     pub originals: &'a [Object],
     /// The object being edited.
     pub selected: &'a mut usize,
-    /// Exposure.
-    pub exposure: &'a mut f32,
+    /// The render settings: each declared setting with a panel control is edited here.
+    pub settings: &'a mut crate::scene::RenderSettings,
     /// Every light's colour is multiplied by this (linear RGB).
     pub light_tint: &'a mut Vec3,
     /// Every light's intensity is multiplied by this.
     pub light_gain: &'a mut f32,
-    /// Screen-space AO on.
-    pub ssao: &'a mut bool,
     /// The lights cast shadows.
     pub shadows: &'a mut bool,
-    /// FXAA on.
-    pub fxaa: &'a mut bool,
     /// The environment on, when the scene has one.
     pub environment: Option<&'a mut bool>,
     /// The last frame's pass times.
@@ -160,6 +157,13 @@ fn scalar_edit(ui: &mut egui::Ui, name: &str, map: &mut ScalarMap) -> bool {
     }
 }
 
+/// The declared settings that have a panel control, in their order.
+fn controlled() -> impl Iterator<Item = &'static crate::scene::declared::Setting> {
+    crate::scene::declared::SETTINGS
+        .iter()
+        .filter(|s| s.control.is_some())
+}
+
 fn layout(ctx: &egui::Context, m: &mut PanelModel, changed: &mut Changed) {
     egui::Window::new("pbr-gl  (u hides)")
         .default_pos([8.0, 8.0])
@@ -176,9 +180,15 @@ fn layout(ctx: &egui::Context, m: &mut PanelModel, changed: &mut Changed) {
                         }
                     });
                 }
-                ui.checkbox(m.ssao, "SSAO");
+                for s in controlled() {
+                    if let Control::Toggle { get, set } = s.control.expect("filtered") {
+                        let mut on = get(m.settings);
+                        if ui.checkbox(&mut on, s.key).on_hover_text(s.doc).changed() {
+                            set(m.settings, on);
+                        }
+                    }
+                }
                 ui.checkbox(m.shadows, "shadows");
-                ui.checkbox(m.fxaa, "FXAA");
                 if let Some(on) = m.environment.as_deref_mut() {
                     changed.environment |= ui.checkbox(on, "environment").changed();
                 }
@@ -232,10 +242,23 @@ fn layout(ctx: &egui::Context, m: &mut PanelModel, changed: &mut Changed) {
                     .logarithmic(true)
                     .text("light intensity ×"),
             );
-            ui.add(
-                egui::Slider::new(m.exposure, 0.001..=10.0)
-                    .logarithmic(true)
-                    .text("exposure"),
-            );
+            for s in controlled() {
+                if let Control::Slider {
+                    get,
+                    set,
+                    min,
+                    max,
+                    log,
+                } = s.control.expect("filtered")
+                {
+                    let mut v = get(m.settings);
+                    let slider = egui::Slider::new(&mut v, min..=max)
+                        .logarithmic(log)
+                        .text(s.key);
+                    if ui.add(slider).on_hover_text(s.doc).changed() {
+                        set(m.settings, v);
+                    }
+                }
+            }
         });
 }

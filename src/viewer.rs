@@ -159,7 +159,6 @@ struct App {
     error: Option<Error>,
     // What is shown and how.
     camera: crate::scene::Camera,
-    exposure: f32,
     gamma: Gamma,
     view: Inspect,
     light_k: usize,
@@ -184,7 +183,6 @@ struct App {
     light_tint: Vec3,
     light_gain: f32,
     shadows: bool,
-    fxaa: bool,
     environment_on: bool,
 }
 
@@ -192,7 +190,6 @@ impl App {
     fn new(scene: Scene, options: ViewerOptions) -> Self {
         App {
             camera: scene.camera,
-            exposure: scene.render.exposure,
             gamma: scene.render.gamma,
             view: options.view.unwrap_or(Inspect::FINAL),
             light_k: 0,
@@ -215,7 +212,6 @@ impl App {
             light_tint: Vec3::ONE,
             light_gain: 1.0,
             shadows: true,
-            fxaa: scene.render.aa == crate::scene::Antialiasing::Fxaa,
             environment_on: true,
             gl: None,
             error: None,
@@ -303,13 +299,7 @@ impl App {
         let mut settings = self.scene.render;
         settings.width = size.width;
         settings.height = size.height;
-        settings.exposure = self.exposure;
         settings.gamma = self.gamma;
-        if self.fxaa {
-            settings.aa = crate::scene::Antialiasing::Fxaa;
-        } else if settings.aa == crate::scene::Antialiasing::Fxaa {
-            settings.aa = crate::scene::Antialiasing::None;
-        }
         let mut lights = self.scene.lights.clone();
         let rig = match self.light_count {
             Some(n) => Some(OrbitRig {
@@ -418,7 +408,7 @@ impl App {
                 "pbr-gl — {:.1} ms — {} lights — exposure {:.3} — gamma {gamma} — {}{}",
                 self.frame_ms,
                 view.lights.len(),
-                self.exposure,
+                self.scene.render.exposure,
                 what,
                 match self.alone {
                     Some(i) => format!(" — {} alone", self.scene.objects[i].name),
@@ -458,12 +448,10 @@ impl App {
             objects: &mut self.scene.objects,
             originals: &self.originals,
             selected: &mut self.selected,
-            exposure: &mut self.exposure,
+            settings: &mut self.scene.render,
             light_tint: &mut self.light_tint,
             light_gain: &mut self.light_gain,
-            ssao: &mut self.scene.render.ssao.enabled,
             shadows: &mut self.shadows,
-            fxaa: &mut self.fxaa,
             environment: has_environment.then_some(&mut self.environment_on),
             times: gl.renderer.last_times(),
             frame_ms: self.frame_ms,
@@ -578,8 +566,8 @@ impl App {
         let views = Inspect::all();
         match key {
             Key::Named(NamedKey::Escape) => event_loop.exit(),
-            Key::Named(NamedKey::ArrowUp) => self.exposure *= 1.1,
-            Key::Named(NamedKey::ArrowDown) => self.exposure *= 0.9,
+            Key::Named(NamedKey::ArrowUp) => self.scene.render.exposure *= 1.1,
+            Key::Named(NamedKey::ArrowDown) => self.scene.render.exposure *= 0.9,
             Key::Named(NamedKey::ArrowRight) | Key::Named(NamedKey::ArrowLeft) => {
                 let g = match self.gamma {
                     Gamma::Power(g) => g,

@@ -2,9 +2,8 @@
 //! The format is documented in `docs/scene-format.md`.
 
 use super::{
-    hex_color, Camera, Channels, ColorMap, Gamma, ImageData, Light, LightKind, Look, Material,
-    MeshData, Object, OrbitRig, RenderSettings, ScalarMap, Scene, ShadowFilter, SpotRamp,
-    SsaoSettings, Transform, MAX_OBJECTS, MAX_SIZE,
+    hex_color, Camera, Channels, ColorMap, ImageData, Light, LightKind, Look, Material, MeshData,
+    Object, OrbitRig, RenderSettings, ScalarMap, Scene, SpotRamp, Transform, MAX_OBJECTS, MAX_SIZE,
 };
 use crate::error::{Error, Result};
 use glam::Vec3;
@@ -100,82 +99,9 @@ struct OrbitFile {
     distance: Option<Positive>,
 }
 
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct RenderFile {
-    look: Option<Spanned<String>>,
-    width: Option<Size>,
-    height: Option<Size>,
-    exposure: Option<Spanned<Positive>>,
-    exposure_ev: Option<Spanned<Finite>>,
-    tonemap: Option<Spanned<String>>,
-    white_point: Option<Positive>,
-    aa: Option<Spanned<String>>,
-    shading: Option<Spanned<String>>,
-    gamma: Option<GammaValue>,
-    ambient: Option<Color>,
-    shadow_map_size: Option<Size>,
-    shadow_cull: Option<Spanned<String>>,
-    shadow_bias: Option<BiasFile>,
-    shadow_filter: Option<Spanned<String>>,
-    shadow_taps: Option<Spanned<u32>>,
-    shadow_radius: Option<Positive>,
-    lighting: Option<Spanned<String>>,
-    gbuffer: Option<Spanned<String>>,
-    ssao: Option<Spanned<SsaoValue>>,
-}
-
-/// `ssao = false | true | { radius = 0.5, samples = 16, intensity = 1.0, bias = 0.025 }`.
-struct SsaoValue(SsaoSettings);
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct SsaoTable {
-    radius: Option<f32>,
-    samples: Option<u32>,
-    intensity: Option<f32>,
-    bias: Option<f32>,
-}
-
-impl<'de> Deserialize<'de> for SsaoValue {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        struct V;
-        impl<'de> Visitor<'de> for V {
-            type Value = SsaoValue;
-            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-                f.write_str("true, false, or a table { radius, samples, intensity, bias }")
-            }
-            fn visit_bool<E: de::Error>(self, on: bool) -> Result<SsaoValue, E> {
-                Ok(SsaoValue(SsaoSettings {
-                    enabled: on,
-                    ..SsaoSettings::default()
-                }))
-            }
-            fn visit_map<A: de::MapAccess<'de>>(self, map: A) -> Result<SsaoValue, A::Error> {
-                let t = SsaoTable::deserialize(de::value::MapAccessDeserializer::new(map))?;
-                let d = SsaoSettings::default();
-                let s = SsaoSettings {
-                    enabled: true,
-                    radius: t.radius.unwrap_or(d.radius),
-                    samples: t.samples.unwrap_or(d.samples),
-                    intensity: t.intensity.unwrap_or(d.intensity),
-                    bias: t.bias.unwrap_or(d.bias),
-                };
-                s.validate().map_err(de::Error::custom)?;
-                Ok(SsaoValue(s))
-            }
-        }
-        d.deserialize_any(V)
-    }
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct BiasFile {
-    constant: Option<Finite>,
-    slope: Option<Finite>,
-    normal: Option<Finite>,
-}
+/// `[render]`: `look`, then any of the declared settings by key ([`super::settings::declared`]),
+/// each value kept with its position for errors.
+type RenderFile = std::collections::BTreeMap<Spanned<String>, Spanned<toml::Value>>;
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -315,41 +241,6 @@ impl<'de> Deserialize<'de> for MapValue {
             }
             fn visit_seq<A: SeqAccess<'de>>(self, seq: A) -> Result<MapValue, A::Error> {
                 rgb_from_seq(seq).map(MapValue::Rgb)
-            }
-        }
-        d.deserialize_any(V)
-    }
-}
-
-/// `gamma`: a number > 0 (power curve) or `"srgb"`.
-struct GammaValue(Gamma);
-
-impl<'de> Deserialize<'de> for GammaValue {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        struct V;
-        impl<'de> Visitor<'de> for V {
-            type Value = GammaValue;
-            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-                f.write_str("a number > 0 (e.g. 2.2) or \"srgb\"")
-            }
-            fn visit_str<E: de::Error>(self, s: &str) -> Result<GammaValue, E> {
-                if s.eq_ignore_ascii_case("srgb") {
-                    Ok(GammaValue(Gamma::Srgb))
-                } else {
-                    Err(E::custom(format!(
-                        "unknown gamma {s:?}: use a number like 2.2, or \"srgb\""
-                    )))
-                }
-            }
-            fn visit_f64<E: de::Error>(self, v: f64) -> Result<GammaValue, E> {
-                if v > 0.0 && v.is_finite() {
-                    Ok(GammaValue(Gamma::Power(v as f32)))
-                } else {
-                    Err(E::custom(format!("gamma must be > 0, not {v}")))
-                }
-            }
-            fn visit_i64<E: de::Error>(self, v: i64) -> Result<GammaValue, E> {
-                self.visit_f64(v as f64)
             }
         }
         d.deserialize_any(V)
@@ -778,7 +669,23 @@ pub(crate) fn load_text(
         images: HashMap::new(),
     };
     let mut scene = Scene::default();
-    let look = match (look, file.render.as_ref().and_then(|r| r.look.as_ref())) {
+    let look_key = file
+        .render
+        .as_ref()
+        .and_then(|r| r.iter().find(|(k, _)| k.get_ref() == "look"));
+    let look_word = match look_key {
+        Some((_, v)) => match v.get_ref() {
+            toml::Value::String(w) => Some(Spanned::new(v.span(), w.clone())),
+            other => {
+                return Err(ctx.err_at(
+                    v.span(),
+                    format!("`look` got {other}, expected \"paper\" or \"viewer\""),
+                ))
+            }
+        },
+        None => None,
+    };
+    let look = match (look, look_word.as_ref()) {
         (Some(look), _) => look,
         (None, Some(word)) => ctx.word(word)?,
         (None, None) => {
@@ -840,100 +747,33 @@ impl Ctx<'_> {
             .map_err(|m| self.err_at(word.span(), m))
     }
 
-    /// Applies `[render]`.
+    /// Applies `[render]`: every key a declared setting (or `look`), applied in the
+    /// declarations' order, each checked at once so that an error names its key's line.
     fn render(&self, r: &RenderFile, s: &mut RenderSettings) -> Result<()> {
-        if let Some(v) = &r.width {
-            s.width = v.0;
-        }
-        if let Some(v) = &r.height {
-            s.height = v.0;
-        }
-        match (&r.exposure, &r.exposure_ev) {
-            (Some(_), Some(ev)) => {
-                return Err(self.err_at(
-                    ev.span(),
-                    "`exposure` and `exposure_ev` both set the exposure: give one of them",
-                ))
+        use super::settings::declared::{apply, setting, unknown, Given, SETTINGS};
+        for key in r.keys() {
+            if key.get_ref() != "look" && setting(key.get_ref()).is_none() {
+                return Err(self.err_at(key.span(), unknown(key.get_ref())));
             }
-            (Some(v), None) => s.exposure = v.get_ref().0,
-            (None, Some(ev)) => {
-                let e = 2f32.powf(ev.get_ref().0);
-                if !(e > 0.0 && e.is_finite()) {
+        }
+        let given = |key: &str| r.iter().find(|(k, _)| k.get_ref() == key);
+        for (i, declared) in SETTINGS.iter().enumerate() {
+            let Some((key, value)) = given(declared.key) else {
+                continue;
+            };
+            if let Some(other) = declared.conflicts.filter(|o| given(o).is_some()) {
+                if SETTINGS[..i].iter().any(|s| s.key == other) {
                     return Err(self.err_at(
-                        ev.span(),
+                        key.span(),
                         format!(
-                            "`exposure_ev` {}: 2^ev must be a finite number > 0 (|ev| < 126)",
-                            ev.get_ref().0
+                            "`{other}` and `{}` both set the same: give one of them",
+                            declared.key
                         ),
                     ));
                 }
-                s.exposure = e;
             }
-            (None, None) => {}
-        }
-        if let Some(t) = &r.tonemap {
-            s.tonemap = self.word(t)?;
-        }
-        if let Some(w) = &r.white_point {
-            s.white_point = w.0;
-        }
-        if let Some(a) = &r.aa {
-            s.aa = self.word(a)?;
-        }
-        if let Some(m) = &r.shading {
-            s.shading = self.word(m)?;
-        }
-        if let Some(v) = &r.gamma {
-            s.gamma = v.0;
-        }
-        if let Some(v) = &r.ambient {
-            s.ambient = v.0;
-        }
-        if let Some(v) = &r.shadow_map_size {
-            s.shadow.map_size = v.0;
-        }
-        if let Some(c) = &r.shadow_cull {
-            s.shadow.cull = self.word(c)?;
-        }
-        if let Some(b) = &r.shadow_bias {
-            s.shadow.bias_constant = b.constant.as_ref().map_or(0.0, |v| v.0);
-            s.shadow.bias_slope = b.slope.as_ref().map_or(0.0, |v| v.0);
-            s.shadow.bias_normal = b.normal.as_ref().map_or(0.0, |v| v.0);
-        }
-        if let Some(g) = &r.gbuffer {
-            s.gbuffer = self.word(g)?;
-        }
-        if let Some(m) = &r.lighting {
-            s.lighting = self.word(m)?;
-        }
-        if let Some(v) = &r.ssao {
-            s.ssao = v.get_ref().0;
-        }
-        let taps = match &r.shadow_taps {
-            Some(t) if (1..=32).contains(t.get_ref()) => *t.get_ref(),
-            Some(t) => {
-                return Err(self.err_at(
-                    t.span(),
-                    format!("shadow_taps must be in 1..=32, not {}", t.get_ref()),
-                ))
-            }
-            None => ShadowFilter::DEFAULT_TAPS,
-        };
-        let radius = r
-            .shadow_radius
-            .as_ref()
-            .map_or(ShadowFilter::DEFAULT_RADIUS, |v| v.0);
-        if let Some(f) = &r.shadow_filter {
-            s.shadow.filter = match f.get_ref().as_str() {
-                "hardware" => ShadowFilter::Hardware,
-                "poisson" => ShadowFilter::Poisson { taps, radius },
-                other => {
-                    return Err(self.err_at(
-                        f.span(),
-                        format!("unknown shadow_filter {other:?}: use \"hardware\" (the paper's 2x2) or \"poisson\""),
-                    ))
-                }
-            };
+            apply(s, declared, Given::Toml(value.get_ref()))
+                .map_err(|m| self.err_at(value.span(), format!("`{}` {m}", key.get_ref())))?;
         }
         Ok(())
     }
@@ -1500,7 +1340,7 @@ mod tests {
              [lights]\norbit = { count = 3, radius = 5.0 }\n",
         )
         .unwrap();
-        assert_eq!(s.render.gamma, Gamma::Srgb);
+        assert_eq!(s.render.gamma, crate::scene::Gamma::Srgb);
         assert_eq!(s.render.ambient, Vec3::new(0.1, 0.2, 0.3));
         assert_eq!(s.lights[0].color, Vec3::X);
         assert_eq!(s.lights_at(0.0).len(), 4);

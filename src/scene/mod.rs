@@ -20,7 +20,8 @@ pub use self::image::{
 };
 pub use builtin::DEFAULT_SCENE_FILES;
 pub use mesh::{smooth_normals, tangent_frames, MeshData, MAX_OBJ_BYTES};
-pub use overrides::{environment_named, BuiltinScene, Overrides, SceneChoice};
+pub use overrides::{environment_named, BuiltinScene, Overrides, RenderFlags, SceneChoice};
+pub use settings::declared;
 pub use settings::{
     Antialiasing, GBufferLayout, Gamma, LightingMode, Look, RenderSettings, Shading, ShadowCull,
     ShadowFilter, ShadowSettings, SsaoSettings, ToneMapper, MAX_SIZE,

@@ -2,7 +2,8 @@
 //! words as the scene file (each setting's `FromStr`), checked by the same
 //! [`RenderSettings::validate`](super::RenderSettings::validate).
 
-use super::{GBufferLayout, Gamma, LightingMode, OrbitRig, Scene, ShadowCull, ShadowFilter};
+use super::settings::declared::{apply, setting, Given, Setting, SETTINGS};
+use super::{OrbitRig, RenderSettings, Scene};
 use crate::error::{Error, Result};
 
 /// Command-line overrides of a scene's settings (`pbr-gl render|view --width 512 --ssao …`).
@@ -13,134 +14,104 @@ pub struct Overrides {
     /// files of glTF objects only that set no light). The other flags then change it.
     #[arg(long)]
     pub look: Option<super::Look>,
-    /// Image width in pixels (default: the scene's, 1024).
-    #[arg(long, allow_negative_numbers = true, value_parser = clap::value_parser!(u32).range(1..=super::MAX_SIZE as i64))]
-    pub width: Option<u32>,
-    /// Image height in pixels (default: the scene's, 1024).
-    #[arg(long, allow_negative_numbers = true, value_parser = clap::value_parser!(u32).range(1..=super::MAX_SIZE as i64))]
-    pub height: Option<u32>,
     /// Number of lights in the original's orbiting rig (adds the rig if the scene has none;
     /// 0 removes it).
     #[arg(long, allow_negative_numbers = true, value_parser = clap::value_parser!(u32).range(0..=super::MAX_LIGHTS as i64))]
     pub lights: Option<u32>,
-    /// Exposure for tone mapping, 1 − exp(−L·exposure) (default: the scene's, 0.1).
-    #[arg(long, allow_negative_numbers = true, conflicts_with = "exposure_ev")]
-    pub exposure: Option<f32>,
-    /// Exposure in stops: the luminance times 2^EV before tone mapping.
-    #[arg(long, allow_negative_numbers = true, value_name = "EV")]
-    pub exposure_ev: Option<f32>,
-    /// Tone mapper: paper (1 − exp(−x), the default), reinhard, aces, pbr-neutral, agx, linear.
-    #[arg(long)]
-    pub tonemap: Option<super::ToneMapper>,
-    /// Antialiasing: none (the default), fxaa, ssaa2, ssaa4 or ssaa8 (supersampling).
-    #[arg(long)]
-    pub aa: Option<super::Antialiasing>,
-    /// Shading model: pbr (the paper's Cook-Torrance, the default) or phong (Blinn-Phong with
-    /// converted parameters, for the paper's comparison).
-    #[arg(long)]
-    pub shading: Option<super::Shading>,
     /// Light from an environment: room, studio or sky (generated), or a map (.hdr or .exr,
     /// equirectangular); its diffuse light replaces the flat ambient term.
     #[arg(long, value_name = "FILE|room|studio|sky")]
     pub environment: Option<String>,
-    /// Gamma: a number (pow(c, 1/gamma)) or "srgb" for the exact sRGB curve (default: the scene's, 2.2).
-    #[arg(long)]
-    pub gamma: Option<Gamma>,
-    /// Shadow map side in texels (default: the scene's, 512).
-    #[arg(long, allow_negative_numbers = true, value_parser = clap::value_parser!(u32).range(1..=super::MAX_SIZE as i64))]
-    pub shadow_map_size: Option<u32>,
-    /// Faces culled by the shadow pass: front (the paper's), back, none, or material (a
-    /// single-sided object's back faces, as the G-buffer pass culls them: the viewer look's).
-    #[arg(long)]
-    pub shadow_cull: Option<ShadowCull>,
-    /// Shadow bias as CONSTANT,SLOPE[,NORMAL]: glPolygonOffset units, then the normal offset
-    /// in shadow-map texels, e.g. 2,1.5 or 1,1.5,1.
-    #[arg(long, value_name = "CONSTANT,SLOPE[,NORMAL]", value_parser = parse_bias, allow_negative_numbers = true)]
-    pub shadow_bias: Option<(f32, f32, f32)>,
-    /// Shadow filter: hardware (2x2 comparison) or poisson[:TAPS[:RADIUS]] (e.g. poisson:16:2).
-    #[arg(long)]
-    pub shadow_filter: Option<ShadowFilter>,
-    /// Lighting: per-light (the paper's passes) or single-pass (one loop over up to 16 lights).
-    #[arg(long)]
-    pub lighting: Option<LightingMode>,
-    /// G-buffer: paper (two layers; lighting samples the maps) or material-layer (the G-buffer
-    /// pass samples the maps into a third layer; lighting reads four textures).
-    #[arg(long)]
-    pub gbuffer: Option<GBufferLayout>,
-    /// Turn screen-space ambient occlusion on (with the scene's parameters, or the defaults).
-    #[arg(long, conflicts_with = "no_ssao")]
-    pub ssao: bool,
-    /// Turn screen-space ambient occlusion off.
-    #[arg(long)]
-    pub no_ssao: bool,
+    /// Every render setting's flag (`--width`, `--shadow-filter`, `--ssao` …), declared once
+    /// with its scene-file key ([`super::settings::declared::SETTINGS`]).
+    #[command(flatten)]
+    pub render: RenderFlags,
 }
 
-fn parse_bias(s: &str) -> Result<(f32, f32, f32), String> {
-    let bad = || format!("{s:?}: write CONSTANT,SLOPE[,NORMAL], e.g. 2,1.5 or 1,1.5,1");
-    let parts: Vec<f32> = s
-        .split(',')
-        .map(|p| p.trim().parse::<f32>().map_err(|_| bad()))
-        .collect::<Result<_, _>>()?;
-    match parts[..] {
-        [c, k] if c.is_finite() && k.is_finite() => Ok((c, k, 0.0)),
-        [c, k, n] if c.is_finite() && k.is_finite() && n.is_finite() => Ok((c, k, n)),
-        _ => Err(bad()),
+/// The render settings given on the command line, as (key, word), in the declarations' order.
+/// Its flags are made from [`SETTINGS`]: `--KEY WORD` with `_` as `-`, and for a switch
+/// (`ssao`) `--KEY` alone, `--KEY=WORD` and `--no-KEY`. Each word is checked as clap parses
+/// it, by setting it on the defaults, so a bad one is a usage error that names the flag.
+#[derive(Clone, Debug, Default)]
+pub struct RenderFlags(pub Vec<(&'static str, String)>);
+
+fn no_flag(s: &Setting) -> String {
+    format!("no_{}", s.key)
+}
+
+impl clap::FromArgMatches for RenderFlags {
+    fn from_arg_matches(m: &clap::ArgMatches) -> Result<Self, clap::Error> {
+        let mut given = Vec::new();
+        for s in SETTINGS {
+            if let Some(word) = m.get_one::<String>(s.key) {
+                given.push((s.key, word.clone()));
+            }
+            if s.switch && m.get_flag(&no_flag(s)) {
+                given.push((s.key, "false".to_string()));
+            }
+        }
+        Ok(RenderFlags(given))
+    }
+
+    fn update_from_arg_matches(&mut self, m: &clap::ArgMatches) -> Result<(), clap::Error> {
+        *self = Self::from_arg_matches(m)?;
+        Ok(())
+    }
+}
+
+impl clap::Args for RenderFlags {
+    fn augment_args(cmd: clap::Command) -> clap::Command {
+        SETTINGS.iter().fold(cmd, |cmd, s: &'static Setting| {
+            let check = move |word: &str| -> Result<String, String> {
+                apply(&mut RenderSettings::default(), s, Given::Word(word))?;
+                Ok(word.to_string())
+            };
+            let mut doc = s.doc.to_string();
+            if let Some(first) = doc.get_mut(0..1) {
+                first.make_ascii_uppercase();
+            }
+            let mut arg = clap::Arg::new(s.key)
+                .long(s.flag())
+                .help(format!("{doc}: {}", s.form))
+                .value_name(s.key.to_uppercase())
+                .allow_negative_numbers(true)
+                .value_parser(check);
+            if let Some(other) = s.conflicts {
+                arg = arg.conflicts_with(other);
+            }
+            if !s.switch {
+                return cmd.arg(arg);
+            }
+            let arg = arg
+                .num_args(0..=1)
+                .require_equals(true)
+                .default_missing_value("true");
+            let off = clap::Arg::new(no_flag(s))
+                .long(format!("no-{}", s.flag()))
+                .help(format!("Turn {} off", s.flag()))
+                .action(clap::ArgAction::SetTrue)
+                .conflicts_with(s.key);
+            cmd.arg(arg).arg(off)
+        })
+    }
+
+    fn augment_args_for_update(cmd: clap::Command) -> clap::Command {
+        Self::augment_args(cmd)
     }
 }
 
 impl Overrides {
     /// Applies the overrides to `scene`, then checks its settings. Errors name the flag.
     pub fn apply(&self, scene: &mut Scene) -> Result<()> {
-        let r = &mut scene.render;
-        if let Some(w) = self.width {
-            r.width = w;
-        }
-        if let Some(h) = self.height {
-            r.height = h;
-        }
-        if let Some(e) = self.exposure {
-            r.exposure = e;
-        }
-        if let Some(ev) = self.exposure_ev {
-            r.exposure = 2f32.powf(ev);
-        }
-        if let Some(t) = self.tonemap {
-            r.tonemap = t;
-        }
-        if let Some(a) = self.aa {
-            r.aa = a;
-        }
-        if let Some(m) = self.shading {
-            r.shading = m;
+        for (key, word) in &self.render.0 {
+            let s = setting(key).expect("the flags are made from the declarations");
+            apply(&mut scene.render, s, Given::Word(word)).map_err(|m| Error::Invalid {
+                what: "setting",
+                message: format!("--{} {word}: {m}", s.flag()),
+            })?;
         }
         if let Some(e) = &self.environment {
             scene.environment = Some(environment_named(e)?);
-        }
-        if let Some(g) = self.gamma {
-            r.gamma = g;
-        }
-        if let Some(n) = self.shadow_map_size {
-            r.shadow.map_size = n;
-        }
-        if let Some(c) = self.shadow_cull {
-            r.shadow.cull = c;
-        }
-        if let Some((c, k, n)) = self.shadow_bias {
-            r.shadow.bias_constant = c;
-            r.shadow.bias_slope = k;
-            r.shadow.bias_normal = n;
-        }
-        if let Some(f) = self.shadow_filter {
-            r.shadow.filter = f;
-        }
-        if let Some(g) = self.gbuffer {
-            r.gbuffer = g;
-        }
-        if let Some(m) = self.lighting {
-            r.lighting = m;
-        }
-        if self.ssao || self.no_ssao {
-            r.ssao.enabled = self.ssao;
         }
         if let Some(n) = self.lights {
             if n as usize > super::MAX_LIGHTS {

@@ -2,6 +2,8 @@
 //! and prints as the word the scene file and the command line both use (`FromStr` /
 //! `Display`), and [`RenderSettings::validate`] holds every range in one place.
 
+pub mod declared;
+
 use super::hex_color;
 use crate::error::{Error, Result};
 use glam::Vec3;
