@@ -186,7 +186,7 @@ impl GpuScene {
             let mesh = match meshes.get(&key) {
                 Some(m) => m.clone(),
                 None => {
-                    let m = Rc::new(GpuMesh::new(gl, &o.mesh.name, o.mesh.vertices())?);
+                    let m = Rc::new(GpuMesh::new(gl, &o.mesh.name, vertices(&o.mesh))?);
                     meshes.insert(key, m.clone());
                     m
                 }
@@ -359,5 +359,17 @@ impl GpuEnvironment {
         let mut out = vec![[0f32; 2]; LUT_SIDE * LUT_SIDE];
         fb.read(0, glow::RG, glow::FLOAT, bytemuck::cast_slice_mut(&mut out));
         Ok(out)
+    }
+}
+
+/// A mesh's attribute and index slices, for upload.
+fn vertices(m: &crate::scene::MeshData) -> crate::gl::Vertices<'_> {
+    crate::gl::Vertices {
+        positions: &m.positions,
+        normals: &m.normals,
+        uvs: &m.uvs,
+        tangents: &m.tangents,
+        colors: &m.colors,
+        indices: &m.indices,
     }
 }
