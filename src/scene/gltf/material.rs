@@ -4,7 +4,7 @@
 
 use super::Ctx;
 use crate::error::Result;
-use crate::scene::image::{
+use crate::scene::{
     AlphaMask, Channels, ColorMap, Factors, ImageData, Material, Sampling, ScalarMap, Wrap,
 };
 use std::collections::HashMap;
