@@ -1,11 +1,12 @@
 //! FXAA, beyond the paper: FXAA 3.11's edge search and blend on the tone-mapped 8-bit image,
 //! into a second 8-bit target of the same format (`[render] aa = "fxaa"`).
 
-use super::{Pass, PassInfo, Programs, Shader};
+use super::{Pass, PassInfo, Shader};
 use crate::error::Result;
-use crate::gl::{Framebuffer, FullscreenTriangle, Gl, Texture};
+use crate::gl::Gl;
+use crate::scene::Antialiasing;
 
-use super::shared::Target;
+use super::shared::{Post, Target};
 
 /// FXAA 3.11.
 static FXAA: Shader = Shader::fullscreen("fxaa", "fxaa.frag");
@@ -35,25 +36,20 @@ impl Pass for FxaaPass {
 }
 
 impl FxaaPass {
-    /// Antialiases `image` (the tone-map pass's, bilinear) into this pass's target of the same
-    /// size; `srgb`: the image and the target are sRGB-encoded (read decoded, written encoded).
-    pub fn draw(
-        &mut self,
-        programs: &Programs,
-        image: &Texture,
-        srgb: bool,
-        quad: &FullscreenTriangle,
-    ) -> Result<&Framebuffer> {
-        let target = Target::fit(
-            &mut self.target,
-            &self.gl,
-            (image.width(), image.height()),
-            srgb,
-        )?;
-        let p = programs.get(FXAA.plain())?;
+    /// With `aa = "fxaa"`, antialiases `image` (the tone-map pass's, bilinear) into this
+    /// pass's target of the same size and encoding (sRGB images are read decoded and written
+    /// encoded) and returns it; else returns `image`.
+    pub fn draw<'a>(&'a mut self, post: &Post, image: &'a Target) -> Result<&'a Target> {
+        if post.settings.aa != Antialiasing::Fxaa {
+            return Ok(image);
+        }
+        let color = &image.color;
+        let size = (color.width(), color.height());
+        let target = Target::fit(&mut self.target, &self.gl, size, image.srgb())?;
+        let p = post.programs.get(FXAA.plain())?;
         p.bind();
-        p.texture("u_image", image);
-        quad.draw();
-        Ok(&target.framebuffer)
+        p.texture("u_image", color);
+        post.quad.draw();
+        Ok(target)
     }
 }

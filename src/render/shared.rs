@@ -189,7 +189,18 @@ pub fn bind_ao(p: &crate::gl::Program, ssao: Option<(&Texture, f32)>, view: &gla
     }
 }
 
-// ---- The post passes' 8-bit target -------------------------------------------------------
+// ---- The post chain ----------------------------------------------------------------------
+
+/// What a post pass draws with: each takes the image before it and returns its own (or the
+/// same image, when it is off), so that the chain in `frame` reads `img = pass.draw(&post, img)`.
+pub struct Post<'a> {
+    /// The programs.
+    pub programs: &'a super::Programs,
+    /// The fullscreen triangle.
+    pub quad: &'a crate::gl::FullscreenTriangle,
+    /// The frame's settings.
+    pub settings: &'a crate::scene::RenderSettings,
+}
 
 /// An 8-bit colour target (RGBA8, or SRGB8_ALPHA8 written through `GL_FRAMEBUFFER_SRGB`),
 /// bilinear for a following pass's half-texel samples: the tone map's and FXAA's.
@@ -200,6 +211,11 @@ pub struct Target {
 }
 
 impl Target {
+    /// Whether it is sRGB-encoded.
+    pub fn srgb(&self) -> bool {
+        self.srgb
+    }
+
     /// The target in `slot`, remade when the size or encoding changed, bound, with the draw
     /// state for full-screen writes.
     pub(super) fn fit<'a>(

@@ -2,11 +2,11 @@
 //! With a power-law gamma the shader encodes and the target is RGBA8; with `Gamma::Srgb` the
 //! target is SRGB8_ALPHA8 and `GL_FRAMEBUFFER_SRGB` applies the exact sRGB curve on write.
 
-use super::{Define, Pass, PassInfo, ProgramKey, Programs, Shader, Show, ViewDesc};
+use super::{Define, Pass, PassInfo, ProgramKey, Shader, Show, ViewDesc};
 use crate::error::Result;
-use super::shared::Target;
-use crate::gl::{Framebuffer, FullscreenTriangle, Gl, Texture};
-use crate::scene::{Gamma, RenderSettings, ToneMapper};
+use super::shared::{Post, Target};
+use crate::gl::{Framebuffer, Gl, Texture};
+use crate::scene::{Gamma, ToneMapper};
 
 /// One program per tone mapper (`OPERATOR`, tonemap.frag's numbering): with the choice a
 /// uniform, llvmpipe ran every operator at every pixel, about twice the pass's time
@@ -67,14 +67,9 @@ impl TonemapPass {
         self.target.as_ref().map(|t| &t.framebuffer)
     }
 
-    /// Tone-maps `luminance` into the 8-bit target and returns its framebuffer (for read-back).
-    pub fn draw(
-        &mut self,
-        programs: &Programs,
-        luminance: &Texture,
-        settings: &RenderSettings,
-        quad: &FullscreenTriangle,
-    ) -> Result<&Framebuffer> {
+    /// Tone-maps `luminance` into the 8-bit target and returns it.
+    pub fn draw(&mut self, post: &Post, luminance: &Texture) -> Result<&Target> {
+        let (programs, settings, quad) = (post.programs, post.settings, post.quad);
         let gamma = settings.gamma;
         let target = Target::fit(
             &mut self.target,
@@ -96,6 +91,6 @@ impl TonemapPass {
             },
         );
         quad.draw();
-        Ok(&target.framebuffer)
+        Ok(target)
     }
 }

@@ -1,0 +1,406 @@
+//! One frame, start to end. This is the only place that knows the order of the passes: the
+//! sequence is [`Renderer::draw_frame`] and the post chain [`Renderer::tonemap`]; the lights'
+//! schedule is in `lights.rs`, the teaching views' presentation in `present.rs`, read-back in
+//! `readback.rs`, the pass timings in `timing.rs`.
+
+mod lights;
+mod present;
+mod readback;
+mod timing;
+
+use lights::draw_lights;
+pub use present::{luminance_range, Inspected};
+use readback::read_rgba8;
+use timing::Clock;
+pub use timing::PassTimes;
+
+use super::gpu_scene::GpuEnvironment;
+use super::inspect::InspectPass;
+use super::shared::{EnvPart, ObjectDraws, Post};
+use super::{GpuScene, Pass, Passes, Programs, Shaders};
+use crate::error::{Error, Result};
+use crate::gl::{self, Framebuffer, FullscreenTriangle, Gl};
+use crate::scene::environment::Environment;
+use crate::scene::{Camera, GBufferLayout, Light, RenderSettings, Scene};
+use glam::{Mat4, Vec3};
+use std::rc::Rc;
+
+/// What to render a [`GpuScene`] with: camera, settings and the lights of this frame.
+#[derive(Clone, Debug)]
+pub struct View {
+    /// The camera.
+    pub camera: Camera,
+    /// Size, exposure, gamma, ambient, shadow map size.
+    pub settings: RenderSettings,
+    /// This frame's lights.
+    pub lights: Vec<Light>,
+}
+
+impl View {
+    /// The scene's own camera and settings, with its lights at time `t` seconds.
+    pub fn of(scene: &Scene, t: f32) -> Self {
+        View {
+            camera: scene.camera,
+            settings: scene.render,
+            lights: scene.lights_at(t),
+        }
+    }
+
+    fn view_projection(&self) -> Mat4 {
+        let s = &self.settings;
+        self.camera.projection(s.width as f32 / s.height as f32) * self.camera.view()
+    }
+}
+
+/// A rendered frame read back from the GPU, rows top-down.
+pub struct Frame {
+    /// The final 8-bit image.
+    pub image: image::RgbaImage,
+    /// The luminance buffer before tone mapping: linear radiance, alpha 1.
+    pub luminance: image::Rgba32FImage,
+}
+
+/// Checks a frame's settings, camera and lights, and picks its G-buffer layout: past 255
+/// objects the stencil cannot tell them apart, and vertex colours reach the lighting only
+/// through the G-buffer, so the material layer serves both (it needs no per-object lighting
+/// draws); objects' own Phong parameters need those draws.
+pub(super) fn frame_layout(scene: &GpuScene, view: &View) -> Result<GBufferLayout> {
+    let s = &view.settings;
+    s.validate()?;
+    view.camera.validate()?;
+    if view.lights.len() > crate::scene::MAX_LIGHTS {
+        return Err(Error::Invalid {
+            what: "lights",
+            message: format!(
+                "{} lights: at most {} in a frame",
+                view.lights.len(),
+                crate::scene::MAX_LIGHTS
+            ),
+        });
+    }
+    for l in &view.lights {
+        l.validate()?;
+    }
+    let layout = if scene.needs_material_layer() {
+        GBufferLayout::MaterialLayer
+    } else {
+        s.gbuffer
+    };
+    if layout == GBufferLayout::MaterialLayer
+        && s.shading == crate::scene::Shading::Phong
+        && scene.has_phong_parameters()
+    {
+        return Err(Error::Invalid {
+            what: "phong",
+            message: "objects' own `phong` parameters need the paper's G-buffer (one lighting \
+                      draw per object): use gbuffer = \"paper\" (and at most 255 objects \
+                      without vertex colours), or leave the parameters out"
+                .into(),
+        });
+    }
+    Ok(layout)
+}
+
+/// The renderer: every pass and every program, sharing one GL context.
+pub struct Renderer {
+    gl: Gl,
+    quad: FullscreenTriangle,
+    programs: Programs,
+    passes: Passes,
+    inspect: InspectPass,
+    scissor: bool,
+    /// With [`Renderer::set_timing`], every frame's pass times (the last frame's).
+    timing: Option<PassTimes>,
+    /// The last environment precomputed, and what it was precomputed from: the next upload
+    /// of the same environment (a dataset's scenes under one sky, every glTF file under the
+    /// viewer look's room) shares it instead of precomputing it again.
+    last_environment: std::cell::RefCell<Option<(Environment, Rc<GpuEnvironment>)>>,
+}
+
+impl Renderer {
+    /// Makes the renderer; each shader program is compiled before the first frame that draws
+    /// with it. The context must be current and GL 3.3 core or later.
+    pub fn new(gl: Gl) -> Result<Self> {
+        Self::with_shaders(gl, &Shaders::builtin())
+    }
+
+    /// As [`Renderer::new`], with the given shader sources.
+    pub fn with_shaders(gl: Gl, shaders: &Shaders) -> Result<Self> {
+        let renderer = Renderer {
+            quad: FullscreenTriangle::new(&gl)?,
+            programs: Programs::lazy(&gl, shaders),
+            passes: Passes::new(&gl)?,
+            inspect: InspectPass::new(&gl)?,
+            scissor: true,
+            timing: None,
+            last_environment: std::cell::RefCell::new(None),
+            gl,
+        };
+        gl::check_error(&renderer.gl, "creating the renderer")?;
+        Ok(renderer)
+    }
+
+    /// Recompiles every pass's programs from `shaders`. All are compiled before any is
+    /// replaced: on an error (returned, with the file and line) the last good programs stay.
+    pub fn reload_shaders(&mut self, shaders: &Shaders) -> Result<()> {
+        self.programs = Programs::recompile(&self.gl, shaders, &self.programs)?;
+        // The prefilter may have changed: precompute environments again.
+        self.last_environment.replace(None);
+        // The replaced programs are freed now; return their memory (see the function).
+        gl::release_freed_memory();
+        Ok(())
+    }
+
+    /// Turns the per-object scissor of the fullscreen passes on or off (on by default; the
+    /// output is the same either way, only the time differs — `pbr-gl bench --objects`).
+    pub fn set_object_scissor(&mut self, on: bool) {
+        self.scissor = on;
+    }
+
+    /// Makes the lighting passes draw the bench's floor — the same texture reads and blending,
+    /// none of the shading math — instead of the lighting (`pbr-gl bench`).
+    pub fn set_floor(&mut self, on: bool) {
+        self.passes.lighting.floor = on;
+    }
+
+    /// How many shader programs are compiled so far (each is compiled before the first frame
+    /// that draws with it), and how many the passes declare.
+    pub fn programs_compiled(&self) -> (usize, usize) {
+        (self.programs.compiled(), self.programs.len())
+    }
+
+    /// The GL handle.
+    pub fn gl(&self) -> &Gl {
+        &self.gl
+    }
+
+    /// Uploads a scene's meshes and maps, and precomputes its environment (on the GPU), or
+    /// shares the last one precomputed when it is the same environment.
+    /// A camera that sees none of the objects is warned about (the image would be the
+    /// background alone).
+    pub fn upload(&self, scene: &Scene) -> Result<GpuScene> {
+        if !scene.camera_sees_objects() {
+            log::warn!(
+                "the camera (eye {}, looking at {}) sees none of the scene's {} objects: the image will be the background alone; move the camera or its target",
+                scene.camera.eye(),
+                scene.camera.target,
+                scene.objects.len()
+            );
+        }
+        let mut gpu = GpuScene::new(&self.gl, scene)?;
+        if let Some(env) = &scene.environment {
+            if let Some((last, shared)) = self.last_environment.borrow().as_ref() {
+                if last == env {
+                    log::debug!("environment: the same as the last upload's, shared");
+                    gpu.environment = Some(shared.clone());
+                    return Ok(gpu);
+                }
+            }
+            let start = std::time::Instant::now();
+            let precomputed = Rc::new(self.passes.environment.precompute(
+                &self.programs,
+                &self.quad,
+                env,
+            )?);
+            self.last_environment
+                .replace(Some((env.clone(), precomputed.clone())));
+            gpu.environment = Some(precomputed);
+            if log::log_enabled!(log::Level::Debug) {
+                gl::finish(&self.gl); // only to time the GPU's part too
+            }
+            log::debug!(
+                "environment ready (CPU inputs, GPU prefilter and table) in {:.1} ms",
+                start.elapsed().as_secs_f64() * 1e3
+            );
+        }
+        Ok(gpu)
+    }
+
+    /// Renders one frame into the renderer's targets (nothing is read back, nothing tone-mapped).
+    pub fn draw(&mut self, scene: &GpuScene, view: &View) -> Result<()> {
+        match self.timing.take() {
+            Some(_) => {
+                let mut times = PassTimes::default();
+                let drawn = self.draw_timed(scene, view, Some(&mut times));
+                self.timing = Some(times);
+                drawn
+            }
+            None => self.draw_timed(scene, view, None),
+        }
+    }
+
+    /// Times every frame's passes from now on (`glFinish` after each: slower), or stops.
+    pub fn set_timing(&mut self, on: bool) {
+        if on != self.timing.is_some() {
+            self.timing = on.then(PassTimes::default);
+        }
+    }
+
+    /// The last frame's pass times, when timing is on.
+    pub fn last_times(&self) -> Option<&PassTimes> {
+        self.timing.as_ref()
+    }
+
+    /// As [`Renderer::draw`], and with `times`, waits for the GPU (`glFinish`) after each pass
+    /// and adds its wall-clock duration there.
+    pub fn draw_timed(
+        &mut self,
+        scene: &GpuScene,
+        view: &View,
+        times: Option<&mut PassTimes>,
+    ) -> Result<()> {
+        self.draw_frame(scene, view, times, true)
+    }
+
+    /// The frame, with or without the scene's environment (the ambient view leaves it out).
+    fn draw_frame(
+        &mut self,
+        scene: &GpuScene,
+        view: &View,
+        times: Option<&mut PassTimes>,
+        with_environment: bool,
+    ) -> Result<()> {
+        let s = &view.settings;
+        let layout = frame_layout(scene, view)?;
+        let environment = scene.environment.as_ref().filter(|_| with_environment);
+        let mut clock = Clock::new(&self.gl, times);
+        let p = &mut self.passes;
+        // Supersampling: every pass at k x k the pixels; the tone-map pass averages them.
+        let k = s.aa.factor();
+        let generation = p.gbuffer.targets.generation;
+        p.gbuffer.resize(s.width * k, s.height * k, layout)?;
+        p.lighting.resize(&p.gbuffer.targets)?;
+        if p.gbuffer.targets.generation != generation {
+            // The old targets' storage is freed now: return it to the system (the viewer's
+            // soak, a resize every 100 frames, docs/reliability.md).
+            gl::release_freed_memory();
+        }
+        clock.lap("setup");
+
+        // 1. G-buffer.
+        let view_projection = view.view_projection();
+        p.gbuffer.draw(&self.programs, scene, &view_projection)?;
+        clock.lap(<super::gbuffer::GBufferPass as Pass>::INFO.name);
+
+        let objects = ObjectDraws {
+            scene,
+            gbuffer: &p.gbuffer.targets,
+            view_projection,
+            view: view.camera.view(),
+            quad: &self.quad,
+            scissor: self.scissor,
+        };
+        // 2. Screen-space ambient occlusion (when on), from the G-buffer.
+        p.ssao
+            .draw(&self.programs, &objects, &s.ssao, &view.camera)?;
+        clock.lap(<super::ssao::SsaoPass as Pass>::INFO.name);
+
+        // 3. The ambient term, then per light: shadow pass, lighting pass (added).
+        let target = p.lighting.framebuffer();
+        let ssao = p.ssao.result().map(|t| (t, s.ssao.radius));
+        // With an environment, its diffuse light replaces the flat ambient term unless the
+        // scene keeps both.
+        let ambient = match environment {
+            Some(env) if !env.keep_ambient => Vec3::ZERO,
+            _ => s.ambient,
+        };
+        p.ambient
+            .draw(&self.programs, &objects, target, ssao, ambient, s.ambient)?;
+        clock.lap(<super::ambient::AmbientPass as Pass>::INFO.name);
+        if let Some(env) = environment {
+            let eye = view.camera.eye();
+            let part = EnvPart::Light;
+            p.environment
+                .draw(&self.programs, &objects, target, ssao, env, eye, part)?;
+        }
+        clock.lap(<super::environment::EnvironmentPass as Pass>::INFO.name);
+        draw_lights(
+            &self.programs,
+            &mut p.shadow,
+            &p.lighting,
+            &objects,
+            view,
+            &mut clock,
+        )?;
+        // 4. Emitted light, on top.
+        p.emissive.draw(
+            &self.programs,
+            scene,
+            p.lighting.framebuffer(),
+            &view_projection,
+        )?;
+        clock.lap(<super::emissive::EmissivePass as Pass>::INFO.name);
+        gl::check_error(&self.gl, "drawing the frame")
+    }
+
+    /// The final pass alone, into its 8-bit target, then FXAA when it is on (for timing;
+    /// `render` also reads back).
+    pub fn tonemap(&mut self, settings: &RenderSettings) -> Result<&Framebuffer> {
+        let post = Post {
+            programs: &self.programs,
+            quad: &self.quad,
+            settings,
+        };
+        let p = &mut self.passes;
+        // The post chain: each pass takes the image before it and gives its own (the same one
+        // when it is off), in HDR up to the tone map, in 8 bits after.
+        let hdr = &p.lighting.luminance;
+        let ldr = p.tonemap.draw(&post, hdr)?;
+        let ldr = p.fxaa.draw(&post, ldr)?;
+        Ok(&ldr.framebuffer)
+    }
+
+    /// Renders one frame and reads back only the 8-bit image (no float luminance read-back:
+    /// what a screenshot needs).
+    pub fn render_image(&mut self, scene: &GpuScene, view: &View) -> Result<image::RgbaImage> {
+        let start = std::time::Instant::now();
+        if log::log_enabled!(log::Level::Debug) && self.timing.is_none() {
+            // The start-up breakdown (docs/performance.md): each pass waited for.
+            let mut times = PassTimes::default();
+            self.draw_timed(scene, view, Some(&mut times))?;
+            let passes: Vec<String> = times
+                .iter()
+                .filter(|(_, t)| *t > 0.5e-3)
+                .map(|(n, t)| format!("{n} {:.1}", t * 1e3))
+                .collect();
+            log::debug!("frame's passes (ms): {}", passes.join(", "));
+        } else {
+            self.draw(scene, view)?;
+        }
+        let s = &view.settings;
+        let drawn = start.elapsed();
+        let fb = self.tonemap(s)?;
+        let image = read_rgba8(fb, s.width, s.height);
+        gl::check_error(&self.gl, "reading the frame back")?;
+        log::debug!(
+            "frame {:.1} ms, tone map and 8-bit read back {:.1} ms",
+            drawn.as_secs_f64() * 1e3,
+            (start.elapsed() - drawn).as_secs_f64() * 1e3
+        );
+        Ok(image)
+    }
+
+    /// Renders one frame and reads back the 8-bit image and the luminance buffer.
+    pub fn render(&mut self, scene: &GpuScene, view: &View) -> Result<Frame> {
+        let start = std::time::Instant::now();
+        self.draw(scene, view)?;
+        let s = &view.settings;
+        if log::log_enabled!(log::Level::Debug) {
+            gl::finish(&self.gl); // only to split the frame's time from the read-back's
+        }
+        let drawn = start.elapsed();
+        let luminance = self.read_luminance_resolved(s);
+        let read = start.elapsed();
+        // 5. Tone map.
+        let fb = self.tonemap(s)?;
+        let image = read_rgba8(fb, s.width, s.height);
+        gl::check_error(&self.gl, "reading the frame back")?;
+        log::debug!(
+            "frame {:.1} ms, luminance read back {:.1} ms, tone map and 8-bit read back {:.1} ms",
+            drawn.as_secs_f64() * 1e3,
+            (read - drawn).as_secs_f64() * 1e3,
+            (start.elapsed() - read).as_secs_f64() * 1e3
+        );
+        Ok(Frame { image, luminance })
+    }
+}
