@@ -14,7 +14,8 @@
 
 uniform sampler2DArray u_depth; // a shadow map array, read as raw depth (no comparison)
 uniform sampler2D u_luminance;
-uniform sampler2D u_show;       // the output shown by mode 10
+uniform sampler2D u_show;       // the output shown by modes 10 (grey) and 11 (colour)
+uniform float u_exposure;       // mode 11's
 
 uniform int u_mode;
 uniform vec3 u_bounds_min;
@@ -67,6 +68,12 @@ void main() {
         float y = dot(L, vec3(0.2126, 0.7152, 0.0722)); // luminance of linear Rec. 709 RGB
         float t = (log(max(y, 1e-12)) / log(10.0) - u_range.x) / max(u_range.y - u_range.x, 1e-6);
         o_color = vec4(false_colour(t), 1.0);
+        return;
+    }
+    if (u_mode == 11) {
+        // A colour output, sampled at this pixel's place: the paper's tone map, gamma 2.2.
+        vec3 L = max(texture(u_show, screen).rgb, 0.0) * u_exposure;
+        o_color = vec4(pow(1.0 - exp(-L), vec3(1.0 / 2.2)), 1.0);
         return;
     }
     if (u_mode == 10) {

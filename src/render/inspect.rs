@@ -49,6 +49,8 @@ pub enum Source<'a> {
     Shadow(&'a Texture, Vec2),
     /// A one-channel texture.
     Grey(&'a Texture),
+    /// A colour texture of radiance, and the exposure it is shown at.
+    Color(&'a Texture, f32),
 }
 
 impl InspectPass {
@@ -93,6 +95,7 @@ impl InspectPass {
             Show::ShadowMap => 8,
             Show::Luminance => 9,
             Show::Grey(_) => 10,
+            Show::Color(_) => 11,
             Show::Final
             | Show::LightAlone
             | Show::AmbientAlone
@@ -130,6 +133,10 @@ impl InspectPass {
                 p.set_vec2("u_near_far", near_far);
             }
             Source::Grey(t) => p.texture("u_show", t),
+            Source::Color(t, exposure) => {
+                p.texture("u_show", t);
+                p.set_f32("u_exposure", exposure);
+            }
         }
         if !matches!(source, Source::Surface) {
             DrawState::default().apply(&gl);

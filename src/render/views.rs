@@ -29,6 +29,9 @@ pub enum Show {
     /// A pass's one-channel output of that name ([`super::Pass::output`]) in grey, 0 black,
     /// 1 white.
     Grey(&'static str),
+    /// A pass's colour output of that name (linear radiance, any size), tone-mapped with the
+    /// paper's curve at the frame's exposure, gamma 2.2.
+    Color(&'static str),
 }
 
 /// A teaching view, as a pass declares it in its [`super::PassInfo`].

@@ -111,25 +111,49 @@ impl Renderer {
                 let fb = self.draw_view(scene, &bare, show, |_| Ok(Source::Surface))?;
                 Ok((fb, caption, None))
             }
-            Show::Grey(output) => {
-                self.draw(scene, view)?;
-                let caption = format!("{}: {}", what.name(), what.desc().about);
-                let fb = self.draw_view(scene, view, show, |passes| {
-                    passes
-                        .output(output)
-                        .map(Source::Grey)
-                        .ok_or_else(|| Error::Invalid {
-                            what: "view",
-                            message: format!(
-                            "the {} view shows a buffer this frame did not make: turn its pass on \
-                             (for ao: `--ssao`, or `ssao = true` under [render])",
-                            what.name()
-                        ),
-                        })
-                })?;
-                Ok((fb, caption, None))
+            Show::Grey(output) | Show::Color(output) => {
+                self.present_output(scene, view, what, output)
             }
         }
+    }
+
+    /// A view of a pass's output (`Show::Grey`, `Show::Color`): the frame, and for a colour
+    /// output the post chain too (whose passes make them), then the output drawn.
+    fn present_output(
+        &mut self,
+        scene: &GpuScene,
+        view: &View,
+        what: Inspect,
+        output: &'static str,
+    ) -> Result<(&Framebuffer, String, Option<Vec2>)> {
+        let show = what.desc().show;
+        let s = view.settings;
+        self.draw(scene, view)?;
+        if matches!(show, Show::Color(_)) {
+            self.tonemap(&s)?; // the post chain too: its passes' outputs
+        }
+        let caption = format!("{}: {}", what.name(), what.desc().about);
+        let pass = crate::render::PASSES
+            .iter()
+            .find(|p| p.views.iter().any(|v| v.name == what.name()))
+            .map_or("its pass", |p| p.name);
+        let fb = self.draw_view(scene, view, show, |passes| {
+            passes
+                .output(output)
+                .map(|t| match show {
+                    Show::Color(_) => Source::Color(t, s.exposure),
+                    _ => Source::Grey(t),
+                })
+                .ok_or_else(|| Error::Invalid {
+                    what: "view",
+                    message: format!(
+                        "the {} view shows a buffer this frame did not make: turn its pass on \
+                     (`--{pass}`, or `{pass} = true` under [render])",
+                        what.name()
+                    ),
+                })
+        })?;
+        Ok((fb, caption, None))
     }
 
     /// A BRDF term view: the frame's G-buffer, then light k's term over the luminance buffer,
