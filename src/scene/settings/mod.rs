@@ -3,6 +3,7 @@
 //! `Display`), and [`RenderSettings::validate`] holds every range in one place.
 
 pub mod declared;
+mod values;
 
 use super::hex_color;
 use crate::error::{Error, Result};
