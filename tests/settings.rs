@@ -41,6 +41,7 @@ fn every_setting_is_a_documented_key_and_a_flag_and_both_set_the_same() {
                 "shadow_radius" => "2".into(),
                 "ssao" => "radius=0.25,samples=8".into(),
                 "exposure_ev" => "-1".into(),
+                "bloom" => "intensity=0.1,radius=0.8".into(),
                 other => panic!("pick a value for {other} here"),
             },
         };

@@ -22,8 +22,9 @@ fn every_view_renders_and_differs_from_the_others() {
     scene.render.width = 96;
     scene.render.height = 96;
     scene.render.ssao.enabled = true; // for the ao view
-                                      // For the environment's views (kept with the ambient term, so that the ambient view, the
-                                      // environment's light alone and the final image all differ).
+    scene.render.bloom.enabled = true; // for the bloom view
+                                       // For the environment's views (kept with the ambient term, so that the ambient view, the
+                                       // environment's light alone and the final image all differ).
     scene.environment = Some(pbr_gl::scene::environment::Environment {
         keep_ambient: true,
         ..pbr_gl::scene::environment::Environment::new(

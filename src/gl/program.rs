@@ -402,6 +402,26 @@ impl Sampler {
     }
 }
 
+impl Sampler {
+    /// Bilinear, no mipmaps, clamped to the edge: for reading a nearest-filtered target
+    /// between its texels.
+    pub fn linear_clamped(gl: &Gl) -> Result<Self> {
+        // SAFETY: object creation and parameters on an object we own.
+        unsafe {
+            let raw = gl.create_sampler().map_err(Error::Gl)?;
+            gl.sampler_parameter_i32(raw, glow::TEXTURE_MIN_FILTER, glow::LINEAR as i32);
+            gl.sampler_parameter_i32(raw, glow::TEXTURE_MAG_FILTER, glow::LINEAR as i32);
+            for w in [glow::TEXTURE_WRAP_S, glow::TEXTURE_WRAP_T] {
+                gl.sampler_parameter_i32(raw, w, glow::CLAMP_TO_EDGE as i32);
+            }
+            Ok(Sampler {
+                gl: gl.clone(),
+                raw,
+            })
+        }
+    }
+}
+
 impl Drop for Sampler {
     fn drop(&mut self) {
         // SAFETY: deleting the object we own, once.

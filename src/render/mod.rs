@@ -106,6 +106,7 @@ passes! {
         shadow::ShadowPass,
         lighting::LightingPass,
         emissive::EmissivePass,
+        bloom::BloomPass,
         tonemap::TonemapPass,
         fxaa::FxaaPass,
     ],

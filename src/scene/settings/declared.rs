@@ -11,8 +11,8 @@
 
 pub use super::values::{Bias, Given, Value};
 use super::{
-    Antialiasing, GBufferLayout, Gamma, LightingMode, RenderSettings, Shading, ShadowCull,
-    ShadowFilter, SsaoSettings, ToneMapper,
+    Antialiasing, BloomSettings, GBufferLayout, Gamma, LightingMode, RenderSettings, Shading,
+    ShadowCull, ShadowFilter, SsaoSettings, ToneMapper,
 };
 use glam::Vec3;
 
@@ -329,6 +329,17 @@ pub const SETTINGS: &[Setting] = &[
     .with_control(Control::Toggle {
         get: |s| s.ssao.enabled,
         set: |s, on| s.ssao.enabled = on,
+    }),
+    setting!(
+        "bloom",
+        "bloom",
+        "bloom: the frame mixed with its glow, in HDR before the tone map, its light kept",
+        BloomSettings,
+        |s| s.bloom
+    )
+    .with_control(Control::Toggle {
+        get: |s| s.bloom.enabled,
+        set: |s, on| s.bloom.enabled = on,
     }),
 ];
 

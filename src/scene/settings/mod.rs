@@ -387,6 +387,44 @@ impl Default for ShadowSettings {
     }
 }
 
+/// Bloom (the `bloom` pass, beyond the paper): the frame mixed with its own glow.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BloomSettings {
+    /// Whether the pass runs (off by default: the paper's frame stays the paper's).
+    pub enabled: bool,
+    /// The glow's share of the frame, 0..=1: `(1 − intensity) · frame + intensity · glow`.
+    pub intensity: f32,
+    /// How far the glow reaches, in (0, 1): the share each level of the chain takes from the
+    /// wider level below it.
+    pub radius: f32,
+}
+
+impl Default for BloomSettings {
+    fn default() -> Self {
+        BloomSettings {
+            enabled: false,
+            intensity: 0.04,
+            radius: 0.75,
+        }
+    }
+}
+
+impl BloomSettings {
+    /// Checks the ranges.
+    pub fn validate(&self) -> Result<(), String> {
+        if !(0.0..=1.0).contains(&self.intensity) {
+            return Err(format!("bloom intensity {}: give 0..=1", self.intensity));
+        }
+        if !(self.radius > 0.0 && self.radius < 1.0) {
+            return Err(format!(
+                "bloom radius {}: give a number in (0, 1)",
+                self.radius
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// Screen-space ambient occlusion (the `ssao` pass).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SsaoSettings {
@@ -465,6 +503,8 @@ pub struct RenderSettings {
     pub gbuffer: GBufferLayout,
     /// Screen-space ambient occlusion.
     pub ssao: SsaoSettings,
+    /// Bloom.
+    pub bloom: BloomSettings,
 }
 
 impl Default for RenderSettings {
@@ -484,6 +524,7 @@ impl Default for RenderSettings {
             lighting: LightingMode::Auto,
             gbuffer: GBufferLayout::Paper,
             ssao: SsaoSettings::default(),
+            bloom: BloomSettings::default(),
         }
     }
 }
@@ -545,7 +586,8 @@ impl RenderSettings {
         s.filter
             .validate()
             .or_else(|m| invalid("shadow filter", m))?;
-        self.ssao.validate().or_else(|m| invalid("ssao", m))
+        self.ssao.validate().or_else(|m| invalid("ssao", m))?;
+        self.bloom.validate().or_else(|m| invalid("bloom", m))
     }
 }
 
