@@ -9,12 +9,11 @@ in vec4 v_tangent;
 in vec2 v_uv;
 
 uniform sampler2D u_emissive;
-uniform sampler2D u_alpha; // alpha testing, as in the G-buffer pass
-uniform float u_alpha_cutoff;
+#include "coverage.glsl" // alpha testing, as in the G-buffer pass
 
 out vec4 o_luminance;
 
 void main() {
-    if (texture(u_alpha, v_uv).r < u_alpha_cutoff) discard;
+    cut_by_coverage(v_uv, 1.0);
     o_luminance = vec4(texture(u_emissive, v_uv).rgb, 0.0);
 }

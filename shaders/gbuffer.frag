@@ -20,22 +20,18 @@ uniform sampler2D u_normal_map; // tangent space, OpenGL convention (+Y = toward
 #ifndef MATERIAL_LAYER
 #define MATERIAL_LAYER 0
 #endif
-uniform sampler2D u_albedo;
-uniform sampler2D u_metalness;
-uniform sampler2D u_roughness;
-uniform sampler2D u_occlusion;
-
-// Alpha testing (glTF alphaMode MASK): coverage below the cutoff is cut away. Opaque objects
-// bind a coverage of 1 and a cutoff of 0.
-uniform sampler2D u_alpha;
-uniform float u_alpha_cutoff;
+// The layout, written by the encode_ functions beside the ones that read it back, and the
+// object's maps (u_albedo, u_metalness, u_roughness, u_occlusion).
+#include "gbuffer.glsl"
+// Alpha testing (glTF alphaMode MASK).
+#include "coverage.glsl"
 
 layout(location = 0) out vec4 o_layer_a;
 layout(location = 1) out vec4 o_layer_b;
 layout(location = 2) out vec4 o_layer_c;
 
 void main() {
-    if (texture(u_alpha, v_uv).r * v_color.a < u_alpha_cutoff) discard;
+    cut_by_coverage(v_uv, v_color.a);
     vec3 N = normalize(v_normal);
     // Seen from behind (open or double-sided meshes), shade the side that faces the camera.
     if (!gl_FrontFacing) N = -N;
@@ -45,13 +41,15 @@ void main() {
     vec3 m = texture(u_normal_map, v_uv).xyz * 2.0 - 1.0;
     vec3 n = normalize(mat3(T, B, N) * m);
     if (any(isnan(n))) n = N; // a degenerate tangent frame: fall back to the surface normal
-    o_layer_a = vec4(v_position, n.x);
+    o_layer_a = encode_layer_a(v_position, n);
 #if MATERIAL_LAYER
-    o_layer_b = vec4(n.y, n.z, texture(u_roughness, v_uv).r, texture(u_metalness, v_uv).r);
+    o_layer_b = encode_layer_b_material(n, texture(u_roughness, v_uv).r,
+                                        texture(u_metalness, v_uv).r);
     // Vertex colours reach the lighting passes only through this layer: a scene with them
     // is drawn with it (frame.rs).
-    o_layer_c = vec4(texture(u_albedo, v_uv).rgb * v_color.rgb, texture(u_occlusion, v_uv).r);
+    o_layer_c = encode_layer_c(texture(u_albedo, v_uv).rgb * v_color.rgb,
+                               texture(u_occlusion, v_uv).r);
 #else
-    o_layer_b = vec4(n.y, n.z, v_uv);
+    o_layer_b = encode_layer_b(n, v_uv);
 #endif
 }

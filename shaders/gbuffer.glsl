@@ -1,5 +1,6 @@
-// gbuffer.glsl — reading the G-buffer back: the one interface between the G-buffer pass and
-// every fullscreen pass after it (ambient, SSAO, lighting, the teaching views).
+// gbuffer.glsl — the G-buffer's layout, written and read back in this one file: the one
+// interface between the G-buffer pass (the encode_ functions) and every fullscreen pass after
+// it (ambient, SSAO, lighting, the teaching views: read_surface, read_material).
 //
 // The paper's layout (two RGBA32F layers):
 //   layer a = (position.xyz, normal.x)      layer b = (normal.y, normal.z, uv)
@@ -20,6 +21,14 @@ uniform sampler2D u_albedo;    // linear (decoded from sRGB when loaded)
 uniform sampler2D u_metalness; // first channel
 uniform sampler2D u_roughness; // first channel
 uniform sampler2D u_occlusion; // first channel, linear: scales ambient (and environment) light
+
+// Writing it (the G-buffer pass), N the unit normal with the normal map applied.
+vec4 encode_layer_a(vec3 P, vec3 N) { return vec4(P, N.x); }
+vec4 encode_layer_b(vec3 N, vec2 uv) { return vec4(N.y, N.z, uv); }
+vec4 encode_layer_b_material(vec3 N, float roughness, float metalness) {
+    return vec4(N.y, N.z, roughness, metalness);
+}
+vec4 encode_layer_c(vec3 albedo, float occlusion) { return vec4(albedo, occlusion); }
 
 // Where and which way the surface seen at a pixel is.
 struct Surface {

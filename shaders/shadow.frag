@@ -6,9 +6,8 @@
 
 in vec2 v_uv;
 
-uniform sampler2D u_alpha;
-uniform float u_alpha_cutoff;
+#include "coverage.glsl"
 
 void main() {
-    if (texture(u_alpha, v_uv).r < u_alpha_cutoff) discard;
+    cut_by_coverage(v_uv, 1.0);
 }

@@ -8,11 +8,10 @@ in vec2 v_uv;
 
 uniform vec3 u_light_position;
 uniform float u_far;
-uniform sampler2D u_alpha; // alpha testing, as shadow.frag
-uniform float u_alpha_cutoff;
+#include "coverage.glsl" // alpha testing, as shadow.frag
 
 void main() {
-    if (texture(u_alpha, v_uv).r < u_alpha_cutoff) discard;
+    cut_by_coverage(v_uv, 1.0);
     // (Writing gl_FragDepth bypasses glPolygonOffset: cube maps take their bias in the
     // lighting pass instead.)
     float d = length(v_world - u_light_position) / u_far;

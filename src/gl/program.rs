@@ -104,7 +104,8 @@ fn splice(
             out.push('\n');
             continue;
         };
-        let file = rest.trim().trim_matches('"');
+        // `#include "file"`, a `// comment` after it allowed.
+        let file = rest.split("//").next().unwrap_or("").trim().trim_matches('"');
         let (index, inc) = library
             .iter()
             .enumerate()
