@@ -318,3 +318,183 @@ fn no_two_modules_import_each_other_and_passes_import_no_pass() {
         between.join("\n")
     );
 }
+
+/// Files over this many lines say why in `LONG_FILES`.
+const MAX_FILE_LINES: usize = 600;
+
+/// The files allowed past [`MAX_FILE_LINES`], each with its reason.
+const LONG_FILES: &[(&str, &str)] = &[(
+    "viewer.rs",
+    "the window's event loop: one state machine (keys, mouse, resize, scripted runs, the soak) \
+     whose arms share the App's fields; split, each piece would take the whole App",
+)];
+
+#[test]
+fn no_file_is_over_600_lines_unless_it_says_why() {
+    let mut long = Vec::new();
+    for f in sources(&src()) {
+        let rel = f
+            .strip_prefix(src())
+            .unwrap()
+            .to_string_lossy()
+            .replace('\\', "/");
+        let n = std::fs::read_to_string(&f).unwrap().lines().count();
+        if n > MAX_FILE_LINES && !LONG_FILES.iter().any(|(name, _)| *name == rel) {
+            long.push(format!("src/{rel}: {n} lines"));
+        }
+    }
+    for (name, why) in LONG_FILES {
+        let n = std::fs::read_to_string(src().join(name))
+            .map(|t| t.lines().count())
+            .unwrap_or(0);
+        assert!(
+            n > MAX_FILE_LINES,
+            "src/{name} is {n} lines now: take it off LONG_FILES ({why})"
+        );
+    }
+    assert!(
+        long.is_empty(),
+        "split these by job, or add them to LONG_FILES with the reason:\n{}",
+        long.join("\n")
+    );
+}
+
+/// Every `static NAME: Shader = Shader::…("name", …)` of the passes: (file, static, name).
+fn shader_statics() -> Vec<(String, String, String)> {
+    let mut out = Vec::new();
+    for f in sources(&src().join("render")) {
+        let text = std::fs::read_to_string(&f).unwrap();
+        if !text.contains("impl Pass for") {
+            continue; // programs.rs's own test shader
+        }
+        let file = f.file_name().unwrap().to_string_lossy().into_owned();
+        for (i, line) in text.lines().enumerate() {
+            let Some(rest) = line.trim_start().strip_prefix("static ") else {
+                continue;
+            };
+            let Some((ident, ty)) = rest.split_once(':') else {
+                continue;
+            };
+            if !ty.trim_start().starts_with("Shader") {
+                continue;
+            }
+            // The name is the first string literal from here on.
+            let tail: String = text.lines().skip(i).take(3).collect::<Vec<_>>().join(" ");
+            let name = tail.split('"').nth(1).unwrap().to_string();
+            out.push((file.clone(), ident.trim().to_string(), name));
+        }
+    }
+    out
+}
+
+/// Programs are looked up by typed key (`Programs::get(ProgramKey)`), never by a string: a
+/// name is for logs only. Each is a static of the pass that draws with it, named once, and
+/// listed in that pass's `PassInfo` (so a reload compiles all of its variants).
+#[test]
+fn each_program_is_a_static_of_its_pass_and_listed_there() {
+    let statics = shader_statics();
+    assert!(statics.len() >= 15, "{statics:?}");
+    let mut names: Vec<&String> = statics.iter().map(|(_, _, n)| n).collect();
+    names.sort();
+    names.dedup();
+    assert_eq!(names.len(), statics.len(), "program names are unique");
+    let files: Vec<(PathBuf, String)> = sources(&src())
+        .into_iter()
+        .map(|f| {
+            let t = std::fs::read_to_string(&f).unwrap();
+            (f, t)
+        })
+        .collect();
+    for (file, ident, _) in &statics {
+        let own = &files
+            .iter()
+            .find(|(f, _)| f.ends_with(format!("render/{file}")))
+            .unwrap()
+            .1;
+        // Listed in the pass's PassInfo, so that every variant is compiled on a reload.
+        let info = &own[own.find("const INFO: PassInfo").unwrap()..];
+        let programs = &info[info.find("programs:").unwrap()..];
+        let programs = &programs[..programs.find(']').unwrap()];
+        assert!(
+            programs.contains(&format!("&{ident}")),
+            "render/{file}: {ident} is not in its PassInfo's programs"
+        );
+    }
+}
+
+fn shader_text(name: &str) -> String {
+    std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("shaders")
+            .join(name),
+    )
+    .unwrap()
+}
+
+#[test]
+fn the_glsl_singletons_live_in_one_file_each() {
+    // (what, where it may appear)
+    let rules = [
+        ("texelFetch(u_layer_", "gbuffer.glsl"),
+        ("struct Light", "lights.glsl"),
+        ("u_alpha_cutoff", "coverage.glsl"),
+        ("struct Surface", "gbuffer.glsl"),
+    ];
+    for name in pbr_gl::render::Shaders::builtin().names() {
+        let text = shader_text(name);
+        for (what, home) in rules {
+            if name != home {
+                assert!(
+                    !text.lines().any(|l| code(l).contains(what)),
+                    "shaders/{name} has `{what}`: it lives in shaders/{home}"
+                );
+            }
+        }
+        // The layers are written through gbuffer.glsl's encode_ functions only.
+        for l in text.lines().map(code) {
+            let assigns = ["a", "b", "c"]
+                .iter()
+                .any(|x| l.contains(&format!("o_layer_{x} =")));
+            assert!(
+                !assigns || l.contains("encode_layer_"),
+                "shaders/{name}: {l}"
+            );
+        }
+    }
+}
+
+#[test]
+fn gpu_light_is_laid_out_as_lights_glsl_declares_it() {
+    let text = shader_text("lights.glsl");
+    let body = &text[text.find("struct Light {").unwrap()..];
+    let body = &body[..body.find("};").unwrap()];
+    let mut size = 0;
+    let mut fields = Vec::new();
+    for line in body.lines().skip(1) {
+        let mut words = code(line).split_whitespace();
+        let (Some(ty), Some(name)) = (words.next(), words.next()) else {
+            continue;
+        };
+        size += match ty {
+            "vec4" | "ivec4" => 16,
+            "mat4" => 64,
+            other => panic!("lights.glsl: {other} in a std140 block: use vec4 and mat4"),
+        };
+        fields.push(name.trim_end_matches(';').to_string());
+    }
+    assert_eq!(
+        std::mem::size_of::<pbr_gl::render::lighting::GpuLight>(),
+        size,
+        "GpuLight and lights.glsl's struct Light ({fields:?})"
+    );
+    let rust = std::fs::read_to_string(src().join("render/lighting.rs")).unwrap();
+    let decl = &rust[rust.find("pub struct GpuLight {").unwrap()..];
+    let decl = &decl[..decl.find("\n}").unwrap()];
+    let rust_fields: Vec<String> = decl
+        .lines()
+        .filter_map(|l| l.trim().strip_prefix("pub "))
+        .filter_map(|l| l.split_once(':').map(|(n, _)| n.to_string()))
+        .filter(|n| !n.starts_with("struct"))
+        .collect();
+    assert_eq!(rust_fields, fields, "the same fields in the same order");
+}

@@ -105,7 +105,12 @@ fn splice(
             continue;
         };
         // `#include "file"`, a `// comment` after it allowed.
-        let file = rest.split("//").next().unwrap_or("").trim().trim_matches('"');
+        let file = rest
+            .split("//")
+            .next()
+            .unwrap_or("")
+            .trim()
+            .trim_matches('"');
         let (index, inc) = library
             .iter()
             .enumerate()

@@ -69,6 +69,11 @@ macro_rules! words {
     };
 }
 
+mod look;
+mod shadow;
+pub use look::Look;
+pub use shadow::{ShadowFilter, ShadowSettings};
+
 /// How the final pass encodes tone-mapped values for 8-bit output.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Gamma {
@@ -214,60 +219,6 @@ impl Antialiasing {
     }
 }
 
-/// The defaults a scene starts from: the paper's frame, or what glTF viewers show.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum Look {
-    /// The paper's (and its program's) frame: exposure 0.1, its tone map, gamma 2.2, the
-    /// purple ambient, shadows with front faces culled and no bias. Scene files get it unless
-    /// they hold only glTF objects and set no light and no environment.
-    #[default]
-    Paper,
-    /// What the Khronos Sample Viewer, three.js and model-viewer show a glTF model with:
-    /// the neutral `room` environment (blurred as the background), Khronos PBR Neutral at
-    /// EV 0, the sRGB curve, 2 x 2 supersampling, shadows biased for open and thin geometry,
-    /// and a front view from a little above. A glTF file alone gets it.
-    Viewer,
-}
-
-words!(Look, "look", { Paper => "paper", Viewer => "viewer" });
-
-impl Look {
-    /// The render settings this look starts from (the paper's: [`RenderSettings::default`]).
-    pub fn settings(self) -> RenderSettings {
-        match self {
-            Look::Paper => RenderSettings::default(),
-            Look::Viewer => RenderSettings {
-                exposure: 1.0,
-                tonemap: ToneMapper::PbrNeutral,
-                gamma: Gamma::Srgb,
-                // Measured on the Khronos models against SSAA8 (docs/frame.md): FXAA no better
-                // than none by FLIP (it blurs their texture detail), SSAA2 half the error.
-                aa: Antialiasing::Ssaa2,
-                ambient: Vec3::ZERO,
-                shadow: ShadowSettings {
-                    map_size: 2048,
-                    cull: ShadowCull::Material,
-                    bias_constant: 1.0,
-                    bias_slope: 1.5,
-                    bias_normal: 1.5,
-                    filter: ShadowFilter::Hardware,
-                },
-                ..RenderSettings::default()
-            },
-        }
-    }
-
-    /// The orbit angles (azimuth θ from +X towards +Z, elevation φ, degrees) a camera left
-    /// open by the scene starts from: the paper's three-quarter view, or the front (+Z, where
-    /// glTF models face) from 15° above.
-    pub fn orbit(self) -> (f32, f32) {
-        match self {
-            Look::Paper => (45.0, 35.264),
-            Look::Viewer => (90.0, 15.0),
-        }
-    }
-}
-
 /// What the G-buffer holds.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum GBufferLayout {
@@ -280,112 +231,6 @@ pub enum GBufferLayout {
 }
 
 words!(GBufferLayout, "gbuffer", { Paper => "paper", MaterialLayer => "material-layer" });
-
-/// How shadow maps are filtered.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum ShadowFilter {
-    /// One hardware comparison, bilinear (2x2 PCF on most drivers): the paper's.
-    Hardware,
-    /// `taps` hardware comparisons over a Poisson disk of `radius` texels, rotated per pixel.
-    Poisson {
-        /// Number of taps (1..=32).
-        taps: u32,
-        /// Disk radius in shadow-map texels.
-        radius: f32,
-    },
-}
-
-impl ShadowFilter {
-    /// Taps of the Poisson filter when none are given.
-    pub const DEFAULT_TAPS: u32 = 16;
-    /// Radius of the Poisson filter when none is given, in texels.
-    pub const DEFAULT_RADIUS: f32 = 1.5;
-
-    /// Checks the taps (1..=32) and the radius (> 0, finite).
-    pub fn validate(&self) -> Result<(), String> {
-        match *self {
-            ShadowFilter::Hardware => Ok(()),
-            ShadowFilter::Poisson { taps, radius } => {
-                if !(1..=32).contains(&taps) {
-                    Err(format!("shadow filter taps {taps}: give 1..=32"))
-                } else if !(radius > 0.0 && radius.is_finite()) {
-                    Err(format!("shadow filter radius {radius}: give a number > 0"))
-                } else {
-                    Ok(())
-                }
-            }
-        }
-    }
-}
-
-impl FromStr for ShadowFilter {
-    type Err = String;
-    /// `hardware`, or `poisson[:TAPS[:RADIUS]]`.
-    fn from_str(s: &str) -> Result<Self, String> {
-        let bad = || {
-            format!("{s:?}: write hardware, or poisson[:TAPS[:RADIUS]] with TAPS in 1..=32, e.g. poisson:16:2")
-        };
-        let mut parts = s.split(':');
-        let filter = match parts.next() {
-            Some("hardware") => ShadowFilter::Hardware,
-            Some("poisson") => ShadowFilter::Poisson {
-                taps: parts
-                    .next()
-                    .map_or(Ok(Self::DEFAULT_TAPS), |t| t.parse().map_err(|_| bad()))?,
-                radius: parts
-                    .next()
-                    .map_or(Ok(Self::DEFAULT_RADIUS), |r| r.parse().map_err(|_| bad()))?,
-            },
-            _ => return Err(bad()),
-        };
-        if parts.next().is_some() || filter.validate().is_err() {
-            return Err(bad());
-        }
-        Ok(filter)
-    }
-}
-
-impl fmt::Display for ShadowFilter {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            ShadowFilter::Hardware => f.write_str("hardware"),
-            ShadowFilter::Poisson { taps, radius } => write!(f, "poisson:{taps}:{radius}"),
-        }
-    }
-}
-
-/// The shadow pass's options.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ShadowSettings {
-    /// Side of the shadow maps in texels (a light may set its own).
-    pub map_size: u32,
-    /// Faces culled in the shadow pass.
-    pub cull: ShadowCull,
-    /// Constant depth bias, in units of the smallest depth step (`glPolygonOffset` units).
-    pub bias_constant: f32,
-    /// Slope-scaled depth bias (`glPolygonOffset` factor).
-    pub bias_slope: f32,
-    /// Normal-offset bias, in shadow-map texels: the lit point is moved this many texels (their
-    /// world size where it is) along its normal, times the sine of the angle to the light,
-    /// before the map is read (Holbert 2011, as Filament and Unreal do). 0: none (the paper's).
-    pub bias_normal: f32,
-    /// Filtering of the comparison.
-    pub filter: ShadowFilter,
-}
-
-impl Default for ShadowSettings {
-    /// The paper's: front faces culled, no bias, hardware comparison, 512².
-    fn default() -> Self {
-        ShadowSettings {
-            map_size: 512,
-            cull: ShadowCull::Front,
-            bias_constant: 0.0,
-            bias_slope: 0.0,
-            bias_normal: 0.0,
-            filter: ShadowFilter::Hardware,
-        }
-    }
-}
 
 /// Bloom (the `bloom` pass, beyond the paper): the frame mixed with its own glow.
 #[derive(Clone, Copy, Debug, PartialEq)]
