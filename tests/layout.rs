@@ -498,3 +498,43 @@ fn gpu_light_is_laid_out_as_lights_glsl_declares_it() {
         .collect();
     assert_eq!(rust_fields, fields, "the same fields in the same order");
 }
+
+/// The bloom commit's files, as docs/adding-a-pass.md lists them, are the files git says it
+/// touched (skipped, saying so, outside a git checkout or in a shallow one without it).
+#[test]
+fn the_bloom_commits_files_are_the_ones_the_guide_lists() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let doc = std::fs::read_to_string(root.join("docs/adding-a-pass.md")).unwrap();
+    let fence = "```text files-of-the-bloom-commit\n";
+    let listed = &doc[doc.find(fence).expect("the guide lists the files") + fence.len()..];
+    let mut listed: Vec<&str> = listed[..listed.find("```").unwrap()].lines().collect();
+    let git = |args: &[&str]| {
+        std::process::Command::new("git")
+            .args(args)
+            .current_dir(root)
+            .output()
+            .ok()
+            .filter(|o| o.status.success())
+            .map(|o| String::from_utf8_lossy(&o.stdout).into_owned())
+    };
+    let Some(log) = git(&["log", "--format=%H %s"]) else {
+        eprintln!("skipped: not a git checkout (git log failed)");
+        return;
+    };
+    let Some(commit) = log
+        .lines()
+        .find(|l| {
+            l.split_once(' ')
+                .is_some_and(|(_, s)| s.starts_with("Bloom:"))
+        })
+        .map(|l| l[..40].to_string())
+    else {
+        eprintln!("skipped: the bloom commit is not in this (shallow?) history");
+        return;
+    };
+    let touched = git(&["show", "--name-only", "--format=", &commit]).unwrap();
+    let mut touched: Vec<&str> = touched.lines().filter(|l| !l.is_empty()).collect();
+    listed.sort();
+    touched.sort();
+    assert_eq!(listed, touched, "docs/adding-a-pass.md against {commit}");
+}
