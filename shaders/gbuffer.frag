@@ -28,7 +28,17 @@ uniform sampler2D u_normal_map; // tangent space, OpenGL convention (+Y = toward
 
 layout(location = 0) out vec4 o_layer_a;
 layout(location = 1) out vec4 o_layer_b;
+// The data pass (render/data.rs) draws this file with IDS 1, the paper's layout, into its own
+// targets at the image's size: the object's index + 1 beside the two layers.
+#ifndef IDS
+#define IDS 0
+#endif
+#if IDS
+layout(location = 2) out uint o_id;
+uniform uint u_id;
+#else
 layout(location = 2) out vec4 o_layer_c;
+#endif
 
 void main() {
     cut_by_coverage(v_uv, v_color.a);
@@ -51,5 +61,8 @@ void main() {
                                texture(u_occlusion, v_uv).r);
 #else
     o_layer_b = encode_layer_b(n, v_uv);
+#endif
+#if IDS
+    o_id = u_id;
 #endif
 }

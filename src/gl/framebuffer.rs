@@ -7,6 +7,8 @@ use glow::HasContext;
 pub enum Clear {
     /// Colour attachment `index` to a value.
     Color(u32, [f32; 4]),
+    /// Unsigned-integer colour attachment `index` (e.g. R32UI) to a value.
+    ColorUint(u32, [u32; 4]),
     /// The depth attachment to a depth.
     Depth(f32),
     /// The depth-stencil attachment to a depth and a stencil value.
@@ -195,6 +197,7 @@ impl Framebuffer {
             for c in what {
                 match *c {
                     Clear::Color(i, v) => gl.clear_buffer_f32_slice(glow::COLOR, i, &v),
+                    Clear::ColorUint(i, v) => gl.clear_buffer_u32_slice(glow::COLOR, i, &v),
                     Clear::Depth(d) => gl.clear_buffer_f32_slice(glow::DEPTH, 0, &[d]),
                     Clear::DepthStencil(d, s) => {
                         gl.clear_buffer_depth_stencil(glow::DEPTH_STENCIL, 0, d, s)

@@ -268,6 +268,12 @@ impl Program {
         unsafe { self.gl.uniform_1_i32(self.location(name).as_ref(), v) }
     }
 
+    /// Sets a `uint` uniform of the bound program.
+    pub fn set_u32(&self, name: &'static str, v: u32) {
+        // SAFETY: as set_i32.
+        unsafe { self.gl.uniform_1_u32(self.location(name).as_ref(), v) }
+    }
+
     /// Sets an `ivec2` uniform of the bound program.
     pub fn set_ivec2(&self, name: &'static str, v: [i32; 2]) {
         // SAFETY: as set_i32.

@@ -109,6 +109,7 @@ passes! {
         bloom::BloomPass,
         tonemap::TonemapPass,
         fxaa::FxaaPass,
+        data::DataPass,
     ],
     views: inspect::InspectPass,
 }

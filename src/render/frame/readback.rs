@@ -1,7 +1,9 @@
 //! Reading a frame's buffers back to the CPU, rows top-down.
 
-use super::Renderer;
+use super::{Renderer, View};
+use crate::error::Result;
 use crate::gl::{self, Framebuffer};
+use crate::render::GpuScene;
 use crate::scene::RenderSettings;
 
 impl Renderer {
@@ -52,6 +54,24 @@ impl Renderer {
         let (w, h) = (t.width(), t.height());
         let v = t.read_f32(glow::RED, 1);
         image::ImageBuffer::from_raw(w, h, gl::flip_rows(&v, w as usize))
+    }
+
+    /// The data outputs of `view` ([`crate::render::data::Data`]): per pixel of the image
+    /// (one sample at its centre, whatever the antialiasing) the depth along the view axis,
+    /// the world normal and the object's index + 1. Drawn on their own, not part of a frame.
+    pub fn render_data(
+        &mut self,
+        scene: &GpuScene,
+        view: &View,
+    ) -> Result<crate::render::data::Data> {
+        let s = &view.settings;
+        s.validate()?;
+        view.camera.validate()?;
+        let aspect = s.width as f32 / s.height as f32;
+        let matrices = (view.camera.view(), view.camera.projection(aspect));
+        self.passes
+            .data
+            .draw(&self.programs, scene, matrices, (s.width, s.height))
     }
 
     /// Reads back the G-buffer's two layers (rows top-down), for tests and teaching views.
