@@ -74,12 +74,8 @@ struct RenderArgs {
     /// Output PNG (8-bit RGBA, after tone mapping and gamma). Written atomically.
     #[arg(short, long)]
     output: PathBuf,
-    /// Also write the luminance buffer before tone mapping (linear RGBA floats) as OpenEXR.
-    #[arg(long, value_name = "OUT.exr")]
-    hdr: Option<PathBuf>,
-    /// Also write every view of the frame (every pass's buffers, the BRDF terms) as PNGs here.
-    #[arg(long, value_name = "DIR")]
-    dump_passes: Option<PathBuf>,
+    #[command(flatten)]
+    extra: pbr_gl::output::ExtraFiles,
     /// EGL device: software (Mesa llvmpipe, reproducible), hardware (a GPU), or auto.
     #[arg(long, default_value_t = DeviceChoice::Software)]
     device: DeviceChoice,
@@ -217,21 +213,19 @@ fn bench(args: BenchArgs) -> Result<()> {
 }
 
 fn render(args: RenderArgs) -> Result<()> {
+    let extra = &args.extra;
     pbr_gl::output::check_extension(&args.output, "png", "--output")?;
-    if let Some(h) = &args.hdr {
-        pbr_gl::output::check_extension(h, "exr", "--hdr")?;
-    }
+    extra.check()?;
     let (renderer, scene) = HeadlessRenderer::new_alongside(args.device, || args.scene.load());
     // A scene's error first, as it names a line; then an output that would overwrite an input.
     let (scene, mut renderer) = (scene?, renderer?);
-    let (out, scene_file) = (&args.output, args.scene.scene.as_deref());
-    let (hdr, dump) = (args.hdr.as_deref(), args.dump_passes.as_deref());
-    pbr_gl::output::refuse_overwriting_inputs(&scene, scene_file, out, hdr, dump)?;
+    let (png, scene_file) = (&args.output, args.scene.scene.as_deref());
+    pbr_gl::output::refuse_overwriting_inputs(&scene, scene_file, png, extra)?;
     let what = args.view.get();
     let gpu = renderer.renderer().upload(&scene)?;
     let view = View::of(&scene, args.scene.time.unwrap_or(0.0));
     // The float luminance is read back only when --hdr writes it.
-    let (mut image, luminance) = match &args.hdr {
+    let (mut image, luminance) = match &extra.hdr {
         Some(_) => {
             let frame = renderer.renderer().render(&gpu, &view)?;
             (frame.image, Some(frame.luminance))
@@ -243,10 +237,10 @@ fn render(args: RenderArgs) -> Result<()> {
         log::info!("{}", shown.caption);
         image = shown.image;
     }
-    let (r, hdr) = (renderer.renderer(), hdr.zip(luminance.as_ref()));
-    Ok(pbr_gl::output::write_frame_outputs(
-        r, &gpu, &view, out, &image, hdr, dump,
-    )?)
+    let frame = pbr_gl::output::Rendered::of(png, &image, luminance.as_ref(), &scene);
+    let written =
+        pbr_gl::output::write_frame_outputs(renderer.renderer(), &gpu, &view, frame, extra);
+    Ok(written?)
 }
 
 fn main() {

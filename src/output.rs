@@ -154,16 +154,170 @@ pub fn write_frame_outputs(
     renderer: &mut crate::render::Renderer,
     scene: &crate::render::GpuScene,
     view: &crate::render::View,
-    png: &std::path::Path,
-    image: &image::RgbaImage,
-    hdr: Option<(&std::path::Path, &image::Rgba32FImage)>,
-    dump_dir: Option<&std::path::Path>,
+    frame: Rendered,
+    extra: &ExtraFiles,
 ) -> Result<()> {
-    let views = match dump_dir {
-        Some(dir) => Some((dir, crate::render::render_all_views(renderer, scene, view)?)),
+    let data = extra.encode_data(renderer, scene, view, &frame.names)?;
+    let views = match &extra.dump_passes {
+        Some(dir) => Some((
+            dir.as_path(),
+            crate::render::render_all_views(renderer, scene, view)?,
+        )),
         None => None,
     };
-    write_render_and_views(png, image, hdr, views)
+    let hdr = extra.hdr.as_deref().zip(frame.luminance);
+    write_render_and_views(frame.png, frame.image, hdr, views, data)
+}
+
+/// A rendered frame, to be written: where, the picture, the luminance buffer if read back,
+/// and the scene's objects' names in order (the ids' table).
+pub struct Rendered<'a> {
+    /// The PNG's path (`--output`).
+    pub png: &'a Path,
+    /// The picture.
+    pub image: &'a image::RgbaImage,
+    /// The luminance buffer, read back when `--hdr` asks for it.
+    pub luminance: Option<&'a image::Rgba32FImage>,
+    /// The objects' names.
+    pub names: Vec<String>,
+}
+
+impl<'a> Rendered<'a> {
+    /// The frame of `scene`.
+    pub fn of(
+        png: &'a Path,
+        image: &'a image::RgbaImage,
+        luminance: Option<&'a image::Rgba32FImage>,
+        scene: &crate::Scene,
+    ) -> Self {
+        let names = scene.objects.iter().map(|o| o.name.clone()).collect();
+        Rendered {
+            png,
+            image,
+            luminance,
+            names,
+        }
+    }
+}
+
+/// What `pbr-gl render` writes beside the image, if asked: the luminance buffer, every view,
+/// and the data outputs (`--depth`, `--normals`, `--ids`, from
+/// [`crate::render::Renderer::render_data`]: one sample at each pixel's centre, whatever the
+/// antialiasing, rows top-down). All are written together with the image, or none.
+#[derive(Clone, Debug, Default, clap::Args)]
+pub struct ExtraFiles {
+    /// Also write the luminance buffer before tone mapping (linear RGBA floats) as OpenEXR.
+    #[arg(long, value_name = "OUT.exr")]
+    pub hdr: Option<PathBuf>,
+    /// Also write every view of the frame (every pass's buffers, the BRDF terms) as PNGs here.
+    #[arg(long, value_name = "DIR")]
+    pub dump_passes: Option<PathBuf>,
+    /// Also write each pixel's depth along the view axis (the scene's units, inf on the
+    /// background) as OpenEXR, in R, G and B alike.
+    #[arg(long, value_name = "OUT.exr")]
+    pub depth: Option<PathBuf>,
+    /// Also write each pixel's world-space normal (x, y, z in R, G, B; 0 on the background) as
+    /// OpenEXR.
+    #[arg(long, value_name = "OUT.exr")]
+    pub normals: Option<PathBuf>,
+    /// Also write each pixel's object as a 16-bit grey PNG (its index in the scene + 1, 0 on
+    /// the background), and the table of ids and object names as JSON beside it (OUT.json).
+    #[arg(long, value_name = "OUT.png")]
+    pub ids: Option<PathBuf>,
+}
+
+impl ExtraFiles {
+    /// Checks the files' extensions.
+    pub fn check(&self) -> Result<()> {
+        for (path, ext, flag) in [
+            (&self.hdr, "exr", "--hdr"),
+            (&self.depth, "exr", "--depth"),
+            (&self.normals, "exr", "--normals"),
+            (&self.ids, "png", "--ids"),
+        ] {
+            if let Some(p) = path {
+                check_extension(p, ext, flag)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Every data file they write, with its flag (the ids' table too).
+    pub fn data_paths(&self) -> Vec<(&'static str, PathBuf)> {
+        let mut out = Vec::new();
+        out.extend(self.depth.clone().map(|p| ("--depth", p)));
+        out.extend(self.normals.clone().map(|p| ("--normals", p)));
+        if let Some(ids) = &self.ids {
+            out.push(("--ids", ids.clone()));
+            out.push(("--ids", ids.with_extension("json")));
+        }
+        out
+    }
+
+    /// Renders the data, if any file asks for it, and encodes each file.
+    pub fn encode_data(
+        &self,
+        renderer: &mut crate::render::Renderer,
+        scene: &crate::render::GpuScene,
+        view: &crate::render::View,
+        names: &[String],
+    ) -> Result<Vec<(PathBuf, Vec<u8>)>> {
+        if self.data_paths().is_empty() {
+            return Ok(Vec::new());
+        }
+        let d = renderer.render_data(scene, view)?;
+        let mut out = Vec::new();
+        let rgb = |v: Vec<f32>| image::Rgb32FImage::from_raw(d.width, d.height, v).expect("sized");
+        if let Some(p) = &self.depth {
+            let v = d.depth.iter().flat_map(|z| [*z; 3]).collect();
+            out.push((p.clone(), encode_exr_rgb(p, &rgb(v))?));
+        }
+        if let Some(p) = &self.normals {
+            let v = d.normal.iter().flatten().copied().collect();
+            out.push((p.clone(), encode_exr_rgb(p, &rgb(v))?));
+        }
+        if let Some(p) = &self.ids {
+            if names.len() > u16::MAX as usize {
+                return Err(Error::Invalid {
+                    what: "--ids",
+                    message: format!(
+                        "{} objects: a 16-bit PNG holds ids up to {}",
+                        names.len(),
+                        u16::MAX
+                    ),
+                });
+            }
+            let v = d.ids.iter().map(|i| *i as u16).collect();
+            let ids =
+                image::ImageBuffer::<image::Luma<u16>, Vec<u16>>::from_raw(d.width, d.height, v)
+                    .expect("sized");
+            out.push((p.clone(), encode_png(p, &ids)?));
+            let table = serde_json::json!({
+                "background": 0,
+                "objects": names
+                    .iter()
+                    .enumerate()
+                    .map(|(i, n)| serde_json::json!({ "id": i + 1, "name": n }))
+                    .collect::<Vec<_>>(),
+            });
+            let json = p.with_extension("json");
+            let bytes = serde_json::to_vec_pretty(&table).map_err(|e| Error::write(&json, e))?;
+            out.push((json, bytes));
+        }
+        Ok(out)
+    }
+}
+
+/// Encodes linear float RGB as OpenEXR (32-bit float channels) in memory.
+fn encode_exr_rgb(path: &Path, image: &image::Rgb32FImage) -> Result<Vec<u8>> {
+    let mut bytes = Vec::new();
+    image
+        .write_to(
+            &mut std::io::Cursor::new(&mut bytes),
+            image::ImageFormat::OpenExr,
+        )
+        .map_err(|e| Error::write(path, e))?;
+    Ok(bytes)
 }
 
 /// The views as PNG files of `dir`: (path, encoded bytes); each caption logged.
@@ -190,15 +344,21 @@ pub fn write_render_and_views(
     image: &image::RgbaImage,
     hdr: Option<(&Path, &image::Rgba32FImage)>,
     views: Option<(&Path, Vec<crate::render::RenderedView>)>,
+    data: Vec<(PathBuf, Vec<u8>)>,
 ) -> Result<()> {
-    let Some((dir, views)) = views else {
-        return write_render(png, image, hdr);
-    };
-    let dumped = encode_views(dir, views)?;
     let mut outputs = vec![(png, encode_png(png, image)?)];
     if let Some((path, luminance)) = hdr {
         outputs.push((path, encode_exr(path, luminance)?));
     }
+    outputs.extend(data.iter().map(|(p, b)| (p.as_path(), b.clone())));
+    let Some((dir, views)) = views else {
+        write_all_atomic(&outputs)?;
+        for (path, _) in &outputs {
+            log::info!("wrote {}", path.display());
+        }
+        return Ok(());
+    };
+    let dumped = encode_views(dir, views)?;
     outputs.extend(dumped.iter().map(|(p, b)| (p.as_path(), b.clone())));
     let made = !dir.exists();
     std::fs::create_dir_all(dir).map_err(|e| Error::write(dir, e))?;
@@ -223,14 +383,14 @@ pub fn refuse_overwriting_inputs(
     scene: &crate::Scene,
     scene_file: Option<&Path>,
     output: &Path,
-    hdr: Option<&Path>,
-    dump_dir: Option<&Path>,
+    extra: &ExtraFiles,
 ) -> Result<()> {
     let mut inputs = scene.input_files();
     inputs.extend(scene_file.map(Path::to_path_buf));
     let mut outputs = vec![("--output", output.to_path_buf())];
-    outputs.extend(hdr.map(|h| ("--hdr", h.to_path_buf())));
-    if let Some(dir) = dump_dir {
+    outputs.extend(extra.hdr.clone().map(|h| ("--hdr", h)));
+    outputs.extend(extra.data_paths());
+    if let Some(dir) = &extra.dump_passes {
         // The views' files: an input named like one (albedo.png) in that folder would go.
         outputs.extend(
             crate::render::Inspect::names()

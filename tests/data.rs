@@ -142,3 +142,51 @@ fn the_data_are_one_sample_per_pixel_whatever_the_antialiasing() {
     assert!(plain.ids.iter().all(|id| *id <= 2));
     assert!(plain.ids.contains(&0) && plain.ids.contains(&1) && plain.ids.contains(&2));
 }
+
+#[test]
+fn the_command_line_writes_the_same_data_with_the_image_or_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = |n: &str| dir.path().join(n);
+    let run = |extra: &[&std::path::Path]| {
+        let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_pbr-gl"));
+        c.args(["render", "--width", "64", "--height", "48", "--aa", "ssaa2", "-o"])
+            .arg(p("out.png"))
+            .env("RUST_LOG", "off");
+        for (flag, path) in ["--depth", "--normals", "--ids"].iter().zip(extra) {
+            c.arg(flag).arg(path);
+        }
+        c.output().unwrap()
+    };
+    let (d, n, i) = (p("depth.exr"), p("normals.exr"), p("ids.png"));
+    let out = run(&[&d, &n, &i]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    // The library's numbers for the same scene and size.
+    let mut scene = Scene::default_scene().unwrap();
+    scene.render.width = 64;
+    scene.render.height = 48;
+    let mut r = common::renderer();
+    let gpu = r.renderer().upload(&scene).unwrap();
+    let want = r.renderer().render_data(&gpu, &View::of(&scene, 0.0)).unwrap();
+    let depth = image::open(&d).unwrap().into_rgb32f();
+    let normals = image::open(&n).unwrap().into_rgb32f();
+    let ids = image::open(&i).unwrap().into_luma16();
+    assert_eq!((ids.width(), ids.height()), (64, 48));
+    for (k, px) in depth.pixels().enumerate() {
+        assert_eq!(px[0], want.depth[k], "depth {k}");
+        assert_eq!(normals.as_raw()[k * 3..k * 3 + 3], want.normal[k], "normal {k}");
+        assert_eq!(ids.as_raw()[k] as u32, want.ids[k], "id {k}");
+    }
+    assert!(want.ids.contains(&0) && want.depth.iter().any(|z| z.is_finite()));
+    let table: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(p("ids.json")).unwrap()).unwrap();
+    let objects = table["objects"].as_array().unwrap();
+    assert_eq!(objects.len(), scene.objects.len());
+    assert_eq!(objects[0]["id"], 1);
+    assert_eq!(objects[0]["name"], scene.objects[0].name.as_str());
+    // One that cannot be written (its folder is missing): nothing is, the old image stays.
+    std::fs::write(p("out.png"), b"previous").unwrap();
+    let missing = p("no/such/folder/ids.png");
+    let out = run(&[&d, &n, &missing]);
+    assert!(!out.status.success());
+    assert_eq!(std::fs::read(p("out.png")).unwrap(), b"previous");
+}
