@@ -149,9 +149,11 @@ fn the_command_line_writes_the_same_data_with_the_image_or_nothing() {
     let p = |n: &str| dir.path().join(n);
     let run = |extra: &[&std::path::Path]| {
         let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_pbr-gl"));
-        c.args(["render", "--width", "64", "--height", "48", "--aa", "ssaa2", "-o"])
-            .arg(p("out.png"))
-            .env("RUST_LOG", "off");
+        c.args([
+            "render", "--width", "64", "--height", "48", "--aa", "ssaa2", "-o",
+        ])
+        .arg(p("out.png"))
+        .env("RUST_LOG", "off");
         for (flag, path) in ["--depth", "--normals", "--ids"].iter().zip(extra) {
             c.arg(flag).arg(path);
         }
@@ -159,21 +161,32 @@ fn the_command_line_writes_the_same_data_with_the_image_or_nothing() {
     };
     let (d, n, i) = (p("depth.exr"), p("normals.exr"), p("ids.png"));
     let out = run(&[&d, &n, &i]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     // The library's numbers for the same scene and size.
     let mut scene = Scene::default_scene().unwrap();
     scene.render.width = 64;
     scene.render.height = 48;
     let mut r = common::renderer();
     let gpu = r.renderer().upload(&scene).unwrap();
-    let want = r.renderer().render_data(&gpu, &View::of(&scene, 0.0)).unwrap();
+    let want = r
+        .renderer()
+        .render_data(&gpu, &View::of(&scene, 0.0))
+        .unwrap();
     let depth = image::open(&d).unwrap().into_rgb32f();
     let normals = image::open(&n).unwrap().into_rgb32f();
     let ids = image::open(&i).unwrap().into_luma16();
     assert_eq!((ids.width(), ids.height()), (64, 48));
     for (k, px) in depth.pixels().enumerate() {
         assert_eq!(px[0], want.depth[k], "depth {k}");
-        assert_eq!(normals.as_raw()[k * 3..k * 3 + 3], want.normal[k], "normal {k}");
+        assert_eq!(
+            normals.as_raw()[k * 3..k * 3 + 3],
+            want.normal[k],
+            "normal {k}"
+        );
         assert_eq!(ids.as_raw()[k] as u32, want.ids[k], "id {k}");
     }
     assert!(want.ids.contains(&0) && want.depth.iter().any(|z| z.is_finite()));
