@@ -90,8 +90,11 @@ where
     Ok(bytes)
 }
 
-/// Encodes linear float RGBA as OpenEXR (32-bit float channels) in memory.
-pub fn encode_exr(path: &Path, image: &image::Rgba32FImage) -> Result<Vec<u8>> {
+/// Encodes linear float RGBA (or RGB) as OpenEXR (32-bit float channels) in memory.
+pub fn encode_exr<P: image::PixelWithColorType<Subpixel = f32>>(
+    path: &Path,
+    image: &image::ImageBuffer<P, Vec<f32>>,
+) -> Result<Vec<u8>> {
     let mut bytes = Vec::new();
     image
         .write_to(
@@ -270,11 +273,11 @@ impl ExtraFiles {
         let rgb = |v: Vec<f32>| image::Rgb32FImage::from_raw(d.width, d.height, v).expect("sized");
         if let Some(p) = &self.depth {
             let v = d.depth.iter().flat_map(|z| [*z; 3]).collect();
-            out.push((p.clone(), encode_exr_rgb(p, &rgb(v))?));
+            out.push((p.clone(), encode_exr(p, &rgb(v))?));
         }
         if let Some(p) = &self.normals {
             let v = d.normal.iter().flatten().copied().collect();
-            out.push((p.clone(), encode_exr_rgb(p, &rgb(v))?));
+            out.push((p.clone(), encode_exr(p, &rgb(v))?));
         }
         if let Some(p) = &self.ids {
             if names.len() > u16::MAX as usize {
@@ -306,18 +309,6 @@ impl ExtraFiles {
         }
         Ok(out)
     }
-}
-
-/// Encodes linear float RGB as OpenEXR (32-bit float channels) in memory.
-fn encode_exr_rgb(path: &Path, image: &image::Rgb32FImage) -> Result<Vec<u8>> {
-    let mut bytes = Vec::new();
-    image
-        .write_to(
-            &mut std::io::Cursor::new(&mut bytes),
-            image::ImageFormat::OpenExr,
-        )
-        .map_err(|e| Error::write(path, e))?;
-    Ok(bytes)
 }
 
 /// The views as PNG files of `dir`: (path, encoded bytes); each caption logged.

@@ -21,6 +21,14 @@ fn src() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("src")
 }
 
+/// A source file's path under `src/`, with `/` separators.
+fn relative(f: &Path) -> String {
+    f.strip_prefix(src())
+        .unwrap()
+        .to_string_lossy()
+        .replace('\\', "/")
+}
+
 fn code(line: &str) -> &str {
     line.split("//").next().unwrap_or("")
 }
@@ -29,11 +37,7 @@ fn code(line: &str) -> &str {
 fn unsafe_lives_only_in_the_gl_wrappers_and_the_platform_layer() {
     let mut found = Vec::new();
     for f in sources(&src()) {
-        let rel = f
-            .strip_prefix(src())
-            .unwrap()
-            .to_string_lossy()
-            .replace('\\', "/");
+        let rel = relative(&f);
         if rel.starts_with("gl/") || rel.starts_with("platform/") {
             continue;
         }
@@ -244,11 +248,7 @@ fn sibling_edges() -> std::collections::BTreeMap<Vec<String>, Vec<(String, Strin
                 .unwrap_or_default();
             let common = m.iter().zip(&target).take_while(|(a, b)| a == b).count();
             if common < m.len() && common < target.len() {
-                let rel = f
-                    .strip_prefix(src())
-                    .unwrap()
-                    .to_string_lossy()
-                    .into_owned();
+                let rel = relative(f);
                 edges.entry(m[..common].to_vec()).or_default().push((
                     m[common].clone(),
                     target[common].clone(),
@@ -333,11 +333,7 @@ const LONG_FILES: &[(&str, &str)] = &[(
 fn no_file_is_over_600_lines_unless_it_says_why() {
     let mut long = Vec::new();
     for f in sources(&src()) {
-        let rel = f
-            .strip_prefix(src())
-            .unwrap()
-            .to_string_lossy()
-            .replace('\\', "/");
+        let rel = relative(&f);
         let n = std::fs::read_to_string(&f).unwrap().lines().count();
         if n > MAX_FILE_LINES && !LONG_FILES.iter().any(|(name, _)| *name == rel) {
             long.push(format!("src/{rel}: {n} lines"));

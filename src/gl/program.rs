@@ -397,32 +397,25 @@ impl Sampler {
     /// Reads a depth texture's stored values (no comparison), nearest, clamped: for showing
     /// a shadow map.
     pub fn raw_depth(gl: &Gl) -> Result<Self> {
-        // SAFETY: object creation and parameters on an object we own.
-        unsafe {
-            let raw = gl.create_sampler().map_err(Error::Gl)?;
-            gl.sampler_parameter_i32(raw, glow::TEXTURE_COMPARE_MODE, glow::NONE as i32);
-            gl.sampler_parameter_i32(raw, glow::TEXTURE_MIN_FILTER, glow::NEAREST as i32);
-            gl.sampler_parameter_i32(raw, glow::TEXTURE_MAG_FILTER, glow::NEAREST as i32);
-            for w in [glow::TEXTURE_WRAP_S, glow::TEXTURE_WRAP_T] {
-                gl.sampler_parameter_i32(raw, w, glow::CLAMP_TO_EDGE as i32);
-            }
-            Ok(Sampler {
-                gl: gl.clone(),
-                raw,
-            })
-        }
+        Self::new(gl, glow::NEAREST, Some(glow::NONE))
     }
-}
 
-impl Sampler {
     /// Bilinear, no mipmaps, clamped to the edge: for reading a nearest-filtered target
     /// between its texels.
     pub fn linear_clamped(gl: &Gl) -> Result<Self> {
+        Self::new(gl, glow::LINEAR, None)
+    }
+
+    /// Clamped to the edge, `filter` both ways, and the comparison mode if given.
+    fn new(gl: &Gl, filter: u32, compare: Option<u32>) -> Result<Self> {
         // SAFETY: object creation and parameters on an object we own.
         unsafe {
             let raw = gl.create_sampler().map_err(Error::Gl)?;
-            gl.sampler_parameter_i32(raw, glow::TEXTURE_MIN_FILTER, glow::LINEAR as i32);
-            gl.sampler_parameter_i32(raw, glow::TEXTURE_MAG_FILTER, glow::LINEAR as i32);
+            if let Some(mode) = compare {
+                gl.sampler_parameter_i32(raw, glow::TEXTURE_COMPARE_MODE, mode as i32);
+            }
+            gl.sampler_parameter_i32(raw, glow::TEXTURE_MIN_FILTER, filter as i32);
+            gl.sampler_parameter_i32(raw, glow::TEXTURE_MAG_FILTER, filter as i32);
             for w in [glow::TEXTURE_WRAP_S, glow::TEXTURE_WRAP_T] {
                 gl.sampler_parameter_i32(raw, w, glow::CLAMP_TO_EDGE as i32);
             }
