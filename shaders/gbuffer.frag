@@ -56,7 +56,7 @@ void main() {
     o_layer_b = encode_layer_b_material(n, texture(u_roughness, v_uv).r,
                                         texture(u_metalness, v_uv).r);
     // Vertex colours reach the lighting passes only through this layer: a scene with them
-    // is drawn with it (frame.rs).
+    // is drawn with it (frame/mod.rs).
     o_layer_c = encode_layer_c(texture(u_albedo, v_uv).rgb * v_color.rgb,
                                texture(u_occlusion, v_uv).r);
 #else

@@ -108,7 +108,7 @@ impl GBufferPass {
             DrawState {
                 depth_test: DepthTest::LessEqual,
                 depth_write: true,
-                // Past 255 objects only the material layer is drawn (frame.rs), which needs
+                // Past 255 objects only the material layer is drawn (frame/mod.rs), which needs
                 // "covered" alone: the tags then repeat, never 0.
                 stencil: StencilTest::Write((i % 255) as u8 + 1),
                 front_face: object.front_face,

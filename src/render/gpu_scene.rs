@@ -322,7 +322,7 @@ pub struct GpuSun {
 
 impl GpuEnvironment {
     /// Prefiltered level `level` read back: RGBA per texel, rows top-down (v = 0 first), as
-    /// [`EnvImage`] holds them, in the map's units.
+    /// [`EnvImage`](crate::scene::environment::EnvImage) holds them, in the map's units.
     pub fn read_prefiltered(&self, level: u32) -> Result<Vec<[f32; 4]>> {
         self.read_level(&self.prefiltered, level)
     }

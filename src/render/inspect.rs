@@ -1,5 +1,5 @@
 //! The teaching views' pass: draws one intermediate buffer of the frame as a picture into an
-//! RGBA8 target, in the mode its [`super::ViewDesc`] names (`inspect.frag`); `frame.rs`
+//! RGBA8 target, in the mode its [`super::ViewDesc`] names (`inspect.frag`); `frame/`
 //! decides what to draw first.
 
 use super::shared::GBuffer;

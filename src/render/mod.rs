@@ -1,6 +1,6 @@
 //! The paper's frame, one module per pass. Each pass owns its targets and declares, once, in
 //! its [`PassInfo`], the programs it draws with, the teaching views it offers and the name its
-//! time is reported under; [`frame`] alone knows their order:
+//! time is reported under; `frame` alone knows their order:
 //!
 //! 1. [`gbuffer`] — objects → two RGBA32F layers + depth, each object's index in the stencil.
 //! 2. [`ssao`] — (optional) screen-space ambient occlusion from the G-buffer.
@@ -11,11 +11,15 @@
 //!    Cook-Torrance pass per object (stencil-tested), added ONE/ONE into the RGBA32F luminance
 //!    buffer.
 //! 5. [`emissive`] — emitting (glTF) objects drawn again, their emitted light added.
-//! 6. [`tonemap`] — luminance → 8-bit, exponential tone mapping and gamma (averaging the
-//!    samples of a supersampled frame).
-//! 7. [`fxaa`] — (optional) FXAA on the 8-bit image.
 //!
-//! [`inspect`] draws the teaching views. Adding a pass: `docs/adding-a-pass.md`.
+//! Then the post chain, each pass taking the image before it: [`bloom`] — (optional) the
+//! frame mixed with its glow, in HDR; [`tonemap`] — luminance → 8-bit, exponential tone
+//! mapping and gamma (averaging the samples of a supersampled frame); [`fxaa`] — (optional)
+//! FXAA on the 8-bit image.
+//!
+//! [`inspect`] draws the teaching views; [`data`] the depth, normals and ids when asked for.
+//! What passes share is in [`shared`]; they never import each other. Adding a pass:
+//! `docs/adding-a-pass.md`.
 
 mod frame;
 mod gpu_scene;

@@ -4,7 +4,7 @@ use crate::render::PASSES;
 
 use crate::gl::{self};
 
-/// Wall-clock seconds spent in each timed pass of a frame ([`Renderer::draw_timed`]), by the
+/// Wall-clock seconds spent in each timed pass of a frame ([`crate::render::Renderer::draw_timed`]), by the
 /// passes' names ([`crate::render::PassInfo::name`]) in frame order, after `setup` (resizing targets).
 #[derive(Clone, Debug, PartialEq)]
 pub struct PassTimes {

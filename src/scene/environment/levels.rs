@@ -18,7 +18,7 @@ pub fn prefilter_samples(width: u32) -> u32 {
 }
 /// The lod bias of the filtered importance sampling: 0. Křivánek & Colbert's +1 (footprints
 /// four times the sample's share) blurs the lobe: at 64 samples it triples the error (4.6 →
-/// 15% at α = 1/16, 11 → 39% at α = 1); with the sun taken out ([`extract_sun`]) nothing is
+/// 15% at α = 1/16, 11 → 39% at α = 1); with the sun taken out ([`extract_sun`](super::extract_sun)) nothing is
 /// left bright enough to need it.
 pub const PREFILTER_LOD_BIAS: f64 = 0.0;
 /// Side of the split-sum table (n·v across, roughness down).
