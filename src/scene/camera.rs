@@ -27,7 +27,34 @@ pub struct Camera {
     /// The view's up direction (a glTF camera's own +Y, so its roll is kept). `None`: +Y, or
     /// +Z when looking straight up or down (the orbit camera's).
     pub up: Option<Vec3>,
+    /// A calibrated pinhole camera's intrinsics (OpenCV's K): then the projection is K's
+    /// (off-centre principal point, fx ≠ fy), and the field of view and aspect are unused.
+    pub intrinsics: Option<Intrinsics>,
 }
+
+/// A pinhole camera's intrinsics in OpenCV's convention, in pixels of an image `width` x
+/// `height`: a point (X, Y, Z) in the camera's frame (x right, y down, z forward) is seen at
+/// pixel u = fx·X/Z + cx, v = fy·Y/Z + cy, where (0, 0) is the centre of the top-left pixel.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Intrinsics {
+    /// Focal length in pixels, horizontally.
+    pub fx: f32,
+    /// Focal length in pixels, vertically.
+    pub fy: f32,
+    /// Principal point, horizontally (pixels from the top-left pixel's centre).
+    pub cx: f32,
+    /// Principal point, vertically.
+    pub cy: f32,
+    /// The image width these are for.
+    pub width: u32,
+    /// The image height these are for.
+    pub height: u32,
+}
+
+/// OpenCV's camera frame (y down, z forward) to OpenGL's (y up, looking down −z), and back.
+const OPENCV_TO_GL: Mat4 = Mat4::from_cols_array(&[
+    1.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, 1.0,
+]);
 
 impl Default for Camera {
     /// The original program's camera.
@@ -42,6 +69,7 @@ impl Default for Camera {
             far: 100.0,
             ortho_half_height: None,
             up: None,
+            intrinsics: None,
         }
     }
 }
@@ -79,8 +107,51 @@ impl Camera {
         glam::camera::rh::view::look_at_mat4(self.eye(), self.target, up)
     }
 
+    /// A calibrated camera: intrinsics `k` and the pose as OpenCV gives it, camera-to-world
+    /// (x right, y down, z forward), with the default near and far planes. Render it at
+    /// `k.width` x `k.height` for the pixels to line up with the calibration's.
+    pub fn from_intrinsics(k: Intrinsics, camera_to_world: Mat4) -> Self {
+        let eye = camera_to_world.transform_point3(Vec3::ZERO);
+        let forward = camera_to_world.transform_vector3(Vec3::Z).normalize();
+        let up = -camera_to_world.transform_vector3(Vec3::Y).normalize();
+        let mut camera = Camera {
+            target: eye + forward,
+            up: Some(up),
+            intrinsics: Some(k),
+            fov_y_deg: (2.0 * (k.height as f32 / (2.0 * k.fy)).atan()).to_degrees(),
+            ..Camera::default()
+        };
+        camera.set_eye(eye);
+        camera
+    }
+
+    /// The pose in OpenCV's convention: camera-to-world, x right, y down, z forward.
+    pub fn camera_to_world(&self) -> Mat4 {
+        (OPENCV_TO_GL * self.view()).inverse()
+    }
+
+    /// The intrinsics of this camera for an image `width` x `height`: its own, or those of
+    /// its field of view (square pixels, the principal point at the image's centre).
+    pub fn intrinsics_for(&self, width: u32, height: u32) -> Intrinsics {
+        if let Some(k) = self.intrinsics {
+            return k;
+        }
+        let f = height as f32 / 2.0 / (self.fov_y_deg.to_radians() / 2.0).tan();
+        Intrinsics {
+            fx: f,
+            fy: f,
+            cx: width as f32 / 2.0 - 0.5,
+            cy: height as f32 / 2.0 - 0.5,
+            width,
+            height,
+        }
+    }
+
     /// View → clip matrix (OpenGL depth range).
     pub fn projection(&self, aspect: f32) -> Mat4 {
+        if let Some(k) = self.intrinsics {
+            return off_axis(&k, self.near, self.far);
+        }
         if let Some(h) = self.ortho_half_height {
             return glam::camera::rh::proj::opengl::orthographic(
                 -h * aspect,
@@ -100,7 +171,8 @@ impl Camera {
     }
 
     /// Checks the camera can see anything: a finite target, |φ| ≤ 90, a distance > 0, a field
-    /// of view in (0, 170) degrees and 0 < near < far, all finite.
+    /// of view in (0, 170) degrees and 0 < near < far, all finite; intrinsics with focal
+    /// lengths > 0, a finite principal point and an image size.
     pub fn validate(&self) -> Result<()> {
         let bad = |message: String| {
             Err(crate::Error::Invalid {
@@ -108,6 +180,17 @@ impl Camera {
                 message,
             })
         };
+        if let Some(k) = self.intrinsics {
+            let focal = |f: f32| f > 0.0 && f.is_finite();
+            if !(focal(k.fx) && focal(k.fy) && k.cx.is_finite() && k.cy.is_finite())
+                || k.width == 0
+                || k.height == 0
+            {
+                return bad(format!(
+                    "intrinsics {k:?}: give fx, fy > 0, a finite principal point and the image size"
+                ));
+            }
+        }
         if !self.target.is_finite() || !self.theta_deg.is_finite() {
             return bad(format!(
                 "target {} / theta {}: give finite values",
@@ -154,4 +237,21 @@ impl Camera {
         let half_x = (half_y.tan() * aspect).atan();
         radius / half_y.min(half_x).sin()
     }
+}
+
+/// The projection of intrinsics `k` (OpenCV's pixel convention) into OpenGL's clip space, with
+/// the depth range of near and far.
+fn off_axis(k: &Intrinsics, near: f32, far: f32) -> Mat4 {
+    let (w, h) = (k.width as f32, k.height as f32);
+    // x_ndc = 2 (u + ½) / W − 1 and y_ndc = 1 − 2 (v + ½) / H, with u = fx·x/(−z) + cx and
+    // v = fy·(−y)/(−z) + cy in OpenGL's view space (y up, looking down −z).
+    let mut m = Mat4::ZERO;
+    m.x_axis.x = 2.0 * k.fx / w;
+    m.y_axis.y = 2.0 * k.fy / h;
+    m.z_axis.x = 1.0 - 2.0 * (k.cx + 0.5) / w;
+    m.z_axis.y = 2.0 * (k.cy + 0.5) / h - 1.0;
+    m.z_axis.z = -(far + near) / (far - near);
+    m.z_axis.w = -1.0;
+    m.w_axis.z = -2.0 * far * near / (far - near);
+    m
 }

@@ -1,0 +1,112 @@
+//! Camera intrinsics (OpenCV's K and camera-to-world pose): a render lines up with the
+//! calibration — known 3D points are seen at the pixels K predicts, found from the data
+//! outputs' ids, to within half a pixel.
+
+mod common;
+
+use glam::{Mat3, Mat4, Vec3};
+use pbr_gl::render::View;
+use pbr_gl::scene::{Intrinsics, MeshData, Transform};
+use pbr_gl::Camera;
+
+#[test]
+fn known_points_land_on_the_pixels_the_intrinsics_predict() {
+    let (w, h) = (160u32, 120u32);
+    // Off-centre principal point, fx ≠ fy.
+    let k = Intrinsics {
+        fx: 150.0,
+        fy: 140.0,
+        cx: 70.3,
+        cy: 66.8,
+        width: w,
+        height: h,
+    };
+    // A camera 4 m back from the origin, turned 20° about y and 10° about x: OpenCV axes
+    // (x right, y down, z forward) as the rotation's columns.
+    let r = Mat3::from_rotation_y(20f32.to_radians()) * Mat3::from_rotation_x(-10f32.to_radians());
+    let forward = r * Vec3::NEG_Z;
+    let eye = -4.0 * forward;
+    let cv = Mat3::from_cols(r * Vec3::X, r * Vec3::NEG_Y, forward);
+    let pose = Mat4::from_cols(
+        cv.x_axis.extend(0.0),
+        cv.y_axis.extend(0.0),
+        cv.z_axis.extend(0.0),
+        eye.extend(1.0),
+    );
+    let mut scene = common::empty_scene(w);
+    scene.render.width = w;
+    scene.render.height = h;
+    scene.camera = Camera::from_intrinsics(k, pose);
+    let points = [
+        Vec3::new(0.0, 0.0, 0.0),
+        Vec3::new(0.8, 0.4, -0.3),
+        Vec3::new(-0.9, -0.5, 0.2),
+        Vec3::new(0.5, -0.6, 0.6),
+        Vec3::new(-0.4, 0.7, -0.8),
+    ];
+    for (i, p) in points.iter().enumerate() {
+        scene.objects.push(common::constant_object(
+            &format!("point {i}"),
+            MeshData::uv_sphere(0.04, 24, 12),
+            [0.5; 3],
+            0.0,
+            0.5,
+            Transform {
+                translate: *p,
+                ..Transform::default()
+            },
+        ));
+    }
+    // The pose and the intrinsics come back out.
+    let back = scene.camera.camera_to_world();
+    assert!(back.abs_diff_eq(pose, 1e-4), "{back} vs {pose}");
+    assert_eq!(scene.camera.intrinsics_for(w, h), k);
+    let mut r = common::renderer();
+    let gpu = r.renderer().upload(&scene).unwrap();
+    let data = r
+        .renderer()
+        .render_data(&gpu, &View::of(&scene, 0.0))
+        .unwrap();
+    let world_to_camera = pose.inverse();
+    for (i, p) in points.iter().enumerate() {
+        let c = world_to_camera.transform_point3(*p);
+        let (u, v) = (k.fx * c.x / c.z + k.cx, k.fy * c.y / c.z + k.cy);
+        let (mut su, mut sv, mut n) = (0.0, 0.0, 0);
+        for (j, id) in data.ids.iter().enumerate() {
+            if *id == i as u32 + 1 {
+                su += (j as u32 % w) as f32;
+                sv += (j as u32 / w) as f32;
+                n += 1;
+            }
+        }
+        assert!(n >= 4, "point {i} covers {n} pixels");
+        let (gu, gv) = (su / n as f32, sv / n as f32);
+        eprintln!("point {i}: {n} px, seen ({gu:.2}, {gv:.2}), predicted ({u:.2}, {v:.2})");
+        assert!(
+            (gu - u).abs() <= 0.5 && (gv - v).abs() <= 0.5,
+            "point {i}: seen at ({gu:.2}, {gv:.2}), predicted ({u:.2}, {v:.2})"
+        );
+        // And the depth there is the point's z in the camera's frame (less the radius).
+        let centre = (gv.round() as u32 * w + gu.round() as u32) as usize;
+        assert!(
+            (data.depth[centre] - (c.z - 0.04)).abs() < 0.01,
+            "{}",
+            data.depth[centre]
+        );
+    }
+}
+
+#[test]
+fn bad_intrinsics_are_refused_by_name() {
+    let mut c = Camera::default();
+    c.intrinsics = Some(Intrinsics {
+        fx: 0.0,
+        fy: 100.0,
+        cx: 10.0,
+        cy: 10.0,
+        width: 20,
+        height: 20,
+    });
+    let e = c.validate().unwrap_err().to_string();
+    assert!(e.contains("intrinsics") && e.contains("fx"), "{e}");
+}
