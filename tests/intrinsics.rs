@@ -98,15 +98,17 @@ fn known_points_land_on_the_pixels_the_intrinsics_predict() {
 
 #[test]
 fn bad_intrinsics_are_refused_by_name() {
-    let mut c = Camera::default();
-    c.intrinsics = Some(Intrinsics {
-        fx: 0.0,
-        fy: 100.0,
-        cx: 10.0,
-        cy: 10.0,
-        width: 20,
-        height: 20,
-    });
+    let c = Camera {
+        intrinsics: Some(Intrinsics {
+            fx: 0.0,
+            fy: 100.0,
+            cx: 10.0,
+            cy: 10.0,
+            width: 20,
+            height: 20,
+        }),
+        ..Camera::default()
+    };
     let e = c.validate().unwrap_err().to_string();
     assert!(e.contains("intrinsics") && e.contains("fx"), "{e}");
 }
