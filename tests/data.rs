@@ -41,12 +41,7 @@ fn scene() -> Scene {
 #[test]
 fn depth_normals_and_ids_match_a_cpu_ray_cast_at_every_pixel_centre() {
     let scene = scene();
-    let mut r = common::renderer();
-    let gpu = r.renderer().upload(&scene).unwrap();
-    let data = r
-        .renderer()
-        .render_data(&gpu, &View::of(&scene, 0.0))
-        .unwrap();
+    let data = common::data_of(&scene);
     let (w, h) = (96usize, 96usize);
     assert_eq!((data.width, data.height), (96, 96));
     let view = scene.camera.view().as_dmat4();

@@ -5,7 +5,6 @@
 mod common;
 
 use glam::{Mat3, Mat4, Vec3};
-use pbr_gl::render::View;
 use pbr_gl::scene::{Intrinsics, MeshData, Transform};
 use pbr_gl::Camera;
 
@@ -61,12 +60,7 @@ fn known_points_land_on_the_pixels_the_intrinsics_predict() {
     let back = scene.camera.camera_to_world();
     assert!(back.abs_diff_eq(pose, 1e-4), "{back} vs {pose}");
     assert_eq!(scene.camera.intrinsics_for(w, h), k);
-    let mut r = common::renderer();
-    let gpu = r.renderer().upload(&scene).unwrap();
-    let data = r
-        .renderer()
-        .render_data(&gpu, &View::of(&scene, 0.0))
-        .unwrap();
+    let data = common::data_of(&scene);
     let world_to_camera = pose.inverse();
     for (i, p) in points.iter().enumerate() {
         let c = world_to_camera.transform_point3(*p);

@@ -13,6 +13,16 @@ pub fn renderer() -> HeadlessRenderer {
     HeadlessRenderer::new(pbr_gl::DeviceChoice::Software).expect("a headless EGL context on Mesa")
 }
 
+/// The data outputs (depth, normals, ids) of `scene` from its own camera, on a renderer of
+/// its own.
+pub fn data_of(scene: &Scene) -> pbr_gl::render::data::Data {
+    let mut r = renderer();
+    let gpu = r.renderer().upload(scene).unwrap();
+    r.renderer()
+        .render_data(&gpu, &pbr_gl::render::View::of(scene, 0.0))
+        .unwrap()
+}
+
 /// An object with constant maps.
 pub fn constant_object(
     name: &str,
