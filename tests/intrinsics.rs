@@ -106,3 +106,45 @@ fn bad_intrinsics_are_refused_by_name() {
     let e = c.validate().unwrap_err().to_string();
     assert!(e.contains("intrinsics") && e.contains("fx"), "{e}");
 }
+
+#[test]
+fn a_scene_file_gives_the_same_calibrated_camera_and_refuses_a_non_rigid_pose() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("calibrated.toml");
+    let write = |pose: &str| {
+        std::fs::write(
+            &path,
+            format!(
+                "[render]\nwidth = 160\nheight = 120\n\n[camera]\n\
+                 intrinsics = {{ fx = 150.0, fy = 140.0, cx = 70.3, cy = 66.8 }}\n\
+                 pose = {pose}\n"
+            ),
+        )
+        .unwrap();
+    };
+    // 90° about y: OpenCV's z (forward) along world −x, y (down) along world −y, from (3, 1, 0).
+    write("[[0, 0, -1, 3], [0, -1, 0, 1], [-1, 0, 0, 0], [0, 0, 0, 1]]");
+    let scene = pbr_gl::Scene::load(&path).unwrap();
+    let pose = Mat4::from_cols_array_2d(&[
+        [0.0, 0.0, -1.0, 0.0],
+        [0.0, -1.0, 0.0, 0.0],
+        [-1.0, 0.0, 0.0, 0.0],
+        [3.0, 1.0, 0.0, 1.0],
+    ]);
+    let k = Intrinsics {
+        fx: 150.0,
+        fy: 140.0,
+        cx: 70.3,
+        cy: 66.8,
+        width: 160,
+        height: 120,
+    };
+    let want = Camera::from_intrinsics(k, pose);
+    assert_eq!(scene.camera.intrinsics, Some(k));
+    assert!(scene.camera.view().abs_diff_eq(want.view(), 1e-5));
+    assert!(scene.camera.camera_to_world().abs_diff_eq(pose, 1e-4));
+    // A pose with a scale in it is no camera's.
+    write("[[2, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]");
+    let e = pbr_gl::Scene::load(&path).unwrap_err().to_string();
+    assert!(e.contains("pose") && e.contains(":8:"), "{e}");
+}

@@ -1,15 +1,20 @@
 //! The camera: the file's `[camera]`, or one framing the scene.
 
-use super::super::{Camera, Look, Scene};
+use super::super::{Camera, Intrinsics, Look, Scene};
 use super::assets::Ctx;
 use super::schema::*;
 use crate::error::Result;
-use glam::Vec3;
+use glam::{Mat4, Vec3};
 
 /// The camera `[camera]` describes (the original's where it says nothing), checked: a finite
 /// eye and target apart from each other, 0 < fov_y < 170, near < far, |phi| ≤ 90, and not both
 /// `eye` and `orbit`.
-pub(super) fn camera(ctx: &Ctx, file: Option<&CameraFile>, look: Look) -> Result<Camera> {
+pub(super) fn camera(
+    ctx: &Ctx,
+    file: Option<&CameraFile>,
+    look: Look,
+    size: (u32, u32),
+) -> Result<Camera> {
     let (theta_deg, phi_deg) = look.orbit();
     let mut camera = Camera {
         theta_deg,
@@ -89,13 +94,61 @@ pub(super) fn camera(ctx: &Ctx, file: Option<&CameraFile>, look: Look) -> Result
         }
         camera.set_eye(eye);
     }
-    Ok(camera)
+    calibrated(ctx, c, camera, size)
+}
+
+/// `intrinsics` (in pixels of the `[render]` image) and `pose` (camera-to-world, OpenCV's
+/// axes, rows as written), when given: a calibrated camera; the pose replaces `eye`, `target`
+/// and `orbit`.
+fn calibrated(ctx: &Ctx, c: &CameraFile, mut camera: Camera, (w, h): (u32, u32)) -> Result<Camera> {
+    if let Some(k) = &c.intrinsics {
+        let k = k.get_ref();
+        camera.intrinsics = Some(Intrinsics {
+            fx: k.fx.0,
+            fy: k.fy.0,
+            cx: k.cx.0,
+            cy: k.cy.0,
+            width: w,
+            height: h,
+        });
+    }
+    let Some(p) = &c.pose else {
+        return Ok(camera);
+    };
+    if c.eye.is_some() || c.target.is_some() || c.orbit.is_some() {
+        return Err(ctx.err_at(
+            p.span(),
+            "`pose` places the camera: leave out `eye`, `target` and `orbit`",
+        ));
+    }
+    let rows = p.get_ref();
+    let m = Mat4::from_cols_array_2d(&rows.map(|r| r.map(|v| v as f32))).transpose();
+    let r = glam::Mat3::from_mat4(m);
+    let orthonormal =
+        (r.transpose() * r).abs_diff_eq(glam::Mat3::IDENTITY, 1e-3) && r.determinant() > 0.0;
+    if !m.is_finite() || rows[3] != [0.0, 0.0, 0.0, 1.0] || !orthonormal {
+        return Err(ctx.err_at(
+            p.span(),
+            "`pose` must be a rigid camera-to-world matrix: a rotation (orthonormal, \
+             determinant 1) and a translation, last row [0, 0, 0, 1]",
+        ));
+    }
+    let k = camera.intrinsics_for(w, h);
+    let placed = Camera::from_intrinsics(k, m);
+    Ok(Camera {
+        intrinsics: camera.intrinsics,
+        near: camera.near,
+        far: camera.far,
+        fov_y_deg: camera.fov_y_deg,
+        ..placed
+    })
 }
 
 /// Whether the file leaves the camera's distance open (no `eye`, no orbit `distance`).
 pub(super) fn needs_framing(file: Option<&CameraFile>) -> bool {
     file.is_none_or(|c| {
         c.eye.is_none()
+            && c.pose.is_none()
             && c.orbit
                 .as_ref()
                 .is_none_or(|o| o.get_ref().distance.is_none())

@@ -152,7 +152,8 @@ pub(crate) fn load_text(
         Some(e) => Some(ctx.environment(e)?),
         None => look.environment(),
     };
-    scene.camera = camera(&ctx, file.camera.as_ref(), look)?;
+    let size = (scene.render.width, scene.render.height);
+    scene.camera = camera(&ctx, file.camera.as_ref(), look, size)?;
     let lights = scene.lights.len() + scene.orbit.map_or(0, |o| o.count as usize);
     if lights > super::MAX_LIGHTS {
         return Err(ctx.whole_file(format!(

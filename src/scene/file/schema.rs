@@ -43,6 +43,19 @@ pub(super) struct CameraFile {
     pub(super) fov_y: Option<Spanned<Positive>>,
     pub(super) near: Option<Spanned<Positive>>,
     pub(super) far: Option<Spanned<Positive>>,
+    /// OpenCV's K, in pixels of the `[render]` image.
+    pub(super) intrinsics: Option<Spanned<IntrinsicsFile>>,
+    /// Camera-to-world, OpenCV's axes (x right, y down, z forward), four rows of four.
+    pub(super) pose: Option<Spanned<[[f64; 4]; 4]>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct IntrinsicsFile {
+    pub(super) fx: Positive,
+    pub(super) fy: Positive,
+    pub(super) cx: Finite,
+    pub(super) cy: Finite,
 }
 
 #[derive(Deserialize)]
