@@ -116,3 +116,43 @@ fn the_scene_format_table_lists_exactly_the_declared_settings() {
         "docs/scene-format.md's [render] table"
     );
 }
+
+#[test]
+fn values_are_checked_together_whatever_their_order() {
+    // The viewer look supersamples 2 x 2: 16384 wide is too much with it, fine without it,
+    // whether `aa` comes before or after `width`.
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("s.toml");
+    for order in [
+        "width = 16384\naa = \"none\"\n",
+        "aa = \"none\"\nwidth = 16384\n",
+    ] {
+        std::fs::write(
+            &path,
+            format!("[render]\nlook = \"viewer\"\n{order}height = 16\n"),
+        )
+        .unwrap();
+        let s = Scene::load(&path).unwrap_or_else(|e| panic!("{order:?}: {e}"));
+        assert_eq!(s.render.width, 16384);
+    }
+    std::fs::write(
+        &path,
+        "[render]\nlook = \"viewer\"\nheight = 16\nwidth = 16384\n",
+    )
+    .unwrap();
+    let e = Scene::load(&path).unwrap_err().to_string();
+    assert!(e.contains(":4:") && e.contains("supersampled"), "{e}");
+    // And on the command line.
+    let mut viewer = scene_with("").unwrap();
+    viewer.render = Look::Viewer.settings();
+    let cli = Cli::try_parse_from([
+        "pbr-gl", "--width", "16384", "--height", "16", "--aa", "none",
+    ])
+    .unwrap();
+    cli.overrides.apply(&mut viewer).unwrap();
+    let mut viewer = scene_with("").unwrap();
+    viewer.render = Look::Viewer.settings();
+    let cli = Cli::try_parse_from(["pbr-gl", "--width", "16384"]).unwrap();
+    let e = cli.overrides.apply(&mut viewer).unwrap_err().to_string();
+    assert!(e.contains("--aa"), "{e}");
+}

@@ -2,7 +2,7 @@
 //! words as the scene file (each setting's `FromStr`), checked by the same
 //! [`RenderSettings::validate`](super::RenderSettings::validate).
 
-use super::settings::declared::{apply, setting, Given, Setting, SETTINGS};
+use super::settings::declared::{apply, key_of, setting, Given, Setting, SETTINGS};
 use super::{OrbitRig, RenderSettings, Scene};
 use crate::error::{Error, Result};
 
@@ -105,10 +105,11 @@ impl Overrides {
     pub fn apply(&self, scene: &mut Scene) -> Result<()> {
         for (key, word) in &self.render.0 {
             let s = setting(key).expect("the flags are made from the declarations");
-            apply(&mut scene.render, s, Given::Word(word)).map_err(|m| Error::Invalid {
-                what: "setting",
-                message: format!("--{} {word}: {m}", s.flag()),
-            })?;
+            s.set(&mut scene.render, Given::Word(word))
+                .map_err(|m| Error::Invalid {
+                    what: "setting",
+                    message: format!("--{} {word}: {m}", s.flag()),
+                })?;
         }
         if let Some(e) = &self.environment {
             scene.environment = Some(environment_named(e)?);
@@ -134,7 +135,7 @@ impl Overrides {
         scene.render.validate().map_err(|e| match e {
             Error::Invalid { what, message } => Error::Invalid {
                 what: "setting",
-                message: format!("--{}: {message}", what.replace(' ', "-")),
+                message: format!("--{}: {message}", key_of(what).replace('_', "-")),
             },
             other => other,
         })?;

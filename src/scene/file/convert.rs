@@ -25,9 +25,11 @@ impl Ctx<'_> {
     }
 
     /// Applies `[render]`: every key a declared setting (or `look`), applied in the
-    /// declarations' order, each checked at once so that an error names its key's line.
+    /// declarations' order, then the whole checked (a size and the supersampling are checked
+    /// together, whichever comes first in the file), an error at the line of the key it is
+    /// about.
     pub(super) fn render(&self, r: &RenderFile, s: &mut RenderSettings) -> Result<()> {
-        use crate::scene::settings::declared::{apply, setting, unknown, Given, SETTINGS};
+        use crate::scene::settings::declared::{setting, unknown, Given, SETTINGS};
         for key in r.keys() {
             if key.get_ref() != "look" && setting(key.get_ref()).is_none() {
                 return Err(self.err_at(key.span(), unknown(key.get_ref())));
@@ -49,10 +51,22 @@ impl Ctx<'_> {
                     ));
                 }
             }
-            apply(s, declared, Given::Toml(value.get_ref()))
+            declared
+                .set(s, Given::Toml(value.get_ref()))
                 .map_err(|m| self.err_at(value.span(), format!("`{}` {m}", key.get_ref())))?;
         }
-        Ok(())
+        let Err(crate::Error::Invalid { what, message }) = s.validate() else {
+            return Ok(());
+        };
+        // The key the check names, or one it follows from (a size, for the supersampling).
+        let about = crate::scene::settings::declared::key_of(what);
+        let at = [about, "width", "height"]
+            .iter()
+            .find_map(|k| given(k).map(|(_, v)| v.span()));
+        Err(match at {
+            Some(span) => self.err_at(span, format!("`{about}` {message}")),
+            None => self.whole_file(format!("[render]: `{about}` {message}")),
+        })
     }
 
     /// Loads every `[[object]]`.

@@ -355,11 +355,24 @@ pub fn set(s: &mut RenderSettings, key: &str, given: Given) -> Result<(), String
 /// held valid settings, so an error is this value's (alone or with the others: a size
 /// supersampled past the limit).
 pub fn apply(s: &mut RenderSettings, setting: &Setting, given: Given) -> Result<(), String> {
+    // (For checking one value alone, on settings that were valid: a file's or a command
+    // line's several values are set, then checked together.)
     setting.set(s, given)?;
     s.validate().map_err(|e| match e {
         crate::Error::Invalid { message, .. } => message,
         other => other.to_string(),
     })
+}
+
+/// The key a [`RenderSettings::validate`] error is about, from its `what`.
+pub fn key_of(what: &str) -> &'static str {
+    match what {
+        "antialiasing" => "aa",
+        other => SETTINGS
+            .iter()
+            .find(|s| s.key == other.replace(' ', "_"))
+            .map_or("render", |s| s.key),
+    }
 }
 
 /// The message for an unknown key: the closest known one, and all of them.
