@@ -322,12 +322,8 @@ fn no_two_modules_import_each_other_and_passes_import_no_pass() {
 /// Files over this many lines say why in `LONG_FILES`.
 const MAX_FILE_LINES: usize = 600;
 
-/// The files allowed past [`MAX_FILE_LINES`], each with its reason.
-const LONG_FILES: &[(&str, &str)] = &[(
-    "viewer.rs",
-    "the window's event loop: one state machine (keys, mouse, resize, scripted runs, the soak) \
-     whose arms share the App's fields; split, each piece would take the whole App",
-)];
+/// The files allowed past [`MAX_FILE_LINES`], each with its reason (none today).
+const LONG_FILES: &[(&str, &str)] = &[];
 
 #[test]
 fn no_file_is_over_600_lines_unless_it_says_why() {

@@ -33,9 +33,10 @@ pub struct Data {
     pub ids: Vec<u32>,
 }
 
+/// The framebuffer and the textures it draws into (kept alive with it; read through it).
 struct Targets {
-    layer_a: Texture,
-    layer_b: Texture,
+    _layer_a: Texture,
+    _layer_b: Texture,
     ids: Texture,
     _depth: Texture,
     framebuffer: Framebuffer,
@@ -102,8 +103,8 @@ impl DataPass {
                 Some((&depth, glow::DEPTH_ATTACHMENT)),
             )?;
             self.targets = Some(Targets {
-                layer_a,
-                layer_b,
+                _layer_a: layer_a,
+                _layer_b: layer_b,
                 ids,
                 _depth: depth,
                 framebuffer,
@@ -167,7 +168,6 @@ impl DataPass {
         );
         let ids = crate::gl::flip_rows(&ids, w as usize);
         crate::gl::check_error(&gl, "reading the data outputs back")?;
-        let _ = (&t.layer_a, &t.layer_b);
         Ok(decode(w, h, &a, &b, ids, &view))
     }
 }

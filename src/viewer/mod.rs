@@ -34,8 +34,14 @@ use winit::application::ApplicationHandler;
 use winit::dpi::PhysicalSize;
 use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
 use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
-use winit::keyboard::{Key, NamedKey};
 use winit::window::{Window, WindowId};
+
+mod keys;
+mod soak;
+mod watch;
+
+use soak::Soak;
+use watch::ShaderWatch;
 
 /// How to run the viewer.
 #[derive(Clone, Debug, Default)]
@@ -59,15 +65,6 @@ pub struct ViewerOptions {
     pub ui: bool,
 }
 
-/// What a soak run measures.
-#[derive(Clone, Copy, Debug, Default)]
-struct Soak {
-    /// Resident memory (KiB) and live GL objects after warm-up.
-    start: Option<(u64, usize)>,
-    reloads: u32,
-    resizes: u32,
-}
-
 /// Parses `--resize WIDTHxHEIGHT@FRAME` into `(frame, width, height)`.
 pub fn parse_resize(s: &str) -> std::result::Result<(u32, u32, u32), String> {
     let bad = || format!("{s:?}: write WIDTHxHEIGHT@FRAME, e.g. 640x480@10");
@@ -80,48 +77,6 @@ pub fn parse_resize(s: &str) -> std::result::Result<(u32, u32, u32), String> {
         return Err(bad());
     }
     Ok((f, w, h))
-}
-
-/// Watches a folder of shader files by their modification times.
-struct ShaderWatch {
-    dir: PathBuf,
-    stamps: Vec<Option<std::time::SystemTime>>,
-    checked: Instant,
-}
-
-impl ShaderWatch {
-    fn new(dir: PathBuf) -> Self {
-        let mut w = ShaderWatch {
-            dir,
-            stamps: Vec::new(),
-            checked: Instant::now(),
-        };
-        w.stamps = w.read_stamps();
-        w
-    }
-
-    fn read_stamps(&self) -> Vec<Option<std::time::SystemTime>> {
-        crate::render::Shaders::builtin()
-            .names()
-            .map(|n| {
-                std::fs::metadata(self.dir.join(n))
-                    .and_then(|m| m.modified())
-                    .ok()
-            })
-            .collect()
-    }
-
-    /// Whether a file changed since the last call (checked at most twice a second).
-    fn changed(&mut self) -> bool {
-        if self.checked.elapsed().as_secs_f32() < 0.5 {
-            return false;
-        }
-        self.checked = Instant::now();
-        let now = self.read_stamps();
-        let changed = now != self.stamps;
-        self.stamps = now;
-        changed
-    }
 }
 
 /// Opens a window on `scene` and runs until it is closed (or `options.frames` are done).
@@ -495,54 +450,6 @@ impl App {
         }
     }
 
-    /// The soak run's events at this frame: warm-up mark, resizes, shader reloads.
-    fn soak_step(&mut self) -> Result<()> {
-        let Some(gl) = self.gl.as_mut() else {
-            return Ok(());
-        };
-        let f = self.frames;
-        if f == 100 {
-            self.soak.start = Some((
-                crate::gl::resident_kib(),
-                crate::gl::live_objects(gl.renderer.gl()),
-            ));
-        }
-        if f % 100 == 50 {
-            let k = f / 100 % 4;
-            let size = PhysicalSize::new(96 + 32 * k, 80 + 16 * (3 - k));
-            let _ = gl.window.request_inner_size(size);
-            self.soak.resizes += 1;
-        }
-        if f % 1000 == 500 {
-            gl.renderer
-                .reload_shaders(&crate::render::Shaders::builtin())?;
-            self.soak.reloads += 1;
-        }
-        Ok(())
-    }
-
-    fn soak_report(&mut self) {
-        let Some(gl) = self.gl.as_ref() else {
-            return;
-        };
-        let Some((rss0, live0)) = self.soak.start else {
-            log::warn!("soak: fewer than 100 frames, nothing measured");
-            return;
-        };
-        let live = crate::gl::live_objects(gl.renderer.gl());
-        let rss = crate::gl::resident_kib();
-        let growth = rss as f64 / rss0.max(1) as f64 - 1.0;
-        log::info!(
-            "soak: {} frames, {} resizes, {} shader reloads; resident memory {} KiB after 100 frames, {} KiB at the end ({:+.2}%); live GL objects {live0} after 100 frames, {live} at the end",
-            self.frames,
-            self.soak.resizes,
-            self.soak.reloads,
-            rss0,
-            rss,
-            growth * 100.0
-        );
-    }
-
     /// Saves the final image (whatever view is shown) at window size.
     fn screenshot(&mut self, path: &std::path::Path) -> Result<()> {
         let Some(gl) = self.gl.as_ref() else {
@@ -561,121 +468,6 @@ impl App {
         );
         Ok(())
     }
-
-    fn key(&mut self, event_loop: &ActiveEventLoop, key: Key) {
-        let views = Inspect::all();
-        match key {
-            Key::Named(NamedKey::Escape) => event_loop.exit(),
-            Key::Named(NamedKey::ArrowUp) => self.scene.render.exposure *= 1.1,
-            Key::Named(NamedKey::ArrowDown) => self.scene.render.exposure *= 0.9,
-            Key::Named(NamedKey::ArrowRight) | Key::Named(NamedKey::ArrowLeft) => {
-                let g = match self.gamma {
-                    Gamma::Power(g) => g,
-                    Gamma::Srgb => 2.2,
-                };
-                let f = if key == Key::Named(NamedKey::ArrowRight) {
-                    1.05
-                } else {
-                    0.95
-                };
-                self.gamma = Gamma::Power(g * f);
-            }
-            Key::Named(NamedKey::Space) => self.paused = !self.paused,
-            Key::Named(NamedKey::Tab) => {
-                let n = self.frame_view(PhysicalSize::new(1, 1)).lights.len().max(1);
-                self.light_k = (self.light_k + 1) % n;
-                self.view = self.view.of_light(self.light_k);
-                log::info!("light k = {}", self.light_k);
-            }
-            Key::Named(NamedKey::F12) => self.save_screenshot(event_loop),
-            Key::Character(c) => match c.as_str() {
-                "c" => self.random_colours = !self.random_colours,
-                "u" => {
-                    if let Some(gl) = self.gl.as_mut() {
-                        gl.panel.visible = !gl.panel.visible;
-                    }
-                }
-                "p" => self.save_screenshot(event_loop),
-                "h" => log_help(),
-                "m" => {
-                    let n = self.scene.objects.len();
-                    self.alone = match self.alone {
-                        None if n > 0 => Some(0),
-                        Some(i) if i + 1 < n => Some(i + 1),
-                        _ => None,
-                    };
-                    let scene = self.shown_scene();
-                    if let Some(gl) = self.gl.as_mut() {
-                        match gl.renderer.upload(&scene) {
-                            Ok(g) => gl.gpu = g,
-                            Err(e) => self.fail(event_loop, e),
-                        }
-                    }
-                }
-                "+" | "=" => {
-                    let n = self.frame_view(PhysicalSize::new(1, 1)).lights.len() as u32;
-                    let fixed = self.scene.lights.len() as u32;
-                    self.light_count = Some(n - fixed + 1);
-                    log::info!("{} lights", n + 1);
-                }
-                "-" => {
-                    let n = self.frame_view(PhysicalSize::new(1, 1)).lights.len() as u32;
-                    let fixed = self.scene.lights.len() as u32;
-                    self.light_count = Some((n - fixed).saturating_sub(1));
-                    log::info!("{} lights", (n.saturating_sub(1)).max(fixed));
-                }
-                d if d.len() == 1 && d.as_bytes()[0].is_ascii_digit() => {
-                    let i = (d.as_bytes()[0] - b'0') as usize;
-                    if let Some(v) = views.get(if i == 0 { 9 } else { i - 1 }) {
-                        self.view = v.of_light(self.light_k);
-                        log::info!("view: {}", self.view);
-                    }
-                }
-                "v" | "V" => {
-                    // Every view, beyond the ten number keys: v next, V (shift) previous.
-                    let n = views.len();
-                    let at = views.iter().position(|v| v.name() == self.view.name());
-                    let i = match (at, c.as_str()) {
-                        (Some(i), "v") => (i + 1) % n,
-                        (Some(i), _) => (i + n - 1) % n,
-                        (None, _) => 0,
-                    };
-                    self.view = views[i].of_light(self.light_k);
-                    log::info!("view: {} — {}", self.view, self.view.desc().about);
-                }
-                _ => {}
-            },
-            _ => {}
-        }
-    }
-
-    fn save_screenshot(&mut self, event_loop: &ActiveEventLoop) {
-        let stamp = std::time::SystemTime::now()
-            .duration_since(std::time::UNIX_EPOCH)
-            .map_or(0, |d| d.as_millis());
-        let path = PathBuf::from(format!("pbr-gl-{stamp}.png"));
-        if let Err(e) = self.screenshot(&path) {
-            self.fail(event_loop, e);
-        }
-    }
-}
-
-fn log_help() {
-    log::info!(
-        "controls: drag orbit, scroll zoom, Esc quit, c random light colours, Up/Down exposure, \
-         Right/Left gamma, m one object alone / all, Space pause, +/- lights, Tab light k, \
-         F12 or p screenshot"
-    );
-    let views: Vec<String> = Inspect::all()
-        .iter()
-        .enumerate()
-        .map(|(i, v)| match i {
-            0..=8 => format!("{} {}", i + 1, v.name()),
-            9 => format!("0 {}", v.name()),
-            _ => format!("v… {}", v.name()),
-        })
-        .collect();
-    log::info!("views (v / V: next / previous): {}", views.join(", "));
 }
 
 impl ApplicationHandler for App {
