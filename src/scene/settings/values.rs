@@ -251,6 +251,24 @@ impl Value for Bias {
     }
 }
 
+/// A switch's parts as a command-line word, `KEY=VALUE,…`, made the table a scene file would
+/// give (`{ KEY = VALUE, … }`), so both are read by one `from_toml`; `keys` for the message.
+fn word_table(word: &str, keys: &str) -> Result<toml::Value, String> {
+    let mut table = toml::Table::new();
+    for part in word.split(',') {
+        let (k, v) = part
+            .split_once('=')
+            .ok_or_else(|| format!("{word:?}: write true, false, or KEY=VALUE,… ({keys})"))?;
+        let v = v.trim();
+        let value = match v.parse::<i64>() {
+            Ok(i) => toml::Value::Integer(i),
+            Err(_) => toml::Value::Float(f32::from_word(v)? as f64),
+        };
+        table.insert(k.trim().to_string(), value);
+    }
+    Ok(toml::Value::Table(table))
+}
+
 impl Value for SsaoSettings {
     const FORM: &'static str = "true, false, or { radius, samples, intensity, bias } (radius=0.5,samples=16 on the command line)";
     const SWITCH: bool = true;
@@ -261,19 +279,7 @@ impl Value for SsaoSettings {
                 ..SsaoSettings::default()
             });
         }
-        let mut table = toml::Table::new();
-        for part in word.split(',') {
-            let (k, v) = part.split_once('=').ok_or_else(|| {
-                format!("{word:?}: write true, false, or KEY=VALUE,… (radius, samples, intensity, bias)")
-            })?;
-            let v = v.trim();
-            let value = match v.parse::<i64>() {
-                Ok(i) => toml::Value::Integer(i),
-                Err(_) => toml::Value::Float(f32::from_word(v)? as f64),
-            };
-            table.insert(k.trim().to_string(), value);
-        }
-        Self::from_toml(&toml::Value::Table(table))
+        Self::from_toml(&word_table(word, "radius, samples, intensity, bias")?)
     }
     fn from_toml(v: &toml::Value) -> Result<Self, String> {
         let toml::Value::Table(t) = v else {
@@ -330,18 +336,7 @@ impl Value for BloomSettings {
                 ..BloomSettings::default()
             });
         }
-        let mut b = BloomSettings {
-            enabled: true,
-            ..BloomSettings::default()
-        };
-        for part in word.split(',') {
-            let (k, v) = part
-                .split_once('=')
-                .ok_or_else(|| format!("{word:?}: write true, false, or intensity=…,radius=…"))?;
-            b.set(k.trim(), f32::from_word(v)?)?;
-        }
-        b.validate()?;
-        Ok(b)
+        Self::from_toml(&word_table(word, "intensity, radius")?)
     }
     fn from_toml(v: &toml::Value) -> Result<Self, String> {
         let toml::Value::Table(t) = v else {
