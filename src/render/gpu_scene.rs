@@ -11,7 +11,8 @@ use std::collections::HashMap;
 use std::rc::Rc;
 use std::sync::Arc;
 
-/// One object on the GPU.
+/// One object on the GPU (a clone shares its mesh and maps).
+#[derive(Clone)]
 pub struct GpuObject {
     /// Its mesh (shared with other objects using the same mesh).
     pub mesh: Rc<GpuMesh>,
@@ -177,6 +178,63 @@ impl GpuScene {
         Ok(gpu)
     }
 
+    /// Brings this upload of `old` up to date with `new`, uploading only what changed: an
+    /// object whose mesh (the same `Arc`) and material are those of an old object (the one at
+    /// its index, or any) keeps that one's GPU mesh and maps and is only moved; a mesh shared with any old object is not uploaded again. The
+    /// environment is left to [`crate::Renderer::update`]. A dataset script's edit between
+    /// two views costs what it changed; on an error this upload is left as it was.
+    pub fn update(&mut self, gl: &Gl, old: &Scene, new: &Scene) -> Result<()> {
+        let start = std::time::Instant::now();
+        let mut meshes: HashMap<*const crate::scene::MeshData, Rc<GpuMesh>> = old
+            .objects
+            .iter()
+            .zip(&self.objects)
+            .map(|(o, g)| (Arc::as_ptr(&o.mesh), g.mesh.clone()))
+            .collect();
+        // Built aside, so that on an error this upload is left as it was.
+        let mut objects = Vec::with_capacity(new.objects.len());
+        let mut textures = Textures::default();
+        let (mut moved, mut uploaded) = (0, 0);
+        // An old object that is the same but for its placement: first the one at the same
+        // index, else the first such one (objects after a removed one have moved down).
+        let same = |p: &crate::scene::Object, o: &crate::scene::Object| {
+            Arc::ptr_eq(&p.mesh, &o.mesh) && p.material == o.material
+        };
+        for (i, o) in new.objects.iter().enumerate() {
+            let found = match old.objects.get(i) {
+                Some(p) if same(p, o) => Some(i),
+                _ => old.objects.iter().position(|p| same(p, o)),
+            };
+            if let Some(g) = found.and_then(|j| self.objects.get(j)) {
+                let mut g = g.clone();
+                Placement::of(o)?.apply(&mut g);
+                objects.push(g);
+                moved += 1;
+                continue;
+            }
+            let key = Arc::as_ptr(&o.mesh);
+            let mesh = match meshes.get(&key) {
+                Some(m) => m.clone(),
+                None => {
+                    let m = Rc::new(GpuMesh::new(gl, &o.mesh.name, vertices(&o.mesh))?);
+                    meshes.insert(key, m.clone());
+                    m
+                }
+            };
+            objects.push(object(gl, &mut textures, o, mesh)?);
+            uploaded += 1;
+        }
+        self.objects = objects;
+        let (lo, hi) = new.bounds();
+        self.center = (lo + hi) / 2.0;
+        self.radius = ((hi - lo).length() / 2.0).max(1e-3);
+        log::debug!(
+            "update: {moved} objects moved, {uploaded} uploaded in {:.1} ms",
+            start.elapsed().as_secs_f64() * 1e3
+        );
+        Ok(())
+    }
+
     fn upload(gl: &Gl, scene: &Scene) -> Result<Self> {
         let mut meshes: HashMap<*const crate::scene::MeshData, Rc<GpuMesh>> = HashMap::new();
         let mut objects = Vec::with_capacity(scene.objects.len());
@@ -213,46 +271,11 @@ fn object(
     o: &crate::scene::Object,
     mesh: Rc<GpuMesh>,
 ) -> Result<GpuObject> {
-    let model = o.model_matrix();
-    let (mlo, mhi) = o.mesh.bounds();
-    let mut bounds = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
-    for i in 0..8 {
-        let c = Vec3::new(
-            if i & 1 == 0 { mlo.x } else { mhi.x },
-            if i & 2 == 0 { mlo.y } else { mhi.y },
-            if i & 4 == 0 { mlo.z } else { mhi.z },
-        );
-        let w = model.transform_point3(c);
-        bounds = (bounds.0.min(w), bounds.1.max(w));
-    }
-    let t = &o.transform;
-    let culprit = [
-        ("translate", t.translate.is_finite()),
-        ("rotate", t.rotate_deg.is_finite()),
-        (
-            "scale",
-            t.scale.is_finite() && t.scale.abs().min_element() > 1e-12,
-        ),
-        (
-            "transform",
-            model.is_finite() && model.determinant().abs() >= 1e-20,
-        ),
-    ]
-    .into_iter()
-    .find(|(_, ok)| !ok);
-    if let Some((what, _)) = culprit {
-        return Err(Error::Invalid {
-            what: "transform",
-            message: format!(
-                "object {:?}: its {what} is not finite or collapses it ({} {} {})",
-                o.name, t.translate, t.rotate_deg, t.scale
-            ),
-        });
-    }
+    let placement = Placement::of(o)?;
     let m = &o.material;
     let f = &m.factors;
     let s = f.occlusion_strength;
-    Ok(GpuObject {
+    let mut object = GpuObject {
         mesh,
         albedo: textures.color(gl, &m.albedo, f.albedo)?,
         normal: match &m.normal {
@@ -273,16 +296,74 @@ fn object(
         },
         alpha_cutoff: m.alpha.as_ref().map_or(0.0, |a| a.cutoff),
         double_sided: m.double_sided,
-        model,
-        normal_matrix: Mat3::from_mat4(model).inverse().transpose(),
-        bounds,
-        front_face: if model.determinant() < 0.0 {
+        model: Mat4::IDENTITY,
+        normal_matrix: Mat3::IDENTITY,
+        bounds: (Vec3::ZERO, Vec3::ZERO),
+        front_face: crate::gl::FrontFace::Ccw,
+        phong: o.material.phong,
+    };
+    placement.apply(&mut object);
+    Ok(object)
+}
+
+/// Where an object is: its matrices, bounds and winding, checked.
+struct Placement {
+    model: Mat4,
+    bounds: (Vec3, Vec3),
+}
+
+impl Placement {
+    fn of(o: &crate::scene::Object) -> Result<Self> {
+        let model = o.model_matrix();
+        let (mlo, mhi) = o.mesh.bounds();
+        let mut bounds = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+        for i in 0..8 {
+            let c = Vec3::new(
+                if i & 1 == 0 { mlo.x } else { mhi.x },
+                if i & 2 == 0 { mlo.y } else { mhi.y },
+                if i & 4 == 0 { mlo.z } else { mhi.z },
+            );
+            let w = model.transform_point3(c);
+            bounds = (bounds.0.min(w), bounds.1.max(w));
+        }
+        let t = &o.transform;
+        let culprit = [
+            ("translate", t.translate.is_finite()),
+            ("rotate", t.rotate_deg.is_finite()),
+            (
+                "scale",
+                t.scale.is_finite() && t.scale.abs().min_element() > 1e-12,
+            ),
+            (
+                "transform",
+                model.is_finite() && model.determinant().abs() >= 1e-20,
+            ),
+        ]
+        .into_iter()
+        .find(|(_, ok)| !ok);
+        if let Some((what, _)) = culprit {
+            return Err(Error::Invalid {
+                what: "transform",
+                message: format!(
+                    "object {:?}: its {what} is not finite or collapses it ({} {} {})",
+                    o.name, t.translate, t.rotate_deg, t.scale
+                ),
+            });
+        }
+        Ok(Placement { model, bounds })
+    }
+
+    fn apply(&self, object: &mut GpuObject) {
+        let model = self.model;
+        object.model = model;
+        object.normal_matrix = Mat3::from_mat4(model).inverse().transpose();
+        object.bounds = self.bounds;
+        object.front_face = if model.determinant() < 0.0 {
             crate::gl::FrontFace::Cw
         } else {
             crate::gl::FrontFace::Ccw
-        },
-        phong: o.material.phong,
-    })
+        };
+    }
 }
 
 /// An environment on the GPU.

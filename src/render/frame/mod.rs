@@ -189,31 +189,51 @@ impl Renderer {
         }
         let mut gpu = GpuScene::new(&self.gl, scene)?;
         if let Some(env) = &scene.environment {
-            if let Some((last, shared)) = self.last_environment.borrow().as_ref() {
-                if last == env {
-                    log::debug!("environment: the same as the last upload's, shared");
-                    gpu.environment = Some(shared.clone());
-                    return Ok(gpu);
-                }
-            }
-            let start = std::time::Instant::now();
-            let precomputed = Rc::new(self.passes.environment.precompute(
-                &self.programs,
-                &self.quad,
-                env,
-            )?);
-            self.last_environment
-                .replace(Some((env.clone(), precomputed.clone())));
-            gpu.environment = Some(precomputed);
-            if log::log_enabled!(log::Level::Debug) {
-                gl::finish(&self.gl); // only to time the GPU's part too
-            }
-            log::debug!(
-                "environment ready (CPU inputs, GPU prefilter and table) in {:.1} ms",
-                start.elapsed().as_secs_f64() * 1e3
-            );
+            gpu.environment = Some(self.precomputed(env)?);
         }
         Ok(gpu)
+    }
+
+    /// Brings `gpu`, an upload of `old`, up to date with `new`, uploading only the objects
+    /// whose mesh or material changed and moving the rest ([`GpuScene::update`]), and the
+    /// environment only when it changed. On an error `gpu` is left as it was.
+    pub fn update(&self, gpu: &mut GpuScene, old: &Scene, new: &Scene) -> Result<()> {
+        let environment = match &new.environment {
+            Some(env) if old.environment.as_ref() != Some(env) || gpu.environment.is_none() => {
+                Some(self.precomputed(env)?)
+            }
+            Some(_) => gpu.environment.clone(),
+            None => None,
+        };
+        gpu.update(&self.gl, old, new)?;
+        gpu.environment = environment;
+        Ok(())
+    }
+
+    /// `env` precomputed on the GPU, or the last one precomputed when it is the same.
+    fn precomputed(&self, env: &Environment) -> Result<Rc<GpuEnvironment>> {
+        if let Some((last, shared)) = self.last_environment.borrow().as_ref() {
+            if last == env {
+                log::debug!("environment: the same as the last upload's, shared");
+                return Ok(shared.clone());
+            }
+        }
+        let start = std::time::Instant::now();
+        let precomputed = Rc::new(self.passes.environment.precompute(
+            &self.programs,
+            &self.quad,
+            env,
+        )?);
+        self.last_environment
+            .replace(Some((env.clone(), precomputed.clone())));
+        if log::log_enabled!(log::Level::Debug) {
+            gl::finish(&self.gl); // only to time the GPU's part too
+        }
+        log::debug!(
+            "environment ready (CPU inputs, GPU prefilter and table) in {:.1} ms",
+            start.elapsed().as_secs_f64() * 1e3
+        );
+        Ok(precomputed)
     }
 
     /// Renders one frame into the renderer's targets (nothing is read back, nothing tone-mapped).
