@@ -21,6 +21,22 @@ fn src() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("src")
 }
 
+/// The library's sources and the Python bindings' (python/src), which keep the same rules.
+fn all_sources() -> Vec<PathBuf> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut all = sources(&src());
+    all.extend(sources(&root.join("python/src")));
+    all
+}
+
+/// A source file's path from the repository's root, with `/` separators.
+fn from_root(f: &Path) -> String {
+    f.strip_prefix(env!("CARGO_MANIFEST_DIR"))
+        .unwrap()
+        .to_string_lossy()
+        .replace('\\', "/")
+}
+
 /// A source file's path under `src/`, with `/` separators.
 fn relative(f: &Path) -> String {
     f.strip_prefix(src())
@@ -36,14 +52,14 @@ fn code(line: &str) -> &str {
 #[test]
 fn unsafe_lives_only_in_the_gl_wrappers_and_the_platform_layer() {
     let mut found = Vec::new();
-    for f in sources(&src()) {
-        let rel = relative(&f);
-        if rel.starts_with("gl/") || rel.starts_with("platform/") {
+    for f in all_sources() {
+        let rel = from_root(&f);
+        if rel.starts_with("src/gl/") || rel.starts_with("src/platform/") {
             continue;
         }
         for (i, line) in std::fs::read_to_string(&f).unwrap().lines().enumerate() {
             if code(line).contains("unsafe") {
-                found.push(format!("src/{rel}:{}: {}", i + 1, line.trim()));
+                found.push(format!("{rel}:{}: {}", i + 1, line.trim()));
             }
         }
     }
@@ -57,7 +73,7 @@ fn unsafe_lives_only_in_the_gl_wrappers_and_the_platform_layer() {
 #[test]
 fn no_function_is_over_100_lines_and_the_binary_is_thin() {
     let mut long = Vec::new();
-    for f in sources(&src()) {
+    for f in all_sources() {
         let text = std::fs::read_to_string(&f).unwrap();
         let lines: Vec<&str> = text.lines().collect();
         for (i, line) in lines.iter().enumerate() {
@@ -328,20 +344,20 @@ const LONG_FILES: &[(&str, &str)] = &[];
 #[test]
 fn no_file_is_over_600_lines_unless_it_says_why() {
     let mut long = Vec::new();
-    for f in sources(&src()) {
-        let rel = relative(&f);
+    for f in all_sources() {
+        let rel = from_root(&f);
         let n = std::fs::read_to_string(&f).unwrap().lines().count();
         if n > MAX_FILE_LINES && !LONG_FILES.iter().any(|(name, _)| *name == rel) {
-            long.push(format!("src/{rel}: {n} lines"));
+            long.push(format!("{rel}: {n} lines"));
         }
     }
     for (name, why) in LONG_FILES {
-        let n = std::fs::read_to_string(src().join(name))
+        let n = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join(name))
             .map(|t| t.lines().count())
             .unwrap_or(0);
         assert!(
             n > MAX_FILE_LINES,
-            "src/{name} is {n} lines now: take it off LONG_FILES ({why})"
+            "{name} is {n} lines now: take it off LONG_FILES ({why})"
         );
     }
     assert!(
