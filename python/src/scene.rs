@@ -78,9 +78,25 @@ fn object_index(s: &pbr_gl::Scene, index: isize) -> PyResult<usize> {
 impl Scene {
     /// Loads a scene file (.toml), or a glTF model (.gltf / .glb, framed by its own first
     /// camera or one that sees it whole, lit by its own lights or the viewer's room).
+    /// `look`: "viewer" (what glTF viewers show: the room environment, PBR Neutral, sRGB,
+    /// 2 x 2 supersampling; a glTF file's default) or "paper" (the paper's frame: a scene
+    /// file's default); None: the file's own.
     #[staticmethod]
-    fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
-        let scene = py.detach(|| pbr_gl::Scene::load(&path)).or_py()?;
+    #[pyo3(signature = (path, look = None))]
+    fn load(py: Python<'_>, path: PathBuf, look: Option<&str>) -> PyResult<Self> {
+        let look = match look {
+            None => None,
+            Some("paper") => Some(pbr_gl::scene::Look::Paper),
+            Some("viewer") => Some(pbr_gl::scene::Look::Viewer),
+            Some(other) => {
+                return Err(PyValueError::new_err(format!(
+                    "look {other:?}: give \"paper\" or \"viewer\""
+                )))
+            }
+        };
+        let scene = py
+            .detach(|| pbr_gl::Scene::load_with(&path, look))
+            .or_py()?;
         Ok(Scene::of(scene))
     }
 
@@ -140,6 +156,13 @@ impl Scene {
             ("width".into(), toml::Value::Integer(size.0.into())),
             ("height".into(), toml::Value::Integer(size.1.into())),
         ])
+    }
+
+    /// The objects' world-space bounding box, (min, max).
+    #[getter]
+    fn bounds(&self) -> ([f32; 3], [f32; 3]) {
+        let (lo, hi) = self.lock().bounds();
+        (lo.to_array(), hi.to_array())
     }
 
     /// The objects' names, in order: object `i` has id `i + 1` in `Output.ids`.
