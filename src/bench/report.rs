@@ -42,6 +42,9 @@ pub struct Comparison {
     pub single_pass: Row,
     /// The material-layer G-buffer.
     pub material_layer: Row,
+    /// The single-pass mode with the shadow maps reused (static shadows: nothing moved); every
+    /// other row draws every map every frame, as three-d's frame does.
+    pub static_shadows: Row,
 }
 
 /// The `--objects` experiment: lighting ms per light.
@@ -111,6 +114,9 @@ pub fn run(
     options: &BenchOptions,
     progress: &mut dyn FnMut(&str, u64),
 ) -> Result<Report> {
+    // Every map drawn every frame (the comparison with three-d stays fair), except in the
+    // static-shadows row.
+    renderer.set_shadow_reuse(false);
     if options.frames == 0 || options.sizes.is_empty() || options.lights.is_empty() {
         return Err(Error::Invalid {
             what: "bench",
@@ -182,11 +188,15 @@ fn compare_modes(
     let mut layered = view.clone();
     layered.settings.gbuffer = GBufferLayout::MaterialLayer;
     let material_layer = measure(renderer, gpu, &layered, frames)?;
+    renderer.set_shadow_reuse(true);
+    let static_shadows = measure(renderer, gpu, &looped, frames);
+    renderer.set_shadow_reuse(false);
     Ok(Comparison {
         paper,
         floor: floor?,
         single_pass,
         material_layer,
+        static_shadows: static_shadows?,
     })
 }
 
@@ -236,7 +246,7 @@ impl Report {
         for n in self.pass_names() {
             let _ = write!(s, ",{n}_ms");
         }
-        s.push_str(",floor_lighting_ms,lighting_over_floor,single_pass_frame_ms,single_pass_shadow_ms,single_pass_lighting_ms,material_layer_frame_ms,material_layer_gbuffer_ms,material_layer_lighting_ms\n");
+        s.push_str(",floor_lighting_ms,lighting_over_floor,single_pass_frame_ms,single_pass_shadow_ms,single_pass_lighting_ms,material_layer_frame_ms,material_layer_gbuffer_ms,material_layer_lighting_ms,static_shadows_frame_ms\n");
         for c in &self.rows {
             let r = &c.paper;
             let _ = write!(
@@ -250,7 +260,7 @@ impl Report {
             let (fl, sp, ml) = (&c.floor, &c.single_pass, &c.material_layer);
             let _ = writeln!(
                 s,
-                ",{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3}",
+                ",{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3}",
                 fl.pass("lighting").median,
                 r.pass("lighting").median / fl.pass("lighting").median,
                 sp.frame.median,
@@ -258,7 +268,8 @@ impl Report {
                 sp.pass("lighting").median,
                 ml.frame.median,
                 ml.pass("gbuffer").median,
-                ml.pass("lighting").median
+                ml.pass("lighting").median,
+                c.static_shadows.frame.median
             );
         }
         s
@@ -316,6 +327,22 @@ impl Report {
                 sp.frame.median,
                 r.frame.median / sp.frame.median,
                 rl / sl
+            );
+        }
+        s.push_str("\n# static shadows: the single-pass frame drawing every shadow map against reusing them (nothing moved), medians in ms\n");
+        s.push_str(
+            "| size | lights | every map drawn | maps reused | speed-up |\n|---|---|---|---|---|\n",
+        );
+        for c in &self.rows {
+            let (sp, st) = (&c.single_pass, &c.static_shadows);
+            let _ = writeln!(
+                s,
+                "| {} | {} | {:.2} | {:.2} | {:.2}x |",
+                sp.size,
+                sp.lights,
+                sp.frame.median,
+                st.frame.median,
+                sp.frame.median / st.frame.median
             );
         }
         s.push_str("\n# the paper's two G-buffer layers against the material layer (maps sampled once, by the G-buffer pass), medians in ms\n");

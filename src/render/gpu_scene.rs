@@ -127,9 +127,25 @@ pub struct GpuScene {
     pub radius: f32,
     /// The environment's maps, when the scene has one.
     pub environment: Option<Rc<GpuEnvironment>>,
+    /// A number no other state of any upload has had: new on upload, [`GpuScene::update`]
+    /// and [`GpuScene::replace_object`]. A light's shadow map drawn from this state is reused
+    /// while it stands; code that changes `objects` in place calls [`GpuScene::changed`].
+    pub generation: u64,
+}
+
+/// The next [`GpuScene::generation`].
+fn next_generation() -> u64 {
+    static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
+    NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
 }
 
 impl GpuScene {
+    /// Marks the objects changed (after editing `objects` in place): shadow maps are drawn
+    /// again.
+    pub fn changed(&mut self) {
+        self.generation = next_generation();
+    }
+
     /// Whether the scene can only be drawn with the material-layer G-buffer: more objects than
     /// the stencil tells apart, or vertex colours (the paper's layout has no room for them).
     pub fn needs_material_layer(&self) -> bool {
@@ -163,6 +179,7 @@ impl GpuScene {
         };
         let replaced = object(gl, &mut Textures::default(), o, old.mesh.clone())?;
         self.objects[index] = replaced;
+        self.changed();
         Ok(())
     }
 
@@ -225,6 +242,7 @@ impl GpuScene {
             uploaded += 1;
         }
         self.objects = objects;
+        self.changed();
         let (lo, hi) = new.bounds();
         self.center = (lo + hi) / 2.0;
         self.radius = ((hi - lo).length() / 2.0).max(1e-3);
@@ -260,6 +278,7 @@ impl GpuScene {
             center,
             radius,
             environment: None,
+            generation: next_generation(),
         })
     }
 }

@@ -191,6 +191,13 @@ pub enum ShadowMap<'a> {
 /// The shadow pass: its maps, one per size in use (made once, reused).
 pub struct ShadowPass {
     gl: Gl,
+    /// What each map holds now, so that a light whose map would come out the same is not
+    /// drawn again (static shadows: the viewer's and a screenshot loop's frames).
+    held: HashMap<Slot, Drawn>,
+    /// Reuse maps that would come out the same (on by default).
+    pub reuse: bool,
+    /// Maps (or cube faces) drawn so far, for tests and the bench.
+    pub drawn: u64,
     /// The per-light mode's one map per size: an array of one layer.
     maps: HashMap<u32, MapArray>,
     cubes: HashMap<u32, MapCube>,
@@ -214,6 +221,9 @@ impl Pass for ShadowPass {
     fn new(gl: &Gl) -> Result<Self> {
         Ok(ShadowPass {
             gl: gl.clone(),
+            held: HashMap::new(),
+            reuse: true,
+            drawn: 0,
             maps: HashMap::new(),
             cubes: HashMap::new(),
             array: None,
@@ -221,7 +231,38 @@ impl Pass for ShadowPass {
     }
 }
 
+/// A map of the pass: a layer of the single-pass array, or the per-light map or cube of a size.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+enum Slot {
+    Layer(usize),
+    Map(u32),
+    Cube(u32),
+}
+
+/// What a map was drawn from: the scene's state, the light's projection, the pass's settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Drawn {
+    generation: u64,
+    projection: ShadowProjection,
+    settings: ShadowSettings,
+}
+
 impl ShadowPass {
+    /// Whether `slot` already holds what drawing `drawn` would give; else notes that it will.
+    fn holds(&mut self, slot: Slot, drawn: Drawn) -> bool {
+        if self.reuse && self.held.get(&slot) == Some(&drawn) {
+            return true;
+        }
+        self.held.insert(slot, drawn);
+        self.drawn += 1;
+        false
+    }
+
+    /// Forgets what every map holds (new programs, or reuse turned off and on).
+    pub fn forget(&mut self) {
+        self.held.clear();
+    }
+
     /// The per-light 2D map of `size` (a one-layer array), made on first use.
     pub fn map(&mut self, size: u32) -> Result<&Texture> {
         if !self.maps.contains_key(&size) {
@@ -303,6 +344,7 @@ impl ShadowPass {
             .is_some_and(|a| a.size == size && a.layers.len() as u32 >= layers);
         if !fits {
             self.array = Some(MapArray::new(&self.gl, size, layers)?);
+            self.held.retain(|slot, _| !matches!(slot, Slot::Layer(_)));
         }
         Ok(())
     }
@@ -312,18 +354,34 @@ impl ShadowPass {
         self.array.as_ref().map(|a| &a.depth)
     }
 
-    /// Renders one light's 2D map into `layer` of the array (made by [`ShadowPass::array`]).
+    /// Renders one light's 2D map, `projection`, into `layer` of the array (made by
+    /// [`ShadowPass::array`]), unless the layer holds it already.
     pub fn draw_layer(
-        &self,
+        &mut self,
         programs: &Programs,
         scene: &GpuScene,
-        view_projection: &Mat4,
+        projection: &ShadowProjection,
         layer: usize,
         settings: &ShadowSettings,
     ) -> Result<()> {
+        let ShadowProjection::Map {
+            view_projection, ..
+        } = *projection
+        else {
+            return Ok(());
+        };
+        let drawn = Drawn {
+            generation: scene.generation,
+            projection: *projection,
+            settings: *settings,
+        };
+        if self.array.is_none() || self.holds(Slot::Layer(layer), drawn) {
+            return Ok(());
+        }
         let Some(array) = self.array.as_ref() else {
             return Ok(());
         };
+        let view_projection = &view_projection;
         let p = programs.get(MAP.plain())?;
         p.bind();
         self.draw_objects(&array.layers[layer], &p, scene, view_projection, settings);
@@ -332,7 +390,7 @@ impl ShadowPass {
 
     /// Renders the shadow map(s) of one light — depth of the faces left by `settings.cull`,
     /// with its slope-scaled bias, through `projection`, into the map of `size` — and returns
-    /// where they are.
+    /// where they are. A map that holds what it would draw already is not drawn again.
     pub fn draw(
         &mut self,
         programs: &Programs,
@@ -347,7 +405,17 @@ impl ShadowPass {
                 view_projection, ..
             } => {
                 self.map(size)?;
+                let drawn = Drawn {
+                    generation: scene.generation,
+                    projection: *projection,
+                    settings: *settings,
+                };
                 let map = &self.maps[&size];
+                if self.reuse && self.held.get(&Slot::Map(size)) == Some(&drawn) {
+                    return Ok(ShadowMap::Layer(&map.depth, 0));
+                }
+                self.held.insert(Slot::Map(size), drawn);
+                self.drawn += 1;
                 let p = programs.get(MAP.plain())?;
                 p.bind();
                 self.draw_objects(&map.layers[0], &p, scene, &view_projection, settings);
@@ -359,7 +427,17 @@ impl ShadowPass {
                 far,
             } => {
                 self.cube(size)?;
+                let drawn = Drawn {
+                    generation: scene.generation,
+                    projection: *projection,
+                    settings: *settings,
+                };
                 let cube = &self.cubes[&size];
+                if self.reuse && self.held.get(&Slot::Cube(size)) == Some(&drawn) {
+                    return Ok(ShadowMap::Cube(&cube.depth));
+                }
+                self.held.insert(Slot::Cube(size), drawn);
+                self.drawn += 1;
                 let p = programs.get(CUBE.plain())?;
                 p.bind();
                 p.set_vec3("u_light_position", position);

@@ -81,7 +81,7 @@ pub(super) fn draw_lights(
                     ShadowProjection::Map {
                         view_projection, ..
                     } => {
-                        shadow.draw_layer(programs, scene, &view_projection, layer, &s.shadow)?;
+                        shadow.draw_layer(programs, scene, projection, layer, &s.shadow)?;
                         layer += 1;
                         LightShadow::Layer {
                             layer: layer as u32 - 1,

@@ -144,6 +144,8 @@ impl Renderer {
     /// replaced: on an error (returned, with the file and line) the last good programs stay.
     pub fn reload_shaders(&mut self, shaders: &Shaders) -> Result<()> {
         self.programs = Programs::recompile(&self.gl, shaders, &self.programs)?;
+        // The shadow programs may have changed: draw every map again.
+        self.passes.shadow.forget();
         // The prefilter may have changed: precompute environments again.
         self.last_environment.replace(None);
         // The replaced programs are freed now; return their memory (see the function).
@@ -155,6 +157,20 @@ impl Renderer {
     /// output is the same either way, only the time differs — `pbr-gl bench --objects`).
     pub fn set_object_scissor(&mut self, on: bool) {
         self.scissor = on;
+    }
+
+    /// Turns the reuse of shadow maps on or off (on by default): a light whose map would come
+    /// out the same as the one it holds — the same light, the same objects
+    /// ([`GpuScene::generation`]), the same settings — is not drawn again. Off, every frame
+    /// draws every map (`pbr-gl bench` measures both).
+    pub fn set_shadow_reuse(&mut self, on: bool) {
+        self.passes.shadow.reuse = on;
+        self.passes.shadow.forget();
+    }
+
+    /// How many shadow maps (cube faces counted as one each light) were drawn so far.
+    pub fn shadow_maps_drawn(&self) -> u64 {
+        self.passes.shadow.drawn
     }
 
     /// Makes the lighting passes draw the bench's floor — the same texture reads and blending,
