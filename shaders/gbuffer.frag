@@ -12,6 +12,7 @@ in vec2 v_uv;
 in vec4 v_color; // vertex colour: multiplies albedo (material layer) and coverage
 
 uniform sampler2D u_normal_map; // tangent space, OpenGL convention (+Y = towards growing v)
+uniform float u_normal_strength; // 1 with a map; 0: the flat normal (the map is white)
 
 // The material-layer variant (beyond the paper): the maps are sampled here, once per pixel, and
 //   layer b = (normal.y, normal.z, roughness, metalness), layer c = (albedo, occlusion),
@@ -49,16 +50,17 @@ void main() {
     vec3 T = normalize(v_tangent.xyz - N * dot(N, v_tangent.xyz));
     vec3 B = cross(N, T) * v_tangent.w;
     vec3 m = texture(u_normal_map, v_uv).xyz * 2.0 - 1.0;
+    if (u_normal_strength < 0.5) m = vec3(0.0, 0.0, 1.0);
     vec3 n = normalize(mat3(T, B, N) * m);
     if (any(isnan(n))) n = N; // a degenerate tangent frame: fall back to the surface normal
     o_layer_a = encode_layer_a(v_position, n);
 #if MATERIAL_LAYER
-    o_layer_b = encode_layer_b_material(n, texture(u_roughness, v_uv).r,
-                                        texture(u_metalness, v_uv).r);
+    o_layer_b = encode_layer_b_material(n, texture(u_roughness, v_uv).r * u_roughness_factor,
+                                        texture(u_metalness, v_uv).r * u_metalness_factor);
     // Vertex colours reach the lighting passes only through this layer: a scene with them
     // is drawn with it (frame/mod.rs).
-    o_layer_c = encode_layer_c(texture(u_albedo, v_uv).rgb * v_color.rgb,
-                               texture(u_occlusion, v_uv).r);
+    o_layer_c = encode_layer_c(texture(u_albedo, v_uv).rgb * u_albedo_factor * v_color.rgb,
+                               texture(u_occlusion, v_uv).r * u_occlusion_factor);
 #else
     o_layer_b = encode_layer_b(n, v_uv);
 #endif

@@ -16,11 +16,16 @@ uniform sampler2D u_layer_c;
 #include "material.glsl"
 uniform bool u_material_layer;
 
-// The object's maps, bound per object (the paper's layout only).
+// The object's maps, bound per object (the paper's layout only), each times its factor: 1 for
+// an image, the value for a constant (whose map is white: render/textures.rs says why).
 uniform sampler2D u_albedo;    // linear (decoded from sRGB when loaded)
 uniform sampler2D u_metalness; // first channel
 uniform sampler2D u_roughness; // first channel
 uniform sampler2D u_occlusion; // first channel, linear: scales ambient (and environment) light
+uniform vec3 u_albedo_factor;
+uniform float u_metalness_factor;
+uniform float u_roughness_factor;
+uniform float u_occlusion_factor;
 
 // Writing it (the G-buffer pass), N the unit normal with the normal map applied.
 vec4 encode_layer_a(vec3 P, vec3 N) { return vec4(P, N.x); }
@@ -70,10 +75,10 @@ SurfaceMaterial read_material(Surface s, ivec2 px) {
     } else {
         vec2 dx = uv_step(u_layer_b, px, ivec2(1, 0), s.uv);
         vec2 dy = uv_step(u_layer_b, px, ivec2(0, 1), s.uv);
-        m.albedo = sample_material(u_albedo, s.uv, dx, dy).rgb;
-        m.metalness = sample_material(u_metalness, s.uv, dx, dy).r;
-        m.roughness = sample_material(u_roughness, s.uv, dx, dy).r;
-        m.occlusion = sample_material(u_occlusion, s.uv, dx, dy).r;
+        m.albedo = sample_material(u_albedo, s.uv, dx, dy).rgb * u_albedo_factor;
+        m.metalness = sample_material(u_metalness, s.uv, dx, dy).r * u_metalness_factor;
+        m.roughness = sample_material(u_roughness, s.uv, dx, dy).r * u_roughness_factor;
+        m.occlusion = sample_material(u_occlusion, s.uv, dx, dy).r * u_occlusion_factor;
     }
     return m;
 }

@@ -147,7 +147,7 @@ impl DataPass {
             p.set_mat4("u_model", &object.model);
             p.set_mat3("u_normal_matrix", &object.normal_matrix);
             p.set_u32("u_id", i as u32 + 1);
-            p.texture("u_normal_map", &object.normal);
+            object.bind_normal(p);
             object.bind_maps(p);
             object.bind_alpha(p);
             object.mesh.draw();

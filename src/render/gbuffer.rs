@@ -118,7 +118,7 @@ impl GBufferPass {
             .apply(&self.gl);
             program.set_mat4("u_model", &object.model);
             program.set_mat3("u_normal_matrix", &object.normal_matrix);
-            program.texture("u_normal_map", &object.normal);
+            object.bind_normal(program);
             object.bind_maps(program);
             object.bind_alpha(program);
             object.mesh.draw();

@@ -1,6 +1,6 @@
 //! A scene's meshes and maps uploaded to the GPU, ready to draw.
 
-use super::textures::{constant, Map, Textures};
+use super::textures::Textures;
 use crate::error::{Error, Result};
 use crate::gl::Framebuffer;
 use crate::gl::{Gl, GpuMesh, Texture};
@@ -31,6 +31,9 @@ pub struct GpuObject {
     pub emissive: Option<Rc<Texture>>,
     /// Coverage, first channel (1 without a mask); texels below `alpha_cutoff` are cut away.
     pub alpha: Rc<Texture>,
+    /// What the shaders multiply each map's samples by: 1 for an image, the value for a
+    /// constant (whose map is white).
+    pub factors: MapFactors,
     /// 0 for opaque objects (nothing is below it).
     pub alpha_cutoff: f32,
     /// Both faces are drawn; `false`: back faces are culled in the G-buffer pass.
@@ -48,20 +51,50 @@ pub struct GpuObject {
     pub phong: crate::scene::Phong,
 }
 
+/// The factors of an object's maps (gbuffer.glsl's `u_*_factor`, coverage.glsl's).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MapFactors {
+    /// Linear albedo.
+    pub albedo: Vec3,
+    /// Metalness.
+    pub metalness: f32,
+    /// Roughness.
+    pub roughness: f32,
+    /// Ambient occlusion.
+    pub occlusion: f32,
+    /// Coverage.
+    pub alpha: f32,
+    /// The normal map's strength: 1 with a map, 0 for the flat normal.
+    pub normal: f32,
+}
+
 impl GpuObject {
-    /// Binds the object's material maps by the names `gbuffer.glsl` samples them by, and its
-    /// Blinn-Phong parameters by lighting.frag's names.
+    /// Binds the object's material maps and their factors by the names `gbuffer.glsl`
+    /// samples them by, and its Blinn-Phong parameters by lighting.frag's names.
     pub fn bind_maps(&self, program: &crate::gl::Program) {
         set_phong(program, &self.phong);
+        let f = &self.factors;
         program.texture("u_albedo", &self.albedo);
         program.texture("u_metalness", &self.metalness);
         program.texture("u_roughness", &self.roughness);
         program.texture("u_occlusion", &self.occlusion);
+        program.set_vec3("u_albedo_factor", f.albedo);
+        program.set_f32("u_metalness_factor", f.metalness);
+        program.set_f32("u_roughness_factor", f.roughness);
+        program.set_f32("u_occlusion_factor", f.occlusion);
     }
 
-    /// Binds the coverage map and cutoff by the names the geometry passes test them by.
+    /// Binds the normal map and its strength (the G-buffer's and the data pass's).
+    pub fn bind_normal(&self, program: &crate::gl::Program) {
+        program.texture("u_normal_map", &self.normal);
+        program.set_f32("u_normal_strength", self.factors.normal);
+    }
+
+    /// Binds the coverage map, its factor and the cutoff by the names the geometry passes test
+    /// them by.
     pub fn bind_alpha(&self, program: &crate::gl::Program) {
         program.texture("u_alpha", &self.alpha);
+        program.set_f32("u_alpha_factor", self.factors.alpha);
         program.set_f32("u_alpha_cutoff", self.alpha_cutoff);
     }
 
@@ -294,24 +327,34 @@ fn object(
     let m = &o.material;
     let f = &m.factors;
     let s = f.occlusion_strength;
+    let (albedo, albedo_factor) = textures.color(gl, &m.albedo, f.albedo)?;
+    let (normal, normal_strength) = textures.normal(gl, m.normal.as_ref(), f.normal_scale)?;
+    let (metalness, metalness_factor) = textures.scalar(gl, &m.metalness, f.metalness, 0.0)?;
+    let (roughness, roughness_factor) = textures.scalar(gl, &m.roughness, f.roughness, 0.0)?;
+    let (occlusion, occlusion_factor) = textures.scalar(gl, &m.occlusion, s, 1.0 - s)?;
+    let opaque = crate::scene::ScalarMap::Constant(1.0);
+    let coverage = m.alpha.as_ref().map_or(&opaque, |a| &a.coverage);
+    let (alpha, alpha_factor) = textures.scalar(gl, coverage, 1.0, 0.0)?;
     let mut object = GpuObject {
         mesh,
-        albedo: textures.color(gl, &m.albedo, f.albedo)?,
-        normal: match &m.normal {
-            None => constant(gl, glow::RGBA32F, glow::RGBA, &[0.5, 0.5, 1.0, 1.0])?,
-            Some(img) => textures.image(gl, img, Map::Normal(f.normal_scale))?,
-        },
-        metalness: textures.scalar(gl, &m.metalness, f.metalness, 0.0)?,
-        roughness: textures.scalar(gl, &m.roughness, f.roughness, 0.0)?,
-        occlusion: textures.scalar(gl, &m.occlusion, s, 1.0 - s)?,
+        albedo,
+        normal,
+        metalness,
+        roughness,
+        occlusion,
         emissive: if m.emits() {
-            Some(textures.color(gl, &m.emissive, f.emissive)?)
+            Some(textures.emission(gl, &m.emissive, f.emissive)?)
         } else {
             None
         },
-        alpha: match &m.alpha {
-            Some(a) => textures.scalar(gl, &a.coverage, 1.0, 0.0)?,
-            None => constant(gl, glow::R32F, glow::RED, &[1.0])?,
+        alpha,
+        factors: MapFactors {
+            albedo: albedo_factor,
+            metalness: metalness_factor,
+            roughness: roughness_factor,
+            occlusion: occlusion_factor,
+            alpha: alpha_factor,
+            normal: normal_strength,
         },
         alpha_cutoff: m.alpha.as_ref().map_or(0.0, |a| a.cutoff),
         double_sided: m.double_sided,

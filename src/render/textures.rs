@@ -1,6 +1,10 @@
 //! An object's maps on the GPU: each image converted as its material says (glTF's factors,
 //! the normal scale, sRGB) and uploaded with its mip chain, once per (image, conversion,
-//! sampler) however many objects use it; constants as 1x1 float textures.
+//! sampler) however many objects use it. A constant is a factor on a white map of the same
+//! format, size class, mip chain and sampling as an 8-bit image of its kind: llvmpipe compiles
+//! a program once per combination of the formats and samplers bound to it, so an object with
+//! constants and one with images draw with the same compiled program (the cold start,
+//! docs/performance.md), and the constant stays exact (1.0 × factor in float).
 
 use crate::error::{Error, Result};
 use crate::gl::{Gl, Texture, TextureDesc};
@@ -15,7 +19,12 @@ use std::sync::Arc;
 #[derive(Default)]
 pub(crate) struct Textures {
     made: HashMap<(*const Pixels, [u32; 4], crate::scene::Sampling), Rc<Texture>>,
+    white: HashMap<u32, Rc<Texture>>,
 }
+
+/// A map and the factor the shader multiplies what it samples by: an image's texture and 1,
+/// or a white texture and the constant.
+pub(crate) type Factored<T> = (Rc<Texture>, T);
 
 /// A 1x1 float texture holding a constant: exact, unfiltered values in the shader.
 pub(crate) fn constant(gl: &Gl, internal: u32, format: u32, value: &[f32]) -> Result<Rc<Texture>> {
@@ -29,22 +38,55 @@ pub(crate) fn constant(gl: &Gl, internal: u32, format: u32, value: &[f32]) -> Re
 }
 
 impl Textures {
-    /// A scalar map, each value `v` uploaded as `a · v + b` (glTF's factors and strengths).
+    /// A scalar map, each value `v` uploaded as `a · v + b` (glTF's factors and strengths):
+    /// an image's texture (factor 1), or a constant's white R8 map and its value.
     pub(crate) fn scalar(
         &mut self,
         gl: &Gl,
         map: &ScalarMap,
         a: f32,
         b: f32,
-    ) -> Result<Rc<Texture>> {
+    ) -> Result<Factored<f32>> {
         match map {
-            ScalarMap::Constant(v) => constant(gl, glow::R32F, glow::RED, &[a * v + b]),
-            ScalarMap::Image(img) => self.image(gl, img, Map::Scalar(a, b)),
+            ScalarMap::Constant(v) => Ok((self.white(gl, glow::R8)?, a * v + b)),
+            ScalarMap::Image(img) => Ok((self.image(gl, img, Map::Scalar(a, b))?, 1.0)),
         }
     }
 
-    /// A colour map (sRGB-encoded when an image) times a linear `factor`.
+    /// A colour map (sRGB-encoded when an image) times a linear `factor`: an image's texture
+    /// (factor 1), or a constant's white SRGB8 map and its linear value.
     pub(crate) fn color(
+        &mut self,
+        gl: &Gl,
+        map: &ColorMap,
+        factor: [f32; 3],
+    ) -> Result<Factored<Vec3>> {
+        match map {
+            ColorMap::Constant(c) => {
+                let c = Vec3::from_array(std::array::from_fn(|k| c[k] * factor[k]));
+                Ok((self.white(gl, glow::SRGB8)?, c))
+            }
+            ColorMap::Image(img) => Ok((self.image(gl, img, Map::Srgb(factor))?, Vec3::ONE)),
+        }
+    }
+
+    /// A tangent-space normal map scaled by `scale`, with its strength (1); none: a white
+    /// RGB8 map at strength 0, which the shader reads as the flat normal.
+    pub(crate) fn normal(
+        &mut self,
+        gl: &Gl,
+        map: Option<&ImageData>,
+        scale: f32,
+    ) -> Result<Factored<f32>> {
+        match map {
+            None => Ok((self.white(gl, glow::RGB8)?, 0.0)),
+            Some(img) => Ok((self.image(gl, img, Map::Normal(scale))?, 1.0)),
+        }
+    }
+
+    /// Emitted radiance: an image times `factor`, or a constant as a 1x1 float texture (the
+    /// emissive pass's own program; its values may pass 1).
+    pub(crate) fn emission(
         &mut self,
         gl: &Gl,
         map: &ColorMap,
@@ -57,6 +99,34 @@ impl Textures {
             }
             ColorMap::Image(img) => self.image(gl, img, Map::Srgb(factor)),
         }
+    }
+
+    /// A 2x2 white map of `internal` (SRGB8, RGB8 or R8) with its mip chain, trilinear and
+    /// repeating: what an 8-bit image of its kind is to the sampler, holding exactly 1.
+    fn white(&mut self, gl: &Gl, internal: u32) -> Result<Rc<Texture>> {
+        if let Some(t) = self.white.get(&internal) {
+            return Ok(t.clone());
+        }
+        let (format, n) = if internal == glow::R8 {
+            (glow::RED, 1)
+        } else {
+            (glow::RGB, 3)
+        };
+        let desc = TextureDesc {
+            internal_format: internal,
+            width: 2,
+            height: 2,
+            format,
+            ty: glow::UNSIGNED_BYTE,
+            mipmaps: true,
+            filter: glow::LINEAR,
+            wrap: glow::REPEAT,
+        };
+        let t = Texture::new(gl, desc, Some(&vec![255u8; 4 * n]))?;
+        apply_sampling(&t, &crate::scene::Sampling::default());
+        let t = Rc::new(t);
+        self.white.insert(internal, t.clone());
+        Ok(t)
     }
 
     /// The texture of `img` converted as `map` says, uploaded the first time it is asked for.
