@@ -13,6 +13,21 @@
 #include "lights.glsl"
 #include "shadows.glsl"
 
+// The fused frame (FUSED 1, beyond the paper; frame/mod.rs says when): the ambient term as
+// ambient.frag computes it, plus this pass's lights, tone-mapped and gamma-encoded as
+// tonemap.frag does, written straight into the 8-bit target — the luminance buffer, the
+// ambient pass and the tone-map pass skipped, the same bytes.
+#ifndef FUSED
+#define FUSED 0
+#endif
+#if FUSED
+#include "ssao_sample.glsl"
+#include "tonemap.glsl"
+uniform vec3 u_ambient;
+uniform float u_exposure;
+uniform float u_inv_gamma;
+#endif
+
 uniform sampler2DArrayShadow u_shadow_maps; // 2D maps, one layer per light
 uniform samplerCubeShadow u_shadow_cube;    // a point light's cube map (per-light passes only)
 uniform int u_light_count;
@@ -100,5 +115,11 @@ void main() {
 #endif
         sum += Lo * shadow_visibility(u_lights[i], s.P, s.N, L, rot);
     }
+#if FUSED
+    vec3 ambient = u_ambient * m.albedo * m.occlusion * ssao_factor(px, s.P);
+    vec3 c = clamp(tone_map((ambient + sum) * u_exposure), 0.0, 1.0);
+    o_luminance = vec4(pow(c, vec3(u_inv_gamma)), 1.0);
+#else
     o_luminance = vec4(sum, 1.0);
+#endif
 }

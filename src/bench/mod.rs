@@ -72,10 +72,33 @@ pub fn measure(
     view: &View,
     frames: u32,
 ) -> Result<Row> {
+    measure_frames(renderer, scene, view, frames, false)
+}
+
+/// As [`measure`], each frame drawn for its 8-bit image alone (fused where it can be).
+pub fn measure_for_image(
+    renderer: &mut Renderer,
+    scene: &crate::GpuScene,
+    view: &View,
+    frames: u32,
+) -> Result<Row> {
+    measure_frames(renderer, scene, view, frames, true)
+}
+
+fn measure_frames(
+    renderer: &mut Renderer,
+    scene: &crate::GpuScene,
+    view: &View,
+    frames: u32,
+    for_image: bool,
+) -> Result<Row> {
     let mut all: Vec<PassTimes> = Vec::new();
     for i in 0..=frames {
         let mut t = PassTimes::default();
-        renderer.draw_timed(scene, view, Some(&mut t))?;
+        match for_image {
+            true => renderer.draw_for_image(scene, view, Some(&mut t))?,
+            false => renderer.draw_timed(scene, view, Some(&mut t))?,
+        }
         let start = std::time::Instant::now();
         renderer.tonemap(&view.settings)?;
         crate::gl::finish(renderer.gl());

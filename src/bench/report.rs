@@ -45,6 +45,12 @@ pub struct Comparison {
     /// The single-pass mode with the shadow maps reused (static shadows: nothing moved); every
     /// other row draws every map every frame, as three-d's frame does.
     pub static_shadows: Row,
+    /// The default lighting mode (`auto`: the paper's pass for one light, the loop for more),
+    /// each frame drawn in separate passes.
+    pub auto: Row,
+    /// The same frames drawn for their 8-bit image alone: fused (one draw of ambient, lights,
+    /// tone map and gamma) where they can be.
+    pub fused: Row,
 }
 
 /// The `--objects` experiment: lighting ms per light.
@@ -191,12 +197,18 @@ fn compare_modes(
     renderer.set_shadow_reuse(true);
     let static_shadows = measure(renderer, gpu, &looped, frames);
     renderer.set_shadow_reuse(false);
+    let mut auto_view = view.clone();
+    auto_view.settings.lighting = LightingMode::Auto;
+    let auto = measure(renderer, gpu, &auto_view, frames)?;
+    let fused = super::measure_for_image(renderer, gpu, &auto_view, frames)?;
     Ok(Comparison {
         paper,
         floor: floor?,
         single_pass,
         material_layer,
         static_shadows: static_shadows?,
+        auto,
+        fused,
     })
 }
 
@@ -246,7 +258,7 @@ impl Report {
         for n in self.pass_names() {
             let _ = write!(s, ",{n}_ms");
         }
-        s.push_str(",floor_lighting_ms,lighting_over_floor,single_pass_frame_ms,single_pass_shadow_ms,single_pass_lighting_ms,material_layer_frame_ms,material_layer_gbuffer_ms,material_layer_lighting_ms,static_shadows_frame_ms\n");
+        s.push_str(",floor_lighting_ms,lighting_over_floor,single_pass_frame_ms,single_pass_shadow_ms,single_pass_lighting_ms,material_layer_frame_ms,material_layer_gbuffer_ms,material_layer_lighting_ms,static_shadows_frame_ms,auto_frame_ms,fused_frame_ms\n");
         for c in &self.rows {
             let r = &c.paper;
             let _ = write!(
@@ -260,7 +272,7 @@ impl Report {
             let (fl, sp, ml) = (&c.floor, &c.single_pass, &c.material_layer);
             let _ = writeln!(
                 s,
-                ",{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3}",
+                ",{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3}",
                 fl.pass("lighting").median,
                 r.pass("lighting").median / fl.pass("lighting").median,
                 sp.frame.median,
@@ -269,7 +281,9 @@ impl Report {
                 ml.frame.median,
                 ml.pass("gbuffer").median,
                 ml.pass("lighting").median,
-                c.static_shadows.frame.median
+                c.static_shadows.frame.median,
+                c.auto.frame.median,
+                c.fused.frame.median
             );
         }
         s
@@ -343,6 +357,22 @@ impl Report {
                 sp.frame.median,
                 st.frame.median,
                 sp.frame.median / st.frame.median
+            );
+        }
+        s.push_str("\n# the fused frame: the default mode (auto) in separate passes against one draw of ambient + lights + tone map + gamma into the 8-bit target (the same bytes), medians in ms\n");
+        s.push_str(
+            "| size | lights | separate passes | fused | speed-up |\n|---|---|---|---|---|\n",
+        );
+        for c in &self.rows {
+            let (a, f) = (&c.auto, &c.fused);
+            let _ = writeln!(
+                s,
+                "| {} | {} | {:.2} | {:.2} | {:.2}x |",
+                a.size,
+                a.lights,
+                a.frame.median,
+                f.frame.median,
+                a.frame.median / f.frame.median
             );
         }
         s.push_str("\n# the paper's two G-buffer layers against the material layer (maps sampled once, by the G-buffer pass), medians in ms\n");

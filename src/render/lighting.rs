@@ -4,8 +4,7 @@
 //! the single-pass mode loops over up to [`LOOP_LIGHTS`] lights in one pass. Both read the
 //! lights from one uniform block that [`pack_light`] fills.
 
-use super::shared::ObjectDraws;
-use super::shared::GBuffer;
+use super::shared::{inv_gamma, operator, GBuffer, ObjectDraws, Target};
 use super::{Define, Pass, PassInfo, ProgramKey, Programs, Shader, Show, ViewDesc};
 use crate::error::Result;
 use crate::gl::{Blend, Framebuffer, Gl, Texture, TextureDesc, UniformBuffer};
@@ -133,6 +132,9 @@ pub struct LightingPass {
     pub floor: bool,
     /// The generation of the G-buffer whose depth-stencil the framebuffer shares.
     generation: u64,
+    /// The fused frame's 8-bit target (sharing the G-buffer's depth-stencil), and the
+    /// G-buffer generation it was made for.
+    fused: Option<(Target, u64)>,
 }
 
 impl Pass for LightingPass {
@@ -144,7 +146,7 @@ impl Pass for LightingPass {
         // shadow lookup are compiled in, not chosen by uniforms: llvmpipe runs both sides of a
         // uniform branch, which cost the PBR frame the Blinn-Phong and cube code at every
         // pixel (docs/performance.md). A frame compiles only the programs it uses.
-        programs: &[&LIGHTING, &TERMS, &FLOOR],
+        programs: &[&LIGHTING, &TERMS, &FLOOR, &FUSED],
         views: &[
             ViewDesc {
                 name: "light",
@@ -203,6 +205,7 @@ impl Pass for LightingPass {
             lights: UniformBuffer::new(gl, LOOP_LIGHTS * std::mem::size_of::<GpuLight>())?,
             floor: false,
             generation: 0,
+            fused: None,
         })
     }
 
@@ -280,6 +283,81 @@ impl LightingPass {
         Ok(())
     }
 
+    /// The fused frame's target for `gbuffer`, made (or remade, for a new G-buffer or
+    /// encoding) and bound; `None` before the first fused frame.
+    pub fn fused_target(&mut self, gbuffer: &GBuffer, srgb: bool) -> Result<&Target> {
+        let fits = self
+            .fused
+            .as_ref()
+            .is_some_and(|(t, g)| *g == gbuffer.generation && t.srgb() == srgb);
+        if !fits {
+            self.fused = Some((Target::with_stencil(&self.gl, gbuffer, srgb)?, gbuffer.generation));
+        }
+        let (target, _) = self.fused.as_ref().expect("made above");
+        target.framebuffer.bind();
+        Ok(target)
+    }
+
+    /// The fused frame's target as the last fused frame left it.
+    pub fn fused(&self) -> Option<&Target> {
+        self.fused.as_ref().map(|(t, _)| t)
+    }
+
+    /// The fused frame's one lighting draw (`FUSED 1`): the ambient term, `lights` — one in
+    /// the paper's per-light program (`per_light`), else up to [`LOOP_LIGHTS`] in the loop's —
+    /// then tone map and gamma, on every object's pixels, written into the fused target (bound
+    /// by [`LightingPass::fused_target`], its background drawn before).
+    #[allow(clippy::too_many_arguments)]
+    pub fn draw_fused(
+        &self,
+        programs: &Programs,
+        objects: &ObjectDraws,
+        eye: Vec3,
+        (lights, per_light): (&[GpuLight], bool),
+        maps: ShadowMaps,
+        render: &crate::scene::RenderSettings,
+        ssao: Option<(&Texture, f32)>,
+    ) -> Result<()> {
+        let Some((target, _)) = self.fused.as_ref() else {
+            return Ok(());
+        };
+        let max = if per_light { 1 } else { LOOP_LIGHTS as i32 };
+        let key = FUSED.variant(&[max, operator(render.tonemap), i32::from(ssao.is_some())]);
+        let program = programs.get(key)?;
+        let p = &*program;
+        self.lights.write(bytemuck::cast_slice(lights));
+        target.framebuffer.bind();
+        p.bind();
+        objects.gbuffer.bind(p);
+        p.block("Lights", &self.lights);
+        p.set_i32("u_light_count", lights.len() as i32);
+        p.set_vec3("u_camera_position", eye);
+        self.bind_shadows(p, &maps, &render.shadow);
+        p.set_vec3("u_ambient", render.ambient);
+        super::shared::bind_ao(p, ssao, &objects.view);
+        p.set_f32("u_exposure", render.exposure);
+        p.set_f32("u_white", render.white_point);
+        p.set_f32("u_inv_gamma", inv_gamma(render.gamma));
+        objects.draw_srgb(&self.gl, p, Blend::Replace, target.srgb());
+        Ok(())
+    }
+
+    fn bind_shadows(&self, p: &crate::gl::Program, maps: &ShadowMaps, settings: &ShadowSettings) {
+        p.set_i32(
+            "u_filter_taps",
+            match settings.filter {
+                ShadowFilter::Hardware => 1,
+                ShadowFilter::Poisson { taps, .. } => taps as i32,
+            },
+        );
+        if let Some(a) = maps.array {
+            p.texture("u_shadow_maps", a);
+        }
+        if let Some(c) = maps.cube {
+            p.texture("u_shadow_cube", c);
+        }
+    }
+
     /// The program a pass of `lights` lights draws with: the paper's per-light program for one,
     /// the loop for more, in the `shading` model (the bench's floor instead, for one light).
     fn program(lights: usize, floor: bool, shading: crate::scene::Shading) -> ProgramKey {
@@ -306,19 +384,7 @@ impl LightingPass {
         assert!(lights.len() <= LOOP_LIGHTS, "at most {LOOP_LIGHTS} lights a pass");
         let program = programs.get(Self::program(lights.len(), self.floor, render.shading))?;
         let p = self.bind(&program, objects, eye, lights);
-        p.set_i32(
-            "u_filter_taps",
-            match settings.filter {
-                ShadowFilter::Hardware => 1,
-                ShadowFilter::Poisson { taps, .. } => taps as i32,
-            },
-        );
-        if let Some(a) = maps.array {
-            p.texture("u_shadow_maps", a);
-        }
-        if let Some(c) = maps.cube {
-            p.texture("u_shadow_cube", c);
-        }
+        self.bind_shadows(p, &maps, settings);
         objects.draw(&self.gl, p, Blend::Additive);
         Ok(())
     }
@@ -343,3 +409,21 @@ static TERMS: Shader =
     Shader::fullscreen("lighting_terms", "lighting.frag").fixed(&["MAX_LIGHTS 1", "TERM_VIEW 1"]);
 /// The bench's floor: the lighting pass's reads and blending, none of its math.
 static FLOOR: Shader = Shader::fullscreen("floor", "floor.frag");
+/// The fused frame (`FUSED 1`): ambient, the lights (one with its cube map, or the loop),
+/// tone map (`OPERATOR`, as the final pass numbers them) and gamma in one draw; PBR shading.
+static FUSED: Shader = Shader::fullscreen("lighting_fused", "lighting.frag")
+    .fixed(&["FUSED 1"])
+    .varying(&[
+        Define {
+            name: "MAX_LIGHTS",
+            values: &[1, LOOP_LIGHTS as i32],
+        },
+        Define {
+            name: "OPERATOR",
+            values: &[0, 1, 2, 3, 4, 5],
+        },
+        Define {
+            name: "SSAO",
+            values: &[0, 1],
+        },
+    ]);

@@ -144,6 +144,18 @@ pub struct ObjectDraws<'a> {
 impl ObjectDraws<'_> {
     /// Draws the bound `program` over every object's pixels with `blend`.
     pub fn draw(&self, gl: &glow::Context, program: &crate::gl::Program, blend: Blend) {
+        self.draw_srgb(gl, program, blend, false);
+    }
+
+    /// As [`ObjectDraws::draw`], into an 8-bit target that encodes sRGB itself when `srgb`
+    /// (the fused frame's).
+    pub fn draw_srgb(
+        &self,
+        gl: &glow::Context,
+        program: &crate::gl::Program,
+        blend: Blend,
+        srgb: bool,
+    ) {
         if self.gbuffer.layer_c.is_some() {
             // One draw for every object: per-object Phong parameters cannot apply (a Phong
             // frame with this layout refuses them, `Renderer::draw`).
@@ -151,6 +163,7 @@ impl ObjectDraws<'_> {
             DrawState {
                 blend,
                 stencil: StencilTest::Covered,
+                srgb_write: srgb,
                 ..Default::default()
             }
             .apply(gl);
@@ -161,6 +174,7 @@ impl ObjectDraws<'_> {
         for (i, object) in self.scene.objects.iter().enumerate() {
             DrawState {
                 blend,
+                srgb_write: srgb,
                 stencil: StencilTest::Equal(i as u8 + 1),
                 scissor: if self.scissor {
                     object.screen_rect(&self.view_projection, w, h)
@@ -186,6 +200,29 @@ pub fn bind_ao(p: &crate::gl::Program, ssao: Option<(&Texture, f32)>, view: &gla
         p.texture("u_ssao", t);
         p.set_f32("u_ssao_radius", radius);
         p.set_mat4("u_view", view);
+    }
+}
+
+// ---- The tone mappers (tonemap.glsl) -----------------------------------------------------
+
+/// `tone_mapper`'s number in tonemap.glsl (`OPERATOR`), for the programs that include it.
+pub fn operator(tone_mapper: crate::scene::ToneMapper) -> i32 {
+    use crate::scene::ToneMapper as T;
+    match tone_mapper {
+        T::Paper => 0,
+        T::Reinhard => 1,
+        T::Aces => 2,
+        T::PbrNeutral => 3,
+        T::Agx => 4,
+        T::Linear => 5,
+    }
+}
+
+/// The `u_inv_gamma` of `gamma`: 1/gamma, or 1 where an sRGB target encodes itself.
+pub fn inv_gamma(gamma: crate::scene::Gamma) -> f32 {
+    match gamma {
+        crate::scene::Gamma::Power(g) => 1.0 / g,
+        crate::scene::Gamma::Srgb => 1.0,
     }
 }
 
@@ -216,6 +253,31 @@ impl Target {
         self.srgb
     }
 
+    /// An 8-bit target of the G-buffer's size that shares its depth-stencil, so that
+    /// per-object draws into it pass the stencil test (the fused frame's).
+    pub(super) fn with_stencil(gl: &Gl, gbuffer: &GBuffer, srgb: bool) -> Result<Target> {
+        let (w, h) = (gbuffer.layer_a.width(), gbuffer.layer_a.height());
+        let color = Self::color(gl, (w, h), srgb)?;
+        let depth = (&gbuffer.depth_stencil, glow::DEPTH_STENCIL_ATTACHMENT);
+        let framebuffer = Framebuffer::new(gl, &[&color], Some(depth))?;
+        Ok(Target {
+            color,
+            framebuffer,
+            srgb,
+        })
+    }
+
+    fn color(gl: &Gl, (w, h): (u32, u32), srgb: bool) -> Result<Texture> {
+        let format = if srgb {
+            glow::SRGB8_ALPHA8
+        } else {
+            glow::RGBA8
+        };
+        let mut desc = TextureDesc::target(format, glow::RGBA, glow::UNSIGNED_BYTE, w, h);
+        desc.filter = glow::LINEAR;
+        Texture::new(gl, desc, None)
+    }
+
     /// The target in `slot`, remade when the size or encoding changed, bound, with the draw
     /// state for full-screen writes.
     pub(super) fn fit<'a>(
@@ -229,14 +291,7 @@ impl Target {
             None => true,
         };
         if stale {
-            let format = if srgb {
-                glow::SRGB8_ALPHA8
-            } else {
-                glow::RGBA8
-            };
-            let mut desc = TextureDesc::target(format, glow::RGBA, glow::UNSIGNED_BYTE, w, h);
-            desc.filter = glow::LINEAR;
-            let color = Texture::new(gl, desc, None)?;
+            let color = Self::color(gl, (w, h), srgb)?;
             let framebuffer = Framebuffer::new(gl, &[&color], None)?;
             *slot = Some(Target {
                 color,

@@ -4,7 +4,7 @@
 
 use super::{Define, Pass, PassInfo, ProgramKey, Shader, Show, ViewDesc};
 use crate::error::Result;
-use super::shared::{Post, Target};
+use super::shared::{inv_gamma, operator, Post, Target};
 use crate::gl::{Framebuffer, Gl, Texture};
 use crate::scene::{Gamma, ToneMapper};
 
@@ -16,17 +16,17 @@ static TONEMAP: Shader = Shader::fullscreen("tonemap", "tonemap.frag").varying(&
     values: &[0, 1, 2, 3, 4, 5],
 }]);
 
+/// The fused frame's background (`BACKGROUND 1`): one luminance, tone-mapped, everywhere.
+static BACKGROUND: Shader = Shader::fullscreen("fused_background", "tonemap.frag")
+    .fixed(&["BACKGROUND 1"])
+    .varying(&[Define {
+        name: "OPERATOR",
+        values: &[0, 1, 2, 3, 4, 5],
+    }]);
+
 /// The program that applies `tone_mapper`.
 fn program(tone_mapper: ToneMapper) -> ProgramKey {
-    let operator = match tone_mapper {
-        ToneMapper::Paper => 0,
-        ToneMapper::Reinhard => 1,
-        ToneMapper::Aces => 2,
-        ToneMapper::PbrNeutral => 3,
-        ToneMapper::Agx => 4,
-        ToneMapper::Linear => 5,
-    };
-    TONEMAP.variant(&[operator])
+    TONEMAP.variant(&[operator(tone_mapper)])
 }
 
 /// The final pass: its 8-bit target.
@@ -40,7 +40,7 @@ impl Pass for TonemapPass {
         name: "tonemap",
         about: "luminance → 8-bit: 1 − exp(−L · exposure) (or another tone mapper), then gamma",
         timed: true,
-        programs: &[&TONEMAP],
+        programs: &[&TONEMAP, &BACKGROUND],
         views: &[ViewDesc {
             name: "final",
             about: "the final image",
@@ -83,14 +83,34 @@ impl TonemapPass {
         p.set_f32("u_exposure", settings.exposure);
         p.set_f32("u_white", settings.white_point);
         p.set_i32("u_samples", settings.aa.factor() as i32);
-        p.set_f32(
-            "u_inv_gamma",
-            match gamma {
-                Gamma::Power(g) => 1.0 / g,
-                Gamma::Srgb => 1.0,
-            },
-        );
+        p.set_f32("u_inv_gamma", inv_gamma(gamma));
         quad.draw();
         Ok(target)
+    }
+
+    /// The fused frame's background: `background` (the luminance the separate passes clear
+    /// the buffer to) tone-mapped over all of `target`, the objects' pixels drawn over it next.
+    pub fn draw_background(
+        &self,
+        post: &Post,
+        target: &Target,
+        background: glam::Vec3,
+    ) -> Result<()> {
+        let settings = post.settings;
+        target.framebuffer.bind();
+        crate::gl::DrawState {
+            srgb_write: target.srgb(),
+            ..Default::default()
+        }
+        .apply(&self.gl);
+        let p = post.programs.get(BACKGROUND.variant(&[operator(settings.tonemap)]))?;
+        p.bind();
+        p.set_vec3("u_background", background);
+        p.set_f32("u_exposure", settings.exposure);
+        p.set_f32("u_white", settings.white_point);
+        p.set_i32("u_samples", 1);
+        p.set_f32("u_inv_gamma", inv_gamma(settings.gamma));
+        post.quad.draw();
+        Ok(())
     }
 }

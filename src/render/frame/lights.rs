@@ -3,7 +3,9 @@
 
 use super::{Clock, View};
 use crate::error::Result;
-use crate::render::lighting::{pack_light, LightShadow, LightingPass, ShadowMaps, LOOP_LIGHTS};
+use crate::render::lighting::{
+    pack_light, GpuLight, LightShadow, LightingPass, ShadowMaps, LOOP_LIGHTS,
+};
 use crate::render::shadow::{plan, ShadowMap, ShadowPass, ShadowProjection};
 use crate::render::shared::ObjectDraws;
 use crate::render::{Pass, Programs};
@@ -45,6 +47,14 @@ pub fn schedule(lights: &[Light], mode: LightingMode, center: Vec3, radius: f32)
     }
 }
 
+/// Where the lights go: added into the luminance buffer, or, in a fused frame (one lighting
+/// pass), with the ambient term (and the SSAO result, if any) tone-mapped into the 8-bit
+/// target.
+pub(super) enum Into<'a> {
+    Luminance,
+    Fused(Option<(&'a crate::gl::Texture, f32)>),
+}
+
 /// Per light: its shadow pass, then its lighting pass (added); in the single-pass mode, the
 /// shadow maps of up to [`LOOP_LIGHTS`] lights, then one lighting pass for all of them.
 pub(super) fn draw_lights(
@@ -54,11 +64,24 @@ pub(super) fn draw_lights(
     objects: &ObjectDraws,
     view: &View,
     clock: &mut Clock,
+    into: Into,
 ) -> Result<()> {
     let s = &view.settings;
     let scene = objects.scene;
     let eye = view.camera.eye();
     let plan = schedule(&view.lights, s.lighting, scene.center, scene.radius);
+    let pass = Lit {
+        programs,
+        lighting,
+        objects,
+        eye,
+        settings: s,
+        into: &into,
+    };
+    if plan.looped.is_empty() && plan.single.is_empty() && matches!(into, Into::Fused(_)) {
+        // No light: the fused frame still draws the ambient term.
+        pass.draw(&[], ShadowMaps::default(), false)?;
+    }
     if !plan.looped.is_empty() {
         // One map size for the whole array: the largest any of these lights asks for.
         let size = plan
@@ -97,7 +120,7 @@ pub(super) fn draw_lights(
                 array: shadow.array_ref(),
                 cube: None,
             };
-            lighting.draw(programs, objects, eye, &packed, maps, s)?;
+            pass.draw(&packed, maps, false)?;
             clock.lap(<LightingPass as Pass>::INFO.name);
         }
     }
@@ -131,8 +154,32 @@ pub(super) fn draw_lights(
             _ => (LightShadow::None, ShadowMaps::default()),
         };
         let packed = [pack_light(light, sh, size, &s.shadow)];
-        lighting.draw(programs, objects, eye, &packed, maps, s)?;
+        pass.draw(&packed, maps, true)?;
         clock.lap(<LightingPass as Pass>::INFO.name);
     }
     Ok(())
+}
+
+/// One lighting pass's inputs but its lights and maps.
+struct Lit<'a> {
+    programs: &'a Programs,
+    lighting: &'a LightingPass,
+    objects: &'a ObjectDraws<'a>,
+    eye: Vec3,
+    settings: &'a crate::scene::RenderSettings,
+    into: &'a Into<'a>,
+}
+
+impl Lit<'_> {
+    /// Draws `packed` (one light in the paper's per-light program when `per_light`).
+    fn draw(&self, packed: &[GpuLight], maps: ShadowMaps, per_light: bool) -> Result<()> {
+        let (p, o, eye, s) = (self.programs, self.objects, self.eye, self.settings);
+        match self.into {
+            Into::Luminance => self.lighting.draw(p, o, eye, packed, maps, s),
+            Into::Fused(ssao) => {
+                self.lighting
+                    .draw_fused(p, o, eye, (packed, per_light), maps, s, *ssao)
+            }
+        }
+    }
 }

@@ -8,7 +8,7 @@ mod present;
 mod readback;
 mod timing;
 
-use lights::draw_lights;
+use lights::{draw_lights, Into};
 pub use present::{luminance_range, Inspected};
 use readback::read_rgba8;
 use timing::Clock;
@@ -20,8 +20,9 @@ use super::shared::{EnvPart, ObjectDraws, Post};
 use super::{GpuScene, Pass, Passes, Programs, Shaders};
 use crate::error::{Error, Result};
 use crate::gl::{self, Framebuffer, FullscreenTriangle, Gl};
+use crate::render::lighting::LOOP_LIGHTS;
 use crate::scene::environment::Environment;
-use crate::scene::{Camera, GBufferLayout, Light, RenderSettings, Scene};
+use crate::scene::{Camera, GBufferLayout, Gamma, Light, RenderSettings, Scene};
 use glam::{Mat4, Vec3};
 use std::rc::Rc;
 
@@ -101,6 +102,21 @@ pub(super) fn frame_layout(scene: &GpuScene, view: &View) -> Result<GBufferLayou
     Ok(layout)
 }
 
+/// Sizes the G-buffer and the luminance buffer for the frame: k x k the pixels with
+/// supersampling (the tone-map pass averages them).
+fn fit_targets(p: &mut Passes, s: &RenderSettings, layout: GBufferLayout) -> Result<()> {
+    let k = s.aa.factor();
+    let generation = p.gbuffer.targets.generation;
+    p.gbuffer.resize(s.width * k, s.height * k, layout)?;
+    p.lighting.resize(&p.gbuffer.targets)?;
+    if p.gbuffer.targets.generation != generation {
+        // The old targets' storage is freed now: return it to the system (the viewer's soak,
+        // a resize every 100 frames, docs/reliability.md).
+        gl::release_freed_memory();
+    }
+    Ok(())
+}
+
 /// The renderer: every pass and every program, sharing one GL context.
 pub struct Renderer {
     gl: Gl,
@@ -115,6 +131,10 @@ pub struct Renderer {
     /// of the same environment (a dataset's scenes under one sky, every glTF file under the
     /// viewer look's room) shares it instead of precomputing it again.
     last_environment: std::cell::RefCell<Option<(Environment, Rc<GpuEnvironment>)>>,
+    /// Frames drawn for an 8-bit image alone may be fused (on by default).
+    fuse: bool,
+    /// The last frame was fused: its image is in the fused target, there is no luminance.
+    fused_frame: bool,
 }
 
 impl Renderer {
@@ -134,6 +154,8 @@ impl Renderer {
             scissor: true,
             timing: None,
             last_environment: std::cell::RefCell::new(None),
+            fuse: true,
+            fused_frame: false,
             gl,
         };
         gl::check_error(&renderer.gl, "creating the renderer")?;
@@ -171,6 +193,20 @@ impl Renderer {
     /// How many shadow maps (cube faces counted as one each light) were drawn so far.
     pub fn shadow_maps_drawn(&self) -> u64 {
         self.passes.shadow.drawn
+    }
+
+    /// Lets a frame drawn for its 8-bit image alone ([`Renderer::render_image`],
+    /// [`Renderer::draw_for_image`]) be fused (on by default): when nothing reads the
+    /// luminance — no environment, no emission, no supersampling, no bloom, PBR shading, the
+    /// lights in one lighting pass — the ambient term, the lights, the tone map and gamma are
+    /// one draw into the 8-bit target, with the same bytes (`tests/fused.rs`).
+    pub fn set_fused(&mut self, on: bool) {
+        self.fuse = on;
+    }
+
+    /// Whether the last frame drawn was fused.
+    pub fn last_frame_fused(&self) -> bool {
+        self.fused_frame
     }
 
     /// Makes the lighting passes draw the bench's floor — the same texture reads and blending,
@@ -254,14 +290,24 @@ impl Renderer {
 
     /// Renders one frame into the renderer's targets (nothing is read back, nothing tone-mapped).
     pub fn draw(&mut self, scene: &GpuScene, view: &View) -> Result<()> {
+        self.draw_keeping_times(scene, view, false)
+    }
+
+    /// [`Renderer::draw`] (or, `for_image`, [`Renderer::draw_for_image`]), keeping the
+    /// frame's pass times when timing is on.
+    fn draw_keeping_times(&mut self, scene: &GpuScene, view: &View, for_image: bool) -> Result<()> {
+        let draw = |r: &mut Self, times: Option<&mut PassTimes>| match for_image {
+            true => r.draw_for_image(scene, view, times),
+            false => r.draw_timed(scene, view, times),
+        };
         match self.timing.take() {
             Some(_) => {
                 let mut times = PassTimes::default();
-                let drawn = self.draw_timed(scene, view, Some(&mut times));
+                let drawn = draw(self, Some(&mut times));
                 self.timing = Some(times);
                 drawn
             }
-            None => self.draw_timed(scene, view, None),
+            None => draw(self, None),
         }
     }
 
@@ -285,32 +331,55 @@ impl Renderer {
         view: &View,
         times: Option<&mut PassTimes>,
     ) -> Result<()> {
-        self.draw_frame(scene, view, times, true)
+        self.draw_frame(scene, view, times, true, false)
     }
 
-    /// The frame, with or without the scene's environment (the ambient view leaves it out).
+    /// As [`Renderer::draw_timed`] for a frame whose 8-bit image alone is wanted
+    /// ([`Renderer::tonemap`] next): fused when it can be ([`Renderer::set_fused`]), and then
+    /// without a luminance buffer.
+    pub fn draw_for_image(
+        &mut self,
+        scene: &GpuScene,
+        view: &View,
+        times: Option<&mut PassTimes>,
+    ) -> Result<()> {
+        let fuse = self.fuse && self.fusable(scene, view);
+        self.draw_frame(scene, view, times, true, fuse)
+    }
+
+    /// Whether the frame can be fused: nothing between the lights and the tone map reads or
+    /// adds to the luminance, and the lights are one lighting pass.
+    fn fusable(&self, scene: &GpuScene, view: &View) -> bool {
+        let s = &view.settings;
+        let plan = lights::schedule(&view.lights, s.lighting, scene.center, scene.radius);
+        let one_pass = (plan.single.is_empty() && plan.looped.len() <= LOOP_LIGHTS)
+            || (plan.looped.is_empty() && plan.single.len() == 1);
+        one_pass
+            && scene.environment.is_none()
+            && scene.objects.iter().all(|o| o.emissive.is_none())
+            && s.aa.factor() == 1
+            && !s.bloom.enabled
+            && s.shading == crate::scene::Shading::Pbr
+            && !self.passes.lighting.floor
+    }
+
+    /// The frame, with or without the scene's environment (the ambient view leaves it out),
+    /// fused or not.
     fn draw_frame(
         &mut self,
         scene: &GpuScene,
         view: &View,
         times: Option<&mut PassTimes>,
         with_environment: bool,
+        fused: bool,
     ) -> Result<()> {
         let s = &view.settings;
         let layout = frame_layout(scene, view)?;
         let environment = scene.environment.as_ref().filter(|_| with_environment);
+        self.fused_frame = fused;
         let mut clock = Clock::new(&self.gl, times);
         let p = &mut self.passes;
-        // Supersampling: every pass at k x k the pixels; the tone-map pass averages them.
-        let k = s.aa.factor();
-        let generation = p.gbuffer.targets.generation;
-        p.gbuffer.resize(s.width * k, s.height * k, layout)?;
-        p.lighting.resize(&p.gbuffer.targets)?;
-        if p.gbuffer.targets.generation != generation {
-            // The old targets' storage is freed now: return it to the system (the viewer's
-            // soak, a resize every 100 frames, docs/reliability.md).
-            gl::release_freed_memory();
-        }
+        fit_targets(p, s, layout)?;
         clock.lap("setup");
 
         // 1. G-buffer.
@@ -331,9 +400,35 @@ impl Renderer {
             .draw(&self.programs, &objects, &s.ssao, &view.camera)?;
         clock.lap(<super::ssao::SsaoPass as Pass>::INFO.name);
 
+        let ssao = p.ssao.result().map(|t| (t, s.ssao.radius));
+        if fused {
+            // 3-5 at once: the background tone-mapped, then on the objects' pixels one draw
+            // of ambient + lights + tone map + gamma into the 8-bit target.
+            let target = p
+                .lighting
+                .fused_target(&p.gbuffer.targets, s.gamma == Gamma::Srgb)?;
+            let post = Post {
+                programs: &self.programs,
+                quad: &self.quad,
+                settings: s,
+            };
+            p.tonemap.draw_background(&post, target, s.ambient)?;
+            clock.lap(<super::ambient::AmbientPass as Pass>::INFO.name);
+            let (shadow, lighting) = (&mut p.shadow, &p.lighting);
+            let into = Into::Fused(ssao);
+            draw_lights(
+                &self.programs,
+                shadow,
+                lighting,
+                &objects,
+                view,
+                &mut clock,
+                into,
+            )?;
+            return gl::check_error(&self.gl, "drawing the fused frame");
+        }
         // 3. The ambient term, then per light: shadow pass, lighting pass (added).
         let target = p.lighting.framebuffer();
-        let ssao = p.ssao.result().map(|t| (t, s.ssao.radius));
         // With an environment, its diffuse light replaces the flat ambient term unless the
         // scene keeps both.
         let ambient = match environment {
@@ -357,6 +452,7 @@ impl Renderer {
             &objects,
             view,
             &mut clock,
+            Into::Luminance,
         )?;
         // 4. Emitted light, on top.
         p.emissive.draw(
@@ -378,6 +474,12 @@ impl Renderer {
             settings,
         };
         let p = &mut self.passes;
+        if self.fused_frame {
+            // The fused frame drew its 8-bit image already; the 8-bit part of the chain runs.
+            let ldr = p.lighting.fused().expect("a fused frame made its target");
+            let ldr = p.fxaa.draw(&post, ldr)?;
+            return Ok(&ldr.framebuffer);
+        }
         // The post chain: each pass takes the image before it and gives its own (the same one
         // when it is off), in HDR up to the tone map, in 8 bits after.
         let hdr = &p.lighting.luminance;
@@ -388,13 +490,13 @@ impl Renderer {
     }
 
     /// Renders one frame and reads back only the 8-bit image (no float luminance read-back:
-    /// what a screenshot needs).
+    /// what a screenshot needs), fused when it can be ([`Renderer::set_fused`]).
     pub fn render_image(&mut self, scene: &GpuScene, view: &View) -> Result<image::RgbaImage> {
         let start = std::time::Instant::now();
         if log::log_enabled!(log::Level::Debug) && self.timing.is_none() {
             // The start-up breakdown (docs/performance.md): each pass waited for.
             let mut times = PassTimes::default();
-            self.draw_timed(scene, view, Some(&mut times))?;
+            self.draw_for_image(scene, view, Some(&mut times))?;
             let passes: Vec<String> = times
                 .iter()
                 .filter(|(_, t)| *t > 0.5e-3)
@@ -402,7 +504,7 @@ impl Renderer {
                 .collect();
             log::debug!("frame's passes (ms): {}", passes.join(", "));
         } else {
-            self.draw(scene, view)?;
+            self.draw_keeping_times(scene, view, true)?;
         }
         let s = &view.settings;
         let drawn = start.elapsed();

@@ -69,7 +69,7 @@ impl Renderer {
                     ..view.clone()
                 };
                 alone.settings.ambient = Vec3::ZERO;
-                self.draw_frame(scene, &alone, None, false)?;
+                self.draw_frame(scene, &alone, None, false, false)?;
                 let caption = format!("light {k} alone (no ambient), tone-mapped");
                 Ok((self.tonemap(&s)?, caption, None))
             }
@@ -78,7 +78,7 @@ impl Renderer {
                     lights: Vec::new(),
                     ..view.clone()
                 };
-                self.draw_frame(scene, &bare, None, false)?;
+                self.draw_frame(scene, &bare, None, false, false)?;
                 let caption =
                     "the ambient term alone (no lights, no environment), tone-mapped".to_string();
                 Ok((self.tonemap(&s)?, caption, None))

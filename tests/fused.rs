@@ -1,0 +1,118 @@
+//! The fused frame (ambient + lights + tone map + gamma in one draw into the 8-bit target)
+//! gives the bytes the separate passes give, within one step, in every configuration it is
+//! used for; and it is used exactly when nothing else reads the luminance.
+
+mod common;
+
+use pbr_gl::render::View;
+use pbr_gl::scene::{Antialiasing, Gamma, LightingMode, ToneMapper};
+use pbr_gl::{Renderer, Scene};
+
+fn scene(lights: u32) -> Scene {
+    let mut s = Scene::default_scene().unwrap();
+    s.render.width = 96;
+    s.render.height = 72;
+    if let Some(rig) = s.orbit.as_mut() {
+        rig.count = lights;
+    }
+    s
+}
+
+/// The image fused and not, and whether the first was fused.
+fn both(r: &mut Renderer, s: &Scene) -> (image::RgbaImage, image::RgbaImage, bool) {
+    let gpu = r.upload(s).unwrap();
+    let view = View::of(s, 0.7);
+    r.set_fused(true);
+    let fused = r.render_image(&gpu, &view).unwrap();
+    let was = r.last_frame_fused();
+    r.set_fused(false);
+    let separate = r.render_image(&gpu, &view).unwrap();
+    assert!(!r.last_frame_fused());
+    r.set_fused(true);
+    (fused, separate, was)
+}
+
+fn max_step(a: &image::RgbaImage, b: &image::RgbaImage) -> u8 {
+    a.as_raw()
+        .iter()
+        .zip(b.as_raw())
+        .map(|(x, y)| x.abs_diff(*y))
+        .max()
+        .unwrap()
+}
+
+#[test]
+fn a_fused_frame_gives_the_separate_passes_bytes() {
+    let mut hr = common::renderer();
+    let r = hr.renderer();
+    type Change = fn(&mut Scene);
+    let cases: &[(&str, u32, Change)] = &[
+        ("one light, the paper's pass", 1, |_| {}),
+        ("five lights, the loop", 5, |_| {}),
+        ("no light", 0, |_| {}),
+        ("ssao", 3, |s| s.render.ssao.enabled = true),
+        ("aces, srgb", 2, |s| {
+            s.render.tonemap = ToneMapper::Aces;
+            s.render.gamma = Gamma::Srgb;
+        }),
+        ("pbr-neutral, fxaa", 2, |s| {
+            s.render.tonemap = ToneMapper::PbrNeutral;
+            s.render.aa = Antialiasing::Fxaa;
+        }),
+        ("agx, per-light mode", 3, |s| {
+            s.render.tonemap = ToneMapper::Agx;
+            s.render.lighting = LightingMode::PerLight;
+        }),
+        ("reinhard, material layer", 4, |s| {
+            s.render.tonemap = ToneMapper::Reinhard;
+            s.render.gbuffer = pbr_gl::scene::GBufferLayout::MaterialLayer;
+        }),
+    ];
+    for (name, lights, change) in cases {
+        let mut s = scene(*lights);
+        change(&mut s);
+        let (fused, separate, was) = both(r, &s);
+        let fusable = *name != "agx, per-light mode" || *lights == 1;
+        assert_eq!(was, fusable, "{name}: fused?");
+        let step = max_step(&fused, &separate);
+        assert!(
+            step <= 1,
+            "{name}: fused and separate differ by {step} steps"
+        );
+        assert!(
+            fused.pixels().any(|p| p.0 != fused.get_pixel(0, 0).0),
+            "{name}: not flat"
+        );
+    }
+}
+
+#[test]
+fn frames_that_need_the_luminance_are_not_fused() {
+    let mut hr = common::renderer();
+    let r = hr.renderer();
+    type Change = fn(&mut Scene);
+    let cases: &[(&str, Change)] = &[
+        ("supersampling", |s| s.render.aa = Antialiasing::Ssaa2),
+        ("bloom", |s| s.render.bloom.enabled = true),
+        ("environment", |s| {
+            s.environment = Some(pbr_gl::scene::environment_named("room").unwrap())
+        }),
+        ("phong", |s| {
+            s.render.shading = pbr_gl::scene::Shading::Phong
+        }),
+        ("17 lights", |s| s.orbit.as_mut().unwrap().count = 17),
+    ];
+    for (name, change) in cases {
+        let mut s = scene(2);
+        change(&mut s);
+        let (fused, separate, was) = both(r, &s);
+        assert!(!was, "{name}: fused");
+        assert_eq!(fused, separate, "{name}");
+    }
+    // render() reads the luminance: never fused.
+    let s = scene(2);
+    let gpu = r.upload(&s).unwrap();
+    let frame = r.render(&gpu, &View::of(&s, 0.0)).unwrap();
+    assert!(!r.last_frame_fused());
+    assert!(frame.luminance.pixels().any(|p| p.0[0] > 0.0));
+}
