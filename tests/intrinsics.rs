@@ -148,3 +148,100 @@ fn a_scene_file_gives_the_same_calibrated_camera_and_refuses_a_non_rigid_pose() 
     let e = pbr_gl::Scene::load(&path).unwrap_err().to_string();
     assert!(e.contains("pose") && e.contains(":8:"), "{e}");
 }
+
+#[test]
+fn the_command_line_gives_the_scene_files_calibrated_camera() {
+    // The default scene's file, its camera replaced by intrinsics and a pose, rendered; and
+    // the same file as it is, the camera given by --intrinsics and --pose: the same bytes.
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/default");
+    let text = std::fs::read_to_string(root.join("scene.toml")).unwrap();
+    let start = text.find("[camera]").unwrap();
+    let end = start + text[start..].find("\n\n").unwrap();
+    // About +Y by asin 0.6, looking down -Z rotated: towards the origin from (4.8, 1, 6.4).
+    let pose = "[[0.8, 0, -0.6, 4.8], [0, -1, 0, 1.0], [-0.6, 0, -0.8, 6.4], [0, 0, 0, 1]]";
+    let calibrated = format!(
+        "{}[camera]\nintrinsics = {{ fx = 150.0, fy = 140.0, cx = 70.3, cy = 66.8 }}\npose = {pose}\nnear = 0.1\nfar = 100.0{}",
+        &text[..start],
+        &text[end..]
+    );
+    // At the size the flags give; its maps and meshes where they are (it is written elsewhere).
+    let calibrated = calibrated
+        .replace("width = 1024\n", "width = 160\n")
+        .replace("height = 1024\n", "height = 120\n");
+    let base = format!("\"{}/", root.display());
+    let calibrated = calibrated
+        .replace("\"textures/", &format!("{base}textures/"))
+        .replace("\"meshes/", &format!("{base}meshes/"));
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("calibrated.toml");
+    std::fs::write(&file, calibrated).unwrap();
+    let render = |args: &[&str], out: &str| {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_pbr-gl"))
+            .current_dir(&root)
+            .args(["render", "--width", "160", "--height", "120", "-o"])
+            .arg(dir.path().join(out))
+            .args(args)
+            .output()
+            .unwrap();
+        (
+            o.status.success(),
+            String::from_utf8_lossy(&o.stderr).into_owned(),
+        )
+    };
+    let (ok, err) = render(&[file.to_str().unwrap()], "file.png");
+    assert!(ok, "{err}");
+    let flags = [
+        "scene.toml",
+        "--intrinsics",
+        "150,140,70.3,66.8",
+        "--pose",
+        "0.8,0,-0.6,4.8,0,-1,0,1.0,-0.6,0,-0.8,6.4,0,0,0,1",
+    ];
+    let (ok, err) = render(&flags, "flags.png");
+    assert!(ok, "{err}");
+    let read = |n: &str| image::open(dir.path().join(n)).unwrap().to_rgba8();
+    let (a, b) = (read("file.png"), read("flags.png"));
+    let differ = a.pixels().zip(b.pixels()).filter(|(x, y)| x != y).count();
+    assert_eq!(differ, 0, "{differ} pixels differ");
+    // A scaled pose, a short list and a missing half are refused by name.
+    let scaled = "2,0,0,0,0,1,0,0,0,0,1,0,0,0,0,1";
+    let (ok, err) = render(
+        &[
+            "scene.toml",
+            "--intrinsics",
+            "150,140,70,66",
+            "--pose",
+            scaled,
+        ],
+        "x.png",
+    );
+    assert!(
+        !ok && err.contains("--pose") && err.contains("rigid"),
+        "{err}"
+    );
+    let (ok, err) = render(
+        &[
+            "scene.toml",
+            "--intrinsics",
+            "150,140,70",
+            "--pose",
+            flags[4],
+        ],
+        "x.png",
+    );
+    assert!(
+        !ok && err.contains("--intrinsics takes four numbers"),
+        "{err}"
+    );
+    let (ok, err) = render(&["scene.toml", "--intrinsics", "150,140,70,66"], "x.png");
+    assert!(!ok && err.contains("--pose"), "{err}");
+    // The file's calibration is for 160 x 120: another size would not line up.
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_pbr-gl"))
+        .args(["render", "--width", "200", "-o"])
+        .arg(dir.path().join("x.png"))
+        .arg(&file)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("160x120"), "{err}");
+}

@@ -110,15 +110,7 @@ impl Camera {
             width,
             height,
         };
-        let rigid = {
-            let r = glam::Mat3::from_mat4(pose);
-            (r.transpose() * r - glam::Mat3::IDENTITY)
-                .to_cols_array()
-                .iter()
-                .all(|e| e.abs() < 1e-3)
-                && (r.determinant() - 1.0).abs() < 1e-3
-                && pose.row(3).abs_diff_eq(glam::Vec4::W, 1e-6)
-        };
+        let rigid = pbr_gl::scene::is_rigid(&pose);
         if !rigid {
             return Err(PyValueError::new_err(
                 "pose: give a rigid camera-to-world matrix (a rotation with determinant 1, a translation, last row 0 0 0 1)",

@@ -51,6 +51,16 @@ pub struct Intrinsics {
     pub height: u32,
 }
 
+/// Whether `m` is a rigid camera-to-world matrix, as a pose must be: a rotation (orthonormal,
+/// determinant 1, within 1e-3) and a translation, last row 0 0 0 1, all finite.
+pub fn is_rigid(m: &Mat4) -> bool {
+    let r = glam::Mat3::from_mat4(*m);
+    m.is_finite()
+        && m.row(3) == glam::Vec4::W
+        && (r.transpose() * r).abs_diff_eq(glam::Mat3::IDENTITY, 1e-3)
+        && r.determinant() > 0.0
+}
+
 /// OpenCV's camera frame (y down, z forward) to OpenGL's (y up, looking down −z), and back.
 const OPENCV_TO_GL: Mat4 = Mat4::from_cols_array(&[
     1.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, 1.0,

@@ -20,7 +20,7 @@ pub(crate) mod source;
 
 pub use self::image::{Channels, ImageData, Pixels, Sampling, Wrap};
 pub use builtin::DEFAULT_SCENE_FILES;
-pub use camera::{direction, Camera, Intrinsics};
+pub use camera::{direction, is_rigid, Camera, Intrinsics};
 pub use light::{Light, LightKind, OrbitRig, SpotRamp};
 pub use material::{AlphaMask, ColorMap, Factors, Material, Phong, ScalarMap};
 pub use mesh::{smooth_normals, tangent_frames, MeshData, MAX_OBJ_BYTES};

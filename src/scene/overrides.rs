@@ -199,6 +199,27 @@ pub struct SceneChoice {
     /// Time in seconds: where the orbiting lights are (render: default 0; view: freezes time).
     #[arg(long, allow_negative_numbers = true)]
     pub time: Option<f32>,
+    /// A calibrated camera instead of the scene's: OpenCV's intrinsics in pixels of the image
+    /// (--width x --height), with --pose.
+    #[arg(
+        long,
+        value_name = "FX,FY,CX,CY",
+        value_delimiter = ',',
+        num_args = 1,
+        requires = "pose"
+    )]
+    pub intrinsics: Option<Vec<f32>>,
+    /// The calibrated camera's pose: camera-to-world (x right, y down, z forward), 16 numbers
+    /// row by row.
+    #[arg(
+        long,
+        value_name = "M00,M01,..,M33",
+        value_delimiter = ',',
+        num_args = 1,
+        allow_negative_numbers = true,
+        requires = "intrinsics"
+    )]
+    pub pose: Option<Vec<f32>>,
     /// What to change of the scene's settings.
     #[command(flatten)]
     pub overrides: Overrides,
@@ -235,9 +256,64 @@ impl SceneChoice {
             },
         };
         self.overrides.apply(&mut scene)?;
+        if let (Some(k), Some(pose)) = (&self.intrinsics, &self.pose) {
+            scene.camera = calibrated(&scene, k, pose)?;
+        }
+        if let Some(k) = scene.camera.intrinsics {
+            let (w, h) = (scene.render.width, scene.render.height);
+            if (k.width, k.height) != (w, h) {
+                return Err(bad(format!(
+                    "the camera's intrinsics are for {}x{} pixels, not {w}x{h}: render at that size (--width {} --height {}), or scale fx, fy, cx, cy",
+                    k.width, k.height, k.width, k.height
+                )));
+            }
+        }
         if let Some(t) = self.time.filter(|t| !t.is_finite()) {
             return Err(bad(format!("--time {t}: give a finite number of seconds")));
         }
         Ok(scene)
     }
+}
+
+/// The camera of `--intrinsics FX,FY,CX,CY --pose M00,..,M33`, for `scene`'s image size, its
+/// near and far planes kept.
+fn calibrated(scene: &Scene, k: &[f32], pose: &[f32]) -> Result<super::Camera> {
+    let bad = |message: String| Error::Invalid {
+        what: "command line",
+        message,
+    };
+    let [fx, fy, cx, cy] = k else {
+        return Err(bad(format!(
+            "--intrinsics takes four numbers, fx,fy,cx,cy (got {})",
+            k.len()
+        )));
+    };
+    if pose.len() != 16 {
+        return Err(bad(format!(
+            "--pose takes 16 numbers, the camera-to-world matrix row by row (got {})",
+            pose.len()
+        )));
+    }
+    let m = glam::Mat4::from_cols_slice(pose).transpose();
+    if !super::is_rigid(&m) {
+        return Err(bad(
+            "--pose: give a rigid camera-to-world matrix (a rotation with determinant 1 and a translation, last row 0,0,0,1)".into(),
+        ));
+    }
+    let (width, height) = (scene.render.width, scene.render.height);
+    let k = super::Intrinsics {
+        fx: *fx,
+        fy: *fy,
+        cx: *cx,
+        cy: *cy,
+        width,
+        height,
+    };
+    let camera = super::Camera {
+        near: scene.camera.near,
+        far: scene.camera.far,
+        ..super::Camera::from_intrinsics(k, m)
+    };
+    camera.validate()?;
+    Ok(camera)
 }

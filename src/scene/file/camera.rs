@@ -123,10 +123,7 @@ fn calibrated(ctx: &Ctx, c: &CameraFile, mut camera: Camera, (w, h): (u32, u32))
     }
     let rows = p.get_ref();
     let m = Mat4::from_cols_array_2d(&rows.map(|r| r.map(|v| v as f32))).transpose();
-    let r = glam::Mat3::from_mat4(m);
-    let orthonormal =
-        (r.transpose() * r).abs_diff_eq(glam::Mat3::IDENTITY, 1e-3) && r.determinant() > 0.0;
-    if !m.is_finite() || rows[3] != [0.0, 0.0, 0.0, 1.0] || !orthonormal {
+    if !crate::scene::camera::is_rigid(&m) {
         return Err(ctx.err_at(
             p.span(),
             "`pose` must be a rigid camera-to-world matrix: a rotation (orthonormal, \
