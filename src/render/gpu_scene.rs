@@ -287,32 +287,17 @@ impl GpuScene {
     }
 
     fn upload(gl: &Gl, scene: &Scene) -> Result<Self> {
-        let mut meshes: HashMap<*const crate::scene::MeshData, Rc<GpuMesh>> = HashMap::new();
-        let mut objects = Vec::with_capacity(scene.objects.len());
-        let mut textures = Textures::default();
-        for o in &scene.objects {
-            let key = Arc::as_ptr(&o.mesh);
-            let mesh = match meshes.get(&key) {
-                Some(m) => m.clone(),
-                None => {
-                    let m = Rc::new(GpuMesh::new(gl, &o.mesh.name, vertices(&o.mesh))?);
-                    meshes.insert(key, m.clone());
-                    m
-                }
-            };
-            objects.push(object(gl, &mut textures, o, mesh)?);
-        }
-        let (lo, hi) = scene.bounds();
-        let center = (lo + hi) / 2.0;
-        let radius = ((hi - lo).length() / 2.0).max(1e-3);
-        // The environment is precomputed by its pass's programs: `Renderer::upload` adds it.
-        Ok(GpuScene {
-            objects,
-            center,
-            radius,
+        // Everything is new to an upload of the empty scene.
+        let mut gpu = GpuScene {
+            objects: Vec::new(),
+            center: Vec3::ZERO,
+            radius: 1e-3,
+            // The environment is precomputed by its pass's programs: `Renderer::upload` adds it.
             environment: None,
             generation: next_generation(),
-        })
+        };
+        gpu.update(gl, &Scene::default(), scene)?;
+        Ok(gpu)
     }
 }
 

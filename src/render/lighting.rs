@@ -256,8 +256,20 @@ impl LightingPass {
         eye: Vec3,
         lights: &[GpuLight],
     ) -> &'p crate::gl::Program {
+        self.bind_into(&self.framebuffer, p, objects, eye, lights)
+    }
+
+    /// [`LightingPass::bind`] over `target`.
+    fn bind_into<'p>(
+        &self,
+        target: &Framebuffer,
+        p: &'p crate::gl::Program,
+        objects: &ObjectDraws,
+        eye: Vec3,
+        lights: &[GpuLight],
+    ) -> &'p crate::gl::Program {
         self.lights.write(bytemuck::cast_slice(lights));
-        self.framebuffer.bind();
+        target.bind();
         p.bind();
         objects.gbuffer.bind(p);
         p.block("Lights", &self.lights);
@@ -324,14 +336,7 @@ impl LightingPass {
         let max = if per_light { 1 } else { LOOP_LIGHTS as i32 };
         let key = FUSED.variant(&[max, operator(render.tonemap), i32::from(ssao.is_some())]);
         let program = programs.get(key)?;
-        let p = &*program;
-        self.lights.write(bytemuck::cast_slice(lights));
-        target.framebuffer.bind();
-        p.bind();
-        objects.gbuffer.bind(p);
-        p.block("Lights", &self.lights);
-        p.set_i32("u_light_count", lights.len() as i32);
-        p.set_vec3("u_camera_position", eye);
+        let p = self.bind_into(&target.framebuffer, &program, objects, eye, lights);
         self.bind_shadows(p, &maps, &render.shadow);
         p.set_vec3("u_ambient", render.ambient);
         super::shared::bind_ao(p, ssao, &objects.view);
