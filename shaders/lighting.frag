@@ -24,7 +24,6 @@
 #include "ssao_sample.glsl"
 #include "tonemap.glsl"
 uniform vec3 u_ambient;
-uniform float u_exposure;
 uniform float u_inv_gamma;
 #endif
 
@@ -116,8 +115,8 @@ void main() {
         sum += Lo * shadow_visibility(u_lights[i], s.P, s.N, L, rot);
     }
 #if FUSED
-    vec3 ambient = u_ambient * m.albedo * m.occlusion * ssao_factor(px, s.P);
-    vec3 c = clamp(tone_map((ambient + sum) * u_exposure), 0.0, 1.0);
+    vec3 ambient = u_ambient * m.albedo * m.occlusion * ssao_factor(px, s.P); // ambient.frag's
+    vec3 c = tone_mapped(ambient + sum);
     o_luminance = vec4(pow(c, vec3(u_inv_gamma)), 1.0);
 #else
     o_luminance = vec4(sum, 1.0);

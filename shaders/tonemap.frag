@@ -7,7 +7,6 @@
 // Each operator is mirrored, function for function, in src/reference/tonemap.rs.
 
 uniform sampler2D u_luminance;
-uniform float u_exposure;
 uniform float u_inv_gamma; // 1/gamma; 1.0 when the target encodes sRGB itself
 uniform int u_samples;     // supersampling: k x k luminance texels per output pixel (1: none)
 // The fused frame's background (BACKGROUND 1): this luminance everywhere instead of the
@@ -33,7 +32,7 @@ void main() {
 #else
             vec3 L = texelFetch(u_luminance, base + ivec2(i, j), 0).rgb;
 #endif
-            c += clamp(tone_map(L * u_exposure), 0.0, 1.0);
+            c += tone_mapped(L);
         }
     }
     c /= float(u_samples * u_samples);

@@ -2,6 +2,7 @@
 // frame (lighting.frag with FUSED 1). Each operator is mirrored, function for function, in
 // src/reference/tonemap.rs.
 
+uniform float u_exposure;
 uniform float u_white;     // Reinhard's white point
 
 // The operator, compiled in (one program each: as a uniform, llvmpipe ran all of them at every
@@ -74,4 +75,9 @@ vec3 tone_map(vec3 x) {
 #else
     return vec3(1.0) - exp(-x);
 #endif
+}
+
+// Linear radiance L to a display value in 0..1 before the gamma: exposure, then the operator.
+vec3 tone_mapped(vec3 L) {
+    return clamp(tone_map(L * u_exposure), 0.0, 1.0);
 }
