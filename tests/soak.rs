@@ -72,8 +72,13 @@ fn scene(i: usize) -> Scene {
     s
 }
 
+/// The tests here measure the process's resident memory: they run one at a time, so that one
+/// test's allocations (a shader reload compiles every program) are not counted in another's.
+static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 #[test]
 fn renders_in_one_process_stay_finite_and_memory_stays_flat() {
+    let _alone = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let n: usize = std::env::var("PBR_GL_SOAK_RENDERS")
         .ok()
         .and_then(|v| v.parse().ok())
@@ -110,6 +115,7 @@ fn renders_in_one_process_stay_finite_and_memory_stays_flat() {
 
 #[test]
 fn shader_reloads_keep_the_number_of_gl_objects() {
+    let _alone = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let mut r = common::renderer();
     let s = scene(1);
     r.render(&s, 0.0).unwrap();
