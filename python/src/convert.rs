@@ -94,12 +94,14 @@ pub fn faces(a: &Bound<'_, PyAny>, vertices: usize) -> PyResult<Vec<u32>> {
 
 /// The material of new objects and of `set_material`: each value replaces the map.
 pub fn set_material(
-    m: &mut pbr_gl::Material,
+    material: &mut pbr_gl::Material,
     albedo: Option<[f64; 3]>,
     metalness: Option<f64>,
     roughness: Option<f64>,
     emissive: Option<[f64; 3]>,
 ) -> PyResult<()> {
+    // Changed on a copy, so that a refused value leaves the material as it was.
+    let mut m = material.clone();
     let unit = |v: f64, what: &str| {
         if (0.0..=1.0).contains(&v) {
             Ok(v as f32)
@@ -131,6 +133,7 @@ pub fn set_material(
         m.emissive = ColorMap::Constant(vec3(e).to_array());
         m.factors.emissive = [1.0; 3];
     }
+    *material = m;
     Ok(())
 }
 

@@ -40,13 +40,12 @@ impl Scene {
         self.inner.lock().expect("not poisoned")
     }
 
-    /// Edits the scene (copying it first only if a render still holds this version).
+    /// Edits the scene in place, copying it first only if a render still holds this version
+    /// (its maps and environment are big). `f` checks before it changes anything: an error
+    /// leaves the scene as it was.
     fn edit<T>(&self, f: impl FnOnce(&mut pbr_gl::Scene) -> PyResult<T>) -> PyResult<T> {
         let mut guard = self.lock();
-        let mut scene = (**guard).clone();
-        let done = f(&mut scene)?;
-        *guard = Arc::new(scene);
-        Ok(done)
+        f(Arc::make_mut(&mut guard))
     }
 
     /// Edits object `index` (Python's negative indices count from the end).
@@ -280,6 +279,7 @@ impl Scene {
             })
             .or_py()?;
         self.edit(|s| {
+            check_count(s, objects.len())?;
             let first = s.objects.len();
             for mut o in objects {
                 if let Some(m) = m {
@@ -288,7 +288,6 @@ impl Scene {
                 }
                 s.objects.push(o);
             }
-            check_count(s)?;
             Ok((first..s.objects.len()).collect())
         })
     }
@@ -550,15 +549,16 @@ impl Scene {
             o.placement = mat4_from_rows(&p, "pose")?;
         }
         self.edit(|s| {
+            check_count(s, 1)?;
             s.objects.push(o);
-            check_count(s)?;
             Ok(s.objects.len() - 1)
         })
     }
 }
 
-fn check_count(s: &pbr_gl::Scene) -> PyResult<()> {
-    if s.objects.len() > pbr_gl::scene::MAX_SCENE_OBJECTS {
+/// Refuses `more` objects beyond the scene's limit (before any is added).
+fn check_count(s: &pbr_gl::Scene, more: usize) -> PyResult<()> {
+    if s.objects.len() + more > pbr_gl::scene::MAX_SCENE_OBJECTS {
         return Err(PyValueError::new_err(format!(
             "at most {} objects in a scene",
             pbr_gl::scene::MAX_SCENE_OBJECTS

@@ -107,3 +107,12 @@ def test_render_settings_by_their_scene_file_keys():
     with pytest.raises(ValueError, match="tonemap"):
         s.set_render(tonemap="filmic-ish")
     assert s.render_settings["tonemap"] == "aces", "a refused edit leaves the scene as it was"
+
+
+def test_a_refused_edit_changes_nothing(renderer):
+    scene = base()
+    before = renderer.render(scene, outputs=("color",), **SIZE).color
+    with pytest.raises(ValueError, match="metalness"):
+        scene.set_material(1, albedo=(0.1, 0.9, 0.1), metalness=2.0)
+    after = renderer.render(scene, outputs=("color",), **SIZE).color
+    assert np.array_equal(before, after), "the albedo given beside the bad metalness was not kept"

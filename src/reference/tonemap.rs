@@ -1,7 +1,7 @@
-//! The CPU mirror of `shaders/tonemap.frag`: every tone-mapping operator, in f64, on an already
-//! exposed linear colour (`L · exposure`), giving display-linear values in 0..1 (the gamma or
-//! sRGB encoding comes after). Tests compare the GPU's bytes with these, and these with values
-//! worked from each operator's published definition.
+//! The CPU mirror of `shaders/tonemap.glsl` and `shaders/tonemap.frag`: every tone-mapping
+//! operator, in f64, on an already exposed linear colour (`L · exposure`), giving display-linear
+//! values in 0..1 (the gamma or sRGB encoding comes after). Tests compare the GPU's bytes with
+//! these, and these with values worked from each operator's published definition.
 
 use crate::scene::ToneMapper;
 use glam::{DMat3, DVec3};

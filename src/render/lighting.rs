@@ -296,7 +296,7 @@ impl LightingPass {
     }
 
     /// The fused frame's target for `gbuffer`, made (or remade, for a new G-buffer or
-    /// encoding) and bound; `None` before the first fused frame.
+    /// encoding); the draws into it bind it.
     pub fn fused_target(&mut self, gbuffer: &GBuffer, srgb: bool) -> Result<&Target> {
         let fits = self
             .fused
@@ -305,9 +305,7 @@ impl LightingPass {
         if !fits {
             self.fused = Some((Target::with_stencil(&self.gl, gbuffer, srgb)?, gbuffer.generation));
         }
-        let (target, _) = self.fused.as_ref().expect("made above");
-        target.framebuffer.bind();
-        Ok(target)
+        Ok(&self.fused.as_ref().expect("made above").0)
     }
 
     /// The fused frame's target as the last fused frame left it.

@@ -247,6 +247,16 @@ struct Drawn {
     settings: ShadowSettings,
 }
 
+impl Drawn {
+    fn of(scene: &GpuScene, projection: &ShadowProjection, settings: &ShadowSettings) -> Self {
+        Drawn {
+            generation: scene.generation,
+            projection: *projection,
+            settings: *settings,
+        }
+    }
+}
+
 impl ShadowPass {
     /// Whether `slot` already holds what drawing `drawn` would give; else notes that it will.
     fn holds(&mut self, slot: Slot, drawn: Drawn) -> bool {
@@ -370,11 +380,7 @@ impl ShadowPass {
         else {
             return Ok(());
         };
-        let drawn = Drawn {
-            generation: scene.generation,
-            projection: *projection,
-            settings: *settings,
-        };
+        let drawn = Drawn::of(scene, projection, settings);
         if self.array.is_none() || self.holds(Slot::Layer(layer), drawn) {
             return Ok(());
         }
@@ -405,17 +411,11 @@ impl ShadowPass {
                 view_projection, ..
             } => {
                 self.map(size)?;
-                let drawn = Drawn {
-                    generation: scene.generation,
-                    projection: *projection,
-                    settings: *settings,
-                };
+                let held = self.holds(Slot::Map(size), Drawn::of(scene, projection, settings));
                 let map = &self.maps[&size];
-                if self.reuse && self.held.get(&Slot::Map(size)) == Some(&drawn) {
+                if held {
                     return Ok(ShadowMap::Layer(&map.depth, 0));
                 }
-                self.held.insert(Slot::Map(size), drawn);
-                self.drawn += 1;
                 let p = programs.get(MAP.plain())?;
                 p.bind();
                 self.draw_objects(&map.layers[0], &p, scene, &view_projection, settings);
@@ -427,17 +427,11 @@ impl ShadowPass {
                 far,
             } => {
                 self.cube(size)?;
-                let drawn = Drawn {
-                    generation: scene.generation,
-                    projection: *projection,
-                    settings: *settings,
-                };
+                let held = self.holds(Slot::Cube(size), Drawn::of(scene, projection, settings));
                 let cube = &self.cubes[&size];
-                if self.reuse && self.held.get(&Slot::Cube(size)) == Some(&drawn) {
+                if held {
                     return Ok(ShadowMap::Cube(&cube.depth));
                 }
-                self.held.insert(Slot::Cube(size), drawn);
-                self.drawn += 1;
                 let p = programs.get(CUBE.plain())?;
                 p.bind();
                 p.set_vec3("u_light_position", position);
