@@ -6,6 +6,7 @@
 //! cargo run --release --example bloom_cost
 //! ```
 
+use pbr_gl::render::bloom::BloomSettings;
 use pbr_gl::{DeviceChoice, HeadlessRenderer, Scene, View};
 use std::time::Instant;
 
@@ -21,7 +22,7 @@ fn main() -> anyhow::Result<()> {
         let mut times = [Vec::new(), Vec::new()];
         for run in 0..=RUNS {
             for (on, t) in times.iter_mut().enumerate() {
-                scene.render.bloom.enabled = on == 1;
+                scene.render.pass_mut::<BloomSettings>().enabled = on == 1;
                 let start = Instant::now();
                 let image = hr.renderer().render_image(&gpu, &View::of(&scene, 0.0))?;
                 anyhow::ensure!(image.width() == size, "rendered");

@@ -159,8 +159,9 @@ fn scalar_edit(ui: &mut egui::Ui, name: &str, map: &mut ScalarMap) -> bool {
 
 /// The declared settings that have a panel control, in their order.
 fn controlled() -> impl Iterator<Item = &'static crate::scene::declared::Setting> {
-    crate::scene::declared::SETTINGS
+    crate::scene::declared::all()
         .iter()
+        .copied()
         .filter(|s| s.control.is_some())
 }
 

@@ -5,10 +5,10 @@
 mod common;
 
 use pbr_gl::gl::{FullscreenTriangle, Texture, TextureDesc};
-use pbr_gl::render::bloom::BloomPass;
+use pbr_gl::render::bloom::{BloomPass, BloomSettings};
 use pbr_gl::render::shared::Post;
 use pbr_gl::render::{Pass, Programs, Shaders, View};
-use pbr_gl::scene::{BloomSettings, RenderSettings, Scene, ToneMapper};
+use pbr_gl::scene::{RenderSettings, Scene, ToneMapper};
 
 /// An RGBA32F texture of `w` x `h` with `f(x, y)` in every channel but alpha (rows bottom-up).
 fn texture(gl: &pbr_gl::gl::Gl, w: u32, h: u32, f: impl Fn(u32, u32) -> f32) -> Texture {
@@ -24,14 +24,13 @@ fn texture(gl: &pbr_gl::gl::Gl, w: u32, h: u32, f: impl Fn(u32, u32) -> f32) -> 
 }
 
 fn bloom_on(intensity: f32) -> RenderSettings {
-    RenderSettings {
-        bloom: BloomSettings {
-            enabled: true,
-            intensity,
-            ..BloomSettings::default()
-        },
-        ..RenderSettings::default()
-    }
+    let mut s = RenderSettings::default();
+    *s.pass_mut::<BloomSettings>() = BloomSettings {
+        enabled: true,
+        intensity,
+        ..BloomSettings::default()
+    };
+    s
 }
 
 #[test]
@@ -100,7 +99,7 @@ fn bloom_off_returns_the_frame_itself() {
     let quad = FullscreenTriangle::new(&gl).unwrap();
     let frame = texture(&gl, 64, 64, |x, _| x as f32);
     let settings = RenderSettings::default();
-    assert!(!settings.bloom.enabled, "off by default");
+    assert!(!settings.pass::<BloomSettings>().enabled, "off by default");
     let post = Post {
         programs: &programs,
         quad: &quad,
@@ -129,7 +128,7 @@ fn a_lit_frame_keeps_its_light_and_gains_no_more_than_its_intensity() {
         .map(|p| p[0].max(p[1]).max(p[2]))
         .fold(0.0, f32::max);
     scene.render.exposure = 0.9 / max;
-    scene.render.bloom = bloom_on(0.3).bloom;
+    *scene.render.pass_mut::<BloomSettings>() = bloom_on(0.3).pass();
     let view = View::of(&scene, 0.0);
     let lit = r.renderer().render(&gpu, &view).unwrap();
     let glow = r.renderer().read_output("bloom").expect("bloom ran");
@@ -169,6 +168,6 @@ fn plain_image(
     scene: &Scene,
 ) -> image::RgbaImage {
     let mut s = scene.clone();
-    s.render.bloom.enabled = false;
+    s.render.pass_mut::<BloomSettings>().enabled = false;
     r.renderer().render_image(gpu, &View::of(&s, 0.0)).unwrap()
 }

@@ -244,7 +244,7 @@ fn fifty_shadowed_lights_of_all_kinds_add_up() {
     let gpu = r.renderer().upload(&scene).unwrap();
     let view = |lights: Vec<Light>| View {
         camera: scene.camera,
-        settings: scene.render,
+        settings: scene.render.clone(),
         lights,
     };
     let all = r
@@ -316,13 +316,13 @@ fn the_single_pass_mode_gives_the_per_light_luminance() {
             radius: 1.5,
         },
     ] {
-        let mut settings = scene.render;
+        let mut settings = scene.render.clone();
         settings.shadow.filter = filter;
         let mut render = |mode| {
             settings.lighting = mode;
             let view = View {
                 camera: scene.camera,
-                settings,
+                settings: settings.clone(),
                 lights: lights.clone(),
             };
             r.renderer().render(&gpu, &view).unwrap().luminance

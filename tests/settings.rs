@@ -1,9 +1,10 @@
-//! The render settings are declared once (`pbr_gl::scene::declared::SETTINGS`): the scene file,
+//! The render settings are declared once (`pbr_gl::scene::declared::all`: the frame's, and those
+//! a pass declares in its own file): the scene file,
 //! the command line and docs/scene-format.md all follow that list, and a value written the same
 //! way sets the same thing through either door.
 
 use clap::Parser;
-use pbr_gl::scene::declared::SETTINGS;
+use pbr_gl::scene::declared::all;
 use pbr_gl::scene::{Look, Overrides, Scene};
 use std::path::Path;
 
@@ -26,7 +27,7 @@ fn every_setting_is_a_documented_key_and_a_flag_and_both_set_the_same() {
     let paper = Look::Paper.settings();
     let viewer = Look::Viewer.settings();
     let mut compared = 0;
-    for s in SETTINGS {
+    for s in all() {
         // A value other than the paper's default: the viewer look's, or one picked here.
         let word = match s.get(&viewer) {
             w if w != s.get(&paper) && w != "-" => w,
@@ -41,7 +42,8 @@ fn every_setting_is_a_documented_key_and_a_flag_and_both_set_the_same() {
                 "shadow_radius" => "2".into(),
                 "ssao" => "radius=0.25,samples=8".into(),
                 "exposure_ev" => "-1".into(),
-                "bloom" => "intensity=0.1,radius=0.8".into(),
+                // A pass's switch (bloom): on.
+                _ if s.switch => "true".into(),
                 other => panic!("pick a value for {other} here"),
             },
         };
@@ -60,7 +62,7 @@ fn every_setting_is_a_documented_key_and_a_flag_and_both_set_the_same() {
         );
         compared += 1;
     }
-    assert_eq!(compared, SETTINGS.len());
+    assert_eq!(compared, all().len());
 }
 
 #[test]
@@ -107,7 +109,7 @@ fn the_scene_format_table_lists_exactly_the_declared_settings() {
         let first = row.split('|').nth(1).unwrap();
         documented.extend(first.split('`').skip(1).step_by(2).map(str::to_string));
     }
-    let mut declared: Vec<String> = SETTINGS.iter().map(|s| s.key.to_string()).collect();
+    let mut declared: Vec<String> = all().iter().map(|s| s.key.to_string()).collect();
     declared.push("look".into());
     documented.sort();
     declared.sort();

@@ -233,7 +233,7 @@ fn lights_add_exactly() {
     let mut render = |lights: Vec<Light>| {
         let view = pbr_gl::View {
             camera: scene.camera,
-            settings: scene.render,
+            settings: scene.render.clone(),
             lights,
         };
         r.renderer().render(&gpu, &view).unwrap().luminance

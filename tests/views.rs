@@ -21,10 +21,16 @@ fn every_view_renders_and_differs_from_the_others() {
     let mut scene = Scene::default_scene().unwrap();
     scene.render.width = 96;
     scene.render.height = 96;
-    scene.render.ssao.enabled = true; // for the ao view
-    scene.render.bloom.enabled = true; // for the bloom view
-                                       // For the environment's views (kept with the ambient term, so that the ambient view, the
-                                       // environment's light alone and the final image all differ).
+    // Every pass that has a switch on, for its views (the ao view, the bloom view …).
+    for s in pbr_gl::scene::declared::all().iter().filter(|s| s.switch) {
+        s.set(
+            &mut scene.render,
+            pbr_gl::scene::declared::Given::Word("true"),
+        )
+        .unwrap();
+    }
+    // For the environment's views (kept with the ambient term, so that the ambient view, the
+    // environment's light alone and the final image all differ).
     scene.environment = Some(pbr_gl::scene::environment::Environment {
         keep_ambient: true,
         ..pbr_gl::scene::environment::Environment::new(

@@ -489,8 +489,8 @@ impl Scene {
     /// The `[render]` settings, by scene-file key, each as the word the command line takes.
     #[getter]
     fn render_settings(&self) -> std::collections::BTreeMap<&'static str, String> {
-        let r = self.lock().render;
-        pbr_gl::scene::declared::SETTINGS
+        let r = self.lock().render.clone();
+        pbr_gl::scene::declared::all()
             .iter()
             .map(|s| (s.key, s.get(&r)))
             .collect()
@@ -514,7 +514,7 @@ impl Scene {
     fn apply_render(&self, values: Vec<(String, toml::Value)>) -> PyResult<()> {
         use pbr_gl::scene::declared::{set, Given};
         self.edit(|s| {
-            let mut r = s.render;
+            let mut r = s.render.clone();
             for (k, v) in &values {
                 set(&mut r, k, Given::Toml(v))
                     .map_err(|e| PyValueError::new_err(format!("{k}: {e}")))?;

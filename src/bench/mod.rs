@@ -123,7 +123,7 @@ fn measure_frames(
 /// The view of `scene` at `size`² with `lights` lights of the original's rig (the scene's own
 /// rig if it has one, re-counted).
 pub fn view_with(scene: &Scene, size: u32, lights: u32) -> View {
-    let mut settings = scene.render;
+    let mut settings = scene.render.clone();
     settings.width = size;
     settings.height = size;
     let rig = OrbitRig {

@@ -15,7 +15,110 @@ use super::shared::Post;
 use super::{Define, Pass, PassInfo, Shader, Show, ViewDesc};
 use crate::error::Result;
 use crate::gl::{DrawState, Framebuffer, Gl, Sampler, Texture, TextureDesc};
+use crate::scene::declared::{kind, word_table, Control, PassSettings, Setting, Value};
+use crate::scene::declared::PASS_SETTINGS;
+use crate::scene::RenderSettings;
 use glam::Vec2;
+use linkme::distributed_slice;
+
+/// Its `[render]` setting: the scene file's `bloom = …`, the flags `--bloom`, `--bloom=…` and
+/// `--no-bloom`, the viewer panel's switch and Python's `set_render(bloom=…)`.
+#[distributed_slice(PASS_SETTINGS)]
+static BLOOM_SETTING: Setting = Setting::owned::<BloomSettings>(
+    "bloom",
+    "bloom: the frame mixed with its glow, in HDR before the tone map, its light kept",
+)
+.with_control(Control::Toggle {
+    get: |s| s.pass::<BloomSettings>().enabled,
+    set: |s, on| s.pass_mut::<BloomSettings>().enabled = on,
+});
+
+/// Bloom (the `bloom` pass, beyond the paper): the frame mixed with its own glow.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BloomSettings {
+    /// Whether the pass runs (off by default: the paper's frame stays the paper's).
+    pub enabled: bool,
+    /// The glow's share of the frame, 0..=1: `(1 − intensity) · frame + intensity · glow`.
+    pub intensity: f32,
+    /// How far the glow reaches, in (0, 1): the share each level of the chain takes from the
+    /// wider level below it.
+    pub radius: f32,
+}
+
+impl Default for BloomSettings {
+    fn default() -> Self {
+        BloomSettings {
+            enabled: false,
+            intensity: 0.04,
+            radius: 0.75,
+        }
+    }
+}
+
+impl PassSettings for BloomSettings {
+    const KEY: &'static str = "bloom";
+    fn validate(&self) -> Result<(), String> {
+        if !(0.0..=1.0).contains(&self.intensity) {
+            return Err(format!("bloom intensity {}: give 0..=1", self.intensity));
+        }
+        if !(self.radius > 0.0 && self.radius < 1.0) {
+            return Err(format!(
+                "bloom radius {}: give a number in (0, 1)",
+                self.radius
+            ));
+        }
+        Ok(())
+    }
+}
+
+impl Value for BloomSettings {
+    const FORM: &'static str =
+        "true, false, or { intensity, radius } (intensity=0.1,radius=0.8 on the command line)";
+    const SWITCH: bool = true;
+    fn from_word(word: &str) -> std::result::Result<Self, String> {
+        if let Ok(on) = bool::from_word(word) {
+            return Ok(BloomSettings {
+                enabled: on,
+                ..BloomSettings::default()
+            });
+        }
+        Self::from_toml(&word_table(word, "intensity, radius")?)
+    }
+    fn from_toml(v: &toml::Value) -> std::result::Result<Self, String> {
+        let toml::Value::Table(t) = v else {
+            return match v {
+                toml::Value::Boolean(on) => Self::from_word(&on.to_string()),
+                toml::Value::String(s) => Self::from_word(s),
+                other => Err(format!("got {}, expected {}", kind(other), Self::FORM)),
+            };
+        };
+        let mut b = BloomSettings {
+            enabled: true,
+            ..BloomSettings::default()
+        };
+        for (k, v) in t {
+            let v = f32::from_toml(v).map_err(|m| format!("`{k}` {m}"))?;
+            match k.as_str() {
+                "intensity" => b.intensity = v,
+                "radius" => b.radius = v,
+                other => {
+                    return Err(format!(
+                        "unknown key `{other}` in bloom: use intensity and radius"
+                    ))
+                }
+            }
+        }
+        b.validate()?;
+        Ok(b)
+    }
+    fn word(&self) -> String {
+        if self.enabled {
+            format!("intensity={},radius={}", self.intensity, self.radius)
+        } else {
+            "false".into()
+        }
+    }
+}
 
 /// The chain stops at a level whose smaller side is at most this many texels.
 pub const MIN_SIDE: u32 = 8;
@@ -95,6 +198,10 @@ impl Pass for BloomPass {
         let top = self.levels.first().filter(|_| self.ran && name == "bloom")?;
         Some(&top.up.as_ref().unwrap_or(&top.down).texture)
     }
+
+    fn reads_luminance(settings: &RenderSettings) -> bool {
+        settings.pass::<BloomSettings>().enabled
+    }
 }
 
 /// The chain's level sizes for a frame of `w` x `h`.
@@ -138,7 +245,7 @@ impl BloomPass {
     /// With bloom on, `frame` (the luminance buffer) mixed with its glow, into this pass's
     /// target of the same size; else `frame` itself.
     pub fn draw<'a>(&'a mut self, post: &Post, frame: &'a Texture) -> Result<&'a Texture> {
-        let b = post.settings.bloom;
+        let b = post.settings.pass::<BloomSettings>();
         self.ran = false;
         if !b.enabled || level_sizes(frame.width(), frame.height()).is_empty() {
             return Ok(frame);

@@ -37,6 +37,7 @@ pub use programs::{Define, ProgramKey, Programs, Shader, Shaders};
 
 use crate::error::Result;
 use crate::gl::{Gl, Texture};
+use crate::scene::RenderSettings;
 
 /// What a pass declares about itself, once: everything else (the shader programs compiled and
 /// reloaded, the frame's timing slots, the bench's columns, the teaching views and their keys)
@@ -66,6 +67,11 @@ pub trait Pass: Sized {
     fn output(&self, _name: &str) -> Option<&Texture> {
         None
     }
+    /// Whether, as `settings` set it, the pass reads the frame's luminance after the lights
+    /// (a post pass in HDR): then the frame is not fused, for the fused frame has none.
+    fn reads_luminance(_settings: &RenderSettings) -> bool {
+        false
+    }
 }
 
 /// Declares the passes: a module, a field of [`Passes`] and an entry of [`PASSES`] each, for
@@ -92,6 +98,11 @@ macro_rules! passes {
             /// The texture a pass calls `name`, from whichever pass made it this frame.
             pub fn output(&self, name: &str) -> Option<&Texture> {
                 None$(.or_else(|| self.$module.output(name)))*
+            }
+
+            /// Whether a pass, as `settings` set it, reads the luminance after the lights.
+            fn read_luminance(settings: &RenderSettings) -> bool {
+                false $(|| <$module::$ty as Pass>::reads_luminance(settings))*
             }
         }
 

@@ -2,7 +2,7 @@
 //! words as the scene file (each setting's `FromStr`), checked by the same
 //! [`RenderSettings::validate`](super::RenderSettings::validate).
 
-use super::settings::declared::{apply, key_of, setting, Given, Setting, SETTINGS};
+use super::settings::declared::{all, apply, key_of, setting, Given, Setting};
 use super::{OrbitRig, RenderSettings, Scene};
 use crate::error::{Error, Result};
 
@@ -23,13 +23,13 @@ pub struct Overrides {
     #[arg(long, value_name = "FILE|room|studio|sky")]
     pub environment: Option<String>,
     /// Every render setting's flag (`--width`, `--shadow-filter`, `--ssao` …), declared once
-    /// with its scene-file key ([`super::settings::declared::SETTINGS`]).
+    /// with its scene-file key ([`super::settings::declared::all`]).
     #[command(flatten)]
     pub render: RenderFlags,
 }
 
 /// The render settings given on the command line, as (key, word), in the declarations' order.
-/// Its flags are made from [`SETTINGS`]: `--KEY WORD` with `_` as `-`, and for a switch
+/// Its flags are made from [`all`] the declared settings: `--KEY WORD` with `_` as `-`, and for a switch
 /// (`ssao`) `--KEY` alone, `--KEY=WORD` and `--no-KEY`. Each word is checked as clap parses
 /// it, by setting it on the defaults, so a bad one is a usage error that names the flag.
 #[derive(Clone, Debug, Default)]
@@ -42,7 +42,7 @@ fn no_flag(s: &Setting) -> String {
 impl clap::FromArgMatches for RenderFlags {
     fn from_arg_matches(m: &clap::ArgMatches) -> Result<Self, clap::Error> {
         let mut given = Vec::new();
-        for s in SETTINGS {
+        for s in all() {
             if let Some(word) = m.get_one::<String>(s.key) {
                 given.push((s.key, word.clone()));
             }
@@ -61,7 +61,7 @@ impl clap::FromArgMatches for RenderFlags {
 
 impl clap::Args for RenderFlags {
     fn augment_args(cmd: clap::Command) -> clap::Command {
-        SETTINGS.iter().fold(cmd, |cmd, s: &'static Setting| {
+        all().iter().fold(cmd, |cmd, &s: &&'static Setting| {
             let check = move |word: &str| -> Result<String, String> {
                 apply(&mut RenderSettings::default(), s, Given::Word(word))?;
                 Ok(word.to_string())

@@ -251,7 +251,7 @@ impl App {
 
     fn frame_view(&self, size: PhysicalSize<u32>) -> View {
         // Only the lights and settings are per frame: the scene (and its maps) is not copied.
-        let mut settings = self.scene.render;
+        let mut settings = self.scene.render.clone();
         settings.width = size.width;
         settings.height = size.height;
         settings.gamma = self.gamma;

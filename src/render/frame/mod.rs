@@ -42,7 +42,7 @@ impl View {
     pub fn of(scene: &Scene, t: f32) -> Self {
         View {
             camera: scene.camera,
-            settings: scene.render,
+            settings: scene.render.clone(),
             lights: scene.lights_at(t),
         }
     }
@@ -197,7 +197,7 @@ impl Renderer {
 
     /// Lets a frame drawn for its 8-bit image alone ([`Renderer::render_image`],
     /// [`Renderer::draw_for_image`]) be fused (on by default): when nothing reads the
-    /// luminance — no environment, no emission, no supersampling, no bloom, PBR shading, the
+    /// luminance — no environment, no emission, no supersampling, no post pass in HDR (bloom), PBR shading, the
     /// lights in one lighting pass — the ambient term, the lights, the tone map and gamma are
     /// one draw into the 8-bit target, with the same bytes (`tests/fused.rs`).
     pub fn set_fused(&mut self, on: bool) {
@@ -358,7 +358,7 @@ impl Renderer {
             && scene.environment.is_none()
             && scene.objects.iter().all(|o| o.emissive.is_none())
             && s.aa.factor() == 1
-            && !s.bloom.enabled
+            && !super::Passes::read_luminance(s)
             && s.shading == crate::scene::Shading::Pbr
             && !self.passes.lighting.floor
     }

@@ -56,12 +56,12 @@ impl Renderer {
             plain.settings.aa = crate::scene::Antialiasing::None;
         }
         let view = &plain;
-        let s = view.settings;
+        let s = &view.settings;
         match show {
             Show::Final => {
                 self.draw(scene, view)?;
                 let caption = format!("final image, {} light(s)", view.lights.len());
-                Ok((self.tonemap(&s)?, caption, None))
+                Ok((self.tonemap(s)?, caption, None))
             }
             Show::LightAlone => {
                 let mut alone = View {
@@ -71,7 +71,7 @@ impl Renderer {
                 alone.settings.ambient = Vec3::ZERO;
                 self.draw_frame(scene, &alone, None, false, false)?;
                 let caption = format!("light {k} alone (no ambient), tone-mapped");
-                Ok((self.tonemap(&s)?, caption, None))
+                Ok((self.tonemap(s)?, caption, None))
             }
             Show::AmbientAlone => {
                 let bare = View {
@@ -81,7 +81,7 @@ impl Renderer {
                 self.draw_frame(scene, &bare, None, false, false)?;
                 let caption =
                     "the ambient term alone (no lights, no environment), tone-mapped".to_string();
-                Ok((self.tonemap(&s)?, caption, None))
+                Ok((self.tonemap(s)?, caption, None))
             }
             Show::Environment(part) => self.present_environment(scene, view, what, part),
             Show::Luminance => {
@@ -127,7 +127,7 @@ impl Renderer {
         output: &'static str,
     ) -> Result<(&Framebuffer, String, Option<Vec2>)> {
         let show = what.desc().show;
-        let s = view.settings;
+        let s = view.settings.clone();
         self.draw(scene, view)?;
         if matches!(show, Show::Color(_)) {
             self.tonemap(&s)?; // the post chain too: its passes' outputs
@@ -166,7 +166,7 @@ impl Renderer {
         light: Light,
         term: i32,
     ) -> Result<(&Framebuffer, String, Option<Vec2>)> {
-        let s = view.settings;
+        let s = view.settings.clone();
         self.draw(scene, view)?;
         let passes = &self.passes;
         let objects = object_draws(scene, passes, view, &self.quad, self.scissor);

@@ -29,19 +29,20 @@ impl Ctx<'_> {
     /// together, whichever comes first in the file), an error at the line of the key it is
     /// about.
     pub(super) fn render(&self, r: &RenderFile, s: &mut RenderSettings) -> Result<()> {
-        use crate::scene::settings::declared::{setting, unknown, Given, SETTINGS};
+        use crate::scene::settings::declared::{all, setting, unknown, Given};
         for key in r.keys() {
             if key.get_ref() != "look" && setting(key.get_ref()).is_none() {
                 return Err(self.err_at(key.span(), unknown(key.get_ref())));
             }
         }
         let given = |key: &str| r.iter().find(|(k, _)| k.get_ref() == key);
-        for (i, declared) in SETTINGS.iter().enumerate() {
+        let settings = all();
+        for (i, declared) in settings.iter().enumerate() {
             let Some((key, value)) = given(declared.key) else {
                 continue;
             };
             if let Some(other) = declared.conflicts.filter(|o| given(o).is_some()) {
-                if SETTINGS[..i].iter().any(|s| s.key == other) {
+                if settings[..i].iter().any(|s| s.key == other) {
                     return Err(self.err_at(
                         key.span(),
                         format!(

@@ -9,10 +9,11 @@
 //! file may also give a number, a boolean, `[r, g, b]` or a `{ … }` table where the value has
 //! parts.
 
-pub use super::values::{Bias, Given, Value};
+pub use super::owned::PassSettings;
+pub use super::values::{kind, word_table, Bias, Given, Value};
 use super::{
-    Antialiasing, BloomSettings, GBufferLayout, Gamma, LightingMode, RenderSettings, Shading,
-    ShadowCull, ShadowFilter, SsaoSettings, ToneMapper,
+    Antialiasing, GBufferLayout, Gamma, LightingMode, RenderSettings, Shading, ShadowCull,
+    ShadowFilter, SsaoSettings, ToneMapper,
 };
 use glam::Vec3;
 
@@ -78,7 +79,24 @@ impl Setting {
         (self.get)(s)
     }
 
-    const fn with_control(mut self, control: Control) -> Self {
+    /// The setting of a pass's own settings type `T` (declared in the pass's file, registered
+    /// in [`PASS_SETTINGS`]): key `T::KEY`, its value's form and switch.
+    pub const fn owned<T: PassSettings>(pass: &'static str, doc: &'static str) -> Self {
+        Setting {
+            key: T::KEY,
+            pass,
+            doc,
+            form: T::FORM,
+            switch: T::SWITCH,
+            conflicts: None,
+            control: None,
+            set: set_owned::<T>,
+            get: get_owned::<T>,
+        }
+    }
+
+    /// With a control in the viewer's panel.
+    pub const fn with_control(mut self, control: Control) -> Self {
         self.control = Some(control);
         self
     }
@@ -94,9 +112,33 @@ impl Setting {
     }
 }
 
+fn set_owned<T: PassSettings>(s: &mut RenderSettings, given: Given) -> Result<(), String> {
+    *s.pass_mut::<T>() = T::from_given(given)?;
+    Ok(())
+}
+
+fn get_owned<T: PassSettings>(s: &RenderSettings) -> String {
+    s.pass::<T>().word()
+}
+
+/// The settings passes declare in their own files, one `#[distributed_slice(PASS_SETTINGS)]`
+/// static each (gathered by the linker, in no particular order: [`all`] sorts them).
+#[linkme::distributed_slice]
+pub static PASS_SETTINGS: [Setting];
+
+/// Every setting: [`SETTINGS`] in their order, then the passes' own by key.
+pub fn all() -> &'static [&'static Setting] {
+    static ALL: std::sync::OnceLock<Vec<&'static Setting>> = std::sync::OnceLock::new();
+    ALL.get_or_init(|| {
+        let mut owned: Vec<&'static Setting> = PASS_SETTINGS.iter().collect();
+        owned.sort_by_key(|s| s.key);
+        SETTINGS.iter().chain(owned).collect()
+    })
+}
+
 /// The setting `key`, if there is one.
 pub fn setting(key: &str) -> Option<&'static Setting> {
-    SETTINGS.iter().find(|s| s.key == key)
+    all().iter().copied().find(|s| s.key == key)
 }
 
 /// A setting that is a place of [`RenderSettings`] of a [`Value`] type.
@@ -330,17 +372,6 @@ pub const SETTINGS: &[Setting] = &[
         get: |s| s.ssao.enabled,
         set: |s, on| s.ssao.enabled = on,
     }),
-    setting!(
-        "bloom",
-        "bloom",
-        "bloom: the frame mixed with its glow, in HDR before the tone map, its light kept",
-        BloomSettings,
-        |s| s.bloom
-    )
-    .with_control(Control::Toggle {
-        get: |s| s.bloom.enabled,
-        set: |s, on| s.bloom.enabled = on,
-    }),
 ];
 
 /// Sets `key` from `given` in `s`. An unknown key's message lists the keys.
@@ -368,7 +399,7 @@ pub fn apply(s: &mut RenderSettings, setting: &Setting, given: Given) -> Result<
 pub fn key_of(what: &str) -> &'static str {
     match what {
         "antialiasing" => "aa",
-        other => SETTINGS
+        other => all()
             .iter()
             .find(|s| s.key == other.replace(' ', "_"))
             .map_or("render", |s| s.key),
@@ -377,14 +408,14 @@ pub fn key_of(what: &str) -> &'static str {
 
 /// The message for an unknown key: the closest known one, and all of them.
 pub fn unknown(key: &str) -> String {
-    let closest = SETTINGS
+    let closest = all()
         .iter()
         .map(|s| (strsim::levenshtein(key, s.key), s.key))
         .min()
         .filter(|(d, _)| *d <= 3)
         .map(|(_, k)| format!(" (did you mean `{k}`?)"))
         .unwrap_or_default();
-    let keys: Vec<&str> = SETTINGS.iter().map(|s| s.key).collect();
+    let keys: Vec<&str> = all().iter().map(|s| s.key).collect();
     format!(
         "unknown key `{key}` in [render]{closest}: the keys are look, {}",
         keys.join(", ")
@@ -428,12 +459,9 @@ mod tests {
 
     #[test]
     fn keys_are_unique_and_conflicts_name_settings() {
-        for (i, s) in SETTINGS.iter().enumerate() {
-            assert!(
-                SETTINGS[i + 1..].iter().all(|o| o.key != s.key),
-                "{}",
-                s.key
-            );
+        let all = all();
+        for (i, s) in all.iter().enumerate() {
+            assert!(all[i + 1..].iter().all(|o| o.key != s.key), "{}", s.key);
             if let Some(c) = s.conflicts {
                 assert_eq!(setting(c).unwrap().conflicts, Some(s.key));
             }

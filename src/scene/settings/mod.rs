@@ -70,8 +70,10 @@ macro_rules! words {
 }
 
 mod look;
+mod owned;
 mod shadow;
 pub use look::Look;
+pub use owned::{OwnedSettings, PassSettings};
 pub use shadow::{ShadowFilter, ShadowSettings};
 
 /// How the final pass encodes tone-mapped values for 8-bit output.
@@ -232,44 +234,6 @@ pub enum GBufferLayout {
 
 words!(GBufferLayout, "gbuffer", { Paper => "paper", MaterialLayer => "material-layer" });
 
-/// Bloom (the `bloom` pass, beyond the paper): the frame mixed with its own glow.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct BloomSettings {
-    /// Whether the pass runs (off by default: the paper's frame stays the paper's).
-    pub enabled: bool,
-    /// The glow's share of the frame, 0..=1: `(1 − intensity) · frame + intensity · glow`.
-    pub intensity: f32,
-    /// How far the glow reaches, in (0, 1): the share each level of the chain takes from the
-    /// wider level below it.
-    pub radius: f32,
-}
-
-impl Default for BloomSettings {
-    fn default() -> Self {
-        BloomSettings {
-            enabled: false,
-            intensity: 0.04,
-            radius: 0.75,
-        }
-    }
-}
-
-impl BloomSettings {
-    /// Checks the ranges.
-    pub fn validate(&self) -> Result<(), String> {
-        if !(0.0..=1.0).contains(&self.intensity) {
-            return Err(format!("bloom intensity {}: give 0..=1", self.intensity));
-        }
-        if !(self.radius > 0.0 && self.radius < 1.0) {
-            return Err(format!(
-                "bloom radius {}: give a number in (0, 1)",
-                self.radius
-            ));
-        }
-        Ok(())
-    }
-}
-
 /// Screen-space ambient occlusion (the `ssao` pass).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SsaoSettings {
@@ -320,7 +284,7 @@ impl SsaoSettings {
 }
 
 /// Image size and every pass's parameters.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct RenderSettings {
     /// Output width in pixels.
     pub width: u32,
@@ -348,8 +312,9 @@ pub struct RenderSettings {
     pub gbuffer: GBufferLayout,
     /// Screen-space ambient occlusion.
     pub ssao: SsaoSettings,
-    /// Bloom.
-    pub bloom: BloomSettings,
+    /// The settings passes declare in their own files ([`PassSettings`]): read them with
+    /// [`RenderSettings::pass`], change them with [`RenderSettings::pass_mut`].
+    pub owned: OwnedSettings,
 }
 
 impl Default for RenderSettings {
@@ -369,7 +334,7 @@ impl Default for RenderSettings {
             lighting: LightingMode::Auto,
             gbuffer: GBufferLayout::Paper,
             ssao: SsaoSettings::default(),
-            bloom: BloomSettings::default(),
+            owned: OwnedSettings::default(),
         }
     }
 }
@@ -432,7 +397,9 @@ impl RenderSettings {
             .validate()
             .or_else(|m| invalid("shadow filter", m))?;
         self.ssao.validate().or_else(|m| invalid("ssao", m))?;
-        self.bloom.validate().or_else(|m| invalid("bloom", m))
+        self.owned
+            .validate()
+            .or_else(|(what, message)| invalid(what, message))
     }
 }
 

@@ -2,8 +2,8 @@
 //! word and from a scene-file value, and written back as a word.
 
 use super::{
-    Antialiasing, BloomSettings, GBufferLayout, Gamma, LightingMode, Shading, ShadowCull,
-    ShadowFilter, SsaoSettings, ToneMapper,
+    Antialiasing, GBufferLayout, Gamma, LightingMode, Shading, ShadowCull, ShadowFilter,
+    SsaoSettings, ToneMapper,
 };
 use glam::Vec3;
 
@@ -47,7 +47,7 @@ pub trait Value: Sized {
 }
 
 /// What a TOML value is, in words.
-fn kind(v: &toml::Value) -> &'static str {
+pub fn kind(v: &toml::Value) -> &'static str {
     match v {
         toml::Value::String(_) => "text",
         toml::Value::Integer(_) => "a whole number",
@@ -253,7 +253,7 @@ impl Value for Bias {
 
 /// A switch's parts as a command-line word, `KEY=VALUE,…`, made the table a scene file would
 /// give (`{ KEY = VALUE, … }`), so both are read by one `from_toml`; `keys` for the message.
-fn word_table(word: &str, keys: &str) -> Result<toml::Value, String> {
+pub fn word_table(word: &str, keys: &str) -> Result<toml::Value, String> {
     let mut table = toml::Table::new();
     for part in word.split(',') {
         let (k, v) = part
@@ -322,60 +322,5 @@ impl Value for SsaoSettings {
         } else {
             "false".into()
         }
-    }
-}
-
-impl Value for BloomSettings {
-    const FORM: &'static str =
-        "true, false, or { intensity, radius } (intensity=0.1,radius=0.8 on the command line)";
-    const SWITCH: bool = true;
-    fn from_word(word: &str) -> Result<Self, String> {
-        if let Ok(on) = bool::from_word(word) {
-            return Ok(BloomSettings {
-                enabled: on,
-                ..BloomSettings::default()
-            });
-        }
-        Self::from_toml(&word_table(word, "intensity, radius")?)
-    }
-    fn from_toml(v: &toml::Value) -> Result<Self, String> {
-        let toml::Value::Table(t) = v else {
-            return match v {
-                toml::Value::Boolean(on) => Self::from_word(&on.to_string()),
-                toml::Value::String(s) => Self::from_word(s),
-                other => Err(format!("got {}, expected {}", kind(other), Self::FORM)),
-            };
-        };
-        let mut b = BloomSettings {
-            enabled: true,
-            ..BloomSettings::default()
-        };
-        for (k, v) in t {
-            b.set(k, f32::from_toml(v).map_err(|m| format!("`{k}` {m}"))?)?;
-        }
-        b.validate()?;
-        Ok(b)
-    }
-    fn word(&self) -> String {
-        if self.enabled {
-            format!("intensity={},radius={}", self.intensity, self.radius)
-        } else {
-            "false".into()
-        }
-    }
-}
-
-impl BloomSettings {
-    fn set(&mut self, key: &str, v: f32) -> Result<(), String> {
-        match key {
-            "intensity" => self.intensity = v,
-            "radius" => self.radius = v,
-            other => {
-                return Err(format!(
-                    "unknown key `{other}` in bloom: use intensity and radius"
-                ))
-            }
-        }
-        Ok(())
     }
 }
