@@ -93,11 +93,6 @@ fn frames_that_need_the_luminance_are_not_fused() {
     type Change = fn(&mut Scene);
     let cases: &[(&str, Change)] = &[
         ("supersampling", |s| s.render.aa = Antialiasing::Ssaa2),
-        ("bloom", |s| {
-            s.render
-                .pass_mut::<pbr_gl::render::bloom::BloomSettings>()
-                .enabled = true
-        }),
         ("environment", |s| {
             s.environment = Some(pbr_gl::scene::environment_named("room").unwrap())
         }),

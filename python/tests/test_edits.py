@@ -97,7 +97,7 @@ def test_meshes_from_arrays(renderer):
 
 def test_render_settings_by_their_scene_file_keys():
     s = pbr_gl.Scene.empty()
-    s.set_render(exposure=1.5, tonemap="aces", aa="fxaa", bloom={"intensity": 0.1, "radius": 0.5})
+    s.set_render(exposure=1.5, tonemap="aces", aa="fxaa", ssao={"radius": 0.25, "samples": 8})
     got = s.render_settings
     assert got["exposure"] == "1.5" and got["tonemap"] == "aces" and got["aa"] == "fxaa"
     s.size = (320, 200)

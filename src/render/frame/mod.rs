@@ -197,7 +197,7 @@ impl Renderer {
 
     /// Lets a frame drawn for its 8-bit image alone ([`Renderer::render_image`],
     /// [`Renderer::draw_for_image`]) be fused (on by default): when nothing reads the
-    /// luminance — no environment, no emission, no supersampling, no post pass in HDR (bloom), PBR shading, the
+    /// luminance — no environment, no emission, no supersampling, no post pass in HDR, PBR shading, the
     /// lights in one lighting pass — the ambient term, the lights, the tone map and gamma are
     /// one draw into the 8-bit target, with the same bytes (`tests/fused.rs`).
     pub fn set_fused(&mut self, on: bool) {
@@ -483,7 +483,6 @@ impl Renderer {
         // The post chain: each pass takes the image before it and gives its own (the same one
         // when it is off), in HDR up to the tone map, in 8 bits after.
         let hdr = &p.lighting.luminance;
-        let hdr = p.bloom.draw(&post, hdr)?;
         let ldr = p.tonemap.draw(&post, hdr)?;
         let ldr = p.fxaa.draw(&post, ldr)?;
         Ok(&ldr.framebuffer)
