@@ -359,9 +359,9 @@ fn dump_passes_writes_every_view_it_can_make() {
     let names = pbr_gl::render::Inspect::names();
     for name in &names {
         let file = dump.join(format!("{name}.png"));
-        // Without SSAO the frame has no ao buffer, without an environment no environment
-        // views: those are skipped.
-        let skipped = ["ao", "environment", "irradiance", "ibl"].contains(name);
+        // Without SSAO the frame has no ao buffer, without bloom no glow, without an
+        // environment no environment views: those are skipped.
+        let skipped = ["ao", "bloom", "environment", "irradiance", "ibl"].contains(name);
         assert_eq!(file.exists(), !skipped, "{}", file.display());
     }
     assert!(names.len() >= 18);

@@ -12,7 +12,8 @@
 //!    buffer.
 //! 5. [`emissive`] — emitting (glTF) objects drawn again, their emitted light added.
 //!
-//! Then the post chain, each pass taking the image before it: [`tonemap`] — luminance → 8-bit, exponential tone
+//! Then the post chain, each pass taking the image before it: [`bloom`] — (optional) the
+//! frame mixed with its glow, in HDR; [`tonemap`] — luminance → 8-bit, exponential tone
 //! mapping and gamma (averaging the samples of a supersampled frame); [`fxaa`] — (optional)
 //! FXAA on the 8-bit image.
 //!
@@ -120,6 +121,7 @@ passes! {
         shadow::ShadowPass,
         lighting::LightingPass,
         emissive::EmissivePass,
+        bloom::BloomPass,
         tonemap::TonemapPass,
         fxaa::FxaaPass,
         data::DataPass,

@@ -483,6 +483,7 @@ impl Renderer {
         // The post chain: each pass takes the image before it and gives its own (the same one
         // when it is off), in HDR up to the tone map, in 8 bits after.
         let hdr = &p.lighting.luminance;
+        let hdr = p.bloom.draw(&post, hdr)?;
         let ldr = p.tonemap.draw(&post, hdr)?;
         let ldr = p.fxaa.draw(&post, ldr)?;
         Ok(&ldr.framebuffer)
