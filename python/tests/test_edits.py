@@ -109,6 +109,16 @@ def test_render_settings_by_their_scene_file_keys():
     assert s.render_settings["tonemap"] == "aces", "a refused edit leaves the scene as it was"
 
 
+def test_a_passs_own_setting_is_there_too():
+    # bloom's setting is declared in the bloom pass's file, not in the frame's list.
+    s = pbr_gl.Scene.empty()
+    assert s.render_settings["bloom"] == "false"
+    s.set_render(bloom={"intensity": 0.1, "radius": 0.5})
+    assert s.render_settings["bloom"] == "intensity=0.1,radius=0.5"
+    with pytest.raises(ValueError, match="bloom"):
+        s.set_render(bloom={"intensity": 2})
+
+
 def test_a_refused_edit_changes_nothing(renderer):
     scene = base()
     before = renderer.render(scene, outputs=("color",), **SIZE).color
