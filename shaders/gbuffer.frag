@@ -11,9 +11,6 @@ in vec4 v_tangent;
 in vec2 v_uv;
 in vec4 v_color; // vertex colour: multiplies albedo (material layer) and coverage
 
-uniform sampler2D u_normal_map; // tangent space, OpenGL convention (+Y = towards growing v)
-uniform float u_normal_strength; // 1 with a map; 0: the flat normal (the map is white)
-
 // The material-layer variant (beyond the paper): the maps are sampled here, once per pixel, and
 //   layer b = (normal.y, normal.z, roughness, metalness), layer c = (albedo, occlusion),
 // so the lighting passes read layers a, b, c and the shadow map: four textures instead of six.
@@ -21,8 +18,9 @@ uniform float u_normal_strength; // 1 with a map; 0: the flat normal (the map is
 #ifndef MATERIAL_LAYER
 #define MATERIAL_LAYER 0
 #endif
-// The layout, written by the encode_ functions beside the ones that read it back, and the
-// object's maps (u_albedo, u_metalness, u_roughness, u_occlusion).
+// The layout, written by the encode_ functions beside the ones that read it back, the
+// object's maps (u_albedo, u_metalness, u_roughness, u_occlusion) and its normal map
+// (mapped_normal).
 #include "gbuffer.glsl"
 // Alpha testing (glTF alphaMode MASK).
 #include "coverage.glsl"
@@ -43,16 +41,7 @@ layout(location = 2) out vec4 o_layer_c;
 
 void main() {
     cut_by_coverage(v_uv, v_color.a);
-    vec3 N = normalize(v_normal);
-    // Seen from behind (open or double-sided meshes), shade the side that faces the camera.
-    if (!gl_FrontFacing) N = -N;
-    // Re-orthogonalise the interpolated tangent (Gram-Schmidt) and rebuild the bitangent.
-    vec3 T = normalize(v_tangent.xyz - N * dot(N, v_tangent.xyz));
-    vec3 B = cross(N, T) * v_tangent.w;
-    vec3 m = texture(u_normal_map, v_uv).xyz * 2.0 - 1.0;
-    if (u_normal_strength < 0.5) m = vec3(0.0, 0.0, 1.0);
-    vec3 n = normalize(mat3(T, B, N) * m);
-    if (any(isnan(n))) n = N; // a degenerate tangent frame: fall back to the surface normal
+    vec3 n = mapped_normal(v_normal, v_tangent, v_uv);
     o_layer_a = encode_layer_a(v_position, n);
 #if MATERIAL_LAYER
     o_layer_b = encode_layer_b_material(n, texture(u_roughness, v_uv).r * u_roughness_factor,

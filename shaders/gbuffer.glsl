@@ -63,6 +63,35 @@ Surface read_surface(ivec2 px) {
     return s;
 }
 
+// The object's bound maps at `uv`, the mip level from the uv's change per pixel (dx, dy).
+SurfaceMaterial material_at(vec2 uv, vec2 dx, vec2 dy) {
+    SurfaceMaterial m;
+    m.albedo = sample_material(u_albedo, uv, dx, dy).rgb * u_albedo_factor;
+    m.metalness = sample_material(u_metalness, uv, dx, dy).r * u_metalness_factor;
+    m.roughness = sample_material(u_roughness, uv, dx, dy).r * u_roughness_factor;
+    m.occlusion = sample_material(u_occlusion, uv, dx, dy).r * u_occlusion_factor;
+    return m;
+}
+
+// Writing it: the shading normal of a fragment of the object's own triangles (the G-buffer
+// pass, the forward frame) — the interpolated `normal`, turned to the camera's side, with the
+// normal map applied in the interpolated tangent frame.
+uniform sampler2D u_normal_map; // tangent space, OpenGL convention (+Y = towards growing v)
+uniform float u_normal_strength; // 1 with a map; 0: the flat normal (the map is white)
+vec3 mapped_normal(vec3 normal, vec4 tangent, vec2 uv) {
+    vec3 N = normalize(normal);
+    // Seen from behind (open or double-sided meshes), shade the side that faces the camera.
+    if (!gl_FrontFacing) N = -N;
+    // Re-orthogonalise the interpolated tangent (Gram-Schmidt) and rebuild the bitangent.
+    vec3 T = normalize(tangent.xyz - N * dot(N, tangent.xyz));
+    vec3 B = cross(N, T) * tangent.w;
+    vec3 m = texture(u_normal_map, uv).xyz * 2.0 - 1.0;
+    if (u_normal_strength < 0.5) m = vec3(0.0, 0.0, 1.0);
+    vec3 n = normalize(mat3(T, B, N) * m);
+    if (any(isnan(n))) n = N; // a degenerate tangent frame: fall back to the surface normal
+    return n;
+}
+
 SurfaceMaterial read_material(Surface s, ivec2 px) {
     SurfaceMaterial m;
     if (u_material_layer) {
@@ -75,10 +104,7 @@ SurfaceMaterial read_material(Surface s, ivec2 px) {
     } else {
         vec2 dx = uv_step(u_layer_b, px, ivec2(1, 0), s.uv);
         vec2 dy = uv_step(u_layer_b, px, ivec2(0, 1), s.uv);
-        m.albedo = sample_material(u_albedo, s.uv, dx, dy).rgb * u_albedo_factor;
-        m.metalness = sample_material(u_metalness, s.uv, dx, dy).r * u_metalness_factor;
-        m.roughness = sample_material(u_roughness, s.uv, dx, dy).r * u_roughness_factor;
-        m.occlusion = sample_material(u_occlusion, s.uv, dx, dy).r * u_occlusion_factor;
+        m = material_at(s.uv, dx, dy);
     }
     return m;
 }

@@ -27,6 +27,25 @@ uniform vec3 u_ambient;
 uniform float u_inv_gamma;
 #endif
 
+// The forward frame (FORWARD 1, with FUSED 1; beyond the paper): the fused frame drawn with
+// each object's own triangles (gbuffer.vert) instead of a fullscreen pass over the G-buffer,
+// which is then not drawn at all — the surface from the interpolated attributes, the normal
+// map applied as the G-buffer pass applies it, the maps sampled at the fragment's uv.
+#ifndef FORWARD
+#define FORWARD 0
+#endif
+#ifndef COVERAGE
+#define COVERAGE 1
+#endif
+#if FORWARD
+#include "coverage.glsl"
+in vec3 v_position;
+in vec3 v_normal;
+in vec4 v_tangent;
+in vec2 v_uv;
+in vec4 v_color;
+#endif
+
 uniform sampler2DArrayShadow u_shadow_maps; // 2D maps, one layer per light
 uniform samplerCubeShadow u_shadow_cube;    // a point light's cube map (per-light passes only)
 uniform int u_light_count;
@@ -88,8 +107,21 @@ PhongParams object_phong(SurfaceMaterial m) {
 
 void main() {
     ivec2 px = ivec2(gl_FragCoord.xy);
+#if FORWARD
+#if COVERAGE
+    cut_by_coverage(v_uv, v_color.a); // alpha-tested objects only: a discard tests depth late
+#endif
+    Surface s;
+    s.covered = true;
+    s.P = v_position;
+    s.N = normalize(mapped_normal(v_normal, v_tangent, v_uv)); // as read_surface gives it
+    s.uv = v_uv;
+    SurfaceMaterial m = material_at(v_uv, dFdx(v_uv), dFdy(v_uv));
+    m.albedo *= v_color.rgb; // as the material layer has it (white without vertex colours)
+#else
     Surface s = read_surface(px);
     SurfaceMaterial m = read_material(s, px); // once, for every light of this pass
+#endif
     vec3 V = normalize(u_camera_position - s.P);
     mat2 rot = disk_rotation();
 

@@ -22,6 +22,8 @@ fn scene(lights: u32) -> Scene {
 fn both(r: &mut Renderer, s: &Scene) -> (image::RgbaImage, image::RgbaImage, bool) {
     let gpu = r.upload(s).unwrap();
     let view = View::of(s, 0.7);
+    // The deferred fused frame (tests/forward.rs compares the forward one).
+    r.set_forward(false);
     r.set_fused(true);
     let fused = r.render_image(&gpu, &view).unwrap();
     let was = r.last_frame_fused();
@@ -29,6 +31,7 @@ fn both(r: &mut Renderer, s: &Scene) -> (image::RgbaImage, image::RgbaImage, boo
     let separate = r.render_image(&gpu, &view).unwrap();
     assert!(!r.last_frame_fused());
     r.set_fused(true);
+    r.set_forward(true);
     (fused, separate, was)
 }
 

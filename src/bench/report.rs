@@ -49,8 +49,10 @@ pub struct Comparison {
     /// each frame drawn in separate passes.
     pub auto: Row,
     /// The same frames drawn for their 8-bit image alone: fused (one draw of ambient, lights,
-    /// tone map and gamma) where they can be.
+    /// tone map and gamma) where they can be, and then forward for few lights (the default).
     pub fused: Row,
+    /// As `fused`, never forward: the fused draw over the G-buffer.
+    pub fused_deferred: Row,
 }
 
 /// The `--objects` experiment: lighting ms per light.
@@ -201,7 +203,11 @@ fn compare_modes(
     auto_view.settings.lighting = LightingMode::Auto;
     let auto = measure(renderer, gpu, &auto_view, frames)?;
     let fused = super::measure_for_image(renderer, gpu, &auto_view, frames)?;
+    renderer.set_forward(false);
+    let fused_deferred = super::measure_for_image(renderer, gpu, &auto_view, frames);
+    renderer.set_forward(true);
     Ok(Comparison {
+        fused_deferred: fused_deferred?,
         paper,
         floor: floor?,
         single_pass,
@@ -258,7 +264,7 @@ impl Report {
         for n in self.pass_names() {
             let _ = write!(s, ",{n}_ms");
         }
-        s.push_str(",floor_lighting_ms,lighting_over_floor,single_pass_frame_ms,single_pass_shadow_ms,single_pass_lighting_ms,material_layer_frame_ms,material_layer_gbuffer_ms,material_layer_lighting_ms,static_shadows_frame_ms,auto_frame_ms,fused_frame_ms\n");
+        s.push_str(",floor_lighting_ms,lighting_over_floor,single_pass_frame_ms,single_pass_shadow_ms,single_pass_lighting_ms,material_layer_frame_ms,material_layer_gbuffer_ms,material_layer_lighting_ms,static_shadows_frame_ms,auto_frame_ms,fused_frame_ms,fused_deferred_frame_ms\n");
         for c in &self.rows {
             let r = &c.paper;
             let _ = write!(
@@ -272,7 +278,7 @@ impl Report {
             let (fl, sp, ml) = (&c.floor, &c.single_pass, &c.material_layer);
             let _ = writeln!(
                 s,
-                ",{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3}",
+                ",{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3}",
                 fl.pass("lighting").median,
                 r.pass("lighting").median / fl.pass("lighting").median,
                 sp.frame.median,
@@ -283,7 +289,8 @@ impl Report {
                 ml.pass("lighting").median,
                 c.static_shadows.frame.median,
                 c.auto.frame.median,
-                c.fused.frame.median
+                c.fused.frame.median,
+                c.fused_deferred.frame.median
             );
         }
         s
@@ -359,19 +366,21 @@ impl Report {
                 sp.frame.median / st.frame.median
             );
         }
-        s.push_str("\n# the fused frame: the default mode (auto) in separate passes against one draw of ambient + lights + tone map + gamma into the 8-bit target (the same bytes), medians in ms\n");
+        s.push_str("\n# the fused frame: the default mode (auto) in separate passes against one draw of ambient + lights + tone map + gamma into the 8-bit target (the same bytes) over the G-buffer, and the default (that draw forward, from the objects' own triangles, no G-buffer, for at most FORWARD_LIGHTS lights), medians in ms\n");
         s.push_str(
-            "| size | lights | separate passes | fused | speed-up |\n|---|---|---|---|---|\n",
+            "| size | lights | separate passes | fused | fused, forward where it may | fused / separate | default / separate |\n|---|---|---|---|---|---|---|\n",
         );
         for c in &self.rows {
-            let (a, f) = (&c.auto, &c.fused);
+            let (a, d, f) = (&c.auto, &c.fused_deferred, &c.fused);
             let _ = writeln!(
                 s,
-                "| {} | {} | {:.2} | {:.2} | {:.2}x |",
+                "| {} | {} | {:.2} | {:.2} | {:.2} | {:.2}x | {:.2}x |",
                 a.size,
                 a.lights,
                 a.frame.median,
+                d.frame.median,
                 f.frame.median,
+                a.frame.median / d.frame.median,
                 a.frame.median / f.frame.median
             );
         }

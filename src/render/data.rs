@@ -9,7 +9,7 @@
 
 use super::{GpuScene, Pass, PassInfo, Programs, Shader};
 use crate::error::Result;
-use crate::gl::{Clear, DepthTest, DrawState, Framebuffer, Gl, StencilTest, Texture, TextureDesc};
+use crate::gl::{Clear, DrawState, Framebuffer, Gl, Texture, TextureDesc};
 use glam::{Mat4, Vec3};
 
 /// The G-buffer's program with the object's id as a third output.
@@ -134,24 +134,10 @@ impl DataPass {
         let p = &*program;
         p.bind();
         p.set_mat4("u_view_projection", &(projection * view));
-        for (i, object) in scene.objects.iter().enumerate() {
-            DrawState {
-                depth_test: DepthTest::LessEqual,
-                depth_write: true,
-                stencil: StencilTest::Off,
-                front_face: object.front_face,
-                cull: object.cull(),
-                ..Default::default()
-            }
-            .apply(&gl);
-            p.set_mat4("u_model", &object.model);
-            p.set_mat3("u_normal_matrix", &object.normal_matrix);
+        super::shared::draw_meshes(&gl, scene, p, DrawState::default(), |i, _| {
             p.set_u32("u_id", i as u32 + 1);
-            object.bind_normal(p);
-            object.bind_maps(p);
-            object.bind_alpha(p);
-            object.mesh.draw();
-        }
+            true
+        });
         let read = |i: u32| {
             let mut v = vec![0f32; (w * h * 4) as usize];
             t.framebuffer

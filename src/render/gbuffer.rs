@@ -3,11 +3,11 @@
 
 use super::{Define, GpuScene, Pass, PassInfo, Programs, Shader, Show, ViewDesc};
 use crate::error::Result;
-use crate::gl::{Clear, DepthTest, DrawState, Gl, StencilTest};
+use crate::gl::{Clear, DrawState, Gl, StencilTest};
 use crate::scene::GBufferLayout;
 use glam::Mat4;
 
-use super::shared::GBuffer;
+use super::shared::{draw_meshes, GBuffer};
 
 /// The G-buffer pass: its targets (its programs are in [`Programs`]).
 pub struct GBufferPass {
@@ -104,25 +104,12 @@ impl GBufferPass {
         let program = &*program;
         program.bind();
         program.set_mat4("u_view_projection", view_projection);
-        for (i, object) in scene.objects.iter().enumerate() {
-            DrawState {
-                depth_test: DepthTest::LessEqual,
-                depth_write: true,
-                // Past 255 objects only the material layer is drawn (frame/mod.rs), which needs
-                // "covered" alone: the tags then repeat, never 0.
-                stencil: StencilTest::Write((i % 255) as u8 + 1),
-                front_face: object.front_face,
-                cull: object.cull(),
-                ..Default::default()
-            }
-            .apply(&self.gl);
-            program.set_mat4("u_model", &object.model);
-            program.set_mat3("u_normal_matrix", &object.normal_matrix);
-            object.bind_normal(program);
-            object.bind_maps(program);
-            object.bind_alpha(program);
-            object.mesh.draw();
-        }
+        draw_meshes(&self.gl, scene, program, DrawState::default(), |i, state| {
+            // Past 255 objects only the material layer is drawn (frame/mod.rs), which needs
+            // "covered" alone: the tags then repeat, never 0.
+            state.stencil = StencilTest::Write((i % 255) as u8 + 1);
+            true
+        });
         Ok(())
     }
 }

@@ -146,7 +146,7 @@ impl Pass for LightingPass {
         // shadow lookup are compiled in, not chosen by uniforms: llvmpipe runs both sides of a
         // uniform branch, which cost the PBR frame the Blinn-Phong and cube code at every
         // pixel (docs/performance.md). A frame compiles only the programs it uses.
-        programs: &[&LIGHTING, &TERMS, &FLOOR, &FUSED],
+        programs: &[&LIGHTING, &TERMS, &FLOOR, &FUSED, &FORWARD],
         views: &[
             ViewDesc {
                 name: "light",
@@ -345,6 +345,48 @@ impl LightingPass {
         Ok(())
     }
 
+    /// The forward frame's one lighting draw (`FORWARD 1`): what [`LightingPass::draw_fused`]
+    /// draws, from each object's own triangles, depth-tested, into the fused target (cleared
+    /// to the background before); the G-buffer is not read.
+    pub fn draw_forward(
+        &self,
+        programs: &Programs,
+        objects: &ObjectDraws,
+        eye: Vec3,
+        (lights, per_light): (&[GpuLight], bool),
+        maps: ShadowMaps,
+        render: &crate::scene::RenderSettings,
+    ) -> Result<()> {
+        let Some((target, _)) = self.fused.as_ref() else {
+            return Ok(());
+        };
+        let max = if per_light { 1 } else { LOOP_LIGHTS as i32 };
+        let masked = |i: usize| objects.scene.objects[i].alpha_cutoff > 0.0;
+        // Opaque objects with a program that cannot discard, so that the depth test runs
+        // before the shading (llvmpipe tests late in a shader that may discard); then the
+        // alpha-tested ones.
+        for cut in [false, true] {
+            if !(0..objects.scene.objects.len()).any(|i| masked(i) == cut) {
+                continue;
+            }
+            let key = FORWARD.variant(&[max, operator(render.tonemap), i32::from(cut)]);
+            let program = programs.get(key)?;
+            let p = self.bind_into(&target.framebuffer, &program, objects, eye, lights);
+            self.bind_shadows(p, &maps, &render.shadow);
+            p.set_mat4("u_view_projection", &objects.view_projection);
+            p.set_vec3("u_ambient", render.ambient);
+            p.set_f32("u_exposure", render.exposure);
+            p.set_f32("u_white", render.white_point);
+            p.set_f32("u_inv_gamma", inv_gamma(render.gamma));
+            let base = crate::gl::DrawState {
+                srgb_write: target.srgb(),
+                ..Default::default()
+            };
+            super::shared::draw_meshes(&self.gl, objects.scene, p, base, |i, _| masked(i) == cut);
+        }
+        Ok(())
+    }
+
     fn bind_shadows(&self, p: &crate::gl::Program, maps: &ShadowMaps, settings: &ShadowSettings) {
         p.set_i32(
             "u_filter_taps",
@@ -412,6 +454,23 @@ static TERMS: Shader =
     Shader::fullscreen("lighting_terms", "lighting.frag").fixed(&["MAX_LIGHTS 1", "TERM_VIEW 1"]);
 /// The bench's floor: the lighting pass's reads and blending, none of its math.
 static FLOOR: Shader = Shader::fullscreen("floor", "floor.frag");
+/// The forward frame (`FORWARD 1`): the fused frame's draw, from the objects' own triangles.
+static FORWARD: Shader = Shader::new("lighting_forward", "gbuffer.vert", "lighting.frag")
+    .fixed(&["FUSED 1", "FORWARD 1"])
+    .varying(&[
+        Define {
+            name: "MAX_LIGHTS",
+            values: &[1, LOOP_LIGHTS as i32],
+        },
+        Define {
+            name: "OPERATOR",
+            values: &[0, 1, 2, 3, 4, 5],
+        },
+        Define {
+            name: "COVERAGE",
+            values: &[0, 1],
+        },
+    ]);
 /// The fused frame (`FUSED 1`): ambient, the lights (one with its cube map, or the loop),
 /// tone map (`OPERATOR`, as the final pass numbers them) and gamma in one draw; PBR shading.
 static FUSED: Shader = Shader::fullscreen("lighting_fused", "lighting.frag")

@@ -29,7 +29,7 @@ pub mod shared;
 mod textures;
 mod views;
 
-pub use frame::{luminance_range, Frame, Inspected, PassTimes, Renderer, View};
+pub use frame::{luminance_range, Frame, Inspected, PassTimes, Renderer, View, FORWARD_LIGHTS};
 pub use gpu_scene::{GpuEnvironment, GpuObject, GpuScene};
 pub use views::{render_all as render_all_views, Inspect, RenderedView, Show, ViewDesc};
 

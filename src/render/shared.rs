@@ -190,6 +190,41 @@ impl ObjectDraws<'_> {
     }
 }
 
+// ---- The objects' own triangles (gbuffer.vert) -------------------------------------------
+
+/// Draws every object's own triangles with the bound `program` (which takes gbuffer.vert's
+/// inputs): depth-tested LEQUAL and written, each with its winding and culling, its model
+/// matrices, normal map, maps and coverage bound by the names gbuffer.vert, gbuffer.glsl and
+/// coverage.glsl read them by. `each(i, state)` sets what a pass draws object `i` with beyond
+/// that (its stencil tag, its id) before the state is applied, or says to leave it out.
+pub fn draw_meshes(
+    gl: &glow::Context,
+    scene: &GpuScene,
+    program: &crate::gl::Program,
+    base: DrawState,
+    mut each: impl FnMut(usize, &mut DrawState) -> bool,
+) {
+    for (i, object) in scene.objects.iter().enumerate() {
+        let mut state = DrawState {
+            depth_test: crate::gl::DepthTest::LessEqual,
+            depth_write: true,
+            front_face: object.front_face,
+            cull: object.cull(),
+            ..base
+        };
+        if !each(i, &mut state) {
+            continue;
+        }
+        state.apply(gl);
+        program.set_mat4("u_model", &object.model);
+        program.set_mat3("u_normal_matrix", &object.normal_matrix);
+        object.bind_normal(program);
+        object.bind_maps(program);
+        object.bind_alpha(program);
+        object.mesh.draw();
+    }
+}
+
 // ---- The SSAO result (ssao_sample.glsl) ---------------------------------------------------
 
 /// Binds the SSAO pass's result (its texture and radius; `None` when it did not run) by the

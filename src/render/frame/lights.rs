@@ -53,6 +53,8 @@ pub fn schedule(lights: &[Light], mode: LightingMode, center: Vec3, radius: f32)
 pub(super) enum Into<'a> {
     Luminance,
     Fused(Option<(&'a crate::gl::Texture, f32)>),
+    /// The fused frame from the objects' own triangles (no G-buffer, no SSAO).
+    Forward,
 }
 
 /// Per light: its shadow pass, then its lighting pass (added); in the single-pass mode, the
@@ -78,7 +80,7 @@ pub(super) fn draw_lights(
         settings: s,
         into: &into,
     };
-    if plan.looped.is_empty() && plan.single.is_empty() && matches!(into, Into::Fused(_)) {
+    if plan.looped.is_empty() && plan.single.is_empty() && !matches!(into, Into::Luminance) {
         // No light: the fused frame still draws the ambient term.
         pass.draw(&[], ShadowMaps::default(), false)?;
     }
@@ -180,6 +182,9 @@ impl Lit<'_> {
                 self.lighting
                     .draw_fused(p, o, eye, (packed, per_light), maps, s, *ssao)
             }
+            Into::Forward => self
+                .lighting
+                .draw_forward(p, o, eye, (packed, per_light), maps, s),
         }
     }
 }

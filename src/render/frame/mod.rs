@@ -21,6 +21,11 @@ use super::{GpuScene, Pass, Passes, Programs, Shaders};
 use crate::error::{Error, Result};
 use crate::gl::{self, Framebuffer, FullscreenTriangle, Gl};
 use crate::render::lighting::LOOP_LIGHTS;
+
+/// A fused frame of at most this many lights is drawn forward ([`Renderer::set_forward`]):
+/// one light, where it wins on llvmpipe (1.08–1.16× the fused frame on the peer scene); at two
+/// it is level at 1024² and loses at 512² (docs/performance.md, "The forward frame").
+pub const FORWARD_LIGHTS: usize = 1;
 use crate::scene::environment::Environment;
 use crate::scene::{Camera, GBufferLayout, Gamma, Light, RenderSettings, Scene};
 use glam::{Mat4, Vec3};
@@ -135,6 +140,10 @@ pub struct Renderer {
     fuse: bool,
     /// The last frame was fused: its image is in the fused target, there is no luminance.
     fused_frame: bool,
+    /// Fused frames of few lights may be drawn forward (on by default).
+    forward: bool,
+    /// The last frame was drawn forward: there is no G-buffer either.
+    forward_frame: bool,
 }
 
 impl Renderer {
@@ -156,6 +165,8 @@ impl Renderer {
             last_environment: std::cell::RefCell::new(None),
             fuse: true,
             fused_frame: false,
+            forward: true,
+            forward_frame: false,
             gl,
         };
         gl::check_error(&renderer.gl, "creating the renderer")?;
@@ -207,6 +218,19 @@ impl Renderer {
     /// Whether the last frame drawn was fused.
     pub fn last_frame_fused(&self) -> bool {
         self.fused_frame
+    }
+
+    /// Lets a fused frame of at most [`FORWARD_LIGHTS`] lights, with `lighting = "auto"` and
+    /// no SSAO, be drawn forward (on by default): the fused frame's one draw made from each
+    /// object's own triangles, depth-tested, and no G-buffer drawn at all — the same bytes
+    /// but where a texture's mip level comes out otherwise (`tests/forward.rs`).
+    pub fn set_forward(&mut self, on: bool) {
+        self.forward = on;
+    }
+
+    /// Whether the last frame drawn was drawn forward.
+    pub fn last_frame_forward(&self) -> bool {
+        self.forward_frame
     }
 
     /// Makes the lighting passes draw the bench's floor — the same texture reads and blending,
@@ -377,14 +401,22 @@ impl Renderer {
         let layout = frame_layout(scene, view)?;
         let environment = scene.environment.as_ref().filter(|_| with_environment);
         self.fused_frame = fused;
+        let forward = fused
+            && self.forward
+            && s.lighting == crate::scene::LightingMode::Auto
+            && !s.ssao.enabled
+            && view.lights.len() <= FORWARD_LIGHTS;
+        self.forward_frame = forward;
         let mut clock = Clock::new(&self.gl, times);
         let p = &mut self.passes;
         fit_targets(p, s, layout)?;
         clock.lap("setup");
 
-        // 1. G-buffer.
+        // 1. G-buffer (none in a forward frame).
         let view_projection = view.view_projection();
-        p.gbuffer.draw(&self.programs, scene, &view_projection)?;
+        if !forward {
+            p.gbuffer.draw(&self.programs, scene, &view_projection)?;
+        }
         clock.lap(<super::gbuffer::GBufferPass as Pass>::INFO.name);
 
         let objects = ObjectDraws {
@@ -412,10 +444,18 @@ impl Renderer {
                 quad: &self.quad,
                 settings: s,
             };
+            if forward {
+                // The depth the objects' draws test (the G-buffer's, which is not drawn).
+                target.framebuffer.clear(&[gl::Clear::DepthStencil(1.0, 0)]);
+            }
             p.tonemap.draw_background(&post, target, s.ambient)?;
             clock.lap(<super::ambient::AmbientPass as Pass>::INFO.name);
             let (shadow, lighting) = (&mut p.shadow, &p.lighting);
-            let into = Into::Fused(ssao);
+            let into = if forward {
+                Into::Forward
+            } else {
+                Into::Fused(ssao)
+            };
             draw_lights(
                 &self.programs,
                 shadow,
