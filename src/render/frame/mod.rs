@@ -20,7 +20,9 @@ use super::shared::{EnvPart, ObjectDraws, Post};
 use super::{GpuScene, Pass, Passes, Programs, Shaders};
 use crate::error::{Error, Result};
 use crate::gl::{self, Framebuffer, FullscreenTriangle, Gl};
-use crate::render::lighting::LOOP_LIGHTS;
+use crate::render::lighting::{LightingPass, LOOP_LIGHTS};
+use crate::render::shadow::ShadowPass;
+use crate::render::tonemap::TonemapPass;
 
 /// A fused frame of at most this many lights is drawn forward ([`Renderer::set_forward`]):
 /// one light, where it wins on llvmpipe (1.08–1.16× the fused frame on the peer scene); at two
@@ -109,6 +111,36 @@ pub(super) fn frame_layout(scene: &GpuScene, view: &View) -> Result<GBufferLayou
 
 /// Sizes the G-buffer and the luminance buffer for the frame: k x k the pixels with
 /// supersampling (the tone-map pass averages them).
+/// Whether a fused frame of `view` may be drawn forward ([`Renderer::set_forward`]).
+fn forwardable(view: &View) -> bool {
+    let s = &view.settings;
+    s.lighting == crate::scene::LightingMode::Auto
+        && !s.ssao.enabled
+        && view.lights.len() <= FORWARD_LIGHTS
+}
+
+/// Steps 3-5 of a fused frame at once: the background tone-mapped, then on the objects'
+/// pixels one draw of ambient + lights + tone map + gamma into the 8-bit target — over the
+/// G-buffer, or ([`Into::Forward`]) from the objects' own triangles, depth-tested.
+fn fused_frame(
+    post: &Post,
+    (shadow, lighting, tonemap): (&mut ShadowPass, &mut LightingPass, &TonemapPass),
+    objects: &ObjectDraws,
+    view: &View,
+    clock: &mut Clock,
+    into: Into,
+) -> Result<()> {
+    let s = post.settings;
+    let target = lighting.fused_target(objects.gbuffer, s.gamma == Gamma::Srgb)?;
+    if matches!(into, Into::Forward) {
+        // The depth the objects' draws test (the G-buffer's, which is not drawn).
+        target.framebuffer.clear(&[gl::Clear::DepthStencil(1.0, 0)]);
+    }
+    tonemap.draw_background(post, target, s.ambient)?;
+    clock.lap(<super::ambient::AmbientPass as Pass>::INFO.name);
+    draw_lights(post.programs, shadow, lighting, objects, view, clock, into)
+}
+
 fn fit_targets(p: &mut Passes, s: &RenderSettings, layout: GBufferLayout) -> Result<()> {
     let k = s.aa.factor();
     let generation = p.gbuffer.targets.generation;
@@ -401,11 +433,7 @@ impl Renderer {
         let layout = frame_layout(scene, view)?;
         let environment = scene.environment.as_ref().filter(|_| with_environment);
         self.fused_frame = fused;
-        let forward = fused
-            && self.forward
-            && s.lighting == crate::scene::LightingMode::Auto
-            && !s.ssao.enabled
-            && view.lights.len() <= FORWARD_LIGHTS;
+        let forward = fused && self.forward && forwardable(view);
         self.forward_frame = forward;
         let mut clock = Clock::new(&self.gl, times);
         let p = &mut self.passes;
@@ -434,37 +462,18 @@ impl Renderer {
 
         let ssao = p.ssao.result().map(|t| (t, s.ssao.radius));
         if fused {
-            // 3-5 at once: the background tone-mapped, then on the objects' pixels one draw
-            // of ambient + lights + tone map + gamma into the 8-bit target.
-            let target = p
-                .lighting
-                .fused_target(&p.gbuffer.targets, s.gamma == Gamma::Srgb)?;
             let post = Post {
                 programs: &self.programs,
                 quad: &self.quad,
                 settings: s,
             };
-            if forward {
-                // The depth the objects' draws test (the G-buffer's, which is not drawn).
-                target.framebuffer.clear(&[gl::Clear::DepthStencil(1.0, 0)]);
-            }
-            p.tonemap.draw_background(&post, target, s.ambient)?;
-            clock.lap(<super::ambient::AmbientPass as Pass>::INFO.name);
-            let (shadow, lighting) = (&mut p.shadow, &p.lighting);
             let into = if forward {
                 Into::Forward
             } else {
                 Into::Fused(ssao)
             };
-            draw_lights(
-                &self.programs,
-                shadow,
-                lighting,
-                &objects,
-                view,
-                &mut clock,
-                into,
-            )?;
+            let passes = (&mut p.shadow, &mut p.lighting, &p.tonemap);
+            fused_frame(&post, passes, &objects, view, &mut clock, into)?;
             return gl::check_error(&self.gl, "drawing the fused frame");
         }
         // 3. The ambient term, then per light: shadow pass, lighting pass (added).
