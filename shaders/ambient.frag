@@ -12,7 +12,16 @@ uniform vec3 u_ambient;
 
 out vec4 o_luminance;
 
+// ZERO 1: no ambient light (an environment's replaces it), so nothing to read.
+#ifndef ZERO
+#define ZERO 0
+#endif
+
 void main() {
+#if ZERO
+    o_luminance = vec4(0.0, 0.0, 0.0, 1.0);
+    return;
+#endif
     ivec2 px = ivec2(gl_FragCoord.xy);
     Surface s = read_surface(px);
     SurfaceMaterial m = read_material(s, px);

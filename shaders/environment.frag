@@ -12,8 +12,8 @@
 // j, half as wide as the one before, is filtered at twice its alpha; below the first level's
 // alpha the map itself, at its own resolution. Options: specular occlusion (Lagarde & de
 // Rousiers 2014) instead of the AO on the specular, and energy compensation for multiple
-// scattering (Fdez-Aguera 2019). u_mode 1 draws the background instead (the map, or a
-// prefiltered level of it), 2 the irradiance E(n) / pi. The maps are half floats divided by a
+// scattering (Fdez-Aguera 2019). MODE 1 draws the background instead (the map, or a
+// prefiltered level of it), MODE 2 the irradiance E(n) / pi. The maps are half floats divided by a
 // power of two (u_intensity carries it back), so a sun of 10^6 is neither infinity nor lost.
 //
 // STAGE 1 and 2, once per environment when the scene is uploaded (mirrored line for line by
@@ -149,7 +149,14 @@ uniform float u_last_level;
 uniform float u_intensity;            // times the power of two the maps were divided by
 uniform float u_rotation;             // radians about +Y, counter-clockwise from above
 uniform vec3 u_camera_position;
-uniform int u_mode;                   // 0 light on objects, 1 background, 2 irradiance / pi
+#ifndef MODE
+#define MODE 0
+#endif
+#ifndef SUN
+#define SUN 1
+#endif
+// MODE (compiled in): 0 light on objects, 1 background, 2 irradiance / pi; SUN 0: no sun
+// (llvmpipe would run the unused modes' and the sun's code at every pixel otherwise).
 uniform float u_background_level;     // background: < 0 the sharp map, else this roughness
 uniform bool u_specular_occlusion;
 uniform bool u_energy_compensation;
@@ -193,6 +200,9 @@ void sun_light(Surface s, SurfaceMaterial m, vec3 V, out vec3 diffuse, out vec3 
     float NoL = dot(s.N, u_sun_direction);
     diffuse = vec3(0.0);
     specular = vec3(0.0);
+#if !SUN
+    return;
+#endif
     if (NoL <= 0.0 || u_sun_irradiance == vec3(0.0)) return;
     BrdfTerms t = brdf_terms(s.N, V, u_sun_direction, m.albedo, m.metalness, m.roughness);
     float r = clamp(m.roughness, MIN_ROUGHNESS, 1.0);
@@ -208,11 +218,17 @@ void sun_light(Surface s, SurfaceMaterial m, vec3 V, out vec3 diffuse, out vec3 
 
 // The sun's irradiance on a surface facing n.
 vec3 sun_irradiance(vec3 n) {
+#if !SUN
+    return vec3(0.0);
+#endif
     return u_sun_irradiance * max(dot(n, u_sun_direction), 0.0);
 }
 
 // The sun's disc seen towards d: its radiance where d is within its radius.
 vec3 sun_disc(vec3 d) {
+#if !SUN
+    return vec3(0.0);
+#endif
     float omega = 2.0 * PI * (1.0 - cos(u_sun_radius));
     return dot(d, u_sun_direction) >= cos(u_sun_radius) && omega > 0.0
         ? u_sun_irradiance / omega : vec3(0.0);
@@ -225,7 +241,8 @@ float specular_occlusion(float NoV, float ao, float roughness) {
 
 void main() {
     ivec2 px = ivec2(gl_FragCoord.xy);
-    if (u_mode == 1) {
+#if MODE == 1
+    {
         vec2 ndc = gl_FragCoord.xy / u_viewport * 2.0 - 1.0;
         vec4 far = u_inverse_view_projection * vec4(ndc, 1.0, 1.0);
         vec4 near = u_inverse_view_projection * vec4(ndc, -1.0, 1.0);
@@ -235,12 +252,13 @@ void main() {
         o_out = vec4(map * u_intensity, 1.0);
         return;
     }
+#endif
     Surface s = read_surface(px);
     SurfaceMaterial m = read_material(s, px);
-    if (u_mode == 2) {
-        o_out = vec4((irradiance(s.N) + sun_irradiance(s.N)) * u_intensity / PI, 1.0);
-        return;
-    }
+#if MODE == 2
+    o_out = vec4((irradiance(s.N) + sun_irradiance(s.N)) * u_intensity / PI, 1.0);
+    return;
+#endif
     vec3 V = normalize(u_camera_position - s.P);
     float NoV = clamp(dot(s.N, V), 1e-4, 1.0);
     float roughness = clamp(m.roughness, MIN_ROUGHNESS, 1.0);

@@ -6,7 +6,7 @@
 use super::shared::ObjectDraws;
 use super::{Define, Pass, PassInfo, Programs, Shader, Show, ViewDesc};
 use crate::error::Result;
-use crate::gl::{Blend, Clear, Framebuffer, Gl, Texture};
+use crate::gl::{Blend, Clear, DrawState, Framebuffer, Gl, StencilTest, Texture};
 use glam::Vec3;
 
 /// The ambient pass (it draws into the lighting pass's luminance buffer).
@@ -32,11 +32,18 @@ impl Pass for AmbientPass {
     }
 }
 
-/// The ambient term, with or without the SSAO result (`SSAO`).
-static AMBIENT: Shader = Shader::fullscreen("ambient", "ambient.frag").varying(&[Define {
-    name: "SSAO",
-    values: &[0, 1],
-}]);
+/// The ambient term, with or without the SSAO result (`SSAO`); or (`ZERO 1`) no ambient
+/// light at all: zero on the objects' pixels, nothing read.
+static AMBIENT: Shader = Shader::fullscreen("ambient", "ambient.frag").varying(&[
+    Define {
+        name: "SSAO",
+        values: &[0, 1],
+    },
+    Define {
+        name: "ZERO",
+        values: &[0, 1],
+    },
+]);
 
 impl AmbientPass {
     /// Clears `target` to `background` and writes the ambient term on every object's pixels,
@@ -52,7 +59,21 @@ impl AmbientPass {
     ) -> Result<()> {
         let b = background;
         target.clear(&[Clear::Color(0, [b.x, b.y, b.z, 1.0])]);
-        let program = programs.get(AMBIENT.variant(&[i32::from(ssao.is_some())]))?;
+        if ambient == Vec3::ZERO {
+            // An environment's light replaces the flat ambient term: the objects' pixels are
+            // 0 · albedo · occlusion = 0, written in one draw over every covered pixel instead
+            // of a draw per object reading the G-buffer and the maps (the same bytes).
+            let program = programs.get(AMBIENT.variant(&[0, 1]))?;
+            program.bind();
+            DrawState {
+                stencil: StencilTest::Covered,
+                ..Default::default()
+            }
+            .apply(&self.gl);
+            objects.quad.draw();
+            return Ok(());
+        }
+        let program = programs.get(AMBIENT.variant(&[i32::from(ssao.is_some()), 0]))?;
         let p = &*program;
         p.bind();
         objects.gbuffer.bind(p);

@@ -20,7 +20,9 @@ use crate::scene::environment::{
     into_environment, level_alpha, level_widths, EnvBackground, EnvImage, Environment, BLUR_ROUGHNESS, LUT_SAMPLES,
     LUT_SIDE, PREFILTER_LOD_BIAS, prefilter_samples,
 };
+use crate::gl::Program;
 use glam::{Vec2, Vec3};
+use std::rc::Rc;
 
 /// Equirectangular levels (a mip chain, or one map) as one RGB16F texture, each texel divided
 /// by `scale`.
@@ -75,13 +77,24 @@ impl Pass for EnvironmentPass {
     }
 }
 
-/// Stage 0 of environment.frag: the light and the background, with or without SSAO.
+/// Stage 0 of environment.frag: the light (`MODE 0`), the background (1) or the irradiance
+/// (2), with or without SSAO, with or without a sun.
 static LIGHT: Shader = Shader::fullscreen("environment", "environment.frag")
     .fixed(&["STAGE 0"])
-    .varying(&[Define {
-        name: "SSAO",
-        values: &[0, 1],
-    }]);
+    .varying(&[
+        Define {
+            name: "SSAO",
+            values: &[0, 1],
+        },
+        Define {
+            name: "MODE",
+            values: &[0, 1, 2],
+        },
+        Define {
+            name: "SUN",
+            values: &[0, 1],
+        },
+    ]);
 /// Stage 1: the prefiltered chain, one level per draw.
 static PREFILTER: Shader =
     Shader::fullscreen("environment_prefilter", "environment.frag").fixed(&["STAGE 1"]);
@@ -200,37 +213,43 @@ impl EnvironmentPass {
         eye: Vec3,
         part: EnvPart,
     ) -> Result<()> {
-        let program = programs.get(LIGHT.variant(&[i32::from(ssao.is_some())]))?;
-        let p = &*program;
-        target.bind();
-        p.bind();
-        objects.gbuffer.bind(p);
-        p.texture("u_prefiltered", &env.prefiltered);
-        p.texture("u_lut", &env.lut);
-        p.texture("u_map", &env.map);
-        p.texture("u_irradiance", &env.irradiance);
-        p.set_f32(
-            "u_first_alpha",
-            level_alpha(env.prefiltered.width()) as f32,
-        );
-        p.set_f32("u_last_level", (env.levels() - 1) as f32);
-        p.set_vec3("u_sun_direction", env.sun.direction);
-        p.set_vec3("u_sun_irradiance", env.sun.irradiance);
-        p.set_f32("u_sun_radius", env.sun.radius);
-        p.set_f32("u_intensity", env.intensity);
-        p.set_f32("u_rotation", env.rotation);
-        p.set_vec3("u_camera_position", eye);
-        p.set_i32("u_specular_occlusion", env.specular_occlusion as i32);
-        p.set_i32("u_energy_compensation", env.energy_compensation as i32);
-        super::shared::bind_ao(p, ssao, &objects.view);
-        let background = |stencil: StencilTest, level: f32| {
+        // The mode (light, background, irradiance) and whether there is a sun are compiled
+        // in: llvmpipe runs both sides of a uniform branch, which cost every lit pixel the
+        // background's and the sun's code (docs/performance.md).
+        let sun = i32::from(env.sun.irradiance != Vec3::ZERO);
+        let program = |mode: i32| -> Result<Rc<Program>> {
+            let p = programs.get(LIGHT.variant(&[i32::from(ssao.is_some()), mode, sun]))?;
+            target.bind();
+            p.bind();
+            objects.gbuffer.bind(&p);
+            p.texture("u_prefiltered", &env.prefiltered);
+            p.texture("u_lut", &env.lut);
+            p.texture("u_map", &env.map);
+            p.texture("u_irradiance", &env.irradiance);
+            p.set_f32(
+                "u_first_alpha",
+                level_alpha(env.prefiltered.width()) as f32,
+            );
+            p.set_f32("u_last_level", (env.levels() - 1) as f32);
+            p.set_vec3("u_sun_direction", env.sun.direction);
+            p.set_vec3("u_sun_irradiance", env.sun.irradiance);
+            p.set_f32("u_sun_radius", env.sun.radius);
+            p.set_f32("u_intensity", env.intensity);
+            p.set_f32("u_rotation", env.rotation);
+            p.set_vec3("u_camera_position", eye);
+            p.set_i32("u_specular_occlusion", env.specular_occlusion as i32);
+            p.set_i32("u_energy_compensation", env.energy_compensation as i32);
+            super::shared::bind_ao(&p, ssao, &objects.view);
+            Ok(p)
+        };
+        let background = |stencil: StencilTest, level: f32| -> Result<()> {
             // The map replaces what the ambient pass cleared the background to.
+            let p = program(1)?;
             DrawState {
                 stencil,
                 ..Default::default()
             }
             .apply(&self.gl);
-            p.set_i32("u_mode", 1);
             p.set_f32("u_background_level", level);
             p.set_mat4("u_inverse_view_projection", &objects.view_projection.inverse());
             p.set_vec2(
@@ -238,18 +257,15 @@ impl EnvironmentPass {
                 Vec2::new(target.width() as f32, target.height() as f32),
             );
             objects.quad.draw();
+            Ok(())
         };
         match part {
-            EnvPart::Map => background(StencilTest::Off, -1.0),
-            EnvPart::Irradiance => {
-                p.set_i32("u_mode", 2);
-                objects.draw(&self.gl, p, Blend::Additive);
-            }
+            EnvPart::Map => background(StencilTest::Off, -1.0)?,
+            EnvPart::Irradiance => objects.draw(&self.gl, &*program(2)?, Blend::Additive),
             EnvPart::Light => {
-                p.set_i32("u_mode", 0);
-                objects.draw(&self.gl, p, Blend::Additive);
+                objects.draw(&self.gl, &*program(0)?, Blend::Additive);
                 if let Some(level) = env.background_level {
-                    background(StencilTest::Equal(0), level);
+                    background(StencilTest::Equal(0), level)?;
                 }
             }
         }
