@@ -10,15 +10,7 @@ use pbr_gl::render::View;
 use pbr_gl::scene::{Gamma, LightingMode, ToneMapper};
 use pbr_gl::{Renderer, Scene};
 
-fn scene(lights: u32) -> Scene {
-    let mut s = Scene::default_scene().unwrap();
-    s.render.width = 96;
-    s.render.height = 72;
-    if let Some(rig) = s.orbit.as_mut() {
-        rig.count = lights;
-    }
-    s
-}
+use common::small_default_scene as scene;
 
 /// The image forward and deferred (both fused when they can be), and whether the first was
 /// drawn forward.

@@ -8,15 +8,7 @@ use pbr_gl::render::View;
 use pbr_gl::scene::{Antialiasing, Gamma, LightingMode, ToneMapper};
 use pbr_gl::{Renderer, Scene};
 
-fn scene(lights: u32) -> Scene {
-    let mut s = Scene::default_scene().unwrap();
-    s.render.width = 96;
-    s.render.height = 72;
-    if let Some(rig) = s.orbit.as_mut() {
-        rig.count = lights;
-    }
-    s
-}
+use common::small_default_scene as scene;
 
 /// The image fused and not, and whether the first was fused.
 fn both(r: &mut Renderer, s: &Scene) -> (image::RgbaImage, image::RgbaImage, bool) {

@@ -4,7 +4,7 @@
 //! the single-pass mode loops over up to [`LOOP_LIGHTS`] lights in one pass. Both read the
 //! lights from one uniform block that [`pack_light`] fills.
 
-use super::shared::{inv_gamma, operator, GBuffer, ObjectDraws, Target};
+use super::shared::{inv_gamma, operator, GBuffer, ObjectDraws, Target, OPERATOR};
 use super::{Define, Pass, PassInfo, ProgramKey, Programs, Shader, Show, ViewDesc};
 use crate::error::Result;
 use crate::gl::{Blend, Framebuffer, Gl, Texture, TextureDesc, UniformBuffer};
@@ -334,13 +334,9 @@ impl LightingPass {
         let max = if per_light { 1 } else { LOOP_LIGHTS as i32 };
         let key = FUSED.variant(&[max, operator(render.tonemap), i32::from(ssao.is_some())]);
         let program = programs.get(key)?;
-        let p = self.bind_into(&target.framebuffer, &program, objects, eye, lights);
+        let p = self.bind_tone_mapped(&target.framebuffer, &program, objects, eye, (lights, render));
         self.bind_shadows(p, &maps, &render.shadow);
-        p.set_vec3("u_ambient", render.ambient);
         super::shared::bind_ao(p, ssao, &objects.view);
-        p.set_f32("u_exposure", render.exposure);
-        p.set_f32("u_white", render.white_point);
-        p.set_f32("u_inv_gamma", inv_gamma(render.gamma));
         objects.draw_srgb(&self.gl, p, Blend::Replace, target.srgb());
         Ok(())
     }
@@ -371,13 +367,9 @@ impl LightingPass {
             }
             let key = FORWARD.variant(&[max, operator(render.tonemap), i32::from(cut)]);
             let program = programs.get(key)?;
-            let p = self.bind_into(&target.framebuffer, &program, objects, eye, lights);
+            let p = self.bind_tone_mapped(&target.framebuffer, &program, objects, eye, (lights, render));
             self.bind_shadows(p, &maps, &render.shadow);
             p.set_mat4("u_view_projection", &objects.view_projection);
-            p.set_vec3("u_ambient", render.ambient);
-            p.set_f32("u_exposure", render.exposure);
-            p.set_f32("u_white", render.white_point);
-            p.set_f32("u_inv_gamma", inv_gamma(render.gamma));
             let base = crate::gl::DrawState {
                 srgb_write: target.srgb(),
                 ..Default::default()
@@ -385,6 +377,24 @@ impl LightingPass {
             super::shared::draw_meshes(&self.gl, objects.scene, p, base, |i, _| masked(i) == cut);
         }
         Ok(())
+    }
+
+    /// [`LightingPass::bind_into`] for a draw that tone-maps (`FUSED 1`): the ambient term,
+    /// the exposure, the white point and the gamma too.
+    fn bind_tone_mapped<'p>(
+        &self,
+        target: &Framebuffer,
+        p: &'p crate::gl::Program,
+        objects: &ObjectDraws,
+        eye: Vec3,
+        (lights, render): (&[GpuLight], &crate::scene::RenderSettings),
+    ) -> &'p crate::gl::Program {
+        let p = self.bind_into(target, p, objects, eye, lights);
+        p.set_vec3("u_ambient", render.ambient);
+        p.set_f32("u_exposure", render.exposure);
+        p.set_f32("u_white", render.white_point);
+        p.set_f32("u_inv_gamma", inv_gamma(render.gamma));
+        p
     }
 
     fn bind_shadows(&self, p: &crate::gl::Program, maps: &ShadowMaps, settings: &ShadowSettings) {
@@ -435,15 +445,19 @@ impl LightingPass {
     }
 }
 
+/// One light a pass (the paper's, with a cube map where it needs one), or the loop's
+/// [`LOOP_LIGHTS`].
+const MAX_LIGHTS: Define = Define {
+    name: "MAX_LIGHTS",
+    values: &[1, LOOP_LIGHTS as i32],
+};
+
 /// Cook-Torrance (or Blinn-Phong: `SHADING 1`) for one light per pass, the paper's, or a loop
 /// over up to [`LOOP_LIGHTS`] (`MAX_LIGHTS 16`, whose lights never have cube maps). Compiled
 /// in, not chosen by uniforms: llvmpipe runs both sides of a uniform branch, which cost the
 /// PBR frame the Blinn-Phong and cube code at every pixel (docs/performance.md).
 static LIGHTING: Shader = Shader::fullscreen("lighting", "lighting.frag").varying(&[
-    Define {
-        name: "MAX_LIGHTS",
-        values: &[1, LOOP_LIGHTS as i32],
-    },
+    MAX_LIGHTS,
     Define {
         name: "SHADING",
         values: &[0, 1],
@@ -458,14 +472,8 @@ static FLOOR: Shader = Shader::fullscreen("floor", "floor.frag");
 static FORWARD: Shader = Shader::new("lighting_forward", "gbuffer.vert", "lighting.frag")
     .fixed(&["FUSED 1", "FORWARD 1"])
     .varying(&[
-        Define {
-            name: "MAX_LIGHTS",
-            values: &[1, LOOP_LIGHTS as i32],
-        },
-        Define {
-            name: "OPERATOR",
-            values: &[0, 1, 2, 3, 4, 5],
-        },
+        MAX_LIGHTS,
+        OPERATOR,
         Define {
             name: "COVERAGE",
             values: &[0, 1],
@@ -476,14 +484,8 @@ static FORWARD: Shader = Shader::new("lighting_forward", "gbuffer.vert", "lighti
 static FUSED: Shader = Shader::fullscreen("lighting_fused", "lighting.frag")
     .fixed(&["FUSED 1"])
     .varying(&[
-        Define {
-            name: "MAX_LIGHTS",
-            values: &[1, LOOP_LIGHTS as i32],
-        },
-        Define {
-            name: "OPERATOR",
-            values: &[0, 1, 2, 3, 4, 5],
-        },
+        MAX_LIGHTS,
+        OPERATOR,
         Define {
             name: "SSAO",
             values: &[0, 1],

@@ -240,6 +240,12 @@ pub fn bind_ao(p: &crate::gl::Program, ssao: Option<(&Texture, f32)>, view: &gla
 
 // ---- The tone mappers (tonemap.glsl) -----------------------------------------------------
 
+/// The `OPERATOR` define of the programs that include tonemap.glsl: one variant a tone mapper.
+pub const OPERATOR: super::Define = super::Define {
+    name: "OPERATOR",
+    values: &[0, 1, 2, 3, 4, 5],
+};
+
 /// `tone_mapper`'s number in tonemap.glsl (`OPERATOR`), for the programs that include it.
 pub fn operator(tone_mapper: crate::scene::ToneMapper) -> i32 {
     use crate::scene::ToneMapper as T;

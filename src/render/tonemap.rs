@@ -2,27 +2,21 @@
 //! With a power-law gamma the shader encodes and the target is RGBA8; with `Gamma::Srgb` the
 //! target is SRGB8_ALPHA8 and `GL_FRAMEBUFFER_SRGB` applies the exact sRGB curve on write.
 
-use super::{Define, Pass, PassInfo, ProgramKey, Shader, Show, ViewDesc};
+use super::{Pass, PassInfo, ProgramKey, Shader, Show, ViewDesc};
 use crate::error::Result;
-use super::shared::{inv_gamma, operator, Post, Target};
+use super::shared::{inv_gamma, operator, Post, Target, OPERATOR};
 use crate::gl::{Framebuffer, Gl, Texture};
 use crate::scene::{Gamma, ToneMapper};
 
 /// One program per tone mapper (`OPERATOR`, tonemap.frag's numbering): with the choice a
 /// uniform, llvmpipe ran every operator at every pixel, about twice the pass's time
 /// (docs/performance.md). A frame compiles only its own.
-static TONEMAP: Shader = Shader::fullscreen("tonemap", "tonemap.frag").varying(&[Define {
-    name: "OPERATOR",
-    values: &[0, 1, 2, 3, 4, 5],
-}]);
+static TONEMAP: Shader = Shader::fullscreen("tonemap", "tonemap.frag").varying(&[OPERATOR]);
 
 /// The fused frame's background (`BACKGROUND 1`): one luminance, tone-mapped, everywhere.
 static BACKGROUND: Shader = Shader::fullscreen("fused_background", "tonemap.frag")
     .fixed(&["BACKGROUND 1"])
-    .varying(&[Define {
-        name: "OPERATOR",
-        values: &[0, 1, 2, 3, 4, 5],
-    }]);
+    .varying(&[OPERATOR]);
 
 /// The program that applies `tone_mapper`.
 fn program(tone_mapper: ToneMapper) -> ProgramKey {

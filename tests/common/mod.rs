@@ -13,6 +13,17 @@ pub fn renderer() -> HeadlessRenderer {
     HeadlessRenderer::new(pbr_gl::DeviceChoice::Software).expect("a headless EGL context on Mesa")
 }
 
+/// The built-in default scene at 96 x 72 with `lights` lights in its orbiting rig.
+pub fn small_default_scene(lights: u32) -> Scene {
+    let mut s = Scene::default_scene().unwrap();
+    s.render.width = 96;
+    s.render.height = 72;
+    if let Some(rig) = s.orbit.as_mut() {
+        rig.count = lights;
+    }
+    s
+}
+
 /// The data outputs (depth, normals, ids) of `scene` from its own camera, on a renderer of
 /// its own.
 pub fn data_of(scene: &Scene) -> pbr_gl::render::data::Data {
