@@ -23,15 +23,15 @@ use crate::gl::{self, Framebuffer, FullscreenTriangle, Gl};
 use crate::render::lighting::{LightingPass, LOOP_LIGHTS};
 use crate::render::shadow::ShadowPass;
 use crate::render::tonemap::TonemapPass;
+use crate::scene::environment::Environment;
+use crate::scene::{Camera, GBufferLayout, Gamma, Light, RenderSettings, Scene};
+use glam::{Mat4, Vec3};
+use std::rc::Rc;
 
 /// A fused frame of at most this many lights is drawn forward ([`Renderer::set_forward`]):
 /// one light, where it wins on llvmpipe (1.08–1.16× the fused frame on the peer scene); at two
 /// it is level at 1024² and loses at 512² (docs/performance.md, "The forward frame").
 pub const FORWARD_LIGHTS: usize = 1;
-use crate::scene::environment::Environment;
-use crate::scene::{Camera, GBufferLayout, Gamma, Light, RenderSettings, Scene};
-use glam::{Mat4, Vec3};
-use std::rc::Rc;
 
 /// What to render a [`GpuScene`] with: camera, settings and the lights of this frame.
 #[derive(Clone, Debug)]
@@ -109,8 +109,6 @@ pub(super) fn frame_layout(scene: &GpuScene, view: &View) -> Result<GBufferLayou
     Ok(layout)
 }
 
-/// Sizes the G-buffer and the luminance buffer for the frame: k x k the pixels with
-/// supersampling (the tone-map pass averages them).
 /// Whether a fused frame of `view` may be drawn forward ([`Renderer::set_forward`]).
 fn forwardable(view: &View) -> bool {
     let s = &view.settings;
@@ -141,6 +139,8 @@ fn fused_frame(
     draw_lights(post.programs, shadow, lighting, objects, view, clock, into)
 }
 
+/// Sizes the G-buffer and the luminance buffer for the frame: k x k the pixels with
+/// supersampling (the tone-map pass averages them).
 fn fit_targets(p: &mut Passes, s: &RenderSettings, layout: GBufferLayout) -> Result<()> {
     let k = s.aa.factor();
     let generation = p.gbuffer.targets.generation;
@@ -240,9 +240,9 @@ impl Renderer {
 
     /// Lets a frame drawn for its 8-bit image alone ([`Renderer::render_image`],
     /// [`Renderer::draw_for_image`]) be fused (on by default): when nothing reads the
-    /// luminance — no environment, no emission, no supersampling, no post pass in HDR, PBR shading, the
-    /// lights in one lighting pass — the ambient term, the lights, the tone map and gamma are
-    /// one draw into the 8-bit target, with the same bytes (`tests/fused.rs`).
+    /// luminance — no environment, no emission, no supersampling, no post pass in HDR, PBR
+    /// shading, the lights in one lighting pass — the ambient term, the lights, the tone map
+    /// and gamma are one draw into the 8-bit target, with the same bytes (`tests/fused.rs`).
     pub fn set_fused(&mut self, on: bool) {
         self.fuse = on;
     }
