@@ -1,8 +1,10 @@
 //! Every `[render]` setting, declared once: its scene-file key, the command-line flag made from
 //! it (`shadow_filter` → `--shadow-filter`), the words it takes, its one-line doc and, where it
-//! has one, its viewer panel control all come from one entry of [`SETTINGS`]. The scene file
-//! (`[render]`), the command line (`pbr-gl render|view`), the viewer's panel and the table in
-//! docs/scene-format.md (checked by a test) read this list and nothing else.
+//! has one, its viewer panel control all come from one [`Setting`] — an entry of [`SETTINGS`]
+//! (the frame's own) or of [`PASS_SETTINGS`] (declared in the file of the pass that owns it,
+//! `render/bloom.rs`). The scene file (`[render]`), the command line (`pbr-gl render|view`),
+//! the viewer's panel, Python's `set_render` and the table in docs/scene-format.md (checked by
+//! a test) read both, through [`all`], and nothing else.
 //!
 //! A value is written the same way everywhere: the word a flag takes is the string a scene
 //! file may give (`shadow_filter = "poisson:16:2"`, `--shadow-filter poisson:16:2`); a scene
