@@ -20,12 +20,7 @@
 // src/scene/environment/prefilter.rs, which the tests compare against): one prefiltered level, and the
 // split-sum table.
 
-#include "brdf.glsl"
-
-// The map's uv of direction d: the centre column is -Z, u grows towards +X, the top row is +Y.
-vec2 direction_to_uv(vec3 d) {
-    return vec2(0.5 + atan(d.x, -d.z) / (2.0 * PI), acos(clamp(d.y, -1.0, 1.0)) / PI);
-}
+#include "environment.glsl"
 
 vec3 uv_to_direction(vec2 uv) {
     float phi = (uv.x - 0.5) * 2.0 * PI, theta = uv.y * PI;
@@ -137,121 +132,39 @@ void main() {
 }
 
 #else
-#include "gbuffer.glsl"
+// Stage 0's lookups and sums are environment.glsl's (the fused frame's lighting.frag shares
+// them); here they are drawn over the G-buffer.
 #include "ssao_sample.glsl"
 
-uniform sampler2D u_prefiltered;      // mip level j at alpha u_first_alpha * 2^j
-uniform sampler2D u_lut;              // (A, B) by (n.v, roughness)
-uniform sampler2D u_map;              // the map itself (level 0 of its chain)
-uniform sampler2D u_irradiance;       // E(n), the map convolved with the cosine
-uniform float u_first_alpha;          // the first prefiltered level's
-uniform float u_last_level;
-uniform float u_intensity;            // times the power of two the maps were divided by
-uniform float u_rotation;             // radians about +Y, counter-clockwise from above
-uniform vec3 u_camera_position;
 #ifndef MODE
 #define MODE 0
 #endif
-#ifndef SUN
-#define SUN 1
+// MODE (compiled in): 0 light on objects, 1 background, 2 irradiance / pi (llvmpipe would run
+// the unused modes' code at every pixel otherwise). FUSED 1 (the fused and forward frames'
+// background, MODE 1 only): tone-mapped and gamma-encoded, as tonemap.frag would.
+#ifndef FUSED
+#define FUSED 0
 #endif
-// MODE (compiled in): 0 light on objects, 1 background, 2 irradiance / pi; SUN 0: no sun
-// (llvmpipe would run the unused modes' and the sun's code at every pixel otherwise).
+#if FUSED
+#include "tonemap.glsl"
+uniform float u_inv_gamma;
+#endif
+uniform vec3 u_camera_position;
 uniform float u_background_level;     // background: < 0 the sharp map, else this roughness
-uniform bool u_specular_occlusion;
-uniform bool u_energy_compensation;
 uniform mat4 u_inverse_view_projection;
 uniform vec2 u_viewport;
-uniform vec3 u_sun_direction;         // world, unit
-uniform vec3 u_sun_irradiance;        // in the maps' units; 0 without a sun
-uniform float u_sun_radius;           // radians
-
-// World direction into the environment's frame (undoes the rotation), then the map's uv.
-vec2 env_uv(vec3 d) {
-    float s = sin(-u_rotation), c = cos(-u_rotation);
-    return direction_to_uv(vec3(c * d.x + s * d.z, d.y, -s * d.x + c * d.z));
-}
-
-// E(n), in the environment's frame like every other lookup.
-vec3 irradiance(vec3 n) {
-    return textureLod(u_irradiance, env_uv(n), 0.0).rgb;
-}
-
-// The prefiltered radiance towards r at a roughness: the chain at lod log2(alpha / alpha_0)
-// (trilinear between the two levels around it); below the first level's alpha, the map itself
-// mixed with that level by alpha / alpha_0. Explicit lods: no seam where u wraps.
-vec3 prefiltered(vec3 r, float roughness) {
-    vec2 uv = env_uv(r);
-    float alpha = roughness * roughness;
-    float lod = log2(alpha / u_first_alpha);
-    vec3 blurred = textureLod(u_prefiltered, uv, clamp(lod, 0.0, u_last_level)).rgb;
-    vec3 sharp = textureLod(u_map, uv, 0.0).rgb;
-    return lod < 0.0 ? mix(sharp, blurred, alpha / u_first_alpha) : blurred;
-}
-
-// The sun, taken out of the maps on the CPU, lit as a light of its own with the paper's whole
-// BRDF (no split sum): its irradiance E_sun times f(n, v, l_sun) n.l, with D that of the disc
-// it subtends rather than of its centre: the disc's half vectors span radius / 2 around
-// h = (v + l_sun) / |v + l_sun|, so D is taken at the one of them nearest n, and capped at a
-// disc's own peak 1 / (pi (alpha^2 + (radius / 2)^2)). A mirror then shows a disc of the
-// sun's radiance with the true lobe's tails around it; a rough surface a point light's
-// highlight. Diffuse and specular apart, for the occlusions.
-void sun_light(Surface s, SurfaceMaterial m, vec3 V, out vec3 diffuse, out vec3 specular) {
-    float NoL = dot(s.N, u_sun_direction);
-    diffuse = vec3(0.0);
-    specular = vec3(0.0);
-#if !SUN
-    return;
-#endif
-    if (NoL <= 0.0 || u_sun_irradiance == vec3(0.0)) return;
-    BrdfTerms t = brdf_terms(s.N, V, u_sun_direction, m.albedo, m.metalness, m.roughness);
-    float r = clamp(m.roughness, MIN_ROUGHNESS, 1.0);
-    float a2 = r * r * r * r;
-    vec3 H = normalize(V + u_sun_direction);
-    float theta = acos(clamp(dot(s.N, H), -1.0, 1.0));
-    float nearest = cos(max(theta - 0.5 * u_sun_radius, 0.0));
-    float d = nearest * nearest * (a2 - 1.0) + 1.0;
-    float D = min(a2 / (PI * d * d), 1.0 / (PI * (a2 + 0.25 * u_sun_radius * u_sun_radius)));
-    diffuse = t.diffuse * t.NoL * u_sun_irradiance;
-    specular = t.specular * (D / t.D) * t.NoL * u_sun_irradiance;
-}
-
-// The sun's irradiance on a surface facing n.
-vec3 sun_irradiance(vec3 n) {
-#if !SUN
-    return vec3(0.0);
-#endif
-    return u_sun_irradiance * max(dot(n, u_sun_direction), 0.0);
-}
-
-// The sun's disc seen towards d: its radiance where d is within its radius.
-vec3 sun_disc(vec3 d) {
-#if !SUN
-    return vec3(0.0);
-#endif
-    float omega = 2.0 * PI * (1.0 - cos(u_sun_radius));
-    return dot(d, u_sun_direction) >= cos(u_sun_radius) && omega > 0.0
-        ? u_sun_irradiance / omega : vec3(0.0);
-}
-
-// Specular occlusion from the ambient occlusion (Lagarde & de Rousiers 2014, eq. (35)).
-float specular_occlusion(float NoV, float ao, float roughness) {
-    return clamp(pow(NoV + ao, exp2(-16.0 * roughness - 1.0)) - 1.0 + ao, 0.0, 1.0);
-}
 
 void main() {
     ivec2 px = ivec2(gl_FragCoord.xy);
 #if MODE == 1
-    {
-        vec2 ndc = gl_FragCoord.xy / u_viewport * 2.0 - 1.0;
-        vec4 far = u_inverse_view_projection * vec4(ndc, 1.0, 1.0);
-        vec4 near = u_inverse_view_projection * vec4(ndc, -1.0, 1.0);
-        vec3 d = normalize(far.xyz / far.w - near.xyz / near.w);
-        vec3 map = u_background_level < 0.0 ? textureLod(u_map, env_uv(d), 0.0).rgb + sun_disc(d)
-                                            : prefiltered(d, u_background_level);
-        o_out = vec4(map * u_intensity, 1.0);
-        return;
-    }
+    vec3 background = environment_background(gl_FragCoord.xy, u_viewport,
+                                             u_inverse_view_projection, u_background_level);
+#if FUSED
+    o_out = vec4(pow(tone_mapped(background), vec3(u_inv_gamma)), 1.0);
+#else
+    o_out = vec4(background, 1.0);
+#endif
+    return;
 #endif
     Surface s = read_surface(px);
     SurfaceMaterial m = read_material(s, px);
@@ -260,37 +173,6 @@ void main() {
     return;
 #endif
     vec3 V = normalize(u_camera_position - s.P);
-    float NoV = clamp(dot(s.N, V), 1e-4, 1.0);
-    float roughness = clamp(m.roughness, MIN_ROUGHNESS, 1.0);
-    // The lobe's dominant direction: a rough lobe leans from the mirror direction towards
-    // the normal (Lagarde & de Rousiers 2014, listing 22; a = alpha).
-    float a = roughness * roughness;
-    float smoothness = 1.0 - a;
-    vec3 R = normalize(mix(s.N, reflect(-V, s.N), smoothness * (sqrt(smoothness) + a)));
-    vec3 F0 = mix(vec3(0.04), m.albedo, m.metalness);
-    vec2 lut_size = vec2(textureSize(u_lut, 0));
-    vec2 ab = texture(u_lut, (vec2(NoV, roughness) * (lut_size - 1.0) + 0.5) / lut_size).rg;
-    vec3 S = F0 * ab.x + ab.y;
-    vec3 E = irradiance(s.N);
-    vec3 specular = prefiltered(R, roughness) * S;
-    vec3 kD = vec3(1.0) - S;
-    if (u_energy_compensation) {
-        // Fdez-Aguera 2019: the light single scattering loses (1 - Ess) comes back, scattered
-        // again, as  Fms Ems  times the cosine-weighted mean radiance E / pi.
-        float Ess = ab.x + ab.y;
-        float Ems = 1.0 - Ess;
-        vec3 Favg = F0 + (1.0 - F0) / 21.0;
-        vec3 Fms = S * Favg / (1.0 - Ems * Favg);
-        specular += Fms * Ems * (E + sun_irradiance(s.N)) / PI;
-        kD = vec3(1.0) - (S + Fms * Ems);
-    }
-    vec3 diffuse = kD * (1.0 - m.metalness) * m.albedo / PI * E;
-    float ao = m.occlusion * ssao_factor(px, s.P);
-    float so = u_specular_occlusion ? specular_occlusion(NoV, ao, roughness) : ao;
-    vec3 sun_diffuse, sun_specular;
-    sun_light(s, m, V, sun_diffuse, sun_specular);
-    diffuse += sun_diffuse;
-    specular += sun_specular;
-    o_out = vec4((diffuse * ao + specular * so) * u_intensity, 1.0);
+    o_out = vec4(environment_light(s, m, V, m.occlusion * ssao_factor(px, s.P)), 1.0);
 }
 #endif

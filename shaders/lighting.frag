@@ -14,9 +14,9 @@
 #include "shadows.glsl"
 
 // The fused frame (FUSED 1, beyond the paper; frame/mod.rs says when): the ambient term as
-// ambient.frag computes it, plus this pass's lights, tone-mapped and gamma-encoded as
-// tonemap.frag does, written straight into the 8-bit target — the luminance buffer, the
-// ambient pass and the tone-map pass skipped, the same bytes.
+// ambient.frag computes it (and the environment's light, below), plus this pass's lights,
+// tone-mapped and gamma-encoded as tonemap.frag does, written straight into the 8-bit target —
+// the luminance buffer, the ambient, environment and tone-map passes skipped, the same bytes.
 #ifndef FUSED
 #define FUSED 0
 #endif
@@ -25,6 +25,16 @@
 #include "tonemap.glsl"
 uniform vec3 u_ambient;
 uniform float u_inv_gamma;
+#endif
+
+// With an environment (ENVIRONMENT 1 without a sun, 2 with one; the fused and forward frames
+// only): its light on the surface, environment.glsl's, as the environment pass adds it.
+#ifndef ENVIRONMENT
+#define ENVIRONMENT 0
+#endif
+#if ENVIRONMENT
+#define SUN (ENVIRONMENT == 2)
+#include "environment.glsl"
 #endif
 
 // The forward frame (FORWARD 1, with FUSED 1; beyond the paper): the fused frame drawn with
@@ -148,6 +158,10 @@ void main() {
     }
 #if FUSED
     vec3 ambient = u_ambient * m.albedo * m.occlusion * ssao_factor(px, s.P); // ambient.frag's
+#if ENVIRONMENT
+    // Added in the order the separate passes blend them: ambient, environment, the lights.
+    ambient += environment_light(s, m, V, m.occlusion * ssao_factor(px, s.P));
+#endif
     vec3 c = tone_mapped(ambient + sum);
     o_luminance = vec4(pow(c, vec3(u_inv_gamma)), 1.0);
 #else

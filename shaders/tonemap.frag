@@ -15,6 +15,11 @@ uniform int u_samples;     // supersampling: k x k luminance texels per output p
 #define BACKGROUND 0
 #endif
 uniform vec3 u_background;
+// The supersampled fused frame's resolve (RESOLVE 1): its k x k samples hold display values
+// already (each tone-mapped by the fused draw); averaged and gamma-encoded here.
+#ifndef RESOLVE
+#define RESOLVE 0
+#endif
 
 out vec4 o_color;
 
@@ -32,7 +37,11 @@ void main() {
 #else
             vec3 L = texelFetch(u_luminance, base + ivec2(i, j), 0).rgb;
 #endif
+#if RESOLVE
+            c += L;
+#else
             c += tone_mapped(L);
+#endif
         }
     }
     c /= float(u_samples * u_samples);

@@ -163,7 +163,7 @@ struct BenchArgs {
     /// reused renderer (upload + frame + read-back each), the screenshot-test use.
     #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = clap::value_parser!(u32).range(1..=100_000))]
     screenshots: Option<u32>,
-    /// Antialiasing to measure: fxaa (in the tonemap column) or ssaa2/4/8 (every pass).
+    /// Antialiasing to measure: fxaa (in the tonemap column), ssaa2/4/8 (every pass) or msaa4.
     #[arg(long)]
     aa: Option<pbr_gl::scene::Antialiasing>,
     /// Light the scene by an environment (studio, sky or a .hdr/.exr map): its precomputation

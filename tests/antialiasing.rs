@@ -104,6 +104,68 @@ fn edge_pixels_approach_their_exact_coverage_with_fxaa_and_more_with_supersampli
     assert!(ssaa4 < 0.5 * fxaa, "SSAA4 {ssaa4} beats FXAA {fxaa}");
 }
 
+/// MSAA 4 × in a frame drawn forward (the silhouette's: one light, fused): its edge pixels
+/// come about as close to their exact coverage as SSAA 2 × 2's (four samples a pixel too), while
+/// inside the square it is the frame without antialiasing within a step (one shaded sample a
+/// pixel, resolved through half floats). In a frame that is not drawn forward (two lights) it
+/// is SSAA 2 × 2, byte for byte.
+#[test]
+fn msaa4_covers_forward_frames_edges_and_is_ssaa2_elsewhere() {
+    let mut hr = renderer();
+    let r = hr.renderer();
+    let exact = coverage(&silhouette(Antialiasing::None));
+    let image = |r: &mut pbr_gl::Renderer, s: &Scene| {
+        let gpu = r.upload(s).unwrap();
+        let img = r.render_image(&gpu, &pbr_gl::View::of(s, 0.0)).unwrap();
+        (img, r.last_frame_forward())
+    };
+    let (none, _) = image(r, &silhouette(Antialiasing::None));
+    let (msaa, forward) = image(r, &silhouette(Antialiasing::Msaa4));
+    assert!(forward, "the silhouette's frame is drawn forward");
+    let (ssaa2, _) = image(r, &silhouette(Antialiasing::Ssaa2));
+    let (e_none, e_msaa, e_ssaa2) = (
+        edge_error(&none, &exact),
+        edge_error(&msaa, &exact),
+        edge_error(&ssaa2, &exact),
+    );
+    eprintln!("edge pixels, mean |value − coverage|: none {e_none:.4}, msaa4 {e_msaa:.4}, ssaa2 {e_ssaa2:.4}");
+    // Measured: none 0.212, msaa4 0.084 (the device's four sample positions), ssaa2 0.065.
+    assert!(
+        e_msaa < 0.5 * e_none && e_msaa < 1.5 * e_ssaa2,
+        "msaa4 {e_msaa}, none {e_none}, ssaa2 {e_ssaa2}"
+    );
+    let inside = none
+        .pixels()
+        .zip(msaa.pixels())
+        .zip(&exact)
+        .filter(|(_, &c)| c == 1.0)
+        .map(|((a, b), _)| {
+            a.0.iter()
+                .zip(b.0)
+                .map(|(x, y)| x.abs_diff(y))
+                .max()
+                .unwrap()
+        })
+        .max()
+        .unwrap();
+    assert!(
+        inside <= 1,
+        "inside the square msaa4 and none differ by {inside} steps"
+    );
+
+    let mut two = silhouette(Antialiasing::Msaa4);
+    two.lights.push(Light::directional(
+        Vec3::new(0.3, -1.0, 0.0),
+        Vec3::ONE,
+        0.5,
+    ));
+    let (msaa, forward) = image(r, &two);
+    assert!(!forward);
+    two.render.aa = Antialiasing::Ssaa2;
+    let (ssaa2, _) = image(r, &two);
+    assert!(msaa == ssaa2, "two lights: msaa4 is ssaa2");
+}
+
 #[test]
 fn ssaa4_is_close_to_ssaa8() {
     let mut r = renderer();
@@ -195,12 +257,15 @@ fn antialiasing_on_the_gltf_path_quality_and_cost() {
     let modes = [
         Antialiasing::None,
         Antialiasing::Fxaa,
+        Antialiasing::Msaa4,
         Antialiasing::Ssaa2,
         Antialiasing::Ssaa4,
     ];
-    println!("| model | none | fxaa | ssaa2 | ssaa4 | ms: none | fxaa | ssaa2 | ssaa4 |");
-    println!("|---|---|---|---|---|---|---|---|---|");
-    let (mut flips, mut times) = ([0.0f64; 4], [0.0f64; 4]);
+    println!(
+        "| model | none | fxaa | msaa4 | ssaa2 | ssaa4 | ms: none | fxaa | msaa4 | ssaa2 | ssaa4 |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|---|---|");
+    let (mut flips, mut times) = ([0.0f64; 5], [0.0f64; 5]);
     let files = KHRONOS_MODELS;
     for file in files {
         let mut scene = Scene::from_gltf(shared.join("khronos-gltf").join(file), None).unwrap();

@@ -90,6 +90,33 @@ fn a_forward_frame_gives_the_deferred_frames_bytes() {
             s.render.tonemap = ToneMapper::Agx;
             s.render.gbuffer = pbr_gl::scene::GBufferLayout::MaterialLayer;
         }),
+        (
+            "constant maps, the room blurred behind, no light (the viewer look)",
+            0,
+            |s| {
+                constants(s);
+                s.apply_look(pbr_gl::scene::Look::Viewer);
+                s.render.aa = pbr_gl::scene::Antialiasing::Fxaa;
+            },
+        ),
+        ("constant maps, the sky with its sun, one light", 1, |s| {
+            constants(s);
+            s.environment = Some(pbr_gl::scene::environment_named("sky").unwrap());
+        }),
+        (
+            "constant maps, the viewer look (supersampled 2 x 2)",
+            0,
+            |s| {
+                constants(s);
+                s.apply_look(pbr_gl::scene::Look::Viewer);
+            },
+        ),
+        ("the studio, ambient kept and behind", 1, |s| {
+            let mut env = pbr_gl::scene::environment_named("studio").unwrap();
+            env.keep_ambient = true;
+            env.background = pbr_gl::scene::environment::EnvBackground::Ambient;
+            s.environment = Some(env);
+        }),
     ];
     for (name, lights, change) in cases {
         let mut s = scene(*lights);
@@ -130,8 +157,8 @@ fn only_fused_frames_of_few_lights_in_the_auto_mode_without_ssao_are_drawn_forwa
         ("single-pass mode", 2, |s| {
             s.render.lighting = LightingMode::SinglePass
         }),
-        ("not fused: supersampled", 1, |s| {
-            s.render.aa = pbr_gl::scene::Antialiasing::Ssaa2
+        ("not fused: phong shading", 1, |s| {
+            s.render.shading = pbr_gl::scene::Shading::Phong
         }),
     ];
     for (name, lights, change) in cases {

@@ -1,6 +1,6 @@
-//! The fused frame (ambient + lights + tone map + gamma in one draw into the 8-bit target)
-//! gives the bytes the separate passes give, within one step, in every configuration it is
-//! used for; and it is used exactly when nothing else reads the luminance.
+//! The fused frame (ambient + environment + lights + tone map + gamma in one draw into the
+//! 8-bit target) gives the bytes the separate passes give, within one step, in every
+//! configuration it is used for; and it is used exactly when nothing else reads the luminance.
 
 mod common;
 
@@ -25,6 +25,10 @@ fn both(r: &mut Renderer, s: &Scene) -> (image::RgbaImage, image::RgbaImage, boo
     r.set_fused(true);
     r.set_forward(true);
     (fused, separate, was)
+}
+
+fn environment(name: &str) -> pbr_gl::scene::environment::Environment {
+    pbr_gl::scene::environment_named(name).unwrap()
 }
 
 fn max_step(a: &image::RgbaImage, b: &image::RgbaImage) -> u8 {
@@ -62,6 +66,41 @@ fn a_fused_frame_gives_the_separate_passes_bytes() {
             s.render.tonemap = ToneMapper::Reinhard;
             s.render.gbuffer = pbr_gl::scene::GBufferLayout::MaterialLayer;
         }),
+        (
+            "the room, blurred behind, no light (the viewer look)",
+            0,
+            |s| {
+                s.apply_look(pbr_gl::scene::Look::Viewer);
+                s.render.aa = Antialiasing::Fxaa;
+            },
+        ),
+        ("the sky with its sun, its map behind, one light", 1, |s| {
+            s.environment = Some(environment("sky"));
+        }),
+        (
+            "the viewer look (the room, supersampled 2 x 2), no light",
+            0,
+            |s| {
+                s.apply_look(pbr_gl::scene::Look::Viewer);
+            },
+        ),
+        ("supersampled 4 x 4, ssao, two lights", 2, |s| {
+            s.render.aa = Antialiasing::Ssaa4;
+            s.render.ssao.enabled = true;
+        }),
+        (
+            "the studio, ambient kept and behind, ssao, three lights",
+            3,
+            |s| {
+                let mut env = environment("studio");
+                env.keep_ambient = true;
+                env.background = pbr_gl::scene::environment::EnvBackground::Ambient;
+                env.specular_occlusion = true;
+                env.energy_compensation = true;
+                s.environment = Some(env);
+                s.render.ssao.enabled = true;
+            },
+        ),
     ];
     for (name, lights, change) in cases {
         let mut s = scene(*lights);
@@ -87,10 +126,6 @@ fn frames_that_need_the_luminance_are_not_fused() {
     let r = hr.renderer();
     type Change = fn(&mut Scene);
     let cases: &[(&str, Change)] = &[
-        ("supersampling", |s| s.render.aa = Antialiasing::Ssaa2),
-        ("environment", |s| {
-            s.environment = Some(pbr_gl::scene::environment_named("room").unwrap())
-        }),
         ("phong", |s| {
             s.render.shading = pbr_gl::scene::Shading::Phong
         }),

@@ -18,10 +18,10 @@ pub enum Clear {
 /// An owned framebuffer object. It does not own its attachments: the pass that made it owns both,
 /// and keeps the textures alive as long as the framebuffer.
 pub struct Framebuffer {
-    gl: Gl,
-    raw: glow::Framebuffer,
-    width: u32,
-    height: u32,
+    pub(super) gl: Gl,
+    pub(super) raw: glow::Framebuffer,
+    pub(super) width: u32,
+    pub(super) height: u32,
 }
 
 impl Framebuffer {

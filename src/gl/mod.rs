@@ -8,6 +8,7 @@
 mod buffer;
 mod framebuffer;
 mod mesh;
+mod multisample;
 mod program;
 mod state;
 mod texture;
@@ -15,6 +16,7 @@ mod texture;
 pub use buffer::UniformBuffer;
 pub use framebuffer::{Clear, Framebuffer};
 pub use mesh::{FullscreenTriangle, GpuMesh, Vertices};
+pub use multisample::Multisampled;
 pub use program::{Program, Sampler, ShaderSource};
 pub use state::{Blend, Cull, DepthTest, DrawState, FrontFace, StencilTest};
 pub use texture::{half_level, half_level_u8, Texture, TextureDesc};

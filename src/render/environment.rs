@@ -10,7 +10,7 @@
 //! tests compare).
 
 use super::gpu_scene::{GpuEnvironment, GpuSun};
-use super::shared::{EnvPart, ObjectDraws};
+use super::shared::{operator, EnvPart, ObjectDraws, Post, Target, OPERATOR};
 use super::{Define, Pass, PassInfo, Programs, Shader, Show, ViewDesc};
 use crate::error::Result;
 use crate::gl::{
@@ -52,7 +52,7 @@ impl Pass for EnvironmentPass {
         name: "environment",
         about: "light from an environment map: convolved irradiance and split-sum specular, added",
         timed: true,
-        programs: &[&LIGHT, &PREFILTER, &LUT],
+        programs: &[&LIGHT, &BACKGROUND, &PREFILTER, &LUT],
         views: &[
             ViewDesc {
                 name: "environment",
@@ -90,6 +90,17 @@ static LIGHT: Shader = Shader::fullscreen("environment", "environment.frag")
             name: "MODE",
             values: &[0, 1, 2],
         },
+        Define {
+            name: "SUN",
+            values: &[0, 1],
+        },
+    ]);
+/// The fused and forward frames' background: stage 0's `MODE 1`, tone-mapped (`OPERATOR`) and
+/// gamma-encoded (`FUSED 1`), with or without a sun's disc.
+static BACKGROUND: Shader = Shader::fullscreen("environment_background", "environment.frag")
+    .fixed(&["STAGE 0", "MODE 1", "FUSED 1"])
+    .varying(&[
+        OPERATOR,
         Define {
             name: "SUN",
             values: &[0, 1],
@@ -199,6 +210,44 @@ impl EnvironmentPass {
         })
     }
 
+    /// The fused and forward frames' background: `env`'s map (or its prefiltered level)
+    /// tone-mapped and gamma-encoded into `target` where no object was drawn (stencil 0),
+    /// after the objects; what the separate passes' background and tone map give. Nothing is
+    /// drawn when the environment leaves the background to the ambient colour (false).
+    pub fn draw_fused_background(
+        &self,
+        post: &Post,
+        target: &Target,
+        env: &GpuEnvironment,
+        view_projection: &glam::Mat4,
+    ) -> Result<bool> {
+        let Some(level) = env.background_level else {
+            return Ok(false);
+        };
+        let s = post.settings;
+        let sun = i32::from(env.sun.irradiance != Vec3::ZERO);
+        let program = post.programs.get(BACKGROUND.variant(&[operator(s.tonemap), sun]))?;
+        let p = &*program;
+        target.draw_into().bind();
+        DrawState {
+            stencil: StencilTest::Equal(0),
+            srgb_write: target.srgb(),
+            ..Default::default()
+        }
+        .apply(&self.gl);
+        p.bind();
+        super::shared::bind_environment(p, env, Vec3::ZERO);
+        p.set_f32("u_background_level", level);
+        p.set_mat4("u_inverse_view_projection", &view_projection.inverse());
+        let fb = target.draw_into();
+        p.set_vec2("u_viewport", Vec2::new(fb.width() as f32, fb.height() as f32));
+        p.set_f32("u_exposure", s.exposure);
+        p.set_f32("u_white", s.white_point);
+        p.set_f32("u_inv_gamma", target.inv_gamma(s.gamma));
+        post.quad.draw();
+        Ok(true)
+    }
+
     /// Adds `part` of `env`'s light into `target`: with [`EnvPart::Light`], on every object's
     /// pixels, darkened by `ssao` (its result and radius) when it ran, then the background
     /// where no object is.
@@ -222,23 +271,7 @@ impl EnvironmentPass {
             target.bind();
             p.bind();
             objects.gbuffer.bind(&p);
-            p.texture("u_prefiltered", &env.prefiltered);
-            p.texture("u_lut", &env.lut);
-            p.texture("u_map", &env.map);
-            p.texture("u_irradiance", &env.irradiance);
-            p.set_f32(
-                "u_first_alpha",
-                level_alpha(env.prefiltered.width()) as f32,
-            );
-            p.set_f32("u_last_level", (env.levels() - 1) as f32);
-            p.set_vec3("u_sun_direction", env.sun.direction);
-            p.set_vec3("u_sun_irradiance", env.sun.irradiance);
-            p.set_f32("u_sun_radius", env.sun.radius);
-            p.set_f32("u_intensity", env.intensity);
-            p.set_f32("u_rotation", env.rotation);
-            p.set_vec3("u_camera_position", eye);
-            p.set_i32("u_specular_occlusion", env.specular_occlusion as i32);
-            p.set_i32("u_energy_compensation", env.energy_compensation as i32);
+            super::shared::bind_environment(&p, env, eye);
             super::shared::bind_ao(&p, ssao, &objects.view);
             Ok(p)
         };

@@ -4,7 +4,11 @@
 //! the single-pass mode loops over up to [`LOOP_LIGHTS`] lights in one pass. Both read the
 //! lights from one uniform block that [`pack_light`] fills.
 
-use super::shared::{inv_gamma, operator, GBuffer, ObjectDraws, Target, OPERATOR};
+use super::gpu_scene::GpuEnvironment;
+use super::shared::{
+    bind_environment, environment_define, operator, GBuffer, Holds, ObjectDraws, Target,
+    ENVIRONMENT, OPERATOR,
+};
 use super::{Define, Pass, PassInfo, ProgramKey, Programs, Shader, Show, ViewDesc};
 use crate::error::Result;
 use crate::gl::{Blend, Framebuffer, Gl, Texture, TextureDesc, UniformBuffer};
@@ -119,6 +123,19 @@ pub struct ShadowMaps<'a> {
     pub array: Option<&'a Texture>,
     /// The cube map of a `LightShadow::Cube` light.
     pub cube: Option<&'a Texture>,
+}
+
+/// What a fused frame's one draw adds to its lights: the flat ambient term (zero where the
+/// environment's light replaces it), the environment's light, and over the G-buffer the SSAO
+/// result (its texture and radius) that darkens both.
+#[derive(Clone, Copy, Default)]
+pub struct Ambient<'a> {
+    /// The ambient colour.
+    pub flat: Vec3,
+    /// The environment, when the scene has one.
+    pub environment: Option<&'a GpuEnvironment>,
+    /// The SSAO pass's result, when it ran (never in a forward frame).
+    pub ssao: Option<(&'a Texture, f32)>,
 }
 
 /// The lighting pass: the luminance buffer and the lights' uniform block.
@@ -296,14 +313,16 @@ impl LightingPass {
     }
 
     /// The fused frame's target for `gbuffer`, made (or remade, for a new G-buffer or
-    /// encoding); the draws into it bind it.
-    pub fn fused_target(&mut self, gbuffer: &GBuffer, srgb: bool) -> Result<&Target> {
-        let fits = self
-            .fused
-            .as_ref()
-            .is_some_and(|(t, g)| *g == gbuffer.generation && t.srgb() == srgb);
+    /// encoding): 8-bit, or display values before gamma for the resolve (`holds`); the draws
+    /// into it bind it.
+    pub fn fused_target(&mut self, gbuffer: &GBuffer, srgb: bool, holds: Holds) -> Result<&Target> {
+        let srgb = srgb && holds == Holds::Image;
+        let fits = self.fused.as_ref().is_some_and(|(t, g)| {
+            *g == gbuffer.generation && t.srgb() == srgb && t.holds() == holds
+        });
         if !fits {
-            self.fused = Some((Target::with_stencil(&self.gl, gbuffer, srgb)?, gbuffer.generation));
+            let target = Target::with_stencil(&self.gl, gbuffer, srgb, holds)?;
+            self.fused = Some((target, gbuffer.generation));
         }
         Ok(&self.fused.as_ref().expect("made above").0)
     }
@@ -313,10 +332,11 @@ impl LightingPass {
         self.fused.as_ref().map(|(t, _)| t)
     }
 
-    /// The fused frame's one lighting draw (`FUSED 1`): the ambient term, `lights` — one in
-    /// the paper's per-light program (`per_light`), else up to [`LOOP_LIGHTS`] in the loop's —
-    /// then tone map and gamma, on every object's pixels, written into the fused target (bound
-    /// by [`LightingPass::fused_target`], its background drawn before).
+    /// The fused frame's one lighting draw (`FUSED 1`): the ambient term and the
+    /// environment's light (`ambient`), `lights` — one in the paper's per-light program
+    /// (`per_light`), else up to [`LOOP_LIGHTS`] in the loop's — then tone map and gamma, on
+    /// every object's pixels, written into the fused target (bound by
+    /// [`LightingPass::fused_target`], its background drawn before).
     #[allow(clippy::too_many_arguments)]
     pub fn draw_fused(
         &self,
@@ -326,15 +346,18 @@ impl LightingPass {
         (lights, per_light): (&[GpuLight], bool),
         maps: ShadowMaps,
         render: &crate::scene::RenderSettings,
-        ssao: Option<(&Texture, f32)>,
+        ambient: &Ambient,
     ) -> Result<()> {
         let Some((target, _)) = self.fused.as_ref() else {
             return Ok(());
         };
         let max = if per_light { 1 } else { LOOP_LIGHTS as i32 };
-        let key = FUSED.variant(&[max, operator(render.tonemap), i32::from(ssao.is_some())]);
+        let ssao = ambient.ssao;
+        let env = environment_define(ambient.environment);
+        let op = operator(render.tonemap);
+        let key = FUSED.variant(&[max, op, i32::from(ssao.is_some()), env]);
         let program = programs.get(key)?;
-        let p = self.bind_tone_mapped(&target.framebuffer, &program, objects, eye, (lights, render));
+        let p = self.bind_tone_mapped(target, &program, objects, eye, (lights, render, ambient));
         self.bind_shadows(p, &maps, &render.shadow);
         super::shared::bind_ao(p, ssao, &objects.view);
         objects.draw_srgb(&self.gl, p, Blend::Replace, target.srgb());
@@ -344,6 +367,7 @@ impl LightingPass {
     /// The forward frame's one lighting draw (`FORWARD 1`): what [`LightingPass::draw_fused`]
     /// draws, from each object's own triangles, depth-tested, into the fused target (cleared
     /// to the background before); the G-buffer is not read.
+    #[allow(clippy::too_many_arguments)]
     pub fn draw_forward(
         &self,
         programs: &Programs,
@@ -352,6 +376,7 @@ impl LightingPass {
         (lights, per_light): (&[GpuLight], bool),
         maps: ShadowMaps,
         render: &crate::scene::RenderSettings,
+        ambient: &Ambient,
     ) -> Result<()> {
         let Some((target, _)) = self.fused.as_ref() else {
             return Ok(());
@@ -365,13 +390,17 @@ impl LightingPass {
             if !(0..objects.scene.objects.len()).any(|i| masked(i) == cut) {
                 continue;
             }
-            let key = FORWARD.variant(&[max, operator(render.tonemap), i32::from(cut)]);
+            let env = environment_define(ambient.environment);
+            let key = FORWARD.variant(&[max, operator(render.tonemap), i32::from(cut), env]);
             let program = programs.get(key)?;
-            let p = self.bind_tone_mapped(&target.framebuffer, &program, objects, eye, (lights, render));
+            let p = self.bind_tone_mapped(target, &program, objects, eye, (lights, render, ambient));
             self.bind_shadows(p, &maps, &render.shadow);
             p.set_mat4("u_view_projection", &objects.view_projection);
+            // Each covered pixel's stencil 1, so that the background is drawn after them
+            // where it is 0 (the G-buffer's stencil, which is not drawn).
             let base = crate::gl::DrawState {
                 srgb_write: target.srgb(),
+                stencil: crate::gl::StencilTest::Write(1),
                 ..Default::default()
             };
             super::shared::draw_meshes(&self.gl, objects.scene, p, base, |i, _| masked(i) == cut);
@@ -379,21 +408,24 @@ impl LightingPass {
         Ok(())
     }
 
-    /// [`LightingPass::bind_into`] for a draw that tone-maps (`FUSED 1`): the ambient term,
-    /// the exposure, the white point and the gamma too.
+    /// [`LightingPass::bind_into`] for a draw that tone-maps (`FUSED 1`): the ambient term
+    /// and the environment, the exposure, the white point and the gamma too.
     fn bind_tone_mapped<'p>(
         &self,
-        target: &Framebuffer,
+        target: &Target,
         p: &'p crate::gl::Program,
         objects: &ObjectDraws,
         eye: Vec3,
-        (lights, render): (&[GpuLight], &crate::scene::RenderSettings),
+        (lights, render, ambient): (&[GpuLight], &crate::scene::RenderSettings, &Ambient),
     ) -> &'p crate::gl::Program {
-        let p = self.bind_into(target, p, objects, eye, lights);
-        p.set_vec3("u_ambient", render.ambient);
+        let p = self.bind_into(target.draw_into(), p, objects, eye, lights);
+        p.set_vec3("u_ambient", ambient.flat);
+        if let Some(env) = ambient.environment {
+            bind_environment(p, env, eye);
+        }
         p.set_f32("u_exposure", render.exposure);
         p.set_f32("u_white", render.white_point);
-        p.set_f32("u_inv_gamma", inv_gamma(render.gamma));
+        p.set_f32("u_inv_gamma", target.inv_gamma(render.gamma));
         p
     }
 
@@ -478,9 +510,11 @@ static FORWARD: Shader = Shader::new("lighting_forward", "gbuffer.vert", "lighti
             name: "COVERAGE",
             values: &[0, 1],
         },
+        ENVIRONMENT,
     ]);
-/// The fused frame (`FUSED 1`): ambient, the lights (one with its cube map, or the loop),
-/// tone map (`OPERATOR`, as the final pass numbers them) and gamma in one draw; PBR shading.
+/// The fused frame (`FUSED 1`): ambient and the environment's light (`ENVIRONMENT`), the
+/// lights (one with its cube map, or the loop), tone map (`OPERATOR`, as the final pass
+/// numbers them) and gamma in one draw; PBR shading.
 static FUSED: Shader = Shader::fullscreen("lighting_fused", "lighting.frag")
     .fixed(&["FUSED 1"])
     .varying(&[
@@ -490,4 +524,5 @@ static FUSED: Shader = Shader::fullscreen("lighting_fused", "lighting.frag")
             name: "SSAO",
             values: &[0, 1],
         },
+        ENVIRONMENT,
     ]);

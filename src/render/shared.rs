@@ -284,8 +284,25 @@ pub struct Post<'a> {
 /// bilinear for a following pass's half-texel samples: the tone map's and FXAA's.
 pub struct Target {
     pub(super) color: Texture,
+    /// The framebuffer over `color`.
     pub(super) framebuffer: Framebuffer,
     pub(super) srgb: bool,
+    pub(super) holds: Holds,
+    /// With [`Holds::Multisamples`]: the samples the draws go into, resolved into `color`.
+    pub(super) multisampled: Option<crate::gl::Multisampled>,
+}
+
+/// What a [`Target`] holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Holds {
+    /// The 8-bit image.
+    Image,
+    /// A supersampled fused frame's display values before gamma (RGBA16F), k × k samples a
+    /// pixel, which the tone-map pass's resolve averages and encodes.
+    Samples(u32),
+    /// A fused frame's display values before gamma drawn into `n` samples a pixel
+    /// multisampled, resolved into one each (RGBA16F) before the tone-map pass's resolve.
+    Multisamples(u32),
 }
 
 impl Target {
@@ -294,18 +311,69 @@ impl Target {
         self.srgb
     }
 
-    /// An 8-bit target of the G-buffer's size that shares its depth-stencil, so that
-    /// per-object draws into it pass the stencil test (the fused frame's).
-    pub(super) fn with_stencil(gl: &Gl, gbuffer: &GBuffer, srgb: bool) -> Result<Target> {
+    /// What it holds.
+    pub fn holds(&self) -> Holds {
+        self.holds
+    }
+
+    /// The framebuffer the draws bind: the multisampled one where there is one.
+    pub fn draw_into(&self) -> &Framebuffer {
+        self.multisampled
+            .as_ref()
+            .map_or(&self.framebuffer, |m| m.framebuffer())
+    }
+
+    /// The 1/gamma a draw into it encodes with: none into display values before gamma (the
+    /// resolve encodes their mean).
+    pub fn inv_gamma(&self, gamma: crate::scene::Gamma) -> f32 {
+        match self.holds {
+            Holds::Image => inv_gamma(gamma),
+            _ => 1.0,
+        }
+    }
+
+    /// The fused frame's target: of the G-buffer's size, sharing its depth-stencil so that
+    /// per-object draws into it pass the stencil test — 8-bit, or display values before gamma
+    /// (RGBA16F) for the resolve; multisampled, with depth and stencil of its own.
+    pub(super) fn with_stencil(
+        gl: &Gl,
+        gbuffer: &GBuffer,
+        srgb: bool,
+        holds: Holds,
+    ) -> Result<Target> {
         let (w, h) = (gbuffer.layer_a.width(), gbuffer.layer_a.height());
-        let color = Self::color(gl, (w, h), srgb)?;
-        let depth = (&gbuffer.depth_stencil, glow::DEPTH_STENCIL_ATTACHMENT);
-        let framebuffer = Framebuffer::new(gl, &[&color], Some(depth))?;
+        let color = match holds {
+            Holds::Image => Self::color(gl, (w, h), srgb)?,
+            _ => {
+                let desc = TextureDesc::target(glow::RGBA16F, glow::RGBA, glow::FLOAT, w, h);
+                Texture::new(gl, desc, None)?
+            }
+        };
+        let (framebuffer, multisampled) = match holds {
+            Holds::Multisamples(n) => (
+                Framebuffer::new(gl, &[&color], None)?,
+                Some(crate::gl::Multisampled::new(gl, glow::RGBA16F, n, w, h)?),
+            ),
+            _ => {
+                let depth = (&gbuffer.depth_stencil, glow::DEPTH_STENCIL_ATTACHMENT);
+                (Framebuffer::new(gl, &[&color], Some(depth))?, None)
+            }
+        };
         Ok(Target {
             color,
             framebuffer,
-            srgb,
+            srgb: srgb && holds == Holds::Image,
+            holds,
+            multisampled,
         })
+    }
+
+    /// Resolves a multisampled target's samples into its colour texture (nothing to do for
+    /// the others).
+    pub fn resolve_multisamples(&self) {
+        if let Some(m) = &self.multisampled {
+            m.resolve_into(&self.framebuffer);
+        }
     }
 
     fn color(gl: &Gl, (w, h): (u32, u32), srgb: bool) -> Result<Texture> {
@@ -338,6 +406,8 @@ impl Target {
                 color,
                 framebuffer,
                 srgb,
+                holds: Holds::Image,
+                multisampled: None,
             });
         }
         let target = slot.as_ref().expect("made above");
@@ -362,4 +432,44 @@ pub enum EnvPart {
     Map,
     /// The irradiance E(n) / π on the objects (the `irradiance` view).
     Irradiance,
+}
+
+/// The `ENVIRONMENT` define of the fused and forward frames' programs (lighting.frag): 0 none,
+/// 1 an environment without a sun, 2 with one (environment.glsl's `SUN`).
+pub const ENVIRONMENT: super::Define = super::Define {
+    name: "ENVIRONMENT",
+    values: &[0, 1, 2],
+};
+
+/// `env`'s value of [`ENVIRONMENT`] (0 for none).
+pub fn environment_define(env: Option<&super::gpu_scene::GpuEnvironment>) -> i32 {
+    match env {
+        None => 0,
+        Some(e) if e.sun.irradiance == glam::Vec3::ZERO => 1,
+        Some(_) => 2,
+    }
+}
+
+/// Binds `env`'s maps and constants by the names `environment.glsl` reads them by, and the
+/// eye, for the programs that include it.
+pub fn bind_environment(
+    p: &crate::gl::Program,
+    env: &super::gpu_scene::GpuEnvironment,
+    eye: glam::Vec3,
+) {
+    p.texture("u_prefiltered", &env.prefiltered);
+    p.texture("u_lut", &env.lut);
+    p.texture("u_map", &env.map);
+    p.texture("u_irradiance", &env.irradiance);
+    let first_alpha = crate::scene::environment::level_alpha(env.prefiltered.width());
+    p.set_f32("u_first_alpha", first_alpha as f32);
+    p.set_f32("u_last_level", (env.levels() - 1) as f32);
+    p.set_vec3("u_sun_direction", env.sun.direction);
+    p.set_vec3("u_sun_irradiance", env.sun.irradiance);
+    p.set_f32("u_sun_radius", env.sun.radius);
+    p.set_f32("u_intensity", env.intensity);
+    p.set_f32("u_rotation", env.rotation);
+    p.set_vec3("u_camera_position", eye);
+    p.set_i32("u_specular_occlusion", env.specular_occlusion as i32);
+    p.set_i32("u_energy_compensation", env.energy_compensation as i32);
 }

@@ -4,7 +4,7 @@
 
 use super::{Pass, PassInfo, ProgramKey, Shader, Show, ViewDesc};
 use crate::error::Result;
-use super::shared::{inv_gamma, operator, Post, Target, OPERATOR};
+use super::shared::{inv_gamma, operator, Holds, Post, Target, OPERATOR};
 use crate::gl::{Framebuffer, Gl, Texture};
 use crate::scene::{Gamma, ToneMapper};
 
@@ -17,6 +17,10 @@ static TONEMAP: Shader = Shader::fullscreen("tonemap", "tonemap.frag").varying(&
 static BACKGROUND: Shader = Shader::fullscreen("fused_background", "tonemap.frag")
     .fixed(&["BACKGROUND 1"])
     .varying(&[OPERATOR]);
+
+/// The supersampled fused frame's resolve (`RESOLVE 1`): its samples' display values averaged,
+/// then gamma.
+static RESOLVE: Shader = Shader::fullscreen("fused_resolve", "tonemap.frag").fixed(&["RESOLVE 1"]);
 
 /// The program that applies `tone_mapper`.
 fn program(tone_mapper: ToneMapper) -> ProgramKey {
@@ -34,7 +38,7 @@ impl Pass for TonemapPass {
         name: "tonemap",
         about: "luminance → 8-bit: 1 − exp(−L · exposure) (or another tone mapper), then gamma",
         timed: true,
-        programs: &[&TONEMAP, &BACKGROUND],
+        programs: &[&TONEMAP, &BACKGROUND, &RESOLVE],
         views: &[ViewDesc {
             name: "final",
             about: "the final image",
@@ -63,6 +67,30 @@ impl TonemapPass {
 
     /// Tone-maps `luminance` into the 8-bit target and returns it.
     pub fn draw(&mut self, post: &Post, luminance: &Texture) -> Result<&Target> {
+        let k = post.settings.aa.factor();
+        self.draw_with(post, luminance, program(post.settings.tonemap), k)
+    }
+
+    /// Resolves a supersampled fused frame's samples (tone-mapped already, `supersampled`)
+    /// into the 8-bit target: each pixel the mean of its k x k, then gamma — what
+    /// [`TonemapPass::draw`] gives from the luminance of the same samples.
+    pub fn resolve(&mut self, post: &Post, supersampled: &Target) -> Result<&Target> {
+        let k = match supersampled.holds() {
+            Holds::Samples(k) => k,
+            _ => 1, // a multisampled target's resolved samples, one a pixel
+        };
+        supersampled.resolve_multisamples();
+        self.draw_with(post, &supersampled.color, RESOLVE.plain(), k)
+    }
+
+    /// `source` (k x k samples a pixel) into the 8-bit target through `key`.
+    fn draw_with(
+        &mut self,
+        post: &Post,
+        source: &Texture,
+        key: ProgramKey,
+        k: u32,
+    ) -> Result<&Target> {
         let (programs, settings, quad) = (post.programs, post.settings, post.quad);
         let gamma = settings.gamma;
         let target = Target::fit(
@@ -71,12 +99,13 @@ impl TonemapPass {
             (settings.width, settings.height),
             gamma == Gamma::Srgb,
         )?;
-        let p = programs.get(program(settings.tonemap))?;
+        let luminance = source;
+        let p = programs.get(key)?;
         p.bind();
         p.texture("u_luminance", luminance);
         p.set_f32("u_exposure", settings.exposure);
         p.set_f32("u_white", settings.white_point);
-        p.set_i32("u_samples", settings.aa.factor() as i32);
+        p.set_i32("u_samples", k as i32);
         p.set_f32("u_inv_gamma", inv_gamma(gamma));
         quad.draw();
         Ok(target)
@@ -91,7 +120,7 @@ impl TonemapPass {
         background: glam::Vec3,
     ) -> Result<()> {
         let settings = post.settings;
-        target.framebuffer.bind();
+        target.draw_into().bind();
         crate::gl::DrawState {
             srgb_write: target.srgb(),
             ..Default::default()
@@ -103,7 +132,7 @@ impl TonemapPass {
         p.set_f32("u_exposure", settings.exposure);
         p.set_f32("u_white", settings.white_point);
         p.set_i32("u_samples", 1);
-        p.set_f32("u_inv_gamma", inv_gamma(settings.gamma));
+        p.set_f32("u_inv_gamma", target.inv_gamma(settings.gamma));
         post.quad.draw();
         Ok(())
     }

@@ -81,8 +81,9 @@ pub fn items(scene: &Scene) -> Vec<(String, u64)> {
 }
 
 /// The render targets of a frame at `r`'s size, supersampled as it says: layers a, b
-/// (RGBA32F), c (RGBA16F), depth-stencil, luminance (RGBA32F), SSAO's buffers — at most 76
-/// bytes a sample — and the 8-bit output and a teaching view's at the image's size.
+/// (RGBA32F), c (RGBA16F), depth-stencil, luminance (RGBA32F), SSAO's buffers, the fused
+/// frame's target (RGBA16F samples when supersampled) — at most 84 bytes a sample — and the
+/// 8-bit output and a teaching view's at the image's size.
 pub fn render_targets(r: &RenderSettings) -> Vec<(String, u64)> {
     let k = r.aa.factor() as u64;
     let px = r.width as u64 * r.height as u64;
@@ -96,7 +97,7 @@ pub fn render_targets(r: &RenderSettings) -> Vec<(String, u64)> {
             r.height as u64 * k
         ),
     };
-    vec![(what, px * k * k * 76 + px * 8)]
+    vec![(what, px * k * k * 84 + px * 8)]
 }
 
 /// Refuses `items` (plus `extra`, an item about to be loaded) over the budget, naming the

@@ -458,8 +458,9 @@ impl App {
         let size = gl.window.inner_size();
         let view = self.frame_view(size);
         let gl = self.gl.as_mut().expect("checked");
-        let frame = gl.renderer.render(&gl.gpu, &view)?;
-        crate::output::write_png(path, &frame.image)?;
+        // The image alone, as `pbr-gl render` draws it (fused and forward where it may be).
+        let image = gl.renderer.render_image(&gl.gpu, &view)?;
+        crate::output::write_png(path, &image)?;
         log::info!(
             "screenshot: {} ({}x{})",
             path.display(),

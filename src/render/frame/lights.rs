@@ -4,7 +4,7 @@
 use super::{Clock, View};
 use crate::error::Result;
 use crate::render::lighting::{
-    pack_light, GpuLight, LightShadow, LightingPass, ShadowMaps, LOOP_LIGHTS,
+    pack_light, Ambient, GpuLight, LightShadow, LightingPass, ShadowMaps, LOOP_LIGHTS,
 };
 use crate::render::shadow::{plan, ShadowMap, ShadowPass, ShadowProjection};
 use crate::render::shared::ObjectDraws;
@@ -48,13 +48,13 @@ pub fn schedule(lights: &[Light], mode: LightingMode, center: Vec3, radius: f32)
 }
 
 /// Where the lights go: added into the luminance buffer, or, in a fused frame (one lighting
-/// pass), with the ambient term (and the SSAO result, if any) tone-mapped into the 8-bit
-/// target.
+/// pass), with the ambient term and the environment's light (darkened by the SSAO result, if
+/// any) tone-mapped into the 8-bit target.
 pub(super) enum Into<'a> {
     Luminance,
-    Fused(Option<(&'a crate::gl::Texture, f32)>),
+    Fused(Ambient<'a>),
     /// The fused frame from the objects' own triangles (no G-buffer, no SSAO).
-    Forward,
+    Forward(Ambient<'a>),
 }
 
 /// Per light: its shadow pass, then its lighting pass (added); in the single-pass mode, the
@@ -83,6 +83,7 @@ pub(super) fn draw_lights(
     if plan.looped.is_empty() && plan.single.is_empty() && !matches!(into, Into::Luminance) {
         // No light: the fused frame still draws the ambient term.
         pass.draw(&[], ShadowMaps::default(), false)?;
+        clock.lap(<LightingPass as Pass>::INFO.name);
     }
     if !plan.looped.is_empty() {
         // One map size for the whole array: the largest any of these lights asks for.
@@ -178,13 +179,14 @@ impl Lit<'_> {
         let (p, o, eye, s) = (self.programs, self.objects, self.eye, self.settings);
         match self.into {
             Into::Luminance => self.lighting.draw(p, o, eye, packed, maps, s),
-            Into::Fused(ssao) => {
+            Into::Fused(ambient) => {
                 self.lighting
-                    .draw_fused(p, o, eye, (packed, per_light), maps, s, *ssao)
+                    .draw_fused(p, o, eye, (packed, per_light), maps, s, ambient)
             }
-            Into::Forward => self
-                .lighting
-                .draw_forward(p, o, eye, (packed, per_light), maps, s),
+            Into::Forward(ambient) => {
+                self.lighting
+                    .draw_forward(p, o, eye, (packed, per_light), maps, s, ambient)
+            }
         }
     }
 }

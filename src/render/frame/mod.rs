@@ -1,13 +1,16 @@
 //! One frame, start to end. This is the only place that knows the order of the passes: the
 //! sequence is [`Renderer::draw_frame`] and the post chain [`Renderer::tonemap`]; the lights'
-//! schedule is in `lights.rs`, the teaching views' presentation in `present.rs`, read-back in
-//! `readback.rs`, the pass timings in `timing.rs`.
+//! schedule is in `lights.rs`, the fused and forward frames in `fused.rs`, the teaching views'
+//! presentation in `present.rs`, read-back in `readback.rs`, the pass timings in `timing.rs`.
 
+mod fused;
 mod lights;
 mod present;
 mod readback;
 mod timing;
 
+pub use fused::FORWARD_LIGHTS;
+use fused::{forwardable, fused_frame};
 use lights::{draw_lights, Into};
 pub use present::{luminance_range, Inspected};
 use readback::read_rgba8;
@@ -16,22 +19,15 @@ pub use timing::PassTimes;
 
 use super::gpu_scene::GpuEnvironment;
 use super::inspect::InspectPass;
-use super::shared::{EnvPart, ObjectDraws, Post};
+use super::shared::{EnvPart, Holds, ObjectDraws, Post};
 use super::{GpuScene, Pass, Passes, Programs, Shaders};
 use crate::error::{Error, Result};
 use crate::gl::{self, Framebuffer, FullscreenTriangle, Gl};
-use crate::render::lighting::{LightingPass, LOOP_LIGHTS};
-use crate::render::shadow::ShadowPass;
-use crate::render::tonemap::TonemapPass;
+use crate::render::lighting::Ambient;
 use crate::scene::environment::Environment;
-use crate::scene::{Camera, GBufferLayout, Gamma, Light, RenderSettings, Scene};
+use crate::scene::{Camera, GBufferLayout, Light, RenderSettings, Scene};
 use glam::{Mat4, Vec3};
 use std::rc::Rc;
-
-/// A fused frame of at most this many lights is drawn forward ([`Renderer::set_forward`]):
-/// one light, where it wins on llvmpipe (1.08–1.16× the fused frame on the peer scene); at two
-/// it is level at 1024² and loses at 512² (docs/performance.md, "The forward frame").
-pub const FORWARD_LIGHTS: usize = 1;
 
 /// What to render a [`GpuScene`] with: camera, settings and the lights of this frame.
 #[derive(Clone, Debug)]
@@ -109,40 +105,19 @@ pub(super) fn frame_layout(scene: &GpuScene, view: &View) -> Result<GBufferLayou
     Ok(layout)
 }
 
-/// Whether a fused frame of `view` may be drawn forward ([`Renderer::set_forward`]).
-fn forwardable(view: &View) -> bool {
-    let s = &view.settings;
-    s.lighting == crate::scene::LightingMode::Auto
-        && !s.ssao.enabled
-        && view.lights.len() <= FORWARD_LIGHTS
-}
-
-/// Steps 3-5 of a fused frame at once: the background tone-mapped, then on the objects'
-/// pixels one draw of ambient + lights + tone map + gamma into the 8-bit target — over the
-/// G-buffer, or ([`Into::Forward`]) from the objects' own triangles, depth-tested.
-fn fused_frame(
-    post: &Post,
-    (shadow, lighting, tonemap): (&mut ShadowPass, &mut LightingPass, &TonemapPass),
-    objects: &ObjectDraws,
-    view: &View,
-    clock: &mut Clock,
-    into: Into,
-) -> Result<()> {
-    let s = post.settings;
-    let target = lighting.fused_target(objects.gbuffer, s.gamma == Gamma::Srgb)?;
-    if matches!(into, Into::Forward) {
-        // The depth the objects' draws test (the G-buffer's, which is not drawn).
-        target.framebuffer.clear(&[gl::Clear::DepthStencil(1.0, 0)]);
-    }
-    tonemap.draw_background(post, target, s.ambient)?;
-    clock.lap(<super::ambient::AmbientPass as Pass>::INFO.name);
-    draw_lights(post.programs, shadow, lighting, objects, view, clock, into)
-}
-
 /// Sizes the G-buffer and the luminance buffer for the frame: k x k the pixels with
-/// supersampling (the tone-map pass averages them).
-fn fit_targets(p: &mut Passes, s: &RenderSettings, layout: GBufferLayout) -> Result<()> {
-    let k = s.aa.factor();
+/// supersampling (the tone-map pass averages them); a multisampled forward frame's are the
+/// image's size (its samples are in a target of their own).
+fn fit_targets(
+    p: &mut Passes,
+    s: &RenderSettings,
+    layout: GBufferLayout,
+    forward: bool,
+) -> Result<()> {
+    let k = match forward && s.aa.multisamples() > 1 {
+        true => 1,
+        false => s.aa.factor(),
+    };
     let generation = p.gbuffer.targets.generation;
     p.gbuffer.resize(s.width * k, s.height * k, layout)?;
     p.lighting.resize(&p.gbuffer.targets)?;
@@ -240,9 +215,10 @@ impl Renderer {
 
     /// Lets a frame drawn for its 8-bit image alone ([`Renderer::render_image`],
     /// [`Renderer::draw_for_image`]) be fused (on by default): when nothing reads the
-    /// luminance — no environment, no emission, no supersampling, no post pass in HDR, PBR
-    /// shading, the lights in one lighting pass — the ambient term, the lights, the tone map
-    /// and gamma are one draw into the 8-bit target, with the same bytes (`tests/fused.rs`).
+    /// luminance — no emission, no post pass in HDR, PBR shading, the lights in one lighting
+    /// pass — the ambient term, the environment's light, the lights, the tone map and gamma
+    /// are one draw into the 8-bit target (supersampled: into its samples, which the tone-map
+    /// pass averages), with the same bytes (`tests/fused.rs`).
     pub fn set_fused(&mut self, on: bool) {
         self.fuse = on;
     }
@@ -399,24 +375,8 @@ impl Renderer {
         view: &View,
         times: Option<&mut PassTimes>,
     ) -> Result<()> {
-        let fuse = self.fuse && self.fusable(scene, view);
+        let fuse = self.fuse && fused::fusable(scene, view, self.passes.lighting.floor);
         self.draw_frame(scene, view, times, true, fuse)
-    }
-
-    /// Whether the frame can be fused: nothing between the lights and the tone map reads or
-    /// adds to the luminance, and the lights are one lighting pass.
-    fn fusable(&self, scene: &GpuScene, view: &View) -> bool {
-        let s = &view.settings;
-        let plan = lights::schedule(&view.lights, s.lighting, scene.center, scene.radius);
-        let one_pass = (plan.single.is_empty() && plan.looped.len() <= LOOP_LIGHTS)
-            || (plan.looped.is_empty() && plan.single.len() == 1);
-        one_pass
-            && scene.environment.is_none()
-            && scene.objects.iter().all(|o| o.emissive.is_none())
-            && s.aa.factor() == 1
-            && !super::Passes::read_luminance(s)
-            && s.shading == crate::scene::Shading::Pbr
-            && !self.passes.lighting.floor
     }
 
     /// The frame, with or without the scene's environment (the ambient view leaves it out),
@@ -437,7 +397,7 @@ impl Renderer {
         self.forward_frame = forward;
         let mut clock = Clock::new(&self.gl, times);
         let p = &mut self.passes;
-        fit_targets(p, s, layout)?;
+        fit_targets(p, s, layout, forward)?;
         clock.lap("setup");
 
         // 1. G-buffer (none in a forward frame).
@@ -461,29 +421,34 @@ impl Renderer {
         clock.lap(<super::ssao::SsaoPass as Pass>::INFO.name);
 
         let ssao = p.ssao.result().map(|t| (t, s.ssao.radius));
-        if fused {
-            let post = Post {
-                programs: &self.programs,
-                quad: &self.quad,
-                settings: s,
-            };
-            let into = if forward {
-                Into::Forward
-            } else {
-                Into::Fused(ssao)
-            };
-            let passes = (&mut p.shadow, &mut p.lighting, &p.tonemap);
-            fused_frame(&post, passes, &objects, view, &mut clock, into)?;
-            return gl::check_error(&self.gl, "drawing the fused frame");
-        }
-        // 3. The ambient term, then per light: shadow pass, lighting pass (added).
-        let target = p.lighting.framebuffer();
         // With an environment, its diffuse light replaces the flat ambient term unless the
         // scene keeps both.
         let ambient = match environment {
             Some(env) if !env.keep_ambient => Vec3::ZERO,
             _ => s.ambient,
         };
+        if fused {
+            let post = Post {
+                programs: &self.programs,
+                quad: &self.quad,
+                settings: s,
+            };
+            let lit = Ambient {
+                flat: ambient,
+                environment: environment.map(|e| &**e),
+                ssao,
+            };
+            let into = if forward {
+                Into::Forward(lit)
+            } else {
+                Into::Fused(lit)
+            };
+            let passes = (&mut p.shadow, &mut p.lighting, &p.tonemap, &p.environment);
+            fused_frame(&post, passes, &objects, view, &mut clock, into)?;
+            return gl::check_error(&self.gl, "drawing the fused frame");
+        }
+        // 3. The ambient term, then per light: shadow pass, lighting pass (added).
+        let target = p.lighting.framebuffer();
         p.ambient
             .draw(&self.programs, &objects, target, ssao, ambient, s.ambient)?;
         clock.lap(<super::ambient::AmbientPass as Pass>::INFO.name);
@@ -524,8 +489,15 @@ impl Renderer {
         };
         let p = &mut self.passes;
         if self.fused_frame {
-            // The fused frame drew its 8-bit image already; the 8-bit part of the chain runs.
-            let ldr = p.lighting.fused().expect("a fused frame made its target");
+            // The fused frame drew its 8-bit image already (or its samples, resolved now);
+            // the 8-bit part of the chain runs.
+            let mut ldr = p.lighting.fused().expect("a fused frame made its target");
+            // Its last draws were stencil- and depth-tested; what follows (the resolve, FXAA,
+            // a window's panel) starts from the state the separate passes leave.
+            gl::DrawState::default().apply(&self.gl);
+            if ldr.holds() != Holds::Image {
+                ldr = p.tonemap.resolve(&post, ldr)?;
+            }
             let ldr = p.fxaa.draw(&post, ldr)?;
             return Ok(&ldr.framebuffer);
         }

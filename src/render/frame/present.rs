@@ -59,7 +59,8 @@ impl Renderer {
         let s = &view.settings;
         match show {
             Show::Final => {
-                self.draw(scene, view)?;
+                // As `render` draws it: fused and forward where it may be.
+                self.draw_keeping_times(scene, view, true)?;
                 let caption = format!("final image, {} light(s)", view.lights.len());
                 Ok((self.tonemap(s)?, caption, None))
             }

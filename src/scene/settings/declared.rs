@@ -223,7 +223,7 @@ pub const SETTINGS: &[Setting] = &[
     setting!(
         "aa",
         "frame",
-        "antialiasing: FXAA on the 8-bit image, or every pass supersampled k × k",
+        "antialiasing: FXAA on the 8-bit image, every pass supersampled k × k, or 4 samples a pixel shaded once (msaa4, in frames drawn forward)",
         Antialiasing,
         |s| s.aa
     )

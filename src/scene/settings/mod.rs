@@ -203,20 +203,35 @@ pub enum Antialiasing {
     Ssaa4,
     /// Supersampling at 8 × 8 (a reference for the others).
     Ssaa8,
+    /// Four samples a pixel: multisampled (each pixel shaded once, its four samples covered
+    /// and depth-tested apart) in a frame drawn forward — one light or none, `lighting =
+    /// "auto"`, no SSAO, nothing reading the luminance — and supersampled 2 × 2 (each sample
+    /// shaded) in any other.
+    Msaa4,
 }
 
 words!(Antialiasing, "antialiasing", {
-    None => "none", Fxaa => "fxaa", Ssaa2 => "ssaa2", Ssaa4 => "ssaa4", Ssaa8 => "ssaa8"
+    None => "none", Fxaa => "fxaa", Ssaa2 => "ssaa2", Ssaa4 => "ssaa4", Ssaa8 => "ssaa8",
+    Msaa4 => "msaa4"
 });
 
 impl Antialiasing {
-    /// The supersampling factor per axis (1 without supersampling).
+    /// The supersampling factor per axis (1 without supersampling); `msaa4`'s where its frame
+    /// is not drawn forward (2).
     pub fn factor(self) -> u32 {
         match self {
-            Antialiasing::Ssaa2 => 2,
+            Antialiasing::Ssaa2 | Antialiasing::Msaa4 => 2,
             Antialiasing::Ssaa4 => 4,
             Antialiasing::Ssaa8 => 8,
             Antialiasing::None | Antialiasing::Fxaa => 1,
+        }
+    }
+
+    /// The samples a pixel of a frame drawn forward is multisampled with (1: none).
+    pub fn multisamples(self) -> u32 {
+        match self {
+            Antialiasing::Msaa4 => 4,
+            _ => 1,
         }
     }
 }

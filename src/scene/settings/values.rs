@@ -117,7 +117,7 @@ macro_rules! word_values {
 
 word_values! {
     ToneMapper => "paper, reinhard, aces, pbr-neutral, agx or linear",
-    Antialiasing => "none, fxaa, ssaa2, ssaa4 or ssaa8",
+    Antialiasing => "none, fxaa, ssaa2, ssaa4, ssaa8 or msaa4",
     Shading => "pbr or phong",
     Gamma => "a number > 0 (pow(c, 1/gamma)) or srgb (the exact curve)",
     ShadowCull => "front, back, none or material",

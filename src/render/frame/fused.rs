@@ -1,0 +1,91 @@
+//! The fused and forward frames (docs/frame.md, "Beyond the paper's frame"): when a frame may
+//! be drawn as one draw of ambient + environment + lights + tone map + gamma, when that draw
+//! may be made from the objects' own triangles, and the draw itself.
+
+use super::lights::{self, draw_lights, Into};
+use super::{Clock, View};
+use crate::error::Result;
+use crate::gl;
+use crate::render::environment::EnvironmentPass;
+use crate::render::lighting::{LightingPass, LOOP_LIGHTS};
+use crate::render::shadow::ShadowPass;
+use crate::render::shared::{Holds, ObjectDraws, Post};
+use crate::render::tonemap::TonemapPass;
+use crate::render::{GpuScene, Pass};
+use crate::scene::Gamma;
+
+/// A fused frame of at most this many lights is drawn forward
+/// ([`crate::Renderer::set_forward`]): one light, where it wins on llvmpipe (1.08–1.16× the fused frame on the peer scene); at two
+/// it is level at 1024² and loses at 512² (docs/performance.md, "The forward frame").
+pub const FORWARD_LIGHTS: usize = 1;
+
+/// Whether the frame can be fused: nothing between the lights and the tone map reads or
+/// adds to the luminance, and the lights are one lighting pass.
+pub(super) fn fusable(scene: &GpuScene, view: &View, floor: bool) -> bool {
+    let s = &view.settings;
+    let plan = lights::schedule(&view.lights, s.lighting, scene.center, scene.radius);
+    let one_pass = (plan.single.is_empty() && plan.looped.len() <= LOOP_LIGHTS)
+        || (plan.looped.is_empty() && plan.single.len() == 1);
+    one_pass
+        && scene.objects.iter().all(|o| o.emissive.is_none())
+        && !crate::render::Passes::read_luminance(s)
+        && s.shading == crate::scene::Shading::Pbr
+        && !floor
+}
+
+/// Whether a fused frame of `view` may be drawn forward ([`crate::Renderer::set_forward`]).
+pub(super) fn forwardable(view: &View) -> bool {
+    let s = &view.settings;
+    s.lighting == crate::scene::LightingMode::Auto
+        && !s.ssao.enabled
+        && view.lights.len() <= FORWARD_LIGHTS
+}
+
+/// The passes a fused frame draws with.
+type FusedPasses<'a> = (
+    &'a mut ShadowPass,
+    &'a mut LightingPass,
+    &'a TonemapPass,
+    &'a EnvironmentPass,
+);
+
+/// Steps 3-5 of a fused frame at once: the background tone-mapped, then on the objects'
+/// pixels one draw of ambient + environment + lights + tone map + gamma into the 8-bit target
+/// — over the G-buffer, or ([`Into::Forward`]) from the objects' own triangles, depth-tested.
+/// An environment's own background is drawn after the objects, where none was.
+pub(super) fn fused_frame(
+    post: &Post,
+    (shadow, lighting, tonemap, environment): FusedPasses,
+    objects: &ObjectDraws,
+    view: &View,
+    clock: &mut Clock,
+    into: Into,
+) -> Result<()> {
+    let s = post.settings;
+    let env = match &into {
+        Into::Fused(a) | Into::Forward(a) => a.environment,
+        Into::Luminance => None,
+    };
+    let forward = matches!(into, Into::Forward(_));
+    let holds = match (s.aa.multisamples(), s.aa.factor()) {
+        (n, _) if n > 1 && forward => Holds::Multisamples(n),
+        (_, 1) => Holds::Image,
+        (_, k) => Holds::Samples(k),
+    };
+    let target = lighting.fused_target(objects.gbuffer, s.gamma == Gamma::Srgb, holds)?;
+    if forward {
+        // The depth the objects' draws test (the G-buffer's, which is not drawn, or the
+        // multisampled target's own).
+        target.draw_into().clear(&[gl::Clear::DepthStencil(1.0, 0)]);
+    }
+    if env.is_none_or(|e| e.background_level.is_none()) {
+        tonemap.draw_background(post, target, s.ambient)?;
+    }
+    clock.lap(<crate::render::ambient::AmbientPass as Pass>::INFO.name);
+    draw_lights(post.programs, shadow, lighting, objects, view, clock, into)?;
+    if let (Some(env), Some(target)) = (env, lighting.fused()) {
+        environment.draw_fused_background(post, target, env, &objects.view_projection)?;
+        clock.lap(<EnvironmentPass as Pass>::INFO.name);
+    }
+    Ok(())
+}
