@@ -8,8 +8,9 @@ renderer has one size a process); and the peak resident memory of either. Colour
 colour + depth for pbr-gl beside it.
 
 pbr-gl runs in the glTF file's own look (the viewer look: the room environment, PBR
-Neutral, 2 x 2 supersampling: four shaded samples a pixel), and beside it with FXAA instead
-(`pbr-gl-fxaa`: one shaded sample a pixel, as pyrender's 4x MSAA shades), in the paper's look
+Neutral, 4x MSAA: one shaded sample a pixel, as pyrender's 4x MSAA shades), and beside it
+with SSAA 2 x 2 instead (`pbr-gl-ssaa2`: four shaded samples a pixel, the viewer look's
+default before) and with FXAA (`pbr-gl-fxaa`), in the paper's look
 (`pbr-gl-paper`: the original's lights and shadows, no environment, no antialiasing) and with
 depth read back too (`pbr-gl+depth`).
 
@@ -65,6 +66,8 @@ def run_pbr_gl(path, variant):
     scene = pbr_gl.Scene.load(path, look="paper" if variant == "-paper" else None)
     if variant == "-fxaa":
         scene.set_render(aa="fxaa")
+    if variant == "-ssaa2":
+        scene.set_render(aa="ssaa2")
     lo, hi = scene.bounds
     center = [(a + b) / 2 for a, b in zip(lo, hi)]
     radius = math.dist(lo, hi) / 2
@@ -145,7 +148,7 @@ def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("model")
     p.add_argument("--rounds", type=int, default=2)
-    p.add_argument("--engines", default="pbr-gl,pbr-gl-fxaa,pbr-gl-paper,pbr-gl+depth,pyrender,open3d")
+    p.add_argument("--engines", default="pbr-gl,pbr-gl-ssaa2,pbr-gl-fxaa,pbr-gl-paper,pbr-gl+depth,pyrender,open3d")
     p.add_argument("--child", nargs=3, help=argparse.SUPPRESS)
     a = p.parse_args()
     if a.child:

@@ -104,11 +104,12 @@ fn a_forward_frame_gives_the_deferred_frames_bytes() {
             s.environment = Some(pbr_gl::scene::environment_named("sky").unwrap());
         }),
         (
-            "constant maps, the viewer look (supersampled 2 x 2)",
+            "constant maps, the viewer look supersampled 2 x 2",
             0,
             |s| {
                 constants(s);
                 s.apply_look(pbr_gl::scene::Look::Viewer);
+                s.render.aa = pbr_gl::scene::Antialiasing::Ssaa2;
             },
         ),
         ("the studio, ambient kept and behind", 1, |s| {

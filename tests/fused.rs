@@ -78,10 +78,11 @@ fn a_fused_frame_gives_the_separate_passes_bytes() {
             s.environment = Some(environment("sky"));
         }),
         (
-            "the viewer look (the room, supersampled 2 x 2), no light",
+            "the viewer look (the room) supersampled 2 x 2, no light",
             0,
             |s| {
                 s.apply_look(pbr_gl::scene::Look::Viewer);
+                s.render.aa = Antialiasing::Ssaa2;
             },
         ),
         ("supersampled 4 x 4, ssao, two lights", 2, |s| {

@@ -78,7 +78,7 @@ impl Scene {
     /// Loads a scene file (.toml), or a glTF model (.gltf / .glb, framed by its own first
     /// camera or one that sees it whole, lit by its own lights or the viewer's room).
     /// `look`: "viewer" (what glTF viewers show: the room environment, PBR Neutral, sRGB,
-    /// 2 x 2 supersampling; a glTF file's default) or "paper" (the paper's frame: a scene
+    /// 4 x multisampling; a glTF file's default) or "paper" (the paper's frame: a scene
     /// file's default); None: the file's own.
     #[staticmethod]
     #[pyo3(signature = (path, look = None))]

@@ -18,7 +18,8 @@ pub enum Look {
     Paper,
     /// What the Khronos Sample Viewer, three.js and model-viewer show a glTF model with:
     /// the neutral `room` environment (blurred as the background), Khronos PBR Neutral at
-    /// EV 0, the sRGB curve, 2 x 2 supersampling, shadows biased for open and thin geometry,
+    /// EV 0, the sRGB curve, 4 x multisampling (2 x 2 supersampling where the frame is not
+    /// drawn forward), shadows biased for open and thin geometry,
     /// and a front view from a little above. A glTF file alone gets it.
     Viewer,
 }
@@ -35,8 +36,10 @@ impl Look {
                 tonemap: ToneMapper::PbrNeutral,
                 gamma: Gamma::Srgb,
                 // Measured on the Khronos models against SSAA8 (docs/frame.md): FXAA no better
-                // than none by FLIP (it blurs their texture detail), SSAA2 half the error.
-                aa: Antialiasing::Ssaa2,
+                // than none by FLIP (it blurs their texture detail), SSAA2 and MSAA4 half the
+                // error; MSAA4 shades once a pixel where the frame is drawn forward (a glTF
+                // file's, with its lights: none or one), SSAA2 four times.
+                aa: Antialiasing::Msaa4,
                 ambient: Vec3::ZERO,
                 shadow: ShadowSettings {
                     map_size: 2048,
