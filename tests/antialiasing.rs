@@ -107,8 +107,8 @@ fn edge_pixels_approach_their_exact_coverage_with_fxaa_and_more_with_supersampli
 /// MSAA 4 × in a frame drawn forward (the silhouette's: one light, fused): its edge pixels
 /// come about as close to their exact coverage as SSAA 2 × 2's (four samples a pixel too), while
 /// inside the square it is the frame without antialiasing within a step (one shaded sample a
-/// pixel, resolved through half floats). In a frame that is not drawn forward (two lights) it
-/// is SSAA 2 × 2, byte for byte.
+/// pixel, resolved through half floats; with the sRGB curve through 8-bit samples, none's
+/// bytes). In a frame that is not drawn forward (two lights) it is SSAA 2 × 2, byte for byte.
 #[test]
 fn msaa4_covers_forward_frames_edges_and_is_ssaa2_elsewhere() {
     let mut hr = renderer();
@@ -152,6 +152,38 @@ fn msaa4_covers_forward_frames_edges_and_is_ssaa2_elsewhere() {
         inside <= 1,
         "inside the square msaa4 and none differ by {inside} steps"
     );
+
+    // With the sRGB curve the samples are the 8-bit image itself, averaged in linear by the
+    // resolve: decoded, the edges are as close to their coverage; inside, none's bytes.
+    let srgb = |aa| {
+        let mut s = silhouette(aa);
+        s.render.gamma = pbr_gl::scene::Gamma::Srgb;
+        s
+    };
+    let (none_srgb, _) = image(r, &srgb(Antialiasing::None));
+    let (msaa_srgb, _) = image(r, &srgb(Antialiasing::Msaa4));
+    let decode = |c: u8| {
+        let c = c as f64 / 255.0;
+        if c <= 0.04045 {
+            c / 12.92
+        } else {
+            ((c + 0.055) / 1.055).powf(2.4)
+        }
+    };
+    let linear = image::RgbaImage::from_fn(160, 160, |x, y| {
+        let p = msaa_srgb.get_pixel(x, y).0;
+        let v = |i: usize| (decode(p[i]) * 255.0).round() as u8;
+        image::Rgba([v(0), v(1), v(2), 255])
+    });
+    let e_srgb = edge_error(&linear, &exact);
+    assert!(e_srgb < 0.5 * e_none && e_srgb < 1.5 * e_ssaa2, "msaa4, srgb: {e_srgb}");
+    let inside_srgb = none_srgb
+        .pixels()
+        .zip(msaa_srgb.pixels())
+        .zip(&exact)
+        .filter(|(_, &c)| c == 1.0)
+        .all(|((a, b), _)| a == b);
+    assert!(inside_srgb, "inside the square, msaa4 with the sRGB curve is none's");
 
     let mut two = silhouette(Antialiasing::Msaa4);
     two.lights.push(Light::directional(

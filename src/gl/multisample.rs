@@ -87,8 +87,8 @@ impl Multisampled {
     }
 
     /// Resolves the samples into colour attachment 0 of `dst` (the same size): each pixel the
-    /// mean of its samples.
-    pub fn resolve_into(&self, dst: &Framebuffer) {
+    /// mean of its samples — of their linear values where both are sRGB-encoded and `srgb`.
+    pub fn resolve_into(&self, dst: &Framebuffer, srgb: bool) {
         let (w, h) = (
             self.framebuffer.width as i32,
             self.framebuffer.height as i32,
@@ -100,19 +100,12 @@ impl Multisampled {
             gl.read_buffer(glow::COLOR_ATTACHMENT0);
             gl.bind_framebuffer(glow::DRAW_FRAMEBUFFER, Some(dst.raw));
             gl.disable(glow::SCISSOR_TEST);
+            if srgb {
+                gl.enable(glow::FRAMEBUFFER_SRGB);
+            }
+            let nearest = glow::NEAREST;
+            gl.blit_framebuffer(0, 0, w, h, 0, 0, w, h, glow::COLOR_BUFFER_BIT, nearest);
             gl.disable(glow::FRAMEBUFFER_SRGB);
-            gl.blit_framebuffer(
-                0,
-                0,
-                w,
-                h,
-                0,
-                0,
-                w,
-                h,
-                glow::COLOR_BUFFER_BIT,
-                glow::NEAREST,
-            );
             gl.bind_framebuffer(glow::READ_FRAMEBUFFER, None);
             gl.bind_framebuffer(glow::DRAW_FRAMEBUFFER, None);
         }

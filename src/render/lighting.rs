@@ -316,9 +316,8 @@ impl LightingPass {
     /// encoding): 8-bit, or display values before gamma for the resolve (`holds`); the draws
     /// into it bind it.
     pub fn fused_target(&mut self, gbuffer: &GBuffer, srgb: bool, holds: Holds) -> Result<&Target> {
-        let srgb = srgb && holds == Holds::Image;
         let fits = self.fused.as_ref().is_some_and(|(t, g)| {
-            *g == gbuffer.generation && t.srgb() == srgb && t.holds() == holds
+            *g == gbuffer.generation && t.srgb() == holds.srgb(srgb) && t.holds() == holds
         });
         if !fits {
             let target = Target::with_stencil(&self.gl, gbuffer, srgb, holds)?;

@@ -300,9 +300,18 @@ pub enum Holds {
     /// A supersampled fused frame's display values before gamma (RGBA16F), k × k samples a
     /// pixel, which the tone-map pass's resolve averages and encodes.
     Samples(u32),
-    /// A fused frame's display values before gamma drawn into `n` samples a pixel
-    /// multisampled, resolved into one each (RGBA16F) before the tone-map pass's resolve.
+    /// A fused frame drawn into `n` samples a pixel multisampled, resolved into one each:
+    /// with the sRGB curve the 8-bit image itself (SRGB8_ALPHA8 samples, averaged in linear),
+    /// else display values before gamma (RGBA16F) for the tone-map pass's resolve.
     Multisamples(u32),
+}
+
+impl Holds {
+    /// Whether a target holding this, for an image sRGB-encoded or not (`srgb`), is
+    /// sRGB-encoded itself.
+    pub fn srgb(self, srgb: bool) -> bool {
+        srgb && matches!(self, Holds::Image | Holds::Multisamples(_))
+    }
 }
 
 impl Target {
@@ -323,18 +332,25 @@ impl Target {
             .map_or(&self.framebuffer, |m| m.framebuffer())
     }
 
+    /// Whether its colour is the 8-bit image (once its samples are resolved), not display
+    /// values for the tone-map pass's resolve.
+    pub fn encoded(&self) -> bool {
+        self.holds == Holds::Image || self.srgb
+    }
+
     /// The 1/gamma a draw into it encodes with: none into display values before gamma (the
     /// resolve encodes their mean).
     pub fn inv_gamma(&self, gamma: crate::scene::Gamma) -> f32 {
-        match self.holds {
-            Holds::Image => inv_gamma(gamma),
-            _ => 1.0,
+        match self.encoded() {
+            true => inv_gamma(gamma),
+            false => 1.0,
         }
     }
 
     /// The fused frame's target: of the G-buffer's size, sharing its depth-stencil so that
     /// per-object draws into it pass the stencil test — 8-bit, or display values before gamma
-    /// (RGBA16F) for the resolve; multisampled, with depth and stencil of its own.
+    /// (RGBA16F) for the resolve; multisampled, with depth and stencil of its own (8-bit
+    /// samples with the sRGB curve, [`Holds::Multisamples`]).
     pub(super) fn with_stencil(
         gl: &Gl,
         gbuffer: &GBuffer,
@@ -342,18 +358,27 @@ impl Target {
         holds: Holds,
     ) -> Result<Target> {
         let (w, h) = (gbuffer.layer_a.width(), gbuffer.layer_a.height());
+        let srgb = holds.srgb(srgb);
         let color = match holds {
             Holds::Image => Self::color(gl, (w, h), srgb)?,
+            Holds::Multisamples(_) if srgb => Self::color(gl, (w, h), true)?,
             _ => {
                 let desc = TextureDesc::target(glow::RGBA16F, glow::RGBA, glow::FLOAT, w, h);
                 Texture::new(gl, desc, None)?
             }
         };
         let (framebuffer, multisampled) = match holds {
-            Holds::Multisamples(n) => (
-                Framebuffer::new(gl, &[&color], None)?,
-                Some(crate::gl::Multisampled::new(gl, glow::RGBA16F, n, w, h)?),
-            ),
+            Holds::Multisamples(n) => {
+                let format = if srgb {
+                    glow::SRGB8_ALPHA8
+                } else {
+                    glow::RGBA16F
+                };
+                (
+                    Framebuffer::new(gl, &[&color], None)?,
+                    Some(crate::gl::Multisampled::new(gl, format, n, w, h)?),
+                )
+            }
             _ => {
                 let depth = (&gbuffer.depth_stencil, glow::DEPTH_STENCIL_ATTACHMENT);
                 (Framebuffer::new(gl, &[&color], Some(depth))?, None)
@@ -362,7 +387,7 @@ impl Target {
         Ok(Target {
             color,
             framebuffer,
-            srgb: srgb && holds == Holds::Image,
+            srgb,
             holds,
             multisampled,
         })
@@ -372,7 +397,7 @@ impl Target {
     /// the others).
     pub fn resolve_multisamples(&self) {
         if let Some(m) = &self.multisampled {
-            m.resolve_into(&self.framebuffer);
+            m.resolve_into(&self.framebuffer, self.srgb);
         }
     }
 

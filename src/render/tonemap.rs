@@ -79,7 +79,6 @@ impl TonemapPass {
             Holds::Samples(k) => k,
             _ => 1, // a multisampled target's resolved samples, one a pixel
         };
-        supersampled.resolve_multisamples();
         self.draw_with(post, &supersampled.color, RESOLVE.plain(), k)
     }
 
