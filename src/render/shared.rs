@@ -1,7 +1,8 @@
 //! What passes share, so that they import this and never each other: the G-buffer's targets
 //! (read through `gbuffer.glsl`), the per-object fullscreen draws, the SSAO result as the
-//! passes it darkens read it (`ssao_sample.glsl`), the 8-bit colour target of the post passes,
-//! and the parts of the environment's light. Each is made by one pass (the G-buffer pass,
+//! passes it darkens read it (`ssao_sample.glsl`), the colour targets of the post passes and
+//! the fused frame (8-bit, supersampled or multisampled), and the environment as the passes
+//! that light by it read it (`environment.glsl`). Each is made by one pass (the G-buffer pass,
 //! SSAO) and read by others. Beneath it lies the uploaded scene (`gpu_scene.rs`), which holds
 //! the environment as its pass precomputed it.
 

@@ -15,8 +15,9 @@ use crate::render::{GpuScene, Pass};
 use crate::scene::Gamma;
 
 /// A fused frame of at most this many lights is drawn forward
-/// ([`crate::Renderer::set_forward`]): one light, where it wins on llvmpipe (1.08–1.16× the fused frame on the peer scene); at two
-/// it is level at 1024² and loses at 512² (docs/performance.md, "The forward frame").
+/// ([`crate::Renderer::set_forward`]): one light (or none), where it wins on llvmpipe
+/// (1.08–1.16× the fused frame on the peer scene); at two it is level at 1024² and loses at
+/// 512² (docs/performance.md, "The forward frame").
 pub const FORWARD_LIGHTS: usize = 1;
 
 /// Whether the frame can be fused: nothing between the lights and the tone map reads or
