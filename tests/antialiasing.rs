@@ -176,14 +176,20 @@ fn msaa4_covers_forward_frames_edges_and_is_ssaa2_elsewhere() {
         image::Rgba([v(0), v(1), v(2), 255])
     });
     let e_srgb = edge_error(&linear, &exact);
-    assert!(e_srgb < 0.5 * e_none && e_srgb < 1.5 * e_ssaa2, "msaa4, srgb: {e_srgb}");
+    assert!(
+        e_srgb < 0.5 * e_none && e_srgb < 1.5 * e_ssaa2,
+        "msaa4, srgb: {e_srgb}"
+    );
     let inside_srgb = none_srgb
         .pixels()
         .zip(msaa_srgb.pixels())
         .zip(&exact)
         .filter(|(_, &c)| c == 1.0)
         .all(|((a, b), _)| a == b);
-    assert!(inside_srgb, "inside the square, msaa4 with the sRGB curve is none's");
+    assert!(
+        inside_srgb,
+        "inside the square, msaa4 with the sRGB curve is none's"
+    );
 
     let mut two = silhouette(Antialiasing::Msaa4);
     two.lights.push(Light::directional(
