@@ -6,7 +6,18 @@
 //                 hardware (GL_FRAMEBUFFER_SRGB).
 // Each operator is mirrored, function for function, in src/reference/tonemap.rs.
 
+// The supersampled fused frame's resolve (RESOLVE 1): its k x k samples hold display values
+// already (each tone-mapped by the fused draw); averaged and gamma-encoded here. RESOLVE 2:
+// the multisampled one's, u_samples samples a pixel of a multisampled texture (8-bit sRGB
+// ones are decoded to linear by the fetch).
+#ifndef RESOLVE
+#define RESOLVE 0
+#endif
+#if RESOLVE == 2
+uniform sampler2DMS u_luminance;
+#else
 uniform sampler2D u_luminance;
+#endif
 uniform float u_inv_gamma; // 1/gamma; 1.0 when the target encodes sRGB itself
 uniform int u_samples;     // supersampling: k x k luminance texels per output pixel (1: none)
 // The fused frame's background (BACKGROUND 1): this luminance everywhere instead of the
@@ -15,17 +26,20 @@ uniform int u_samples;     // supersampling: k x k luminance texels per output p
 #define BACKGROUND 0
 #endif
 uniform vec3 u_background;
-// The supersampled fused frame's resolve (RESOLVE 1): its k x k samples hold display values
-// already (each tone-mapped by the fused draw); averaged and gamma-encoded here.
-#ifndef RESOLVE
-#define RESOLVE 0
-#endif
 
 out vec4 o_color;
 
 #include "tonemap.glsl"
 
 void main() {
+#if RESOLVE == 2
+    vec3 c = vec3(0.0);
+    for (int i = 0; i < u_samples; ++i) {
+        c += texelFetch(u_luminance, ivec2(gl_FragCoord.xy), i).rgb;
+    }
+    c /= float(u_samples);
+    o_color = vec4(pow(c, vec3(u_inv_gamma)), 1.0);
+#else
     // Each sample tone-mapped, then averaged: the box filter works on display values, so one
     // very bright sample cannot whiten its whole pixel.
     ivec2 base = ivec2(gl_FragCoord.xy) * u_samples;
@@ -46,4 +60,5 @@ void main() {
     }
     c /= float(u_samples * u_samples);
     o_color = vec4(pow(c, vec3(u_inv_gamma)), 1.0);
+#endif
 }

@@ -8,6 +8,7 @@
 mod buffer;
 mod framebuffer;
 mod mesh;
+mod mips;
 mod multisample;
 mod program;
 mod state;
@@ -16,10 +17,11 @@ mod texture;
 pub use buffer::UniformBuffer;
 pub use framebuffer::{Clear, Framebuffer};
 pub use mesh::{FullscreenTriangle, GpuMesh, Vertices};
-pub use multisample::Multisampled;
+pub use mips::{half_level, half_level_u8};
+pub use multisample::{Multisampled, Renderbuffer};
 pub use program::{Program, Sampler, ShaderSource};
 pub use state::{Blend, Cull, DepthTest, DrawState, FrontFace, StencilTest};
-pub use texture::{half_level, half_level_u8, Texture, TextureDesc};
+pub use texture::{Texture, TextureDesc};
 
 use crate::error::{Error, Result};
 use std::rc::Rc;

@@ -382,6 +382,7 @@ fn is_sampler(utype: u32) -> bool {
             | glow::SAMPLER_CUBE
             | glow::SAMPLER_CUBE_SHADOW
             | glow::SAMPLER_3D
+            | glow::SAMPLER_2D_MULTISAMPLE
             | glow::INT_SAMPLER_2D
             | glow::UNSIGNED_INT_SAMPLER_2D
     )

@@ -284,13 +284,15 @@ pub struct Post<'a> {
 /// An 8-bit colour target (RGBA8, or SRGB8_ALPHA8 written through `GL_FRAMEBUFFER_SRGB`),
 /// bilinear for a following pass's half-texel samples: the tone map's and FXAA's.
 pub struct Target {
+    /// Its colour (with [`Holds::Multisamples`] a multisampled texture).
     pub(super) color: Texture,
     /// The framebuffer over `color`.
     pub(super) framebuffer: Framebuffer,
     pub(super) srgb: bool,
     pub(super) holds: Holds,
-    /// With [`Holds::Multisamples`]: the samples the draws go into, resolved into `color`.
-    pub(super) multisampled: Option<crate::gl::Multisampled>,
+    /// With [`Holds::Multisamples`]: its depth and stencil, a sample each (held, not read:
+    /// the framebuffer draws with it).
+    pub(super) _depth_stencil: Option<crate::gl::Renderbuffer>,
 }
 
 /// What a [`Target`] holds.
@@ -301,9 +303,9 @@ pub enum Holds {
     /// A supersampled fused frame's display values before gamma (RGBA16F), k × k samples a
     /// pixel, which the tone-map pass's resolve averages and encodes.
     Samples(u32),
-    /// A fused frame drawn into `n` samples a pixel multisampled, resolved into one each:
-    /// with the sRGB curve the 8-bit image itself (SRGB8_ALPHA8 samples, averaged in linear),
-    /// else display values before gamma (RGBA16F) for the tone-map pass's resolve.
+    /// A fused frame drawn into `n` samples a pixel multisampled, which the tone-map pass's
+    /// resolve averages and encodes: with the sRGB curve 8-bit sRGB samples (averaged in
+    /// linear), else display values before gamma (RGBA16F).
     Multisamples(u32),
 }
 
@@ -326,25 +328,17 @@ impl Target {
         self.holds
     }
 
-    /// The framebuffer the draws bind: the multisampled one where there is one.
+    /// The framebuffer the draws bind.
     pub fn draw_into(&self) -> &Framebuffer {
-        self.multisampled
-            .as_ref()
-            .map_or(&self.framebuffer, |m| m.framebuffer())
+        &self.framebuffer
     }
 
-    /// Whether its colour is the 8-bit image (once its samples are resolved), not display
-    /// values for the tone-map pass's resolve.
-    pub fn encoded(&self) -> bool {
-        self.holds == Holds::Image || self.srgb
-    }
-
-    /// The 1/gamma a draw into it encodes with: none into display values before gamma (the
-    /// resolve encodes their mean).
+    /// The 1/gamma a draw into it encodes with: none into samples (the resolve encodes their
+    /// mean).
     pub fn inv_gamma(&self, gamma: crate::scene::Gamma) -> f32 {
-        match self.encoded() {
-            true => inv_gamma(gamma),
-            false => 1.0,
+        match self.holds {
+            Holds::Image => inv_gamma(gamma),
+            _ => 1.0,
         }
     }
 
@@ -362,44 +356,34 @@ impl Target {
         let srgb = holds.srgb(srgb);
         let color = match holds {
             Holds::Image => Self::color(gl, (w, h), srgb)?,
-            Holds::Multisamples(_) if srgb => Self::color(gl, (w, h), true)?,
-            _ => {
+            Holds::Samples(_) => {
                 let desc = TextureDesc::target(glow::RGBA16F, glow::RGBA, glow::FLOAT, w, h);
                 Texture::new(gl, desc, None)?
             }
-        };
-        let (framebuffer, multisampled) = match holds {
             Holds::Multisamples(n) => {
                 let format = if srgb {
                     glow::SRGB8_ALPHA8
                 } else {
                     glow::RGBA16F
                 };
-                (
-                    Framebuffer::new(gl, &[&color], None)?,
-                    Some(crate::gl::Multisampled::new(gl, format, n, w, h)?),
-                )
-            }
-            _ => {
-                let depth = (&gbuffer.depth_stencil, glow::DEPTH_STENCIL_ATTACHMENT);
-                (Framebuffer::new(gl, &[&color], Some(depth))?, None)
+                let m = crate::gl::Multisampled::new(gl, format, n, w, h)?;
+                return Ok(Target {
+                    color: m.color,
+                    framebuffer: m.framebuffer,
+                    srgb,
+                    holds,
+                    _depth_stencil: Some(m.depth_stencil),
+                });
             }
         };
+        let depth = (&gbuffer.depth_stencil, glow::DEPTH_STENCIL_ATTACHMENT);
         Ok(Target {
+            framebuffer: Framebuffer::new(gl, &[&color], Some(depth))?,
             color,
-            framebuffer,
             srgb,
             holds,
-            multisampled,
+            _depth_stencil: None,
         })
-    }
-
-    /// Resolves a multisampled target's samples into its colour texture (nothing to do for
-    /// the others).
-    pub fn resolve_multisamples(&self) {
-        if let Some(m) = &self.multisampled {
-            m.resolve_into(&self.framebuffer, self.srgb);
-        }
     }
 
     fn color(gl: &Gl, (w, h): (u32, u32), srgb: bool) -> Result<Texture> {
@@ -433,7 +417,7 @@ impl Target {
                 framebuffer,
                 srgb,
                 holds: Holds::Image,
-                multisampled: None,
+                _depth_stencil: None,
             });
         }
         let target = slot.as_ref().expect("made above");

@@ -21,6 +21,10 @@ static BACKGROUND: Shader = Shader::fullscreen("fused_background", "tonemap.frag
 /// The supersampled fused frame's resolve (`RESOLVE 1`): its samples' display values averaged,
 /// then gamma.
 static RESOLVE: Shader = Shader::fullscreen("fused_resolve", "tonemap.frag").fixed(&["RESOLVE 1"]);
+/// The multisampled fused frame's resolve (`RESOLVE 2`): each pixel's samples (`sampler2DMS`)
+/// averaged, then gamma.
+static RESOLVE_MS: Shader =
+    Shader::fullscreen("fused_resolve_multisampled", "tonemap.frag").fixed(&["RESOLVE 2"]);
 
 /// The program that applies `tone_mapper`.
 fn program(tone_mapper: ToneMapper) -> ProgramKey {
@@ -38,7 +42,7 @@ impl Pass for TonemapPass {
         name: "tonemap",
         about: "luminance → 8-bit: 1 − exp(−L · exposure) (or another tone mapper), then gamma",
         timed: true,
-        programs: &[&TONEMAP, &BACKGROUND, &RESOLVE],
+        programs: &[&TONEMAP, &BACKGROUND, &RESOLVE, &RESOLVE_MS],
         views: &[ViewDesc {
             name: "final",
             about: "the final image",
@@ -75,11 +79,12 @@ impl TonemapPass {
     /// into the 8-bit target: each pixel the mean of its k x k, then gamma — what
     /// [`TonemapPass::draw`] gives from the luminance of the same samples.
     pub fn resolve(&mut self, post: &Post, supersampled: &Target) -> Result<&Target> {
-        let k = match supersampled.holds() {
-            Holds::Samples(k) => k,
-            _ => 1, // a multisampled target's resolved samples, one a pixel
-        };
-        self.draw_with(post, &supersampled.color, RESOLVE.plain(), k)
+        let source = &supersampled.color;
+        match supersampled.holds() {
+            Holds::Multisamples(n) => self.draw_with(post, source, RESOLVE_MS.plain(), n),
+            Holds::Samples(k) => self.draw_with(post, source, RESOLVE.plain(), k),
+            Holds::Image => self.draw_with(post, source, RESOLVE.plain(), 1),
+        }
     }
 
     /// `source` (k x k samples a pixel) into the 8-bit target through `key`.

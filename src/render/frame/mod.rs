@@ -19,7 +19,7 @@ pub use timing::PassTimes;
 
 use super::gpu_scene::GpuEnvironment;
 use super::inspect::InspectPass;
-use super::shared::{EnvPart, ObjectDraws, Post};
+use super::shared::{EnvPart, Holds, ObjectDraws, Post};
 use super::{GpuScene, Pass, Passes, Programs, Shaders};
 use crate::error::{Error, Result};
 use crate::gl::{self, Framebuffer, FullscreenTriangle, Gl};
@@ -495,8 +495,7 @@ impl Renderer {
             // Its last draws were stencil- and depth-tested; what follows (the resolve, FXAA,
             // a window's panel) starts from the state the separate passes leave.
             gl::DrawState::default().apply(&self.gl);
-            ldr.resolve_multisamples();
-            if !ldr.encoded() {
+            if ldr.holds() != Holds::Image {
                 ldr = p.tonemap.resolve(&post, ldr)?;
             }
             let ldr = p.fxaa.draw(&post, ldr)?;
