@@ -46,13 +46,22 @@ vec3 irradiance(vec3 n) {
 // The prefiltered radiance towards r at a roughness: the chain at lod log2(alpha / alpha_0)
 // (trilinear between the two levels around it); below the first level's alpha, the map itself
 // mixed with that level by alpha / alpha_0. Explicit lods: no seam where u wraps.
+// SHARP 0 (compiled in, for a background whose one roughness is past the first level's):
+// the chain alone, what the mix gives there, without reading the map.
+#ifndef SHARP
+#define SHARP 1
+#endif
 vec3 prefiltered(vec3 r, float roughness) {
     vec2 uv = env_uv(r);
     float alpha = roughness * roughness;
     float lod = log2(alpha / u_first_alpha);
     vec3 blurred = textureLod(u_prefiltered, uv, clamp(lod, 0.0, u_last_level)).rgb;
+#if SHARP
     vec3 sharp = textureLod(u_map, uv, 0.0).rgb;
     return lod < 0.0 ? mix(sharp, blurred, alpha / u_first_alpha) : blurred;
+#else
+    return blurred;
+#endif
 }
 
 // The sun, taken out of the maps on the CPU, lit as a light of its own with the paper's whole

@@ -96,13 +96,19 @@ static LIGHT: Shader = Shader::fullscreen("environment", "environment.frag")
         },
     ]);
 /// The fused and forward frames' background: stage 0's `MODE 1`, tone-mapped (`OPERATOR`) and
-/// gamma-encoded (`FUSED 1`), with or without a sun's disc.
+/// gamma-encoded (`FUSED 1`), with or without a sun's disc, with or without the sharp map's
+/// read (`SHARP 0`: a blurred background past the first prefiltered level's roughness, where
+/// the mix with the map is the chain alone).
 static BACKGROUND: Shader = Shader::fullscreen("environment_background", "environment.frag")
     .fixed(&["STAGE 0", "MODE 1", "FUSED 1"])
     .varying(&[
         OPERATOR,
         Define {
             name: "SUN",
+            values: &[0, 1],
+        },
+        Define {
+            name: "SHARP",
             values: &[0, 1],
         },
     ]);
@@ -226,7 +232,11 @@ impl EnvironmentPass {
         };
         let s = post.settings;
         let sun = i32::from(env.sun.irradiance != Vec3::ZERO);
-        let program = post.programs.get(BACKGROUND.variant(&[operator(s.tonemap), sun]))?;
+        // The map is read where the roughness is below (or near) the first level's alpha.
+        let first_alpha = level_alpha(env.prefiltered.width());
+        let sharp = i32::from(!(level >= 0.0 && (level * level) as f64 >= 1.01 * first_alpha));
+        let key = BACKGROUND.variant(&[operator(s.tonemap), sun, sharp]);
+        let program = post.programs.get(key)?;
         let p = &*program;
         target.draw_into().bind();
         DrawState {
