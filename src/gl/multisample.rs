@@ -30,8 +30,6 @@ pub struct Multisampled {
     pub framebuffer: Framebuffer,
     /// Its depth and stencil, a sample each.
     pub depth_stencil: Renderbuffer,
-    /// Samples a pixel.
-    pub samples: u32,
 }
 
 impl Multisampled {
@@ -86,7 +84,6 @@ impl Multisampled {
                 color,
                 framebuffer,
                 depth_stencil,
-                samples,
             })
         }
     }

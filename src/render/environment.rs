@@ -219,16 +219,16 @@ impl EnvironmentPass {
     /// The fused and forward frames' background: `env`'s map (or its prefiltered level)
     /// tone-mapped and gamma-encoded into `target` where no object was drawn (stencil 0),
     /// after the objects; what the separate passes' background and tone map give. Nothing is
-    /// drawn when the environment leaves the background to the ambient colour (false).
+    /// drawn when the environment leaves the background to the ambient colour.
     pub fn draw_fused_background(
         &self,
         post: &Post,
         target: &Target,
         env: &GpuEnvironment,
         view_projection: &glam::Mat4,
-    ) -> Result<bool> {
+    ) -> Result<()> {
         let Some(level) = env.background_level else {
-            return Ok(false);
+            return Ok(());
         };
         let s = post.settings;
         let sun = i32::from(env.sun.irradiance != Vec3::ZERO);
@@ -238,7 +238,7 @@ impl EnvironmentPass {
         let key = BACKGROUND.variant(&[operator(s.tonemap), sun, sharp]);
         let program = post.programs.get(key)?;
         let p = &*program;
-        target.draw_into().bind();
+        target.framebuffer.bind();
         DrawState {
             stencil: StencilTest::Equal(0),
             srgb_write: target.srgb(),
@@ -249,13 +249,13 @@ impl EnvironmentPass {
         super::shared::bind_environment(p, env, Vec3::ZERO);
         p.set_f32("u_background_level", level);
         p.set_mat4("u_inverse_view_projection", &view_projection.inverse());
-        let fb = target.draw_into();
+        let fb = &target.framebuffer;
         p.set_vec2("u_viewport", Vec2::new(fb.width() as f32, fb.height() as f32));
         p.set_f32("u_exposure", s.exposure);
         p.set_f32("u_white", s.white_point);
         p.set_f32("u_inv_gamma", target.inv_gamma(s.gamma));
         post.quad.draw();
-        Ok(true)
+        Ok(())
     }
 
     /// Adds `part` of `env`'s light into `target`: with [`EnvPart::Light`], on every object's

@@ -417,7 +417,7 @@ impl LightingPass {
         eye: Vec3,
         (lights, render, ambient): (&[GpuLight], &crate::scene::RenderSettings, &Ambient),
     ) -> &'p crate::gl::Program {
-        let p = self.bind_into(target.draw_into(), p, objects, eye, lights);
+        let p = self.bind_into(&target.framebuffer, p, objects, eye, lights);
         p.set_vec3("u_ambient", ambient.flat);
         if let Some(env) = ambient.environment {
             bind_environment(p, env, eye);

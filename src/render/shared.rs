@@ -328,11 +328,6 @@ impl Target {
         self.holds
     }
 
-    /// The framebuffer the draws bind.
-    pub fn draw_into(&self) -> &Framebuffer {
-        &self.framebuffer
-    }
-
     /// The 1/gamma a draw into it encodes with: none into samples (the resolve encodes their
     /// mean).
     pub fn inv_gamma(&self, gamma: crate::scene::Gamma) -> f32 {

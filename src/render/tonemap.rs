@@ -124,7 +124,7 @@ impl TonemapPass {
         background: glam::Vec3,
     ) -> Result<()> {
         let settings = post.settings;
-        target.draw_into().bind();
+        target.framebuffer.bind();
         crate::gl::DrawState {
             srgb_write: target.srgb(),
             ..Default::default()

@@ -77,7 +77,7 @@ pub(super) fn fused_frame(
     if forward {
         // The depth the objects' draws test (the G-buffer's, which is not drawn, or the
         // multisampled target's own).
-        target.draw_into().clear(&[gl::Clear::DepthStencil(1.0, 0)]);
+        target.framebuffer.clear(&[gl::Clear::DepthStencil(1.0, 0)]);
     }
     if env.is_none_or(|e| e.background_level.is_none()) {
         tonemap.draw_background(post, target, s.ambient)?;
