@@ -2,7 +2,7 @@
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
-use pbr_gl::render::Inspect;
+use pbr_gl::render::{ssao::SsaoSettings, Inspect};
 use pbr_gl::{DeviceChoice, HeadlessRenderer, Scene, View};
 use std::path::PathBuf;
 
@@ -177,7 +177,7 @@ fn bench(args: BenchArgs) -> Result<()> {
         Some(path) => Scene::load(path)?,
         None => Scene::default_scene()?,
     };
-    scene.render.ssao.enabled |= args.ssao;
+    scene.render.pass_mut::<SsaoSettings>().enabled |= args.ssao;
     scene.render.aa = args.aa.unwrap_or(scene.render.aa);
     if let Some(p) = &args.plot {
         pbr_gl::output::check_extension(p, "svg", "--plot")?;

@@ -12,6 +12,7 @@ use common::*;
 use glam::{DVec3, Vec3};
 use pbr_gl::reference::brdf;
 use pbr_gl::reference::environment::{frame, precompute, prefilter_at};
+use pbr_gl::render::ssao::SsaoSettings;
 use pbr_gl::scene::environment::{
     uv_to_direction, EnvBackground, EnvImage, EnvSource, Environment,
 };
@@ -511,7 +512,7 @@ fn every_option_at_once_stays_finite_and_the_backgrounds_are_where_the_cpu_says(
     let mut scene = pbr_gl::Scene::default_scene().unwrap();
     let extra = pbr_gl::Scene::from_toml(toml, "all.toml", ".").unwrap();
     scene.environment = extra.environment.clone();
-    scene.render.ssao = extra.render.ssao;
+    *scene.render.pass_mut::<SsaoSettings>() = extra.render.pass::<SsaoSettings>();
     scene.render.width = 128;
     scene.render.height = 128;
     scene.camera = extra.camera;

@@ -6,6 +6,7 @@
 
 mod common;
 
+use pbr_gl::render::ssao::SsaoSettings;
 use pbr_gl::render::View;
 use pbr_gl::scene::{Gamma, LightingMode, ToneMapper};
 use pbr_gl::{Renderer, Scene};
@@ -151,7 +152,9 @@ fn only_fused_frames_of_few_lights_in_the_auto_mode_without_ssao_are_drawn_forwa
     type Change = fn(&mut Scene);
     let cases: &[(&str, u32, Change)] = &[
         ("two lights", 2, |_| {}),
-        ("ssao", 1, |s| s.render.ssao.enabled = true),
+        ("ssao", 1, |s| {
+            s.render.pass_mut::<SsaoSettings>().enabled = true
+        }),
         ("per-light mode", 1, |s| {
             s.render.lighting = LightingMode::PerLight
         }),

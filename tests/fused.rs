@@ -4,6 +4,7 @@
 
 mod common;
 
+use pbr_gl::render::ssao::SsaoSettings;
 use pbr_gl::render::View;
 use pbr_gl::scene::{Antialiasing, Gamma, LightingMode, ToneMapper};
 use pbr_gl::{Renderer, Scene};
@@ -49,7 +50,9 @@ fn a_fused_frame_gives_the_separate_passes_bytes() {
         ("one light, the paper's pass", 1, |_| {}),
         ("five lights, the loop", 5, |_| {}),
         ("no light", 0, |_| {}),
-        ("ssao", 3, |s| s.render.ssao.enabled = true),
+        ("ssao", 3, |s| {
+            s.render.pass_mut::<SsaoSettings>().enabled = true
+        }),
         ("aces, srgb", 2, |s| {
             s.render.tonemap = ToneMapper::Aces;
             s.render.gamma = Gamma::Srgb;
@@ -87,7 +90,7 @@ fn a_fused_frame_gives_the_separate_passes_bytes() {
         ),
         ("supersampled 4 x 4, ssao, two lights", 2, |s| {
             s.render.aa = Antialiasing::Ssaa4;
-            s.render.ssao.enabled = true;
+            s.render.pass_mut::<SsaoSettings>().enabled = true;
         }),
         (
             "the studio, ambient kept and behind, ssao, three lights",
@@ -99,7 +102,7 @@ fn a_fused_frame_gives_the_separate_passes_bytes() {
                 env.specular_occlusion = true;
                 env.energy_compensation = true;
                 s.environment = Some(env);
-                s.render.ssao.enabled = true;
+                s.render.pass_mut::<SsaoSettings>().enabled = true;
             },
         ),
     ];

@@ -4,6 +4,7 @@
 //! way sets the same thing through either door.
 
 use clap::Parser;
+use pbr_gl::render::ssao::SsaoSettings;
 use pbr_gl::scene::declared::all;
 use pbr_gl::scene::{Look, Overrides, Scene};
 use std::path::Path;
@@ -93,7 +94,7 @@ fn a_bad_value_names_its_key_and_line_or_its_flag() {
             Cli::try_parse_from(std::iter::once("pbr-gl").chain(args.iter().copied())).unwrap();
         let mut s = scene_with("ssao = true\n").unwrap();
         cli.overrides.apply(&mut s).unwrap();
-        assert_eq!(s.render.ssao.enabled, on, "{args:?}");
+        assert_eq!(s.render.pass::<SsaoSettings>().enabled, on, "{args:?}");
     }
 }
 

@@ -6,6 +6,7 @@
 mod common;
 
 use glam::Vec3;
+use pbr_gl::render::ssao::SsaoSettings;
 use pbr_gl::scene::{MeshData, Transform};
 use pbr_gl::{Light, Scene};
 
@@ -18,7 +19,7 @@ fn scene(i: usize) -> Scene {
     let size = [32, 48, 64][i % 3];
     let mut s = common::empty_scene(size);
     s.render.ambient = Vec3::splat(0.2);
-    s.render.ssao.enabled = i % 4 == 1;
+    s.render.pass_mut::<SsaoSettings>().enabled = i % 4 == 1;
     s.render.lighting = if i % 2 == 0 {
         pbr_gl::scene::LightingMode::PerLight
     } else {

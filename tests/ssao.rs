@@ -5,8 +5,9 @@
 mod common;
 
 use glam::Vec3;
+use pbr_gl::render::ssao::SsaoSettings;
 use pbr_gl::render::Inspect;
-use pbr_gl::scene::{GBufferLayout, MeshData, ScalarMap, SsaoSettings, Transform};
+use pbr_gl::scene::{GBufferLayout, MeshData, ScalarMap, Transform};
 use pbr_gl::{Scene, View};
 
 fn ssao_on() -> SsaoSettings {
@@ -44,7 +45,7 @@ fn ao_and_positions(
 
 fn floor_and_box() -> Scene {
     let mut scene = common::empty_scene(256);
-    scene.render.ssao = ssao_on();
+    *scene.render.pass_mut::<SsaoSettings>() = ssao_on();
     scene.render.ambient = Vec3::splat(2.0); // SSAO darkens the ambient term only
     scene.objects = vec![
         common::constant_object(
@@ -119,7 +120,7 @@ fn the_floor_darkens_at_a_box_base_and_nowhere_else() {
 #[test]
 fn a_flat_plane_at_a_grazing_angle_occludes_nothing_even_at_the_edges() {
     let mut scene = common::empty_scene(192);
-    scene.render.ssao = ssao_on();
+    *scene.render.pass_mut::<SsaoSettings>() = ssao_on();
     scene.objects = vec![common::constant_object(
         "plane",
         MeshData::plane(40.0, 40.0, 1.0),
@@ -151,7 +152,7 @@ fn a_flat_plane_at_a_grazing_angle_occludes_nothing_even_at_the_edges() {
 #[test]
 fn objects_in_front_of_the_background_get_no_halo_and_no_nan() {
     let mut scene = common::empty_scene(128);
-    scene.render.ssao = ssao_on();
+    *scene.render.pass_mut::<SsaoSettings>() = ssao_on();
     scene.objects = vec![common::constant_object(
         "sphere",
         MeshData::uv_sphere(1.0, 48, 24),
@@ -211,7 +212,7 @@ fn the_same_frame_twice_is_the_same_bytes() {
         "{darkest} {ao_min}"
     );
     let mut off = view.clone();
-    off.settings.ssao.enabled = false;
+    off.settings.pass_mut::<SsaoSettings>().enabled = false;
     let plain = r.renderer().render(&gpu, &off).unwrap();
     assert_ne!(plain.image.as_raw(), a.image.as_raw());
     assert!(r.renderer().read_output("ao").is_none(), "off: no buffer");
@@ -295,7 +296,7 @@ fn ssao_darkens_the_environment_as_it_darkens_the_ambient_term() {
     use pbr_gl::scene::environment::{EnvSource, Environment};
     let render = |env: bool, ssao: bool| {
         let mut scene = floor_and_box();
-        scene.render.ssao.enabled = ssao;
+        scene.render.pass_mut::<SsaoSettings>().enabled = ssao;
         if env {
             scene.environment = Some(Environment::new(EnvSource::Uniform([1.0; 3])));
         }

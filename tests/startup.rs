@@ -3,6 +3,7 @@
 
 mod common;
 
+use pbr_gl::render::ssao::SsaoSettings;
 use pbr_gl::Scene;
 
 #[test]
@@ -19,7 +20,7 @@ fn a_frame_compiles_only_the_programs_it_draws() {
     // compiled at its first draw, so a frame with one spot light compiles neither the loop
     // nor the cube map's program.
     assert_eq!(plain, 6, "of {declared}");
-    scene.render.ssao.enabled = true;
+    scene.render.pass_mut::<SsaoSettings>().enabled = true;
     scene.render.aa = pbr_gl::scene::Antialiasing::Fxaa;
     r.render(&scene, 0.0).unwrap();
     assert_eq!(

@@ -15,7 +15,9 @@ use super::shared::Post;
 use super::{Define, Pass, PassInfo, Shader, Show, ViewDesc};
 use crate::error::Result;
 use crate::gl::{DrawState, Framebuffer, Gl, Sampler, Texture, TextureDesc};
-use crate::scene::declared::{kind, word_table, Control, PassSettings, Setting, Value};
+use crate::scene::declared::{
+    switch_from_toml, switch_from_word, switch_word, Control, PassSettings, Setting, Switch, Value,
+};
 use crate::scene::declared::PASS_SETTINGS;
 use crate::scene::RenderSettings;
 use glam::Vec2;
@@ -71,52 +73,47 @@ impl PassSettings for BloomSettings {
     }
 }
 
+impl Switch for BloomSettings {
+    const NAME: &'static str = "bloom";
+    const PARTS: &'static [&'static str] = &["intensity", "radius"];
+    fn on(&self) -> bool {
+        self.enabled
+    }
+    fn turn(&mut self, on: bool) {
+        self.enabled = on;
+    }
+    fn set_part(&mut self, key: &str, v: &toml::Value) -> std::result::Result<(), String> {
+        let v = f32::from_toml(v)?;
+        match key {
+            "intensity" => self.intensity = v,
+            _ => self.radius = v,
+        }
+        Ok(())
+    }
+    fn part(&self, key: &str) -> String {
+        match key {
+            "intensity" => self.intensity,
+            _ => self.radius,
+        }
+        .to_string()
+    }
+    fn check(&self) -> std::result::Result<(), String> {
+        self.validate()
+    }
+}
+
 impl Value for BloomSettings {
     const FORM: &'static str =
         "true, false, or { intensity, radius } (intensity=0.1,radius=0.8 on the command line)";
     const SWITCH: bool = true;
     fn from_word(word: &str) -> std::result::Result<Self, String> {
-        if let Ok(on) = bool::from_word(word) {
-            return Ok(BloomSettings {
-                enabled: on,
-                ..BloomSettings::default()
-            });
-        }
-        Self::from_toml(&word_table(word, "intensity, radius")?)
+        switch_from_word(word)
     }
     fn from_toml(v: &toml::Value) -> std::result::Result<Self, String> {
-        let toml::Value::Table(t) = v else {
-            return match v {
-                toml::Value::Boolean(on) => Self::from_word(&on.to_string()),
-                toml::Value::String(s) => Self::from_word(s),
-                other => Err(format!("got {}, expected {}", kind(other), Self::FORM)),
-            };
-        };
-        let mut b = BloomSettings {
-            enabled: true,
-            ..BloomSettings::default()
-        };
-        for (k, v) in t {
-            let v = f32::from_toml(v).map_err(|m| format!("`{k}` {m}"))?;
-            match k.as_str() {
-                "intensity" => b.intensity = v,
-                "radius" => b.radius = v,
-                other => {
-                    return Err(format!(
-                        "unknown key `{other}` in bloom: use intensity and radius"
-                    ))
-                }
-            }
-        }
-        b.validate()?;
-        Ok(b)
+        switch_from_toml(v, Self::FORM)
     }
     fn word(&self) -> String {
-        if self.enabled {
-            format!("intensity={},radius={}", self.intensity, self.radius)
-        } else {
-            "false".into()
-        }
+        switch_word(self)
     }
 }
 

@@ -9,8 +9,119 @@ use super::shared::ObjectDraws;
 use super::{Pass, PassInfo, ProgramKey, Programs, Shader, Show, ViewDesc};
 use crate::error::Result;
 use crate::gl::{DrawState, Framebuffer, Gl, Texture, TextureDesc};
-use crate::scene::{Camera, SsaoSettings};
+use crate::scene::declared::{
+    switch_from_toml, switch_from_word, switch_word, Control, PassSettings, Setting, Switch, Value,
+    PASS_SETTINGS,
+};
+use crate::scene::Camera;
+use linkme::distributed_slice;
 use glam::Vec3;
+
+/// Its `[render]` setting: the scene file's `ssao = …`, the flags `--ssao`, `--ssao=…` and
+/// `--no-ssao`, the viewer panel's switch and Python's `set_render(ssao=…)`.
+#[distributed_slice(PASS_SETTINGS)]
+static SSAO_SETTING: Setting = Setting::owned::<SsaoSettings>(
+    "ssao",
+    "screen-space ambient occlusion, with its radius, samples, intensity and bias",
+)
+.with_control(Control::Toggle {
+    get: |s| s.pass::<SsaoSettings>().enabled,
+    set: |s, on| s.pass_mut::<SsaoSettings>().enabled = on,
+});
+
+/// Screen-space ambient occlusion's settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SsaoSettings {
+    /// Whether the pass runs (off by default: the paper's frame stays the paper's).
+    pub enabled: bool,
+    /// Radius of the sampled hemisphere, world units.
+    pub radius: f32,
+    /// Samples per pixel, 1..=64.
+    pub samples: u32,
+    /// Exponent: ao = (1 − occluded fraction)^intensity.
+    pub intensity: f32,
+    /// How far in front of a sample a surface must be to occlude it, world units.
+    pub bias: f32,
+}
+
+impl Default for SsaoSettings {
+    fn default() -> Self {
+        SsaoSettings {
+            enabled: false,
+            radius: 0.5,
+            samples: 16,
+            intensity: 1.0,
+            bias: 0.025,
+        }
+    }
+}
+
+impl PassSettings for SsaoSettings {
+    const KEY: &'static str = "ssao";
+    fn validate(&self) -> std::result::Result<(), String> {
+        if !(self.radius > 0.0 && self.radius.is_finite()) {
+            return Err(format!("ssao radius {}: give a number > 0", self.radius));
+        }
+        if !(1..=64).contains(&self.samples) {
+            return Err(format!("ssao samples {}: give 1..=64", self.samples));
+        }
+        if !(self.intensity >= 0.0 && self.intensity.is_finite()) {
+            return Err(format!(
+                "ssao intensity {}: give a number ≥ 0",
+                self.intensity
+            ));
+        }
+        if !(self.bias >= 0.0 && self.bias.is_finite()) {
+            return Err(format!("ssao bias {}: give a number ≥ 0", self.bias));
+        }
+        Ok(())
+    }
+}
+
+impl Switch for SsaoSettings {
+    const NAME: &'static str = "ssao";
+    const PARTS: &'static [&'static str] = &["radius", "samples", "intensity", "bias"];
+    fn on(&self) -> bool {
+        self.enabled
+    }
+    fn turn(&mut self, on: bool) {
+        self.enabled = on;
+    }
+    fn set_part(&mut self, key: &str, v: &toml::Value) -> std::result::Result<(), String> {
+        match key {
+            "radius" => self.radius = f32::from_toml(v)?,
+            "samples" => self.samples = u32::from_toml(v)?,
+            "intensity" => self.intensity = f32::from_toml(v)?,
+            _ => self.bias = f32::from_toml(v)?,
+        }
+        Ok(())
+    }
+    fn part(&self, key: &str) -> String {
+        match key {
+            "radius" => self.radius.to_string(),
+            "samples" => self.samples.to_string(),
+            "intensity" => self.intensity.to_string(),
+            _ => self.bias.to_string(),
+        }
+    }
+    fn check(&self) -> std::result::Result<(), String> {
+        self.validate()
+    }
+}
+
+impl Value for SsaoSettings {
+    const FORM: &'static str = "true, false, or { radius, samples, intensity, bias } (radius=0.5,samples=16 on the command line)";
+    const SWITCH: bool = true;
+    fn from_word(word: &str) -> std::result::Result<Self, String> {
+        switch_from_word(word)
+    }
+    fn from_toml(v: &toml::Value) -> std::result::Result<Self, String> {
+        switch_from_toml(v, Self::FORM)
+    }
+    fn word(&self) -> String {
+        switch_word(self)
+    }
+}
 
 /// The pass's targets: (ao, view depth) at half resolution, twice (the blur ping-pongs; the
 /// result ends in `raw`).
@@ -210,6 +321,19 @@ static BLUR: Shader = Shader::fullscreen("ssao_blur", "ssao.frag").fixed(&["STAG
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn its_ranges_are_checked_and_name_the_setting() {
+        let mut s = crate::scene::RenderSettings::default();
+        assert!(s.validate().is_ok());
+        s.pass_mut::<SsaoSettings>().samples = 65;
+        assert!(s.validate().unwrap_err().to_string().contains("ssao"));
+        let bad = SsaoSettings::from_word("radius=0.5,sample=3").unwrap_err();
+        assert!(bad.contains("radius, samples, intensity and bias"), "{bad}");
+        let on = SsaoSettings::from_word("radius=0.25,samples=8").unwrap();
+        assert_eq!((on.enabled, on.radius, on.samples), (true, 0.25, 8));
+        assert_eq!(SsaoSettings::from_word(&on.word()).unwrap(), on);
+    }
 
     #[test]
     fn the_kernel_is_fixed_inside_the_hemisphere_and_crowds_the_centre() {

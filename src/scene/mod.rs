@@ -29,8 +29,7 @@ pub use overrides::{environment_named, BuiltinScene, Overrides, RenderFlags, Sce
 pub use settings::declared;
 pub use settings::{
     Antialiasing, GBufferLayout, Gamma, LightingMode, Look, OwnedSettings, PassSettings,
-    RenderSettings, Shading, ShadowCull, ShadowFilter, ShadowSettings, SsaoSettings, ToneMapper,
-    MAX_SIZE,
+    RenderSettings, Shading, ShadowCull, ShadowFilter, ShadowSettings, ToneMapper, MAX_SIZE,
 };
 
 /// The paper's G-buffer tells at most this many objects apart, by an 8-bit stencil value

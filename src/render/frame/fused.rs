@@ -38,7 +38,7 @@ pub(super) fn fusable(scene: &GpuScene, view: &View, floor: bool) -> bool {
 pub(super) fn forwardable(view: &View) -> bool {
     let s = &view.settings;
     s.lighting == crate::scene::LightingMode::Auto
-        && !s.ssao.enabled
+        && !s.pass::<crate::render::ssao::SsaoSettings>().enabled
         && view.lights.len() <= FORWARD_LIGHTS
 }
 

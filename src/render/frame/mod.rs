@@ -9,6 +9,7 @@ mod present;
 mod readback;
 mod timing;
 
+use super::ssao::SsaoSettings;
 pub use fused::FORWARD_LIGHTS;
 use fused::{forwardable, fused_frame};
 use lights::{draw_lights, Into};
@@ -416,11 +417,12 @@ impl Renderer {
             scissor: self.scissor,
         };
         // 2. Screen-space ambient occlusion (when on), from the G-buffer.
+        let ssao_settings = s.pass::<SsaoSettings>();
         p.ssao
-            .draw(&self.programs, &objects, &s.ssao, &view.camera)?;
+            .draw(&self.programs, &objects, &ssao_settings, &view.camera)?;
         clock.lap(<super::ssao::SsaoPass as Pass>::INFO.name);
 
-        let ssao = p.ssao.result().map(|t| (t, s.ssao.radius));
+        let ssao = p.ssao.result().map(|t| (t, ssao_settings.radius));
         // With an environment, its diffuse light replaces the flat ambient term unless the
         // scene keeps both.
         let ambient = match environment {

@@ -230,7 +230,14 @@ impl Renderer {
         let objects = object_draws(scene, passes, view, &self.quad, self.scissor);
         let target = passes.lighting.framebuffer();
         target.clear(&[crate::gl::Clear::Color(0, [0.0, 0.0, 0.0, 1.0])]);
-        let ssao = passes.ssao.result().map(|t| (t, view.settings.ssao.radius));
+        let ssao = passes.ssao.result().map(|t| {
+            (
+                t,
+                view.settings
+                    .pass::<crate::render::ssao::SsaoSettings>()
+                    .radius,
+            )
+        });
         let eye = view.camera.eye();
         passes
             .environment

@@ -12,10 +12,12 @@
 //! parts.
 
 pub use super::owned::PassSettings;
-pub use super::values::{kind, word_table, Bias, Given, Value};
+pub use super::values::{
+    kind, switch_from_toml, switch_from_word, switch_word, word_table, Bias, Given, Switch, Value,
+};
 use super::{
     Antialiasing, GBufferLayout, Gamma, LightingMode, RenderSettings, Shading, ShadowCull,
-    ShadowFilter, SsaoSettings, ToneMapper,
+    ShadowFilter, ToneMapper,
 };
 use glam::Vec3;
 
@@ -363,17 +365,6 @@ pub const SETTINGS: &[Setting] = &[
             ShadowFilter::Hardware => "-".into(),
         },
     },
-    setting!(
-        "ssao",
-        "ssao",
-        "screen-space ambient occlusion, with its radius, samples, intensity and bias",
-        SsaoSettings,
-        |s| s.ssao
-    )
-    .with_control(Control::Toggle {
-        get: |s| s.ssao.enabled,
-        set: |s, on| s.ssao.enabled = on,
-    }),
 ];
 
 /// Sets `key` from `given` in `s`. An unknown key's message lists the keys.

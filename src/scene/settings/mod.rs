@@ -249,55 +249,6 @@ pub enum GBufferLayout {
 
 words!(GBufferLayout, "gbuffer", { Paper => "paper", MaterialLayer => "material-layer" });
 
-/// Screen-space ambient occlusion (the `ssao` pass).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SsaoSettings {
-    /// Whether the pass runs (off by default: the paper's frame stays the paper's).
-    pub enabled: bool,
-    /// Radius of the sampled hemisphere, world units.
-    pub radius: f32,
-    /// Samples per pixel, 1..=64.
-    pub samples: u32,
-    /// Exponent: ao = (1 − occluded fraction)^intensity.
-    pub intensity: f32,
-    /// How far in front of a sample a surface must be to occlude it, world units.
-    pub bias: f32,
-}
-
-impl Default for SsaoSettings {
-    fn default() -> Self {
-        SsaoSettings {
-            enabled: false,
-            radius: 0.5,
-            samples: 16,
-            intensity: 1.0,
-            bias: 0.025,
-        }
-    }
-}
-
-impl SsaoSettings {
-    /// Checks every field's range.
-    pub fn validate(&self) -> Result<(), String> {
-        if !(self.radius > 0.0 && self.radius.is_finite()) {
-            return Err(format!("ssao radius {}: give a number > 0", self.radius));
-        }
-        if !(1..=64).contains(&self.samples) {
-            return Err(format!("ssao samples {}: give 1..=64", self.samples));
-        }
-        if !(self.intensity >= 0.0 && self.intensity.is_finite()) {
-            return Err(format!(
-                "ssao intensity {}: give a number ≥ 0",
-                self.intensity
-            ));
-        }
-        if !(self.bias >= 0.0 && self.bias.is_finite()) {
-            return Err(format!("ssao bias {}: give a number ≥ 0", self.bias));
-        }
-        Ok(())
-    }
-}
-
 /// Image size and every pass's parameters.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RenderSettings {
@@ -325,8 +276,6 @@ pub struct RenderSettings {
     pub lighting: LightingMode,
     /// The paper's two G-buffer layers, or the material layer.
     pub gbuffer: GBufferLayout,
-    /// Screen-space ambient occlusion.
-    pub ssao: SsaoSettings,
     /// The settings passes declare in their own files ([`PassSettings`]): read them with
     /// [`RenderSettings::pass`], change them with [`RenderSettings::pass_mut`].
     pub owned: OwnedSettings,
@@ -348,7 +297,6 @@ impl Default for RenderSettings {
             shadow: ShadowSettings::default(),
             lighting: LightingMode::Auto,
             gbuffer: GBufferLayout::Paper,
-            ssao: SsaoSettings::default(),
             owned: OwnedSettings::default(),
         }
     }
@@ -411,7 +359,6 @@ impl RenderSettings {
         s.filter
             .validate()
             .or_else(|m| invalid("shadow filter", m))?;
-        self.ssao.validate().or_else(|m| invalid("ssao", m))?;
         self.owned
             .validate()
             .or_else(|(what, message)| invalid(what, message))
@@ -472,9 +419,6 @@ mod tests {
             ..Default::default()
         };
         assert!(s.validate().unwrap_err().to_string().contains("width"));
-        let mut s = RenderSettings::default();
-        s.ssao.samples = 65;
-        assert!(s.validate().unwrap_err().to_string().contains("ssao"));
         let mut s = RenderSettings::default();
         s.shadow.bias_slope = f32::NAN;
         assert!(s

@@ -2,8 +2,7 @@
 //! word and from a scene-file value, and written back as a word.
 
 use super::{
-    Antialiasing, GBufferLayout, Gamma, LightingMode, Shading, ShadowCull, ShadowFilter,
-    SsaoSettings, ToneMapper,
+    Antialiasing, GBufferLayout, Gamma, LightingMode, Shading, ShadowCull, ShadowFilter, ToneMapper,
 };
 use glam::Vec3;
 
@@ -269,58 +268,75 @@ pub fn word_table(word: &str, keys: &str) -> Result<toml::Value, String> {
     Ok(toml::Value::Table(table))
 }
 
-impl Value for SsaoSettings {
-    const FORM: &'static str = "true, false, or { radius, samples, intensity, bias } (radius=0.5,samples=16 on the command line)";
-    const SWITCH: bool = true;
-    fn from_word(word: &str) -> Result<Self, String> {
-        if let Ok(on) = bool::from_word(word) {
-            return Ok(SsaoSettings {
-                enabled: on,
-                ..SsaoSettings::default()
-            });
-        }
-        Self::from_toml(&word_table(word, "radius, samples, intensity, bias")?)
+/// A switch with parts (`ssao`, `bloom`): `true` / `false` (its default parts), a
+/// `{ KEY = VALUE, … }` table (on, with the parts given), or that table as a word
+/// `KEY=VALUE,…`. A type says what its parts are; [`switch_from_word`], [`switch_from_toml`]
+/// and [`switch_word`] are its [`Value`].
+pub trait Switch: Default {
+    /// What messages call it: its key.
+    const NAME: &'static str;
+    /// Its parts' keys, in the order its word writes them.
+    const PARTS: &'static [&'static str];
+    /// Whether it is on.
+    fn on(&self) -> bool;
+    /// Turns it on or off.
+    fn turn(&mut self, on: bool);
+    /// Sets the part `key` (one of [`Self::PARTS`]) from `v`.
+    fn set_part(&mut self, key: &str, v: &toml::Value) -> Result<(), String>;
+    /// The part `key`'s value, as a word.
+    fn part(&self, key: &str) -> String;
+    /// Checks its parts' ranges.
+    fn check(&self) -> Result<(), String>;
+}
+
+fn switched<T: Switch>(on: bool) -> T {
+    let mut s = T::default();
+    s.turn(on);
+    s
+}
+
+/// A [`Switch`] from a command-line word.
+pub fn switch_from_word<T: Switch>(word: &str) -> Result<T, String> {
+    if let Ok(on) = bool::from_word(word) {
+        return Ok(switched(on));
     }
-    fn from_toml(v: &toml::Value) -> Result<Self, String> {
-        let toml::Value::Table(t) = v else {
-            return match v {
-                toml::Value::Boolean(on) => Ok(SsaoSettings {
-                    enabled: *on,
-                    ..SsaoSettings::default()
-                }),
-                toml::Value::String(s) => Self::from_word(s),
-                other => Err(format!("got {}, expected {}", kind(other), Self::FORM)),
-            };
+    switch_from_toml(&word_table(word, &T::PARTS.join(", "))?, "")
+}
+
+/// A [`Switch`] from a scene-file value; `form` for the message of a value of the wrong kind.
+pub fn switch_from_toml<T: Switch>(v: &toml::Value, form: &str) -> Result<T, String> {
+    let toml::Value::Table(t) = v else {
+        return match v {
+            toml::Value::Boolean(on) => Ok(switched(*on)),
+            toml::Value::String(s) => switch_from_word(s),
+            other => Err(format!("got {}, expected {form}", kind(other))),
         };
-        let mut s = SsaoSettings {
-            enabled: true,
-            ..SsaoSettings::default()
-        };
-        for (k, v) in t {
-            let bad = |m: String| format!("`{k}` {m}");
-            match k.as_str() {
-                "radius" => s.radius = f32::from_toml(v).map_err(bad)?,
-                "samples" => s.samples = u32::from_toml(v).map_err(bad)?,
-                "intensity" => s.intensity = f32::from_toml(v).map_err(bad)?,
-                "bias" => s.bias = f32::from_toml(v).map_err(bad)?,
-                other => {
-                    return Err(format!(
-                        "unknown key `{other}` in ssao: use radius, samples, intensity and bias"
-                    ))
-                }
-            }
+    };
+    let mut s: T = switched(true);
+    for (k, v) in t {
+        if !T::PARTS.contains(&k.as_str()) {
+            let (last, rest) = T::PARTS.split_last().expect("a switch has parts");
+            return Err(format!(
+                "unknown key `{k}` in {}: use {}{}{last}",
+                T::NAME,
+                rest.join(", "),
+                if rest.is_empty() { "" } else { " and " }
+            ));
         }
-        s.validate()?;
-        Ok(s)
+        s.set_part(k, v).map_err(|m| format!("`{k}` {m}"))?;
     }
-    fn word(&self) -> String {
-        if self.enabled {
-            format!(
-                "radius={},samples={},intensity={},bias={}",
-                self.radius, self.samples, self.intensity, self.bias
-            )
-        } else {
-            "false".into()
-        }
+    s.check()?;
+    Ok(s)
+}
+
+/// A [`Switch`] as a word: `false`, or its parts `KEY=VALUE,…`.
+pub fn switch_word<T: Switch>(s: &T) -> String {
+    if !s.on() {
+        return "false".into();
     }
+    let parts: Vec<String> = T::PARTS
+        .iter()
+        .map(|k| format!("{k}={}", s.part(k)))
+        .collect();
+    parts.join(",")
 }
