@@ -6,7 +6,8 @@
 #
 # SCENE.toml: a scene with constant materials (e.g. the peer scene: a floor, five spheres and
 # an orbiting rig of lights); LIGHTS defaults to 1,5,10,20 and FRAMES to 10. Builds both in
-# release first (the peer crate, benches/peer-threed, is outside pbr-gl's own build).
+# release first (the peer crate, benches/peer-threed, is outside pbr-gl's own build). pbr-gl
+# draws the same lights as three-d: spot lights aimed at the scene's centre (`--spots`).
 set -eu
 scene=${1:?usage: benches/side-by-side.sh SCENE.toml [LIGHTS] [FRAMES]}
 lights=${2:-1,5,10,20}
@@ -18,5 +19,5 @@ for run in 1 2; do
     echo "## run $run: three-d"
     "$root/target/release/pbr-gl-peer-threed" "$scene" --lights "$lights" --size 1024 --frames "$frames"
     echo "## run $run: pbr-gl"
-    "$root/target/release/pbr-gl" bench "$scene" --lights "$lights" --size 1024 --frames "$frames"
+    "$root/target/release/pbr-gl" bench "$scene" --lights "$lights" --size 1024 --frames "$frames" --spots
 done

@@ -159,6 +159,9 @@ struct BenchArgs {
     /// Turn screen-space ambient occlusion on (to measure its pass).
     #[arg(long)]
     ssao: bool,
+    /// The rig's lights as spot lights aimed at the scene's centre (three-d's peer draws these).
+    #[arg(long)]
+    spots: bool,
     /// Instead of the table: N renders (1..=100000) of different 256² scenes through one
     /// reused renderer (upload + frame + read-back each), the screenshot-test use.
     #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = clap::value_parser!(u32).range(1..=100_000))]
@@ -198,6 +201,7 @@ fn bench(args: BenchArgs) -> Result<()> {
         sizes: args.size,
         frames: args.frames,
         objects: args.objects,
+        spots: args.spots,
     };
     let report = pbr_gl::bench::run_with_bar(hr.renderer(), ctx, &scene, &options)?;
     if args.csv {

@@ -9,7 +9,9 @@ pub use report::{run, run_with_bar, BenchOptions, Comparison, ObjectsReport, Rep
 
 use crate::error::Result;
 use crate::render::{PassTimes, Renderer, View};
-use crate::scene::{ColorMap, Material, MeshData, Object, OrbitRig, ScalarMap, Scene, Transform};
+use crate::scene::{
+    ColorMap, LightKind, Material, MeshData, Object, OrbitRig, ScalarMap, Scene, Transform,
+};
 use glam::Vec3;
 use std::sync::Arc;
 
@@ -121,8 +123,11 @@ fn measure_frames(
 }
 
 /// The view of `scene` at `size`² with `lights` lights of the original's rig (the scene's own
-/// rig if it has one, re-counted).
-pub fn view_with(scene: &Scene, size: u32, lights: u32) -> View {
+/// rig if it has one, re-counted): point lights, or with `spots` each a spot light at the same
+/// place aimed at the scene's centre, its cone just wide enough for the scene's bounding
+/// sphere — the lights the three-d peer (benches/peer-threed) draws, one 2D shadow map each
+/// instead of a point light's six cube faces.
+pub fn view_with(scene: &Scene, size: u32, lights: u32, spots: bool) -> View {
     let mut settings = scene.render.clone();
     settings.width = size;
     settings.height = size;
@@ -130,10 +135,26 @@ pub fn view_with(scene: &Scene, size: u32, lights: u32) -> View {
         count: lights,
         ..scene.orbit.unwrap_or_default()
     };
+    let mut lights = rig.lights(0.0);
+    if spots {
+        let (lo, hi) = scene.bounds();
+        let (center, radius) = ((lo + hi) / 2.0, (hi - lo).length() / 2.0);
+        for l in &mut lights {
+            let to_center = center - l.position;
+            let outer_deg = (radius / to_center.length()).min(0.99).asin().to_degrees();
+            l.kind = LightKind::Spot {
+                direction: to_center.normalize(),
+                // A degree of smooth edge (three-d's cone is hard): at the bounding sphere's
+                // rim, outside what the camera sees of the scene.
+                inner_deg: (outer_deg - 1.0).max(0.0),
+                outer_deg,
+            };
+        }
+    }
     View {
         camera: scene.camera,
         settings,
-        lights: rig.lights(0.0),
+        lights,
     }
 }
 

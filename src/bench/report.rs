@@ -18,6 +18,8 @@ pub struct BenchOptions {
     pub frames: u32,
     /// Also measure the cost of drawing objects separately.
     pub objects: bool,
+    /// The rig's lights as spot lights aimed at the scene's centre ([`super::view_with`]).
+    pub spots: bool,
 }
 
 impl Default for BenchOptions {
@@ -27,6 +29,7 @@ impl Default for BenchOptions {
             sizes: vec![512, 1024],
             frames: 11,
             objects: false,
+            spots: false,
         }
     }
 }
@@ -87,6 +90,8 @@ pub struct Report {
     pub rows: Vec<Comparison>,
     /// The objects experiment, if asked for.
     pub objects: Option<ObjectsReport>,
+    /// The rig's lights were spot lights ([`BenchOptions::spots`]).
+    pub spots: bool,
 }
 
 /// As [`run`], with a progress bar on the terminal.
@@ -156,8 +161,7 @@ pub fn run(
             renderer,
             &gpu,
             scene,
-            size,
-            lights,
+            (size, lights, options.spots),
             options.frames,
         )?);
     }
@@ -173,6 +177,7 @@ pub fn run(
         frames: options.frames,
         rows,
         objects,
+        spots: options.spots,
     })
 }
 
@@ -180,11 +185,10 @@ fn compare_modes(
     renderer: &mut Renderer,
     gpu: &GpuScene,
     scene: &Scene,
-    size: u32,
-    lights: u32,
+    (size, lights, spots): (u32, u32, bool),
     frames: u32,
 ) -> Result<Comparison> {
-    let mut view = view_with(scene, size, lights);
+    let mut view = view_with(scene, size, lights, spots);
     view.settings.lighting = LightingMode::PerLight;
     let paper = measure(renderer, gpu, &view, frames)?;
     renderer.set_floor(true);
@@ -224,7 +228,7 @@ fn objects(renderer: &mut Renderer, size: u32, frames: u32) -> Result<ObjectsRep
     let mut per_light = |scene: &Scene, scissor: bool, slot: Option<usize>| -> Result<f64> {
         renderer.set_object_scissor(scissor);
         let gpu = renderer.upload(scene)?;
-        let view = view_with(scene, size, lights);
+        let view = view_with(scene, size, lights, false);
         let row = measure(renderer, &gpu, &view, frames);
         renderer.set_object_scissor(true);
         let row = row?;
@@ -300,8 +304,15 @@ impl Report {
     /// per-light slope, and the objects experiment.
     pub fn markdown(&self) -> String {
         let mut s = format!(
-            "# pbr-gl bench: {}, {} CPU threads, {} frames each\n",
-            self.context, self.cores, self.frames
+            "# pbr-gl bench: {}, {} CPU threads, {} frames each, the rig's lights as {}\n",
+            self.context,
+            self.cores,
+            self.frames,
+            if self.spots {
+                "spot lights aimed at the scene's centre"
+            } else {
+                "point lights"
+            }
         );
         s.push_str("# times in ms, median [min-max]; \"floor\": the same passes reading the same textures without the shading math\n");
         let names = self.pass_names();

@@ -4,7 +4,8 @@
 //! The scene is loaded by pbr-gl's own loader (same meshes, constant materials, camera), and
 //! its lights are those `pbr-gl bench --lights N` places (the scene's orbiting rig at time 0).
 //! three-d's shadowed lights are spot lights, so each light is a spot light at the same place,
-//! aimed at the scene's centre, its cone just wide enough to hold the scene's bounding sphere,
+//! aimed at the scene's centre, its cone just wide enough to hold the scene's bounding sphere
+//! (`pbr-gl bench --spots` draws the same spot lights),
 //! with the same inverse-square fall-off and a shadow map of the scene's size. It draws
 //! forward (`PhysicalMaterial`, Cook-Torrance), headless: pbr-gl's EGL context on Mesa's
 //! software device, three-d on top through its own glow — no window, no X server.
@@ -133,23 +134,28 @@ fn objects(context: &Context, scene: &pbr_gl::Scene) -> Result<Vec<Gm<Mesh, Phys
     Ok(out)
 }
 
-/// pbr-gl's lights for this count, as shadowed spot lights aimed at the scene's centre.
+/// pbr-gl's lights for this count, as shadowed spot lights aimed at the scene's centre: the
+/// lights of `pbr-gl bench --spots` (one definition, `pbr_gl::bench::view_with`).
 fn lights(context: &Context, scene: &pbr_gl::Scene, n: u32, size: u32) -> Vec<SpotLight> {
-    let view = pbr_gl::bench::view_with(scene, size, n);
-    let (lo, hi) = scene.bounds();
-    let (center, radius) = ((lo + hi) / 2.0, (hi - lo).length() / 2.0);
+    let view = pbr_gl::bench::view_with(scene, size, n, true);
     view.lights
         .iter()
         .map(|l| {
-            let to_center = center - l.position;
-            let half_angle = (radius / to_center.length()).min(0.99).asin();
+            let pbr_gl::scene::LightKind::Spot {
+                direction,
+                outer_deg,
+                ..
+            } = l.kind
+            else {
+                unreachable!("view_with(.., true) gives spot lights")
+            };
             SpotLight::new(
                 context,
                 l.intensity,
                 srgba(l.color.to_array()),
                 v3(l.position),
-                v3(to_center),
-                three_d::radians(half_angle),
+                v3(direction),
+                three_d::degrees(outer_deg),
                 Attenuation {
                     constant: 0.0,
                     linear: 0.0,
