@@ -57,11 +57,13 @@ float visibility_map(sampler2DArrayShadow maps, float layer, mat4 vp, vec3 P, in
     if (clip.w <= 0.0) return 1.0;
     vec3 tc = clip.xyz / clip.w * 0.5 + 0.5;
     if (tc.z >= 1.0) return 1.0;
+    // One loop for one tap too (at radius 0, the tap is tc.xy itself): llvmpipe runs both
+    // sides of a branch, so a separate one-tap return would sample the map twice.
     taps = max(taps, 1);
-    if (taps == 1) return texture(maps, vec4(tc.xy, layer, tc.z));
+    float r = taps > 1 ? radius : 0.0;
     float sum = 0.0;
     for (int i = 0; i < taps; i++) {
-        sum += texture(maps, vec4(tc.xy + poisson_tap(i, rot, radius), layer, tc.z));
+        sum += texture(maps, vec4(tc.xy + poisson_tap(i, rot, r), layer, tc.z));
     }
     return sum / float(taps);
 }
