@@ -27,6 +27,15 @@ uniform float u_metalness_factor;
 uniform float u_roughness_factor;
 uniform float u_occlusion_factor;
 
+// MAPS 0 (beyond the paper): the objects drawn have no image maps and no normal map — their
+// maps are white and their factors are the material —, so nothing is sampled: the same values
+// (1 × factor), without the five samples a pixel that llvmpipe spends most of a forward frame
+// of constant materials on (docs/performance.md, "Constant materials"). The draws of such
+// objects are compiled with it (render/lighting.rs); the paper's layout only.
+#ifndef MAPS
+#define MAPS 1
+#endif
+
 // Writing it (the G-buffer pass), N the unit normal with the normal map applied.
 vec4 encode_layer_a(vec3 P, vec3 N) { return vec4(P, N.x); }
 vec4 encode_layer_b(vec3 N, vec2 uv) { return vec4(N.y, N.z, uv); }
@@ -66,6 +75,13 @@ Surface read_surface(ivec2 px) {
 // The object's bound maps at `uv`, the mip level from the uv's change per pixel (dx, dy).
 SurfaceMaterial material_at(vec2 uv, vec2 dx, vec2 dy) {
     SurfaceMaterial m;
+#if !MAPS
+    m.albedo = u_albedo_factor;
+    m.metalness = u_metalness_factor;
+    m.roughness = u_roughness_factor;
+    m.occlusion = u_occlusion_factor;
+    return m;
+#endif
     m.albedo = sample_material(u_albedo, uv, dx, dy).rgb * u_albedo_factor;
     m.metalness = sample_material(u_metalness, uv, dx, dy).r * u_metalness_factor;
     m.roughness = sample_material(u_roughness, uv, dx, dy).r * u_roughness_factor;
@@ -82,6 +98,9 @@ vec3 mapped_normal(vec3 normal, vec4 tangent, vec2 uv) {
     vec3 N = normalize(normal);
     // Seen from behind (open or double-sided meshes), shade the side that faces the camera.
     if (!gl_FrontFacing) N = -N;
+#if !MAPS
+    return N; // the flat normal, as a strength of 0 gives it
+#endif
     // Re-orthogonalise the interpolated tangent (Gram-Schmidt) and rebuild the bitangent.
     vec3 T = normalize(tangent.xyz - N * dot(N, tangent.xyz));
     vec3 B = cross(N, T) * tangent.w;
@@ -94,6 +113,9 @@ vec3 mapped_normal(vec3 normal, vec4 tangent, vec2 uv) {
 
 SurfaceMaterial read_material(Surface s, ivec2 px) {
     SurfaceMaterial m;
+#if !MAPS
+    return material_at(s.uv, vec2(0.0), vec2(0.0)); // the factors: nothing to sample
+#endif
     if (u_material_layer) {
         vec4 b = texelFetch(u_layer_b, px, 0);
         vec4 c = texelFetch(u_layer_c, px, 0);

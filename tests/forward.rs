@@ -42,15 +42,7 @@ fn compare(a: &image::RgbaImage, b: &image::RgbaImage) -> (u8, f64) {
 
 /// Every object's maps made constants (their mean look does not matter here): no mip level.
 fn constants(s: &mut Scene) {
-    use pbr_gl::scene::{ColorMap, ScalarMap};
-    for (i, o) in s.objects.iter_mut().enumerate() {
-        let m = &mut o.material;
-        m.albedo = ColorMap::Constant([0.2 + 0.1 * i as f32, 0.5, 0.3]);
-        m.normal = None;
-        m.metalness = ScalarMap::Constant(if i % 2 == 0 { 0.0 } else { 1.0 });
-        m.roughness = ScalarMap::Constant(0.3 + 0.1 * i as f32);
-        m.occlusion = ScalarMap::Constant(1.0);
-    }
+    common::constant_maps(s, |_| true);
 }
 
 #[test]
@@ -111,6 +103,13 @@ fn a_forward_frame_gives_the_deferred_frames_bytes() {
                 constants(s);
                 s.apply_look(pbr_gl::scene::Look::Viewer);
                 s.render.aa = pbr_gl::scene::Antialiasing::Ssaa2;
+            },
+        ),
+        (
+            "half the objects' maps constants (MAPS 0 beside 1)",
+            1,
+            |s| {
+                common::constant_maps(s, |i| i % 2 == 0);
             },
         ),
         ("the studio, ambient kept and behind", 1, |s| {

@@ -50,6 +50,16 @@ fn a_fused_frame_gives_the_separate_passes_bytes() {
         ("one light, the paper's pass", 1, |_| {}),
         ("five lights, the loop", 5, |_| {}),
         ("no light", 0, |_| {}),
+        // Drawn without sampling their maps (MAPS 0) beside the others, against the separate
+        // passes, which sample the white maps.
+        ("half the objects' maps constants, five lights", 5, |s| {
+            common::constant_maps(s, |i| i % 2 == 0)
+        }),
+        ("constant maps, the room behind, no light", 0, |s| {
+            common::constant_maps(s, |_| true);
+            s.apply_look(pbr_gl::scene::Look::Viewer);
+            s.render.aa = Antialiasing::Fxaa;
+        }),
         ("ssao", 3, |s| {
             s.render.pass_mut::<SsaoSettings>().enabled = true
         }),

@@ -49,6 +49,9 @@ pub struct GpuObject {
     pub front_face: crate::gl::FrontFace,
     /// Its own Blinn-Phong parameters, where given.
     pub phong: crate::scene::Phong,
+    /// Whether any of its albedo, metalness, roughness and occlusion is an image, or it has a
+    /// normal map; `false`: its draws need not sample them (`MAPS 0`, gbuffer.glsl).
+    pub maps: bool,
 }
 
 /// The factors of an object's maps (gbuffer.glsl's `u_*_factor`, coverage.glsl's).
@@ -348,6 +351,7 @@ fn object(
         bounds: (Vec3::ZERO, Vec3::ZERO),
         front_face: crate::gl::FrontFace::Ccw,
         phong: o.material.phong,
+        maps: m.samples_maps(),
     };
     placement.apply(&mut object);
     Ok(object)

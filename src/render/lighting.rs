@@ -354,13 +354,16 @@ impl LightingPass {
         let ssao = ambient.ssao;
         let env = environment_define(ambient.environment);
         let op = operator(render.tonemap);
-        let key = FUSED.variant(&[max, op, i32::from(ssao.is_some()), env]);
-        let program = programs.get(key)?;
-        let p = self.bind_tone_mapped(target, &program, objects, eye, (lights, render, ambient));
-        self.bind_shadows(p, &maps, &render.shadow);
-        super::shared::bind_ao(p, ssao, &objects.view);
-        objects.draw_srgb(&self.gl, p, Blend::Replace, target.srgb());
-        Ok(())
+        objects.by_maps(|sampled, keep| {
+            let key = FUSED.variant(&[max, op, i32::from(ssao.is_some()), env, i32::from(sampled)]);
+            let program = programs.get(key)?;
+            let p =
+                self.bind_tone_mapped(target, &program, objects, eye, (lights, render, ambient));
+            self.bind_shadows(p, &maps, &render.shadow);
+            super::shared::bind_ao(p, ssao, &objects.view);
+            objects.draw_srgb_where(&self.gl, p, Blend::Replace, target.srgb(), keep);
+            Ok(())
+        })
     }
 
     /// The forward frame's one lighting draw (`FORWARD 1`): what [`LightingPass::draw_fused`]
@@ -381,16 +384,22 @@ impl LightingPass {
             return Ok(());
         };
         let max = if per_light { 1 } else { LOOP_LIGHTS as i32 };
-        let masked = |i: usize| objects.scene.objects[i].alpha_cutoff > 0.0;
+        // The group of object `i`: alpha-tested, and sampling image maps (else `MAPS 0`).
+        let group = |i: usize| {
+            let o = &objects.scene.objects[i];
+            (o.alpha_cutoff > 0.0, o.maps)
+        };
         // Opaque objects with a program that cannot discard, so that the depth test runs
         // before the shading (llvmpipe tests late in a shader that may discard); then the
         // alpha-tested ones.
-        for cut in [false, true] {
-            if !(0..objects.scene.objects.len()).any(|i| masked(i) == cut) {
+        for (cut, sampled) in [(false, false), (false, true), (true, false), (true, true)] {
+            if !(0..objects.scene.objects.len()).any(|i| group(i) == (cut, sampled)) {
                 continue;
             }
             let env = environment_define(ambient.environment);
-            let key = FORWARD.variant(&[max, operator(render.tonemap), i32::from(cut), env]);
+            let op = operator(render.tonemap);
+            let (cut_define, maps_define) = (i32::from(cut), i32::from(sampled));
+            let key = FORWARD.variant(&[max, op, cut_define, env, maps_define]);
             let program = programs.get(key)?;
             let p = self.bind_tone_mapped(target, &program, objects, eye, (lights, render, ambient));
             self.bind_shadows(p, &maps, &render.shadow);
@@ -402,7 +411,8 @@ impl LightingPass {
                 stencil: crate::gl::StencilTest::Write(1),
                 ..Default::default()
             };
-            super::shared::draw_meshes(&self.gl, objects.scene, p, base, |i, _| masked(i) == cut);
+            let this_group = |i, _: &mut _| group(i) == (cut, sampled);
+            super::shared::draw_meshes(&self.gl, objects.scene, p, base, this_group);
         }
         Ok(())
     }
@@ -445,13 +455,15 @@ impl LightingPass {
     }
 
     /// The program a pass of `lights` lights draws with: the paper's per-light program for one,
-    /// the loop for more, in the `shading` model (the bench's floor instead, for one light).
-    fn program(lights: usize, floor: bool, shading: crate::scene::Shading) -> ProgramKey {
+    /// the loop for more, in the `shading` model, for objects that sample image maps or not
+    /// (the bench's floor instead, for one light).
+    fn program(lights: usize, floor: bool, shading: crate::scene::Shading, maps: bool) -> ProgramKey {
         let phong = i32::from(shading == crate::scene::Shading::Phong);
+        let maps = i32::from(maps);
         match (lights, floor) {
             (1, true) => FLOOR.plain(),
-            (1, false) => LIGHTING.variant(&[1, phong]),
-            _ => LIGHTING.variant(&[LOOP_LIGHTS as i32, phong]),
+            (1, false) => LIGHTING.variant(&[1, phong, maps]),
+            _ => LIGHTING.variant(&[LOOP_LIGHTS as i32, phong, maps]),
         }
     }
 
@@ -468,11 +480,14 @@ impl LightingPass {
     ) -> Result<()> {
         let settings = &render.shadow;
         assert!(lights.len() <= LOOP_LIGHTS, "at most {LOOP_LIGHTS} lights a pass");
-        let program = programs.get(Self::program(lights.len(), self.floor, render.shading))?;
-        let p = self.bind(&program, objects, eye, lights);
-        self.bind_shadows(p, &maps, settings);
-        objects.draw(&self.gl, p, Blend::Additive);
-        Ok(())
+        objects.by_maps(|sampled, keep| {
+            let key = Self::program(lights.len(), self.floor, render.shading, sampled);
+            let program = programs.get(key)?;
+            let p = self.bind(&program, objects, eye, lights);
+            self.bind_shadows(p, &maps, settings);
+            objects.draw_srgb_where(&self.gl, p, Blend::Additive, false, keep);
+            Ok(())
+        })
     }
 }
 
@@ -493,12 +508,18 @@ static LIGHTING: Shader = Shader::fullscreen("lighting", "lighting.frag").varyin
         name: "SHADING",
         values: &[0, 1],
     },
+    MAPS,
 ]);
 /// One factor of the BRDF, for the teaching views.
 static TERMS: Shader =
     Shader::fullscreen("lighting_terms", "lighting.frag").fixed(&["MAX_LIGHTS 1", "TERM_VIEW 1"]);
 /// The bench's floor: the lighting pass's reads and blending, none of its math.
 static FLOOR: Shader = Shader::fullscreen("floor", "floor.frag");
+/// `MAPS 0`: the draw of objects without image maps, which samples none (gbuffer.glsl).
+const MAPS: Define = Define {
+    name: "MAPS",
+    values: &[0, 1],
+};
 /// The forward frame (`FORWARD 1`): the fused frame's draw, from the objects' own triangles.
 static FORWARD: Shader = Shader::new("lighting_forward", "gbuffer.vert", "lighting.frag")
     .fixed(&["FUSED 1", "FORWARD 1"])
@@ -510,6 +531,7 @@ static FORWARD: Shader = Shader::new("lighting_forward", "gbuffer.vert", "lighti
             values: &[0, 1],
         },
         ENVIRONMENT,
+        MAPS,
     ]);
 /// The fused frame (`FUSED 1`): ambient and the environment's light (`ENVIRONMENT`), the
 /// lights (one with its cube map, or the loop), tone map (`OPERATOR`, as the final pass
@@ -524,4 +546,5 @@ static FUSED: Shader = Shader::fullscreen("lighting_fused", "lighting.frag")
             values: &[0, 1],
         },
         ENVIRONMENT,
+        MAPS,
     ]);

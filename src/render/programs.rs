@@ -24,7 +24,7 @@ pub struct Define {
 }
 
 /// At most this many varying `#define`s per shader.
-const MAX_DEFINES: usize = 4;
+const MAX_DEFINES: usize = 5;
 
 /// One shader program before its variant is chosen: a vertex and a fragment file under
 /// `shaders/`, `#define`s it is always compiled with, and those it varies by.
@@ -64,11 +64,11 @@ impl Shader {
         Shader { fixed, ..self }
     }
 
-    /// The same, varying by `defines` (at most four).
+    /// The same, varying by `defines` (at most five).
     pub const fn varying(self, defines: &'static [Define]) -> Self {
         assert!(
             defines.len() <= MAX_DEFINES,
-            "at most four varying #defines"
+            "at most five varying #defines"
         );
         Shader { defines, ..self }
     }

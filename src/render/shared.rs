@@ -157,6 +157,39 @@ impl ObjectDraws<'_> {
         blend: Blend,
         srgb: bool,
     ) {
+        self.draw_srgb_where(gl, program, blend, srgb, &|_| true);
+    }
+
+    /// Calls `draw(sampled, keep)` for each group of objects there is — those that sample
+    /// image maps (`sampled`, [`super::GpuObject::maps`]) and those that need not, whose draws
+    /// compile `MAPS 0` (gbuffer.glsl) —, `keep` telling the group's objects. One group with
+    /// the material layer, which draws every object at once, its maps sampled already.
+    pub fn by_maps(
+        &self,
+        mut draw: impl FnMut(bool, &dyn Fn(&super::GpuObject) -> bool) -> crate::error::Result<()>,
+    ) -> crate::error::Result<()> {
+        if self.gbuffer.layer_c.is_some() {
+            return draw(true, &|_| true);
+        }
+        for sampled in [false, true] {
+            let keep = |o: &super::GpuObject| o.maps == sampled;
+            if self.scene.objects.iter().any(keep) {
+                draw(sampled, &keep)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// As [`ObjectDraws::draw_srgb`], over the pixels of the objects `keep` keeps (all of
+    /// them with the material layer, which draws every object at once).
+    pub fn draw_srgb_where(
+        &self,
+        gl: &glow::Context,
+        program: &crate::gl::Program,
+        blend: Blend,
+        srgb: bool,
+        keep: &dyn Fn(&super::GpuObject) -> bool,
+    ) {
         if self.gbuffer.layer_c.is_some() {
             // One draw for every object: per-object Phong parameters cannot apply (a Phong
             // frame with this layout refuses them, `Renderer::draw`).
@@ -173,6 +206,9 @@ impl ObjectDraws<'_> {
         }
         let (w, h) = (self.gbuffer.layer_a.width(), self.gbuffer.layer_a.height());
         for (i, object) in self.scene.objects.iter().enumerate() {
+            if !keep(object) {
+                continue;
+            }
             DrawState {
                 blend,
                 srgb_write: srgb,

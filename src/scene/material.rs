@@ -157,6 +157,17 @@ impl Material {
         self.images().next().is_some()
     }
 
+    /// Whether shading it samples an image: its albedo, metalness, roughness or occlusion is
+    /// one, or it has a normal map (the emission and the coverage are read elsewhere).
+    pub fn samples_maps(&self) -> bool {
+        let image = |m: &ScalarMap| matches!(m, ScalarMap::Image(_));
+        matches!(self.albedo, ColorMap::Image(_))
+            || self.normal.is_some()
+            || image(&self.metalness)
+            || image(&self.roughness)
+            || image(&self.occlusion)
+    }
+
     /// Whether the surface emits light at all.
     pub fn emits(&self) -> bool {
         let black = |c: [f32; 3]| c.iter().all(|&v| v <= 0.0);

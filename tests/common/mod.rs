@@ -13,6 +13,21 @@ pub fn renderer() -> HeadlessRenderer {
     HeadlessRenderer::new(pbr_gl::DeviceChoice::Software).expect("a headless EGL context on Mesa")
 }
 
+/// The maps of the objects `pick` picks (by index) made constants, no normal map (their mean
+/// look does not matter): drawn without sampling (`MAPS 0`, gbuffer.glsl) where they may be.
+pub fn constant_maps(s: &mut Scene, pick: fn(usize) -> bool) {
+    use pbr_gl::scene::{ColorMap, ScalarMap};
+    for (i, o) in s.objects.iter_mut().enumerate().filter(|(i, _)| pick(*i)) {
+        let m = &mut o.material;
+        m.albedo = ColorMap::Constant([0.2 + 0.1 * i as f32, 0.5, 0.3]);
+        m.normal = None;
+        m.metalness = ScalarMap::Constant(if i % 2 == 0 { 0.0 } else { 1.0 });
+        m.roughness = ScalarMap::Constant(0.3 + 0.1 * i as f32);
+        m.occlusion = ScalarMap::Constant(1.0);
+        assert!(!m.samples_maps());
+    }
+}
+
 /// The built-in default scene at 96 x 72 with `lights` lights in its orbiting rig.
 pub fn small_default_scene(lights: u32) -> Scene {
     let mut s = Scene::default_scene().unwrap();
