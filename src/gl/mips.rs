@@ -64,15 +64,47 @@ pub fn half_level(
 struct SrgbTables {
     decode: [f32; 256],
     thresholds: [f32; 255],
+    /// For a linear value v in 0..=1, a byte near its encoding, at `(v · ENCODE_STEPS) as
+    /// usize` — [`SrgbTables::encode`] then steps to the exact one (one step or none).
+    near: Vec<u8>,
+}
+
+/// The resolution of [`SrgbTables::near`].
+const ENCODE_STEPS: usize = 1 << 16;
+
+impl SrgbTables {
+    /// The nearest byte to linear `v`: how many of the halfway values lie below it.
+    fn encode(&self, v: f32) -> u8 {
+        let t = &self.thresholds;
+        let mut b = self.near
+            [((v.clamp(0.0, 1.0) * ENCODE_STEPS as f32) as usize).min(ENCODE_STEPS)]
+            as usize;
+        while b < 255 && t[b] < v {
+            b += 1;
+        }
+        while b > 0 && t[b - 1] >= v {
+            b -= 1;
+        }
+        b as u8
+    }
 }
 
 fn srgb_tables() -> &'static SrgbTables {
     static TABLES: std::sync::OnceLock<SrgbTables> = std::sync::OnceLock::new();
-    TABLES.get_or_init(|| SrgbTables {
-        decode: std::array::from_fn(|b| crate::color::srgb_to_linear(b as f64 / 255.0) as f32),
-        thresholds: std::array::from_fn(|b| {
-            crate::color::srgb_to_linear((b as f64 + 0.5) / 255.0) as f32
-        }),
+    TABLES.get_or_init(|| {
+        let thresholds: [f32; 255] =
+            std::array::from_fn(|b| crate::color::srgb_to_linear((b as f64 + 0.5) / 255.0) as f32);
+        let near = (0..=ENCODE_STEPS)
+            .map(|i| {
+                let v = i as f32 / ENCODE_STEPS as f32;
+                thresholds.partition_point(|&edge| edge < v) as u8
+            })
+            .collect();
+        SrgbTables {
+            decode: std::array::from_fn(|b| crate::color::srgb_to_linear(b as f64 / 255.0) as f32),
+            thresholds,
+            near,
+        }
     })
 }
 
@@ -88,21 +120,26 @@ pub fn half_level_u8(
 ) -> (Vec<u8>, u32, u32) {
     let (nw, nh) = ((width / 2).max(1), (height / 2).max(1));
     let (w, h) = (width as usize, height as usize);
-    let tables = srgb_channels.map(|n| (srgb_tables(), n));
+    let (tables, srgb) = match srgb_channels {
+        Some(n) => (Some(srgb_tables()), n),
+        None => (None, 0),
+    };
+    let stride = w * comps;
     let row = |y: &usize| {
         let y = *y;
         let mut row = vec![0u8; nw as usize * comps];
-        let (r0, r1) = ((2 * y).min(h - 1) * w, (2 * y + 1).min(h - 1) * w);
-        for x in 0..nw as usize {
-            let (x0, x1) = ((2 * x).min(w - 1), (2 * x + 1).min(w - 1));
-            for c in 0..comps {
-                let texels = [r0 + x0, r0 + x1, r1 + x0, r1 + x1].map(|i| data[i * comps + c]);
-                row[x * comps + c] = match tables {
-                    Some((t, n)) if c < n => {
-                        let mean = texels.iter().map(|&b| t.decode[b as usize]).sum::<f32>() / 4.0;
-                        t.thresholds.partition_point(|&edge| edge < mean) as u8
+        let r0 = &data[(2 * y).min(h - 1) * stride..][..stride];
+        let r1 = &data[(2 * y + 1).min(h - 1) * stride..][..stride];
+        for (x, out) in row.chunks_exact_mut(comps).enumerate() {
+            let (x0, x1) = ((2 * x).min(w - 1) * comps, (2 * x + 1).min(w - 1) * comps);
+            for (c, out) in out.iter_mut().enumerate() {
+                let [a, b, p, q] = [r0[x0 + c], r0[x1 + c], r1[x0 + c], r1[x1 + c]];
+                *out = match tables {
+                    Some(t) if c < srgb => {
+                        let d = |v: u8| t.decode[v as usize];
+                        t.encode((d(a) + d(b) + d(p) + d(q)) / 4.0)
                     }
-                    _ => ((texels.iter().map(|&b| b as u32).sum::<u32>() + 2) / 4) as u8,
+                    _ => ((a as u32 + b as u32 + p as u32 + q as u32 + 2) / 4) as u8,
                 };
             }
         }
@@ -121,6 +158,34 @@ pub fn half_level_u8(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_fast_srgb_encoding_is_the_nearest_byte() {
+        // Against the definition (how many halfway values lie below), at every byte's value,
+        // at each halfway value and its float neighbours, and at means of four bytes.
+        let t = srgb_tables();
+        let exact = |v: f32| t.thresholds.partition_point(|&edge| edge < v) as u8;
+        let mut values: Vec<f32> = t.decode.to_vec();
+        for &edge in &t.thresholds {
+            values.extend([
+                edge,
+                f32::from_bits(edge.to_bits() - 1),
+                f32::from_bits(edge.to_bits() + 1),
+            ]);
+        }
+        let mut x = 12345u32;
+        for _ in 0..100_000 {
+            let mut byte = || {
+                x = x.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+                t.decode[(x >> 24) as usize]
+            };
+            values.push((byte() + byte() + byte() + byte()) / 4.0);
+        }
+        values.extend([0.0, 1.0, -0.5, 2.0]);
+        for v in values {
+            assert_eq!(t.encode(v), exact(v), "{v}");
+        }
+    }
 
     #[test]
     fn a_mip_level_is_the_mean_of_the_texels_it_covers() {
