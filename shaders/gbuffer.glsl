@@ -27,13 +27,17 @@ uniform float u_metalness_factor;
 uniform float u_roughness_factor;
 uniform float u_occlusion_factor;
 
-// MAPS 0 (beyond the paper): the objects drawn have no image maps and no normal map — their
-// maps are white and their factors are the material —, so nothing is sampled: the same values
-// (1 × factor), without the five samples a pixel that llvmpipe spends most of a forward frame
-// of constant materials on (docs/performance.md, "Constant materials"). The draws of such
-// objects are compiled with it (render/lighting.rs); the paper's layout only.
-#ifndef MAPS
-#define MAPS 1
+// MATERIAL (beyond the paper): where a draw's material comes from, compiled in for the frame's
+// draws (a uniform choice makes llvmpipe run every way at every pixel): 0 the factors alone —
+// objects without image maps or a normal map, whose maps are white and whose factors are the
+// material: the same values (1 × factor), without the five samples a pixel that llvmpipe spent
+// most of a forward frame of constant materials on (docs/performance.md, "Constant
+// materials") —, 1 the object's maps through the uv (the paper's layout), 2 the material layer.
+// Left undefined (the teaching views, the bench's floor), `u_material_layer` chooses 1 or 2.
+#if defined(MATERIAL) && MATERIAL == 0
+#define FACTORS_ONLY 1
+#else
+#define FACTORS_ONLY 0
 #endif
 
 // Writing it (the G-buffer pass), N the unit normal with the normal map applied.
@@ -75,7 +79,7 @@ Surface read_surface(ivec2 px) {
 // The object's bound maps at `uv`, the mip level from the uv's change per pixel (dx, dy).
 SurfaceMaterial material_at(vec2 uv, vec2 dx, vec2 dy) {
     SurfaceMaterial m;
-#if !MAPS
+#if FACTORS_ONLY
     m.albedo = u_albedo_factor;
     m.metalness = u_metalness_factor;
     m.roughness = u_roughness_factor;
@@ -98,7 +102,7 @@ vec3 mapped_normal(vec3 normal, vec4 tangent, vec2 uv) {
     vec3 N = normalize(normal);
     // Seen from behind (open or double-sided meshes), shade the side that faces the camera.
     if (!gl_FrontFacing) N = -N;
-#if !MAPS
+#if FACTORS_ONLY
     return N; // the flat normal, as a strength of 0 gives it
 #endif
     // Re-orthogonalise the interpolated tangent (Gram-Schmidt) and rebuild the bitangent.
@@ -113,10 +117,15 @@ vec3 mapped_normal(vec3 normal, vec4 tangent, vec2 uv) {
 
 SurfaceMaterial read_material(Surface s, ivec2 px) {
     SurfaceMaterial m;
-#if !MAPS
+#if FACTORS_ONLY
     return material_at(s.uv, vec2(0.0), vec2(0.0)); // the factors: nothing to sample
+    const bool layer = false;
+#elif defined(MATERIAL)
+    const bool layer = MATERIAL == 2;
+#else
+    bool layer = u_material_layer;
 #endif
-    if (u_material_layer) {
+    if (layer) {
         vec4 b = texelFetch(u_layer_b, px, 0);
         vec4 c = texelFetch(u_layer_c, px, 0);
         m.albedo = c.rgb;

@@ -106,7 +106,7 @@ fn a_forward_frame_gives_the_deferred_frames_bytes() {
             },
         ),
         (
-            "half the objects' maps constants (MAPS 0 beside 1)",
+            "half the objects' maps constants (MATERIAL 0 beside 1)",
             1,
             |s| {
                 common::constant_maps(s, |i| i % 2 == 0);

@@ -50,8 +50,8 @@ fn a_fused_frame_gives_the_separate_passes_bytes() {
         ("one light, the paper's pass", 1, |_| {}),
         ("five lights, the loop", 5, |_| {}),
         ("no light", 0, |_| {}),
-        // Drawn without sampling their maps (MAPS 0) beside the others, against the separate
-        // passes, which sample the white maps.
+        // Drawn without sampling their maps (MATERIAL 0) beside the others, each group with
+        // its program (the last test compares MATERIAL 0 with white maps sampled).
         ("half the objects' maps constants, five lights", 5, |s| {
             common::constant_maps(s, |i| i % 2 == 0)
         }),
@@ -158,4 +158,68 @@ fn frames_that_need_the_luminance_are_not_fused() {
     let frame = r.render(&gpu, &View::of(&s, 0.0)).unwrap();
     assert!(!r.last_frame_fused());
     assert!(frame.luminance.pixels().any(|p| p.0[0] > 0.0));
+}
+
+/// Constant materials, drawn without sampling (`MATERIAL 0`), give the bytes of the same
+/// values sampled from white image maps times the same factors (`MATERIAL 1`): in the forward
+/// frame, the fused frame over the G-buffer and the separate passes.
+#[test]
+fn constants_drawn_without_sampling_match_white_maps_sampled() {
+    use pbr_gl::scene::{ColorMap, ImageData, Pixels, ScalarMap};
+    use std::sync::Arc;
+    let white = |rgb: bool| ImageData {
+        name: "white.png".into(),
+        width: 2,
+        height: 2,
+        pixels: Arc::new(if rgb {
+            Pixels::Rgb8(vec![255; 12])
+        } else {
+            Pixels::R8(vec![255; 4])
+        }),
+        sampling: Default::default(),
+    };
+    let mut hr = common::renderer();
+    let r = hr.renderer();
+    for (name, lights, fused) in [
+        ("forward, one light", 1, true),
+        ("fused, four lights", 4, true),
+        ("separate passes, four lights", 4, false),
+        ("the room, no light", 0, true),
+    ] {
+        let mut constant = scene(lights);
+        if name.starts_with("the room") {
+            constant.apply_look(pbr_gl::scene::Look::Viewer);
+        }
+        common::constant_maps(&mut constant, |_| true);
+        let mut sampled = constant.clone();
+        for o in &mut sampled.objects {
+            let m = &mut o.material;
+            let f = &mut m.factors;
+            let (ColorMap::Constant(c), ScalarMap::Constant(metal), ScalarMap::Constant(rough)) =
+                (&m.albedo, &m.metalness, &m.roughness)
+            else {
+                unreachable!("constant_maps made them constants")
+            };
+            f.albedo = std::array::from_fn(|k| f.albedo[k] * c[k]);
+            f.metalness *= metal;
+            f.roughness *= rough;
+            m.albedo = ColorMap::Image(white(true));
+            m.metalness = ScalarMap::Image(white(false));
+            m.roughness = ScalarMap::Image(white(false));
+            assert!(m.samples_maps());
+        }
+        r.set_fused(fused);
+        let mut images = [&constant, &sampled].map(|s| {
+            let gpu = r.upload(s).unwrap();
+            r.render_image(&gpu, &View::of(s, 0.7)).unwrap()
+        });
+        r.set_fused(true);
+        let step = max_step(&images[0], &images[1]);
+        assert!(step <= 1, "{name}: {step} steps");
+        let [a, _] = &mut images;
+        assert!(
+            a.pixels().any(|p| p.0 != a.get_pixel(0, 0).0),
+            "{name}: flat"
+        );
+    }
 }

@@ -3,7 +3,7 @@
 //! the paper's flat ambient, darkened by each object's AO map and, when it is on, by the SSAO
 //! pass. Drawn once per object with a stencil test, so that object's maps are the ones bound.
 
-use super::shared::ObjectDraws;
+use super::shared::{ObjectDraws, MATERIAL};
 use super::{Define, Pass, PassInfo, Programs, Shader, Show, ViewDesc};
 use crate::error::Result;
 use crate::gl::{Blend, Clear, DrawState, Framebuffer, Gl, StencilTest, Texture};
@@ -32,8 +32,9 @@ impl Pass for AmbientPass {
     }
 }
 
-/// The ambient term, with or without the SSAO result (`SSAO`); or (`ZERO 1`) no ambient
-/// light at all: zero on the objects' pixels, nothing read.
+/// The ambient term, with or without the SSAO result (`SSAO`), its material from where
+/// `MATERIAL` says; or (`ZERO 1`) no ambient light at all: zero on the objects' pixels,
+/// nothing read.
 static AMBIENT: Shader = Shader::fullscreen("ambient", "ambient.frag").varying(&[
     Define {
         name: "SSAO",
@@ -43,6 +44,7 @@ static AMBIENT: Shader = Shader::fullscreen("ambient", "ambient.frag").varying(&
         name: "ZERO",
         values: &[0, 1],
     },
+    MATERIAL,
 ]);
 
 impl AmbientPass {
@@ -63,7 +65,7 @@ impl AmbientPass {
             // An environment's light replaces the flat ambient term: the objects' pixels are
             // 0 · albedo · occlusion = 0, written in one draw over every covered pixel instead
             // of a draw per object reading the G-buffer and the maps (the same bytes).
-            let program = programs.get(AMBIENT.variant(&[0, 1]))?;
+            let program = programs.get(AMBIENT.variant(&[0, 1, 1]))?;
             program.bind();
             DrawState {
                 stencil: StencilTest::Covered,
@@ -73,13 +75,16 @@ impl AmbientPass {
             objects.quad.draw();
             return Ok(());
         }
-        let program = programs.get(AMBIENT.variant(&[i32::from(ssao.is_some()), 0]))?;
-        let p = &*program;
-        p.bind();
-        objects.gbuffer.bind(p);
-        p.set_vec3("u_ambient", ambient);
-        super::shared::bind_ao(p, ssao, &objects.view);
-        objects.draw(&self.gl, p, Blend::Replace);
-        Ok(())
+        objects.by_material(|material, keep| {
+            let key = AMBIENT.variant(&[i32::from(ssao.is_some()), 0, material]);
+            let program = programs.get(key)?;
+            let p = &*program;
+            p.bind();
+            objects.gbuffer.bind(p);
+            p.set_vec3("u_ambient", ambient);
+            super::shared::bind_ao(p, ssao, &objects.view);
+            objects.draw_srgb_where(&self.gl, p, Blend::Replace, false, keep);
+            Ok(())
+        })
     }
 }

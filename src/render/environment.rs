@@ -94,6 +94,7 @@ static LIGHT: Shader = Shader::fullscreen("environment", "environment.frag")
             name: "SUN",
             values: &[0, 1],
         },
+        super::shared::MATERIAL,
     ]);
 /// The fused and forward frames' background: stage 0's `MODE 1`, tone-mapped (`OPERATOR`) and
 /// gamma-encoded (`FUSED 1`), with or without a sun's disc, with or without the sharp map's
@@ -276,8 +277,9 @@ impl EnvironmentPass {
         // in: llvmpipe runs both sides of a uniform branch, which cost every lit pixel the
         // background's and the sun's code (docs/performance.md).
         let sun = i32::from(env.sun.irradiance != Vec3::ZERO);
-        let program = |mode: i32| -> Result<Rc<Program>> {
-            let p = programs.get(LIGHT.variant(&[i32::from(ssao.is_some()), mode, sun]))?;
+        let program = |mode: i32, material: i32| -> Result<Rc<Program>> {
+            let key = LIGHT.variant(&[i32::from(ssao.is_some()), mode, sun, material]);
+            let p = programs.get(key)?;
             target.bind();
             p.bind();
             objects.gbuffer.bind(&p);
@@ -287,7 +289,7 @@ impl EnvironmentPass {
         };
         let background = |stencil: StencilTest, level: f32| -> Result<()> {
             // The map replaces what the ambient pass cleared the background to.
-            let p = program(1)?;
+            let p = program(1, 1)?;
             DrawState {
                 stencil,
                 ..Default::default()
@@ -304,9 +306,13 @@ impl EnvironmentPass {
         };
         match part {
             EnvPart::Map => background(StencilTest::Off, -1.0)?,
-            EnvPart::Irradiance => objects.draw(&self.gl, &*program(2)?, Blend::Additive),
+            EnvPart::Irradiance => objects.draw(&self.gl, &*program(2, 1)?, Blend::Additive),
             EnvPart::Light => {
-                objects.draw(&self.gl, &*program(0)?, Blend::Additive);
+                objects.by_material(|material, keep| {
+                    let p = program(0, material)?;
+                    objects.draw_srgb_where(&self.gl, &p, Blend::Additive, false, keep);
+                    Ok(())
+                })?;
                 if let Some(level) = env.background_level {
                     background(StencilTest::Equal(0), level)?;
                 }

@@ -50,7 +50,7 @@ pub struct GpuObject {
     /// Its own Blinn-Phong parameters, where given.
     pub phong: crate::scene::Phong,
     /// Whether any of its albedo, metalness, roughness and occlusion is an image, or it has a
-    /// normal map; `false`: its draws need not sample them (`MAPS 0`, gbuffer.glsl).
+    /// normal map; `false`: its draws need not sample them (`MATERIAL 0`, gbuffer.glsl).
     pub maps: bool,
 }
 

@@ -7,7 +7,7 @@
 use super::gpu_scene::GpuEnvironment;
 use super::shared::{
     bind_environment, environment_define, operator, GBuffer, Holds, ObjectDraws, Target,
-    ENVIRONMENT, OPERATOR,
+    ENVIRONMENT, MATERIAL, OPERATOR,
 };
 use super::{Define, Pass, PassInfo, ProgramKey, Programs, Shader, Show, ViewDesc};
 use crate::error::Result;
@@ -354,8 +354,8 @@ impl LightingPass {
         let ssao = ambient.ssao;
         let env = environment_define(ambient.environment);
         let op = operator(render.tonemap);
-        objects.by_maps(|sampled, keep| {
-            let key = FUSED.variant(&[max, op, i32::from(ssao.is_some()), env, i32::from(sampled)]);
+        objects.by_material(|material, keep| {
+            let key = FUSED.variant(&[max, op, i32::from(ssao.is_some()), env, material]);
             let program = programs.get(key)?;
             let p =
                 self.bind_tone_mapped(target, &program, objects, eye, (lights, render, ambient));
@@ -384,7 +384,7 @@ impl LightingPass {
             return Ok(());
         };
         let max = if per_light { 1 } else { LOOP_LIGHTS as i32 };
-        // The group of object `i`: alpha-tested, and sampling image maps (else `MAPS 0`).
+        // The group of object `i`: alpha-tested, and sampling image maps (else `MATERIAL 0`).
         let group = |i: usize| {
             let o = &objects.scene.objects[i];
             (o.alpha_cutoff > 0.0, o.maps)
@@ -398,8 +398,8 @@ impl LightingPass {
             }
             let env = environment_define(ambient.environment);
             let op = operator(render.tonemap);
-            let (cut_define, maps_define) = (i32::from(cut), i32::from(sampled));
-            let key = FORWARD.variant(&[max, op, cut_define, env, maps_define]);
+            let (cut_define, material) = (i32::from(cut), i32::from(sampled));
+            let key = FORWARD.variant(&[max, op, cut_define, env, material]);
             let program = programs.get(key)?;
             let p = self.bind_tone_mapped(target, &program, objects, eye, (lights, render, ambient));
             self.bind_shadows(p, &maps, &render.shadow);
@@ -455,15 +455,19 @@ impl LightingPass {
     }
 
     /// The program a pass of `lights` lights draws with: the paper's per-light program for one,
-    /// the loop for more, in the `shading` model, for objects that sample image maps or not
-    /// (the bench's floor instead, for one light).
-    fn program(lights: usize, floor: bool, shading: crate::scene::Shading, maps: bool) -> ProgramKey {
+    /// the loop for more, in the `shading` model, its material from where `material` says
+    /// ([`super::shared::MATERIAL`]; the bench's floor instead, for one light).
+    fn program(
+        lights: usize,
+        floor: bool,
+        shading: crate::scene::Shading,
+        material: i32,
+    ) -> ProgramKey {
         let phong = i32::from(shading == crate::scene::Shading::Phong);
-        let maps = i32::from(maps);
         match (lights, floor) {
             (1, true) => FLOOR.plain(),
-            (1, false) => LIGHTING.variant(&[1, phong, maps]),
-            _ => LIGHTING.variant(&[LOOP_LIGHTS as i32, phong, maps]),
+            (1, false) => LIGHTING.variant(&[1, phong, material]),
+            _ => LIGHTING.variant(&[LOOP_LIGHTS as i32, phong, material]),
         }
     }
 
@@ -480,8 +484,8 @@ impl LightingPass {
     ) -> Result<()> {
         let settings = &render.shadow;
         assert!(lights.len() <= LOOP_LIGHTS, "at most {LOOP_LIGHTS} lights a pass");
-        objects.by_maps(|sampled, keep| {
-            let key = Self::program(lights.len(), self.floor, render.shading, sampled);
+        objects.by_material(|material, keep| {
+            let key = Self::program(lights.len(), self.floor, render.shading, material);
             let program = programs.get(key)?;
             let p = self.bind(&program, objects, eye, lights);
             self.bind_shadows(p, &maps, settings);
@@ -508,18 +512,13 @@ static LIGHTING: Shader = Shader::fullscreen("lighting", "lighting.frag").varyin
         name: "SHADING",
         values: &[0, 1],
     },
-    MAPS,
+    MATERIAL,
 ]);
 /// One factor of the BRDF, for the teaching views.
 static TERMS: Shader =
     Shader::fullscreen("lighting_terms", "lighting.frag").fixed(&["MAX_LIGHTS 1", "TERM_VIEW 1"]);
 /// The bench's floor: the lighting pass's reads and blending, none of its math.
 static FLOOR: Shader = Shader::fullscreen("floor", "floor.frag");
-/// `MAPS 0`: the draw of objects without image maps, which samples none (gbuffer.glsl).
-const MAPS: Define = Define {
-    name: "MAPS",
-    values: &[0, 1],
-};
 /// The forward frame (`FORWARD 1`): the fused frame's draw, from the objects' own triangles.
 static FORWARD: Shader = Shader::new("lighting_forward", "gbuffer.vert", "lighting.frag")
     .fixed(&["FUSED 1", "FORWARD 1"])
@@ -531,7 +530,11 @@ static FORWARD: Shader = Shader::new("lighting_forward", "gbuffer.vert", "lighti
             values: &[0, 1],
         },
         ENVIRONMENT,
-        MAPS,
+        // The factors alone or the maps at the fragment's uv (never the material layer).
+        Define {
+            name: "MATERIAL",
+            values: &[0, 1],
+        },
     ]);
 /// The fused frame (`FUSED 1`): ambient and the environment's light (`ENVIRONMENT`), the
 /// lights (one with its cube map, or the loop), tone map (`OPERATOR`, as the final pass
@@ -546,5 +549,5 @@ static FUSED: Shader = Shader::fullscreen("lighting_fused", "lighting.frag")
             values: &[0, 1],
         },
         ENVIRONMENT,
-        MAPS,
+        MATERIAL,
     ]);

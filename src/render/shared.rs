@@ -160,21 +160,21 @@ impl ObjectDraws<'_> {
         self.draw_srgb_where(gl, program, blend, srgb, &|_| true);
     }
 
-    /// Calls `draw(sampled, keep)` for each group of objects there is — those that sample
-    /// image maps (`sampled`, [`super::GpuObject::maps`]) and those that need not, whose draws
-    /// compile `MAPS 0` (gbuffer.glsl) —, `keep` telling the group's objects. One group with
-    /// the material layer, which draws every object at once, its maps sampled already.
-    pub fn by_maps(
+    /// Calls `draw(material, keep)` for each group of objects there is, `material` the value
+    /// of [`MATERIAL`] its draw compiles and `keep` telling the group's objects: 0 for the
+    /// objects without image maps ([`super::GpuObject::maps`]), 1 for the others; with the
+    /// material layer one group, 2, which draws every object at once (its maps sampled already).
+    pub fn by_material(
         &self,
-        mut draw: impl FnMut(bool, &dyn Fn(&super::GpuObject) -> bool) -> crate::error::Result<()>,
+        mut draw: impl FnMut(i32, &dyn Fn(&super::GpuObject) -> bool) -> crate::error::Result<()>,
     ) -> crate::error::Result<()> {
         if self.gbuffer.layer_c.is_some() {
-            return draw(true, &|_| true);
+            return draw(2, &|_| true);
         }
         for sampled in [false, true] {
             let keep = |o: &super::GpuObject| o.maps == sampled;
             if self.scene.objects.iter().any(keep) {
-                draw(sampled, &keep)?;
+                draw(i32::from(sampled), &keep)?;
             }
         }
         Ok(())
@@ -226,6 +226,13 @@ impl ObjectDraws<'_> {
         }
     }
 }
+
+/// Where a draw over the G-buffer takes its material from (gbuffer.glsl's `MATERIAL`, compiled
+/// in): 0 the factors alone (no image maps), 1 the maps through the uv, 2 the material layer.
+pub const MATERIAL: super::Define = super::Define {
+    name: "MATERIAL",
+    values: &[0, 1, 2],
+};
 
 // ---- The objects' own triangles (gbuffer.vert) -------------------------------------------
 

@@ -14,7 +14,7 @@ pub fn renderer() -> HeadlessRenderer {
 }
 
 /// The maps of the objects `pick` picks (by index) made constants, no normal map (their mean
-/// look does not matter): drawn without sampling (`MAPS 0`, gbuffer.glsl) where they may be.
+/// look does not matter): drawn without sampling (`MATERIAL 0`, gbuffer.glsl) where they may be.
 pub fn constant_maps(s: &mut Scene, pick: fn(usize) -> bool) {
     use pbr_gl::scene::{ColorMap, ScalarMap};
     for (i, o) in s.objects.iter_mut().enumerate().filter(|(i, _)| pick(*i)) {
