@@ -16,7 +16,7 @@ use super::{Define, Pass, PassInfo, Shader, Show, ViewDesc};
 use crate::error::Result;
 use crate::gl::{DrawState, Framebuffer, Gl, Sampler, Texture, TextureDesc};
 use crate::scene::declared::{
-    switch_from_toml, switch_from_word, switch_word, Control, PassSettings, Setting, Switch, Value,
+    switch_from_toml, switch_from_word, switch_word, PassSettings, Setting, Switch, Value,
 };
 use crate::scene::declared::PASS_SETTINGS;
 use crate::scene::RenderSettings;
@@ -26,14 +26,10 @@ use linkme::distributed_slice;
 /// Its `[render]` setting: the scene file's `bloom = …`, the flags `--bloom`, `--bloom=…` and
 /// `--no-bloom`, the viewer panel's switch and Python's `set_render(bloom=…)`.
 #[distributed_slice(PASS_SETTINGS)]
-static BLOOM_SETTING: Setting = Setting::owned::<BloomSettings>(
+static BLOOM_SETTING: Setting = Setting::switch::<BloomSettings>(
     "bloom",
     "bloom: the frame mixed with its glow, in HDR before the tone map, its light kept",
-)
-.with_control(Control::Toggle {
-    get: |s| s.pass::<BloomSettings>().enabled,
-    set: |s, on| s.pass_mut::<BloomSettings>().enabled = on,
-});
+);
 
 /// Bloom (the `bloom` pass, beyond the paper): the frame mixed with its own glow.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -74,7 +70,6 @@ impl PassSettings for BloomSettings {
 }
 
 impl Switch for BloomSettings {
-    const NAME: &'static str = "bloom";
     const PARTS: &'static [&'static str] = &["intensity", "radius"];
     fn on(&self) -> bool {
         self.enabled

@@ -10,7 +10,7 @@ use super::{Pass, PassInfo, ProgramKey, Programs, Shader, Show, ViewDesc};
 use crate::error::Result;
 use crate::gl::{DrawState, Framebuffer, Gl, Texture, TextureDesc};
 use crate::scene::declared::{
-    switch_from_toml, switch_from_word, switch_word, Control, PassSettings, Setting, Switch, Value,
+    switch_from_toml, switch_from_word, switch_word, PassSettings, Setting, Switch, Value,
     PASS_SETTINGS,
 };
 use crate::scene::Camera;
@@ -20,14 +20,10 @@ use glam::Vec3;
 /// Its `[render]` setting: the scene file's `ssao = …`, the flags `--ssao`, `--ssao=…` and
 /// `--no-ssao`, the viewer panel's switch and Python's `set_render(ssao=…)`.
 #[distributed_slice(PASS_SETTINGS)]
-static SSAO_SETTING: Setting = Setting::owned::<SsaoSettings>(
+static SSAO_SETTING: Setting = Setting::switch::<SsaoSettings>(
     "ssao",
     "screen-space ambient occlusion, with its radius, samples, intensity and bias",
-)
-.with_control(Control::Toggle {
-    get: |s| s.pass::<SsaoSettings>().enabled,
-    set: |s, on| s.pass_mut::<SsaoSettings>().enabled = on,
-});
+);
 
 /// Screen-space ambient occlusion's settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -79,7 +75,6 @@ impl PassSettings for SsaoSettings {
 }
 
 impl Switch for SsaoSettings {
-    const NAME: &'static str = "ssao";
     const PARTS: &'static [&'static str] = &["radius", "samples", "intensity", "bias"];
     fn on(&self) -> bool {
         self.enabled

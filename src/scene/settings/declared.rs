@@ -99,6 +99,15 @@ impl Setting {
         }
     }
 
+    /// [`Setting::owned`] of a pass's switch with parts ([`Switch`]: `ssao`, `bloom`), its
+    /// panel control a check box that turns it on and off.
+    pub const fn switch<T: Switch>(pass: &'static str, doc: &'static str) -> Self {
+        Self::owned::<T>(pass, doc).with_control(Control::Toggle {
+            get: switch_on::<T>,
+            set: switch_turn::<T>,
+        })
+    }
+
     /// With a control in the viewer's panel.
     pub const fn with_control(mut self, control: Control) -> Self {
         self.control = Some(control);
@@ -123,6 +132,14 @@ fn set_owned<T: PassSettings>(s: &mut RenderSettings, given: Given) -> Result<()
 
 fn get_owned<T: PassSettings>(s: &RenderSettings) -> String {
     s.pass::<T>().word()
+}
+
+fn switch_on<T: Switch>(s: &RenderSettings) -> bool {
+    s.pass::<T>().on()
+}
+
+fn switch_turn<T: Switch>(s: &mut RenderSettings, on: bool) {
+    s.pass_mut::<T>().turn(on)
 }
 
 /// The settings passes declare in their own files, one `#[distributed_slice(PASS_SETTINGS)]`

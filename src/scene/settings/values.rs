@@ -272,9 +272,7 @@ pub fn word_table(word: &str, keys: &str) -> Result<toml::Value, String> {
 /// `{ KEY = VALUE, … }` table (on, with the parts given), or that table as a word
 /// `KEY=VALUE,…`. A type says what its parts are; [`switch_from_word`], [`switch_from_toml`]
 /// and [`switch_word`] are its [`Value`].
-pub trait Switch: Default {
-    /// What messages call it: its key.
-    const NAME: &'static str;
+pub trait Switch: super::PassSettings {
     /// Its parts' keys, in the order its word writes them.
     const PARTS: &'static [&'static str];
     /// Whether it is on.
@@ -318,7 +316,7 @@ pub fn switch_from_toml<T: Switch>(v: &toml::Value, form: &str) -> Result<T, Str
             let (last, rest) = T::PARTS.split_last().expect("a switch has parts");
             return Err(format!(
                 "unknown key `{k}` in {}: use {}{}{last}",
-                T::NAME,
+                T::KEY,
                 rest.join(", "),
                 if rest.is_empty() { "" } else { " and " }
             ));
