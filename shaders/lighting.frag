@@ -69,17 +69,10 @@ uniform float u_phong_shininess;            // < 0: converted
 out vec4 o_luminance;
 
 // Compiled in, one program each (a uniform would make llvmpipe run both sides everywhere):
-// SHADING 0 the paper's PBR, 1 Blinn-Phong (the comparison); no cube shadow lookup in the
-// loop (MAX_LIGHTS > 1), whose lights never have cube maps (the lighting pass's schedule).
+// SHADING 0 the paper's PBR, 1 Blinn-Phong (the comparison); the shadow lookup by
+// SHADOW_LOOKUP (shadows.glsl).
 #ifndef SHADING
 #define SHADING 0
-#endif
-#ifndef CUBE_SHADOWS
-#if defined(MAX_LIGHTS) && MAX_LIGHTS > 1
-#define CUBE_SHADOWS 0
-#else
-#define CUBE_SHADOWS 1
-#endif
 #endif
 
 // The BRDF term views (`--view brdf-d` ...) compile this file with TERM_VIEW 1 and MAX_LIGHTS 1:
@@ -93,14 +86,15 @@ uniform int u_term;
 float shadow_visibility(Light l, vec3 P, vec3 N, vec3 L, mat2 rot) {
     int mode = int(l.shadow.x);
     P = normal_offset(l.cube.w, mode, l.shadow_vp, l.position_kind.xyz, P, N, L);
-    if (mode == 1) {
-        return visibility_map(u_shadow_maps, l.shadow.y, l.shadow_vp, P, u_filter_taps,
-                              l.shadow.z, rot);
-    }
 #if CUBE_SHADOWS
     if (mode == 2) {
         return visibility_cube(u_shadow_cube, l.position_kind.xyz, l.cube.x, l.cube.y, P,
                                u_filter_taps, l.shadow.z, rot);
+    }
+#else
+    if (mode == 1) {
+        return visibility_map(u_shadow_maps, l.shadow.y, l.shadow_vp, P, u_filter_taps,
+                              l.shadow.z, rot);
     }
 #endif
     return 1.0;

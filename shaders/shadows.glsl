@@ -6,6 +6,17 @@
 // hardware comparison gives a 2x2 PCF edge; with taps > 1 the comparisons of a rotated Poisson
 // disk are averaged. Points outside a map's frustum read its border (depth 1) and are lit.
 
+// SHADOW_LOOKUP, compiled in: the kind of map and the filter — 0 / 1 2D maps (or none) with one
+// comparison / the Poisson disk, 2 / 3 the cube map (a point light's, one a pass; never the
+// loop's, whose lights the schedule gives 2D maps) with one comparison / the disk. llvmpipe
+// sampled both kinds of map, and ran the disk's loop for one tap, at every pixel while these
+// were chosen at run time (docs/performance.md, "Constant materials").
+#ifndef SHADOW_LOOKUP
+#define SHADOW_LOOKUP 1
+#endif
+#define CUBE_SHADOWS (SHADOW_LOOKUP >= 2)
+#define DISK_FILTER (SHADOW_LOOKUP == 1 || SHADOW_LOOKUP == 3)
+
 // A Poisson disk of 16 points in the unit disk (minimum distance ~0.33).
 const vec2 POISSON[16] = vec2[](
     vec2(-0.94201624, -0.39906216), vec2(0.94558609, -0.76890725),
@@ -25,6 +36,9 @@ vec2 poisson_tap(int i, mat2 rot, float radius) {
 
 // Per-pixel rotation of the disk, so that the taps' pattern becomes noise instead of banding.
 mat2 disk_rotation() {
+#if !DISK_FILTER
+    return mat2(1.0); // no disk
+#endif
     float a = 6.2831853 * fract(sin(dot(gl_FragCoord.xy, vec2(12.9898, 78.233))) * 43758.5453);
     float c = cos(a), s = sin(a);
     return mat2(c, s, -s, c);
@@ -57,6 +71,9 @@ float visibility_map(sampler2DArrayShadow maps, float layer, mat4 vp, vec3 P, in
     if (clip.w <= 0.0) return 1.0;
     vec3 tc = clip.xyz / clip.w * 0.5 + 0.5;
     if (tc.z >= 1.0) return 1.0;
+#if !DISK_FILTER
+    return texture(maps, vec4(tc.xy, layer, tc.z));
+#endif
     // One loop for one tap too (at radius 0, the tap is tc.xy itself): llvmpipe runs both
     // sides of a branch, so a separate one-tap return would sample the map twice.
     taps = max(taps, 1);
@@ -77,6 +94,9 @@ float visibility_cube(samplerCubeShadow cube, vec3 light, float far, float bias,
     vec3 n = normalize(d);
     vec3 t = normalize(abs(n.y) < 0.99 ? cross(n, vec3(0, 1, 0)) : cross(n, vec3(1, 0, 0)));
     vec3 b = cross(n, t);
+#if !DISK_FILTER
+    return texture(cube, vec4(n, ref));
+#endif
     taps = max(taps, 1);
     float r = taps > 1 ? radius : 0.0;
     float sum = 0.0;

@@ -1,5 +1,6 @@
 //! What keeps start-up short (docs/performance.md): a frame compiles only the programs it
-//! draws, and the tone map only its own operator's; a shader reload still checks them all.
+//! draws, and the tone map only its own operator's; a shader reload still checks every file's
+//! every branch.
 
 mod common;
 
@@ -35,8 +36,9 @@ fn a_frame_compiles_only_the_programs_it_draws() {
         plain + 5,
         "and AgX's tone map"
     );
-    // A reload compiles every program (an error in any file is reported) and keeps those
-    // in use, so that the viewer's live GL objects stay as they were.
+    // A reload compiles each define's every value of every shader (an error in any file's any
+    // branch is reported) and the programs in use, and keeps those, so that the viewer's live
+    // GL objects stay as they were.
     r.renderer()
         .reload_shaders(&pbr_gl::render::Shaders::builtin())
         .unwrap();

@@ -38,6 +38,16 @@ pub struct GpuLight {
     pub shadow_vp: [f32; 16],
 }
 
+/// shadows.glsl's `SHADOW_LOOKUP` for a pass of `lights` filtered by `filter`: the cube map
+/// (2, 3) when one of them — the one light of a per-light pass — has it, else 2D maps (0, 1);
+/// one comparison (0, 2) or the Poisson disk (1, 3). Each program looks up one kind of map,
+/// one way.
+fn shadow_lookup(lights: &[GpuLight], filter: ShadowFilter) -> i32 {
+    let cube = lights.iter().any(|l| l.shadow[0] == 2.0);
+    debug_assert!(!cube || lights.len() == 1, "a cube map is a pass's one light");
+    2 * i32::from(cube) + i32::from(matches!(filter, ShadowFilter::Poisson { .. }))
+}
+
 /// Where a light's shadow is, as the lighting pass reads it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum LightShadow {
@@ -355,7 +365,9 @@ impl LightingPass {
         let env = environment_define(ambient.environment);
         let op = operator(render.tonemap);
         objects.by_material(|material, keep| {
-            let key = FUSED.variant(&[max, op, i32::from(ssao.is_some()), env, material]);
+            let ao = i32::from(ssao.is_some());
+            let shadows = shadow_lookup(lights, render.shadow.filter);
+            let key = FUSED.variant(&[max, op, ao, env, material, shadows]);
             let program = programs.get(key)?;
             let p =
                 self.bind_tone_mapped(target, &program, objects, eye, (lights, render, ambient));
@@ -399,7 +411,8 @@ impl LightingPass {
             let env = environment_define(ambient.environment);
             let op = operator(render.tonemap);
             let (cut_define, material) = (i32::from(cut), i32::from(sampled));
-            let key = FORWARD.variant(&[max, op, cut_define, env, material]);
+            let shadows = shadow_lookup(lights, render.shadow.filter);
+            let key = FORWARD.variant(&[max, op, cut_define, env, material, shadows]);
             let program = programs.get(key)?;
             let p = self.bind_tone_mapped(target, &program, objects, eye, (lights, render, ambient));
             self.bind_shadows(p, &maps, &render.shadow);
@@ -458,16 +471,17 @@ impl LightingPass {
     /// the loop for more, in the `shading` model, its material from where `material` says
     /// ([`super::shared::MATERIAL`]; the bench's floor instead, for one light).
     fn program(
-        lights: usize,
+        lights: &[GpuLight],
         floor: bool,
-        shading: crate::scene::Shading,
+        render: &crate::scene::RenderSettings,
         material: i32,
     ) -> ProgramKey {
-        let phong = i32::from(shading == crate::scene::Shading::Phong);
-        match (lights, floor) {
+        let phong = i32::from(render.shading == crate::scene::Shading::Phong);
+        let shadows = shadow_lookup(lights, render.shadow.filter);
+        match (lights.len(), floor) {
             (1, true) => FLOOR.plain(),
-            (1, false) => LIGHTING.variant(&[1, phong, material]),
-            _ => LIGHTING.variant(&[LOOP_LIGHTS as i32, phong, material]),
+            (1, false) => LIGHTING.variant(&[1, phong, material, shadows]),
+            _ => LIGHTING.variant(&[LOOP_LIGHTS as i32, phong, material, shadows]),
         }
     }
 
@@ -485,7 +499,7 @@ impl LightingPass {
         let settings = &render.shadow;
         assert!(lights.len() <= LOOP_LIGHTS, "at most {LOOP_LIGHTS} lights a pass");
         objects.by_material(|material, keep| {
-            let key = Self::program(lights.len(), self.floor, render.shading, material);
+            let key = Self::program(lights, self.floor, render, material);
             let program = programs.get(key)?;
             let p = self.bind(&program, objects, eye, lights);
             self.bind_shadows(p, &maps, settings);
@@ -494,6 +508,12 @@ impl LightingPass {
         })
     }
 }
+
+/// The kind of shadow map a pass looks up and how it filters it ([`shadow_lookup`]).
+const SHADOW_LOOKUP: Define = Define {
+    name: "SHADOW_LOOKUP",
+    values: &[0, 1, 2, 3],
+};
 
 /// One light a pass (the paper's, with a cube map where it needs one), or the loop's
 /// [`LOOP_LIGHTS`].
@@ -513,6 +533,7 @@ static LIGHTING: Shader = Shader::fullscreen("lighting", "lighting.frag").varyin
         values: &[0, 1],
     },
     MATERIAL,
+    SHADOW_LOOKUP,
 ]);
 /// One factor of the BRDF, for the teaching views.
 static TERMS: Shader =
@@ -535,6 +556,7 @@ static FORWARD: Shader = Shader::new("lighting_forward", "gbuffer.vert", "lighti
             name: "MATERIAL",
             values: &[0, 1],
         },
+        SHADOW_LOOKUP,
     ]);
 /// The fused frame (`FUSED 1`): ambient and the environment's light (`ENVIRONMENT`), the
 /// lights (one with its cube map, or the loop), tone map (`OPERATOR`, as the final pass
@@ -550,4 +572,5 @@ static FUSED: Shader = Shader::fullscreen("lighting_fused", "lighting.frag")
         },
         ENVIRONMENT,
         MATERIAL,
+        SHADOW_LOOKUP,
     ]);

@@ -24,7 +24,7 @@ pub struct Define {
 }
 
 /// At most this many varying `#define`s per shader.
-const MAX_DEFINES: usize = 5;
+const MAX_DEFINES: usize = 6;
 
 /// One shader program before its variant is chosen: a vertex and a fragment file under
 /// `shaders/`, `#define`s it is always compiled with, and those it varies by.
@@ -64,12 +64,9 @@ impl Shader {
         Shader { fixed, ..self }
     }
 
-    /// The same, varying by `defines` (at most five).
+    /// The same, varying by `defines` (at most six).
     pub const fn varying(self, defines: &'static [Define]) -> Self {
-        assert!(
-            defines.len() <= MAX_DEFINES,
-            "at most five varying #defines"
-        );
+        assert!(defines.len() <= MAX_DEFINES, "at most six varying #defines");
         Shader { defines, ..self }
     }
 
@@ -90,6 +87,22 @@ impl Shader {
             values: v,
             count: values.len() as u8,
         }
+    }
+
+    /// The variants that give each define each of its values, the others at their first: every
+    /// `#if` branch of the file compiled at least once, with a sum of the defines' values
+    /// instead of their product (`FUSED`: 20 of 864).
+    pub fn covering_variants(&'static self) -> Vec<ProgramKey> {
+        let first: Vec<i32> = self.defines.iter().map(|d| d.values[0]).collect();
+        let mut out = vec![self.variant(&first)];
+        for (i, d) in self.defines.iter().enumerate() {
+            for v in &d.values[1..] {
+                let mut values = first.clone();
+                values[i] = *v;
+                out.push(self.variant(&values));
+            }
+        }
+        out
     }
 
     /// Every variant: each combination of the varying defines' values.
@@ -269,8 +282,9 @@ impl Shaders {
 /// with 8 of them (`tests/startup.rs`): SSAO, the environment, FXAA, the teaching views, the
 /// bench's floor and the other shading and tone-map variants wait until used, where linking
 /// them all at start-up cost llvmpipe about 0.2 s without a shader cache
-/// (docs/performance.md). [`Programs::compile`] compiles all; a shader reload
-/// ([`Programs::recompile`]) too, to report an error in any file.
+/// (docs/performance.md). [`Programs::compile`] compiles every define's every value of every
+/// shader; a shader reload ([`Programs::recompile`]) too, to report an error in any file's
+/// any branch, and every variant in use.
 pub struct Programs {
     gl: Gl,
     shaders: Shaders,
@@ -295,27 +309,36 @@ impl Programs {
         }
     }
 
-    /// Compiles every variant that [`PASSES`] declare. On an error (with the file and line)
-    /// nothing is returned: shader reloading keeps the last good set.
+    /// Compiles, for every shader that [`PASSES`] declare, the variants that give each of its
+    /// defines each of its values ([`Shader::covering_variants`]: every `#if` branch of every
+    /// file). On an error (with the file and line) nothing is returned: shader reloading keeps
+    /// the last good set.
     pub fn compile(gl: &Gl, shaders: &Shaders) -> Result<Self> {
         let programs = Self::lazy(gl, shaders);
-        for key in &programs.declared {
-            programs.get(*key)?;
+        let mut seen = std::collections::HashSet::new();
+        for info in PASSES {
+            for shader in info.programs.iter().filter(|s| seen.insert(s.name)) {
+                for key in shader.covering_variants() {
+                    programs.get(key)?;
+                }
+            }
         }
         Ok(programs)
     }
 
-    /// As [`Programs::compile`] (every variant, so that an error in any file is reported),
-    /// then keeps only those that `previous` had compiled: shader reloading leaves the number
-    /// of live programs as it was (the viewer's soak counts GL objects).
+    /// As [`Programs::compile`] (so that an error in any file is reported), and every variant
+    /// that `previous` had compiled, then keeps only those: shader reloading replaces each
+    /// live program, and leaves their number as it was (the viewer's soak counts GL objects).
     pub fn recompile(gl: &Gl, shaders: &Shaders, previous: &Programs) -> Result<Self> {
         let programs = Self::compile(gl, shaders)?;
-        let used = previous.compiled.borrow();
+        let used: Vec<ProgramKey> = previous.compiled.borrow().keys().copied().collect();
+        for key in &used {
+            programs.get(*key)?;
+        }
         programs
             .compiled
             .borrow_mut()
-            .retain(|key, _| used.contains_key(key));
-        drop(used);
+            .retain(|key, _| used.contains(key));
         Ok(programs)
     }
 
@@ -394,5 +417,20 @@ mod tests {
         assert!(!T.variant(&[1, 2]).is_declared());
         assert!(!T.variant(&[1]).is_declared());
         assert_eq!(T.variant(&[0, 16]), all[1]);
+        // Each value of each define once, the others at their first: 1 + 1 + 2.
+        let covering: Vec<String> = T
+            .covering_variants()
+            .iter()
+            .map(|k| k.to_string())
+            .collect();
+        assert_eq!(
+            covering,
+            [
+                "t [A 0, B 1]",
+                "t [A 1, B 1]",
+                "t [A 0, B 16]",
+                "t [A 0, B 32]"
+            ]
+        );
     }
 }
