@@ -91,7 +91,7 @@ impl Shader {
 
     /// The variants that give each define each of its values, the others at their first: every
     /// `#if` branch of the file compiled at least once, with a sum of the defines' values
-    /// instead of their product (`FUSED`: 20 of 864).
+    /// instead of their product (`FUSED`: 15 of 864).
     pub fn covering_variants(&'static self) -> Vec<ProgramKey> {
         let first: Vec<i32> = self.defines.iter().map(|d| d.values[0]).collect();
         let mut out = vec![self.variant(&first)];
