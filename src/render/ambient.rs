@@ -36,14 +36,8 @@ impl Pass for AmbientPass {
 /// `MATERIAL` says; or (`ZERO 1`) no ambient light at all: zero on the objects' pixels,
 /// nothing read.
 static AMBIENT: Shader = Shader::fullscreen("ambient", "ambient.frag").varying(&[
-    Define {
-        name: "SSAO",
-        values: &[0, 1],
-    },
-    Define {
-        name: "ZERO",
-        values: &[0, 1],
-    },
+    super::shared::SSAO,
+    Define::flag("ZERO"),
     MATERIAL,
 ]);
 

@@ -82,18 +82,12 @@ impl Pass for EnvironmentPass {
 static LIGHT: Shader = Shader::fullscreen("environment", "environment.frag")
     .fixed(&["STAGE 0"])
     .varying(&[
-        Define {
-            name: "SSAO",
-            values: &[0, 1],
-        },
+        super::shared::SSAO,
         Define {
             name: "MODE",
             values: &[0, 1, 2],
         },
-        Define {
-            name: "SUN",
-            values: &[0, 1],
-        },
+        Define::flag("SUN"),
         super::shared::MATERIAL,
     ]);
 /// The fused and forward frames' background: stage 0's `MODE 1`, tone-mapped (`OPERATOR`) and
@@ -104,14 +98,8 @@ static BACKGROUND: Shader = Shader::fullscreen("environment_background", "enviro
     .fixed(&["STAGE 0", "MODE 1", "FUSED 1"])
     .varying(&[
         OPERATOR,
-        Define {
-            name: "SUN",
-            values: &[0, 1],
-        },
-        Define {
-            name: "SHARP",
-            values: &[0, 1],
-        },
+        Define::flag("SUN"),
+        Define::flag("SHARP"),
     ]);
 /// Stage 1: the prefiltered chain, one level per draw.
 static PREFILTER: Shader =

@@ -72,10 +72,7 @@ impl Pass for GBufferPass {
 }
 
 /// The objects into the G-buffer, in the paper's layout or with the material layer.
-static GBUFFER: Shader = Shader::new("gbuffer", "gbuffer.vert", "gbuffer.frag").varying(&[Define {
-    name: "MATERIAL_LAYER",
-    values: &[0, 1],
-}]);
+static GBUFFER: Shader = Shader::new("gbuffer", "gbuffer.vert", "gbuffer.frag").varying(&[Define::flag("MATERIAL_LAYER")]);
 
 impl GBufferPass {
     /// Reallocates the targets if the size or the layout changed.

@@ -528,10 +528,7 @@ const MAX_LIGHTS: Define = Define {
 /// PBR frame the Blinn-Phong and cube code at every pixel (docs/performance.md).
 static LIGHTING: Shader = Shader::fullscreen("lighting", "lighting.frag").varying(&[
     MAX_LIGHTS,
-    Define {
-        name: "SHADING",
-        values: &[0, 1],
-    },
+    Define::flag("SHADING"),
     MATERIAL,
     SHADOW_LOOKUP,
 ]);
@@ -546,16 +543,10 @@ static FORWARD: Shader = Shader::new("lighting_forward", "gbuffer.vert", "lighti
     .varying(&[
         MAX_LIGHTS,
         OPERATOR,
-        Define {
-            name: "COVERAGE",
-            values: &[0, 1],
-        },
+        Define::flag("COVERAGE"),
         ENVIRONMENT,
         // The factors alone or the maps at the fragment's uv (never the material layer).
-        Define {
-            name: "MATERIAL",
-            values: &[0, 1],
-        },
+        Define::flag("MATERIAL"),
         SHADOW_LOOKUP,
     ]);
 /// The fused frame (`FUSED 1`): ambient and the environment's light (`ENVIRONMENT`), the
@@ -566,10 +557,7 @@ static FUSED: Shader = Shader::fullscreen("lighting_fused", "lighting.frag")
     .varying(&[
         MAX_LIGHTS,
         OPERATOR,
-        Define {
-            name: "SSAO",
-            values: &[0, 1],
-        },
+        super::shared::SSAO,
         ENVIRONMENT,
         MATERIAL,
         SHADOW_LOOKUP,

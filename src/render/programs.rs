@@ -23,6 +23,16 @@ pub struct Define {
     pub values: &'static [i32],
 }
 
+impl Define {
+    /// A define that is off or on: 0 or 1.
+    pub const fn flag(name: &'static str) -> Self {
+        Define {
+            name,
+            values: &[0, 1],
+        }
+    }
+}
+
 /// At most this many varying `#define`s per shader.
 const MAX_DEFINES: usize = 6;
 

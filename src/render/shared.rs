@@ -271,6 +271,10 @@ pub fn draw_meshes(
 
 // ---- The SSAO result (ssao_sample.glsl) ---------------------------------------------------
 
+/// Whether a pass's program reads the SSAO result (`SSAO 1`, ssao_sample.glsl), bound by
+/// [`bind_ao`].
+pub const SSAO: super::Define = super::Define::flag("SSAO");
+
 /// Binds the SSAO pass's result (its texture and radius; `None` when it did not run) by the
 /// names `ssao_sample.glsl` reads it by, for the passes it darkens (their programs compiled with
 /// `SSAO 1`).
