@@ -82,6 +82,17 @@ fn edge_error(img: &image::RgbaImage, coverage: &[f64]) -> f64 {
 /// The silhouette's edge pixels against their exact coverage: without antialiasing a pixel is
 /// all in or all out (error about 1/4); FXAA's blend brings it closer, supersampling closer
 /// still (SSAA4 within 0.02 on average: 16 samples and the 8-bit step).
+/// The largest difference in steps between `a` and `b` where the square covers a whole pixel.
+fn inside_step(a: &image::RgbaImage, b: &image::RgbaImage, coverage: &[f64]) -> u8 {
+    a.pixels()
+        .zip(b.pixels())
+        .zip(coverage)
+        .filter(|(_, &c)| c == 1.0)
+        .flat_map(|((p, q), _)| p.0.into_iter().zip(q.0).map(|(x, y)| x.abs_diff(y)))
+        .max()
+        .unwrap()
+}
+
 #[test]
 fn edge_pixels_approach_their_exact_coverage_with_fxaa_and_more_with_supersampling() {
     let mut r = renderer();
@@ -134,20 +145,7 @@ fn msaa4_covers_forward_frames_edges_and_is_ssaa2_elsewhere() {
         e_msaa < 0.5 * e_none && e_msaa < 1.5 * e_ssaa2,
         "msaa4 {e_msaa}, none {e_none}, ssaa2 {e_ssaa2}"
     );
-    let inside = none
-        .pixels()
-        .zip(msaa.pixels())
-        .zip(&exact)
-        .filter(|(_, &c)| c == 1.0)
-        .map(|((a, b), _)| {
-            a.0.iter()
-                .zip(b.0)
-                .map(|(x, y)| x.abs_diff(y))
-                .max()
-                .unwrap()
-        })
-        .max()
-        .unwrap();
+    let inside = inside_step(&none, &msaa, &exact);
     assert!(
         inside <= 1,
         "inside the square msaa4 and none differ by {inside} steps"
@@ -162,14 +160,7 @@ fn msaa4_covers_forward_frames_edges_and_is_ssaa2_elsewhere() {
     };
     let (none_srgb, _) = image(r, &srgb(Antialiasing::None));
     let (msaa_srgb, _) = image(r, &srgb(Antialiasing::Msaa4));
-    let decode = |c: u8| {
-        let c = c as f64 / 255.0;
-        if c <= 0.04045 {
-            c / 12.92
-        } else {
-            ((c + 0.055) / 1.055).powf(2.4)
-        }
-    };
+    let decode = |c: u8| pbr_gl::color::srgb_to_linear(c as f64 / 255.0);
     let linear = image::RgbaImage::from_fn(160, 160, |x, y| {
         let p = msaa_srgb.get_pixel(x, y).0;
         let v = |i: usize| (decode(p[i]) * 255.0).round() as u8;
@@ -180,15 +171,10 @@ fn msaa4_covers_forward_frames_edges_and_is_ssaa2_elsewhere() {
         e_srgb < 0.5 * e_none && e_srgb < 1.5 * e_ssaa2,
         "msaa4, srgb: {e_srgb}"
     );
-    let inside_srgb = none_srgb
-        .pixels()
-        .zip(msaa_srgb.pixels())
-        .zip(&exact)
-        .filter(|(_, &c)| c == 1.0)
-        .all(|((a, b), _)| a == b);
+    let inside_srgb = inside_step(&none_srgb, &msaa_srgb, &exact);
     assert!(
-        inside_srgb,
-        "inside the square, msaa4 with the sRGB curve is none's"
+        inside_srgb == 0,
+        "inside the square, msaa4 with the sRGB curve differs from none's by {inside_srgb} steps"
     );
 
     let mut two = silhouette(Antialiasing::Msaa4);
