@@ -125,8 +125,8 @@ fn measure_frames(
 /// The view of `scene` at `size`² with `lights` lights of the original's rig (the scene's own
 /// rig if it has one, re-counted): point lights, or with `spots` each a spot light at the same
 /// place aimed at the scene's centre, its cone just wide enough for the scene's bounding
-/// sphere — the lights the three-d peer (benches/peer-threed) draws, one 2D shadow map each
-/// instead of a point light's six cube faces.
+/// sphere — the lights the three-d peer (benches/peer-threed) draws. (A point light outside
+/// the scene, as the rig's are, has a 2D map too: the frames cost the same.)
 pub fn view_with(scene: &Scene, size: u32, lights: u32, spots: bool) -> View {
     let mut settings = scene.render.clone();
     settings.width = size;
