@@ -34,6 +34,7 @@
 
 pub mod assets;
 pub mod bench;
+pub mod cache;
 pub mod color;
 #[cfg(feature = "flip")]
 pub mod compare;

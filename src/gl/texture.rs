@@ -291,17 +291,60 @@ impl Texture {
         height: u32,
         levels: &[Option<&[f32]>],
     ) -> Result<Self> {
-        let mut desc = TextureDesc::target(internal_format, format, glow::FLOAT, width, height);
+        let bytes: Vec<Option<&[u8]>> =
+            levels.iter().map(|l| l.map(bytemuck::cast_slice)).collect();
+        Self::new_levels(
+            gl,
+            (internal_format, format, glow::FLOAT),
+            width,
+            height,
+            &bytes,
+        )
+    }
+
+    /// [`Texture::new_float_levels`] uploaded from half floats (their bits, as
+    /// [`Texture::read_level_half`] gives them back): the same texels, bit for bit.
+    pub fn new_half_levels(
+        gl: &Gl,
+        internal_format: u32,
+        format: u32,
+        width: u32,
+        height: u32,
+        levels: &[&[u16]],
+    ) -> Result<Self> {
+        let bytes: Vec<Option<&[u8]>> = levels
+            .iter()
+            .map(|l| Some(bytemuck::cast_slice(l)))
+            .collect();
+        Self::new_levels(
+            gl,
+            (internal_format, format, glow::HALF_FLOAT),
+            width,
+            height,
+            &bytes,
+        )
+    }
+
+    /// The two above: `formats` is (internal format, format, type), `levels` the bytes.
+    fn new_levels(
+        gl: &Gl,
+        (internal_format, format, ty): (u32, u32, u32),
+        width: u32,
+        height: u32,
+        levels: &[Option<&[u8]>],
+    ) -> Result<Self> {
+        let mut desc = TextureDesc::target(internal_format, format, ty, width, height);
         desc.filter = glow::LINEAR;
         desc.mipmaps = levels.len() > 1;
         let comps = if format == glow::RGB { 3 } else { 4 };
+        let size = if ty == glow::HALF_FLOAT { 2 } else { 4 };
         check_size(gl, width, height)?;
         if levels.is_empty() {
             return Err(Error::Gl("a texture needs at least one level".into()));
         }
         for (i, data) in levels.iter().enumerate() {
             let (w, h) = ((width >> i).max(1), (height >> i).max(1));
-            if data.is_some_and(|d| d.len() != (w * h) as usize * comps) {
+            if data.is_some_and(|d| d.len() != (w * h) as usize * comps * size) {
                 return Err(Error::Gl(format!("level {i} data does not fit {w}x{h}")));
             }
         }
@@ -321,8 +364,8 @@ impl Texture {
                     (height >> i).max(1) as i32,
                     0,
                     format,
-                    glow::FLOAT,
-                    glow::PixelUnpackData::Slice(data.map(bytemuck::cast_slice)),
+                    ty,
+                    glow::PixelUnpackData::Slice(*data),
                 );
             }
             let min = if desc.mipmaps {
@@ -375,12 +418,33 @@ impl Texture {
     /// Reads mip level `level` of a 2D texture back as bytes (`format` with `components` a
     /// texel, UNSIGNED_BYTE), rows bottom-up; with its size.
     pub fn read_level_u8(&self, level: u32, format: u32, components: usize) -> (Vec<u8>, u32, u32) {
+        self.read_level(level, (format, glow::UNSIGNED_BYTE), components)
+    }
+
+    /// Reads mip level `level` of a half-float 2D texture back as the halves' bits (`format`
+    /// with `components` a texel), rows bottom-up; with its size.
+    pub fn read_level_half(
+        &self,
+        level: u32,
+        format: u32,
+        components: usize,
+    ) -> (Vec<u16>, u32, u32) {
+        self.read_level(level, (format, glow::HALF_FLOAT), components)
+    }
+
+    /// The two above: `T` is the size of `ty`.
+    fn read_level<T: bytemuck::Pod + Default>(
+        &self,
+        level: u32,
+        (format, ty): (u32, u32),
+        components: usize,
+    ) -> (Vec<T>, u32, u32) {
         let (w, h) = (
             (self.desc.width >> level).max(1),
             (self.desc.height >> level).max(1),
         );
-        let mut out = vec![0u8; w as usize * h as usize * components];
-        // SAFETY: reading one level into a slice sized for it.
+        let mut out = vec![T::default(); w as usize * h as usize * components];
+        // SAFETY: reading one level into a slice sized for it (`T` is `ty`'s size).
         unsafe {
             self.gl.bind_texture(glow::TEXTURE_2D, Some(self.raw));
             self.gl.pixel_store_i32(glow::PACK_ALIGNMENT, 1);
@@ -388,8 +452,8 @@ impl Texture {
                 glow::TEXTURE_2D,
                 level as i32,
                 format,
-                glow::UNSIGNED_BYTE,
-                glow::PixelPackData::Slice(Some(&mut out)),
+                ty,
+                glow::PixelPackData::Slice(Some(bytemuck::cast_slice_mut(&mut out))),
             );
             self.gl.bind_texture(glow::TEXTURE_2D, None);
         }

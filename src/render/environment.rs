@@ -16,9 +16,10 @@ use crate::error::Result;
 use crate::gl::{
     self, Blend, DrawState, Framebuffer, FullscreenTriangle, Gl, StencilTest, Texture, TextureDesc,
 };
+use crate::cache::{self, Cache, Reader, Writer};
 use crate::scene::environment::{
-    into_environment, level_alpha, level_widths, EnvBackground, EnvImage, Environment, BLUR_ROUGHNESS, LUT_SAMPLES,
-    LUT_SIDE, PREFILTER_LOD_BIAS, prefilter_samples,
+    into_environment, level_alpha, level_widths, prefilter_samples, EnvBackground, EnvImage, EnvSource, Environment, Sun,
+    BLUR_ROUGHNESS, LUT_SAMPLES, LUT_SIDE, MAX_ENVIRONMENT_SIDE, PREFILTER_LOD_BIAS,
 };
 use crate::gl::Program;
 use glam::{Vec2, Vec3};
@@ -107,18 +108,212 @@ static PREFILTER: Shader =
 /// Stage 2: the split-sum table.
 static LUT: Shader = Shader::fullscreen("environment_lut", "environment.frag").fixed(&["STAGE 2"]);
 
+/// What an environment's precomputation gives: its maps on the GPU, and the power of two and
+/// the sun of its inputs.
+struct Precomputed {
+    /// The map's mip chain.
+    map: Texture,
+    irradiance: Texture,
+    prefiltered: Texture,
+    lut: Texture,
+    scale: f32,
+    sun: Option<Sun>,
+}
+
+/// The kind of the disk cache's entries of [`Precomputed`].
+const CACHE_KIND: &str = "environment";
+
+/// The cache's key of the precomputation of `source`: a map's texels or what a generated one
+/// is generated from (generating the room takes longer than reading its entry), the shader
+/// sources and the GL renderer (another driver draws the prefilter otherwise).
+fn cache_key(gl: &Gl, programs: &Programs, source: &EnvSource) -> u128 {
+    let (version, renderer) = gl::describe(gl);
+    let mut parts: Vec<&[u8]> = vec![
+        CACHE_KIND.as_bytes(),
+        version.as_bytes(),
+        renderer.as_bytes(),
+    ];
+    for (name, text) in programs.shaders().files() {
+        parts.extend([name.as_bytes(), text.as_bytes()]);
+    }
+    let (size, generated);
+    match source {
+        EnvSource::Map(image) => {
+            size = [image.width, image.height].map(u32::to_le_bytes).concat();
+            parts.extend([&size[..], bytemuck::cast_slice(&image.texels)]);
+        }
+        // The variant and its parameters (the build's own code generates them).
+        other => {
+            generated = format!("{other:?}, {} wide", other.width());
+            parts.push(generated.as_bytes());
+        }
+    }
+    cache::key(&parts)
+}
+
+/// Reads `texture`'s `levels` back as half floats, `components` a texel, into `w`.
+fn write_levels(w: &mut Writer, texture: &Texture, levels: u32, rgba: bool) {
+    let (format, components) = if rgba { (glow::RGBA, 4) } else { (glow::RGB, 3) };
+    w.u32(texture.width()).u32(texture.height()).u32(levels);
+    for level in 0..levels {
+        w.u16s(&texture.read_level_half(level, format, components).0);
+    }
+}
+
+/// Uploads what [`write_levels`] wrote; `None` if it does not read as such.
+fn read_levels(gl: &Gl, r: &mut Reader, rgba: bool) -> Option<Result<Texture>> {
+    let (internal, format) = if rgba { (glow::RGBA16F, glow::RGBA) } else { (glow::RGB16F, glow::RGB) };
+    let (width, height, levels) = (r.u32()?, r.u32()?, r.u32()?);
+    let data: Vec<Vec<u16>> = (0..levels).map(|_| r.u16s()).collect::<Option<_>>()?;
+    let slices: Vec<&[u16]> = data.iter().map(|d| d.as_slice()).collect();
+    // A wrong length is the wrapper's error: caught here as a damaged entry.
+    (levels > 0 && width <= MAX_ENVIRONMENT_SIDE && height <= MAX_ENVIRONMENT_SIDE)
+        .then(|| Texture::new_half_levels(gl, internal, format, width, height, &slices))
+}
+
+impl Precomputed {
+    /// The disk cache's entry: everything, the maps as the GPU holds them (half floats).
+    fn payload(&self) -> Vec<u8> {
+        let mut w = Writer::default();
+        w.f64(self.scale as f64);
+        match self.sun {
+            Some(sun) => {
+                w.u32(1);
+                for v in [sun.direction, sun.irradiance] {
+                    w.f64(v.x).f64(v.y).f64(v.z);
+                }
+                w.f64(sun.radius)
+            }
+            None => w.u32(0),
+        };
+        write_levels(&mut w, &self.map, level_count_of(self.map.width()), false);
+        write_levels(&mut w, &self.irradiance, 1, false);
+        write_levels(&mut w, &self.prefiltered, level_widths(self.map.width()).len() as u32, true);
+        w.f32s(&self.lut.read_f32(glow::RG, 2));
+        w.finish()
+    }
+
+    /// An entry [`Precomputed::payload`] wrote, uploaded; `None` (a warning) if it does not
+    /// read as one, an error only for the GL's.
+    fn from_payload(gl: &Gl, payload: &[u8]) -> Result<Option<Precomputed>> {
+        let parsed = (|| {
+            let mut r = Reader::new(payload);
+            let scale = r.f64()? as f32;
+            let sun = match r.u32()? {
+                0 => None,
+                1 => {
+                    let mut v = || Some(glam::DVec3::new(r.f64()?, r.f64()?, r.f64()?));
+                    let (direction, irradiance) = (v()?, v()?);
+                    Some(Sun { direction, irradiance, radius: r.f64()? })
+                }
+                _ => return None,
+            };
+            let map = read_levels(gl, &mut r, false)?;
+            let irradiance = read_levels(gl, &mut r, false)?;
+            let prefiltered = read_levels(gl, &mut r, true)?;
+            let lut = r.f32s()?;
+            (r.is_done() && lut.len() == LUT_SIDE * LUT_SIDE * 2)
+                .then_some((scale, sun, map, irradiance, prefiltered, lut))
+        })();
+        let Some((scale, sun, map, irradiance, prefiltered, lut)) = parsed else {
+            log::warn!("cache: an environment entry does not read as one; computing it again");
+            return Ok(None);
+        };
+        let (map, irradiance, prefiltered) = match (map, irradiance, prefiltered) {
+            (Ok(m), Ok(i), Ok(p)) => (m, i, p),
+            _ => {
+                log::warn!("cache: an environment entry's maps do not fit; computing them again");
+                return Ok(None);
+            }
+        };
+        let lut = Texture::new(gl, lut_desc(), Some(bytemuck::cast_slice(&lut)))?;
+        Ok(Some(Precomputed { map, irradiance, prefiltered, lut, scale, sun }))
+    }
+}
+
+/// The mip levels of an equirectangular chain `width` wide (down to 2 x 1).
+fn level_count_of(width: u32) -> u32 {
+    width.max(2).ilog2()
+}
+
+/// The split-sum table's texture.
+fn lut_desc() -> TextureDesc {
+    let mut desc = TextureDesc::target(glow::RG32F, glow::RG, glow::FLOAT, LUT_SIDE as u32, LUT_SIDE as u32);
+    desc.filter = glow::LINEAR;
+    desc
+}
+
+/// The environment on the GPU: `maps`, and `env`'s intensity, rotation and options.
+fn gpu_environment(gl: &Gl, maps: Precomputed, env: &Environment) -> GpuEnvironment {
+    let scale = maps.scale;
+    GpuEnvironment {
+        gl: gl.clone(),
+        map: maps.map,
+        prefiltered: maps.prefiltered,
+        irradiance: maps.irradiance,
+        lut: maps.lut,
+        intensity: env.intensity * scale,
+        scale,
+        sun: maps.sun.map_or(
+            GpuSun {
+                direction: Vec3::Y,
+                irradiance: Vec3::ZERO,
+                radius: 0.0,
+            },
+            |sun| GpuSun {
+                // The environment's frame into the world's: the rotation undone backwards.
+                direction: into_environment(sun.direction, -env.rotation_deg as f64).as_vec3(),
+                irradiance: (sun.irradiance / scale as f64).as_vec3(),
+                radius: sun.radius as f32,
+            },
+        ),
+        rotation: env.rotation_deg.to_radians(),
+        background_level: match env.background {
+            EnvBackground::Map => Some(-1.0),
+            EnvBackground::Blur => Some(BLUR_ROUGHNESS),
+            EnvBackground::Ambient => None,
+        },
+        keep_ambient: env.keep_ambient,
+        specular_occlusion: env.specular_occlusion,
+        energy_compensation: env.energy_compensation,
+    }
+}
+
 impl EnvironmentPass {
     /// Precomputes `env` and uploads it: the CPU's inputs, then the prefiltered chain and the
-    /// split-sum table drawn on the GPU.
+    /// split-sum table drawn on the GPU — or all of it read from `cache` when it holds the
+    /// same precomputation, which it does after the first.
     pub fn precompute(
         &self,
         programs: &Programs,
         quad: &FullscreenTriangle,
         env: &Environment,
+        cache: &Cache,
     ) -> Result<GpuEnvironment> {
+        let key = cache.dir().map(|_| cache_key(&self.gl, programs, &env.source));
+        let cached = match key.and_then(|k| cache.load(CACHE_KIND, k)) {
+            Some(payload) => Precomputed::from_payload(&self.gl, &payload)?,
+            None => None,
+        };
+        let maps = match cached {
+            Some(maps) => maps,
+            None => {
+                let maps = self.compute(programs, quad, &env.source_image())?;
+                if let Some(k) = key {
+                    cache.store(CACHE_KIND, k, &maps.payload());
+                }
+                maps
+            }
+        };
+        gl::check_error(&self.gl, "precomputing the environment")?;
+        Ok(gpu_environment(&self.gl, maps, env))
+    }
+
+    /// The precomputation of `source`: the CPU's inputs, the GPU's prefiltered chain and table.
+    fn compute(&self, programs: &Programs, quad: &FullscreenTriangle, source: &EnvImage) -> Result<Precomputed> {
         let gl = &self.gl;
         let started = std::time::Instant::now();
-        let inputs = env.inputs();
+        let inputs = Environment::inputs_of(source);
         log::debug!(
             "environment: CPU inputs (sun, mip chain, irradiance) in {:.1} ms",
             started.elapsed().as_secs_f64() * 1e3
@@ -134,8 +329,8 @@ impl EnvironmentPass {
         let p = &*program;
         p.bind();
         p.texture("u_source", &map);
-        let source = &inputs.chain[0];
-        p.set_vec2("u_source_size", Vec2::new(source.width as f32, source.height as f32));
+        let level0 = &inputs.chain[0];
+        p.set_vec2("u_source_size", Vec2::new(level0.width as f32, level0.height as f32));
         p.set_f32("u_lod_bias", PREFILTER_LOD_BIAS as f32);
         for (level, &w) in widths.iter().enumerate() {
             p.set_i32("u_samples", prefilter_samples(w) as i32);
@@ -145,15 +340,7 @@ impl EnvironmentPass {
             p.set_vec2("u_size", Vec2::new(w as f32, (w / 2) as f32));
             quad.draw();
         }
-        let mut lut_desc = TextureDesc::target(
-            glow::RG32F,
-            glow::RG,
-            glow::FLOAT,
-            LUT_SIDE as u32,
-            LUT_SIDE as u32,
-        );
-        lut_desc.filter = glow::LINEAR;
-        let lut = Texture::new(gl, lut_desc, None)?;
+        let lut = Texture::new(gl, lut_desc(), None)?;
         let fb = Framebuffer::new(gl, &[&lut], None)?;
         fb.bind();
         let program = programs.get(LUT.plain())?;
@@ -162,7 +349,6 @@ impl EnvironmentPass {
         p.set_i32("u_samples", LUT_SAMPLES as i32);
         p.set_vec2("u_size", Vec2::splat(LUT_SIDE as f32));
         quad.draw();
-        gl::check_error(gl, "precomputing the environment")?;
         if log::log_enabled!(log::Level::Debug) {
             // Waiting for the GPU only to say how long it took.
             gl::finish(gl);
@@ -172,37 +358,7 @@ impl EnvironmentPass {
                 started.elapsed().as_secs_f64() * 1e3
             );
         }
-        Ok(GpuEnvironment {
-            gl: gl.clone(),
-            map,
-            prefiltered,
-            irradiance,
-            lut,
-            intensity: env.intensity * inputs.scale,
-            scale: inputs.scale,
-            sun: inputs.sun.map_or(
-                GpuSun {
-                    direction: Vec3::Y,
-                    irradiance: Vec3::ZERO,
-                    radius: 0.0,
-                },
-                |sun| GpuSun {
-                    // The environment's frame into the world's: the rotation undone backwards.
-                    direction: into_environment(sun.direction, -env.rotation_deg as f64).as_vec3(),
-                    irradiance: (sun.irradiance / inputs.scale as f64).as_vec3(),
-                    radius: sun.radius as f32,
-                },
-            ),
-            rotation: env.rotation_deg.to_radians(),
-            background_level: match env.background {
-                EnvBackground::Map => Some(-1.0),
-                EnvBackground::Blur => Some(BLUR_ROUGHNESS),
-                EnvBackground::Ambient => None,
-            },
-            keep_ambient: env.keep_ambient,
-            specular_occlusion: env.specular_occlusion,
-            energy_compensation: env.energy_compensation,
-        })
+        Ok(Precomputed { map, irradiance, prefiltered, lut, scale: inputs.scale, sun: inputs.sun })
     }
 
     /// The fused and forward frames' background: `env`'s map (or its prefiltered level)

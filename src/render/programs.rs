@@ -249,6 +249,11 @@ impl Shaders {
         Ok(Shaders { files })
     }
 
+    /// Every file: its name and text.
+    pub fn files(&self) -> impl Iterator<Item = (&'static str, &str)> + '_ {
+        self.files.iter().map(|f| (f.name, &*f.text))
+    }
+
     /// The file names, for watching.
     pub fn names(&self) -> impl Iterator<Item = &'static str> + '_ {
         self.files.iter().map(|f| f.name)
@@ -304,6 +309,11 @@ pub struct Programs {
 }
 
 impl Programs {
+    /// The sources the programs are compiled from.
+    pub fn shaders(&self) -> &Shaders {
+        &self.shaders
+    }
+
     /// Knows every variant that [`PASSES`] declare and compiles none yet.
     pub fn lazy(gl: &Gl, shaders: &Shaders) -> Self {
         let declared = PASSES

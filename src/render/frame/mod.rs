@@ -22,6 +22,7 @@ use super::gpu_scene::GpuEnvironment;
 use super::inspect::InspectPass;
 use super::shared::{EnvPart, Holds, ObjectDraws, Post};
 use super::{GpuScene, Pass, Passes, Programs, Shaders};
+use crate::cache::Cache;
 use crate::error::{Error, Result};
 use crate::gl::{self, Framebuffer, FullscreenTriangle, Gl};
 use crate::render::lighting::Ambient;
@@ -144,6 +145,8 @@ pub struct Renderer {
     /// of the same environment (a dataset's scenes under one sky, every glTF file under the
     /// viewer look's room) shares it instead of precomputing it again.
     last_environment: std::cell::RefCell<Option<(Environment, Rc<GpuEnvironment>)>>,
+    /// Where precomputed environments are kept between processes ([`Cache::from_env`]).
+    cache: Cache,
     /// Frames drawn for an 8-bit image alone may be fused (on by default).
     fuse: bool,
     /// The last frame was fused: its image is in the fused target, there is no luminance.
@@ -171,6 +174,7 @@ impl Renderer {
             scissor: true,
             timing: None,
             last_environment: std::cell::RefCell::new(None),
+            cache: Cache::from_env(),
             fuse: true,
             fused_frame: false,
             forward: true,
@@ -192,6 +196,12 @@ impl Renderer {
         // The replaced programs are freed now; return their memory (see the function).
         gl::release_freed_memory();
         Ok(())
+    }
+
+    /// Keeps precomputed environments in `cache` (by default the one the environment names,
+    /// [`Cache::from_env`]; [`Cache::off`] computes each).
+    pub fn set_cache(&mut self, cache: Cache) {
+        self.cache = cache;
     }
 
     /// Turns the per-object scissor of the fullscreen passes on or off (on by default; the
@@ -308,6 +318,7 @@ impl Renderer {
             &self.programs,
             &self.quad,
             env,
+            &self.cache,
         )?);
         self.last_environment
             .replace(Some((env.clone(), precomputed.clone())));

@@ -461,7 +461,17 @@ pub fn parallel_rows<T: Send>(height: usize, row: impl Fn(usize) -> T + Sync) ->
 impl Environment {
     /// The inputs of the precomputation (generated sources at 1024 x 512).
     pub fn inputs(&self) -> EnvInputs {
-        let (level0, sun) = extract_sun(&source_level(&self.source.image(self.source.width())));
+        Self::inputs_of(&self.source_image())
+    }
+
+    /// The map the inputs are made from: the loaded one, or the generated one.
+    pub fn source_image(&self) -> EnvImage {
+        self.source.image(self.source.width())
+    }
+
+    /// The inputs made from `image`, a [`Environment::source_image`].
+    pub fn inputs_of(image: &EnvImage) -> EnvInputs {
+        let (level0, sun) = extract_sun(&source_level(image));
         let chain = mip_chain(level0);
         let irradiance = irradiance_map(&chain[0]);
         let ceiling = chain[0].max_radiance().max(irradiance.max_radiance() / PI);
