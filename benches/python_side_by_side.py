@@ -12,7 +12,9 @@ Neutral, 4x MSAA: one shaded sample a pixel, as pyrender's 4x MSAA shades), and 
 with SSAA 2 x 2 instead (`pbr-gl-ssaa2`: four shaded samples a pixel, the viewer look's
 default before) and with FXAA (`pbr-gl-fxaa`), in the paper's look
 (`pbr-gl-paper`: the original's lights and shadows, no environment, no antialiasing) and with
-depth read back too (`pbr-gl+depth`).
+depth read back too (`pbr-gl+depth`); `pbr-gl-nocache` is the viewer look with no disk
+cache (`Renderer(cache=False)`: the room environment precomputed by each process; the others
+read it from the cache, which the first pbr-gl process of a run writes).
 
     python3 benches/python_side_by_side.py [--rounds 2] [--engines pbr-gl,pyrender,open3d] MODEL.gltf
 
@@ -62,7 +64,8 @@ def run_pbr_gl(path, variant):
     import pbr_gl
 
     outputs = ("color", "depth") if variant == "+depth" else ("color",)
-    r = pbr_gl.Renderer()
+    # `-nocache`: the room environment precomputed in this process, as before the disk cache.
+    r = pbr_gl.Renderer(cache=False) if variant == "-nocache" else pbr_gl.Renderer()
     scene = pbr_gl.Scene.load(path, look="paper" if variant == "-paper" else None)
     if variant == "-fxaa":
         scene.set_render(aa="fxaa")

@@ -177,7 +177,12 @@ class Output:
 class Renderer:
     """A headless renderer on its own thread (EGL; Mesa's software device by default)."""
 
-    def __init__(self, device: str = "software") -> None: ...
+    def __init__(
+        self,
+        device: str = "software",
+        *,
+        cache: Union[str, "PathLike[str]", bool, None] = None,
+    ) -> None: ...
     @property
     def device(self) -> str: ...
     def render(

@@ -11,11 +11,12 @@ use crate::output::Output;
 use crate::scene::Scene;
 use numpy::ndarray::{Array2, Array3};
 use numpy::IntoPyArray;
+use pbr_gl::cache::Cache;
 use pbr_gl::render::data::Data;
 use pbr_gl::{DeviceChoice, HeadlessRenderer, View};
-use pyo3::exceptions::PyValueError;
+use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyBool, PyDict};
 use std::sync::mpsc::{channel, Receiver, Sender};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
@@ -100,17 +101,32 @@ pub struct Renderer {
 impl Renderer {
     /// Makes the context and the renderer. `device`: "software" (Mesa's llvmpipe:
     /// reproducible pixels, the default), "hardware" (the first GPU; an error if none) or
-    /// "auto" (a GPU if there is one).
+    /// "auto" (a GPU if there is one). `cache`: where precomputed environments are kept
+    /// between processes — None for the environment's choice (`PBR_GL_CACHE_DIR`, else
+    /// ~/.cache/pbr-gl), a folder, or False for none.
     #[new]
-    #[pyo3(signature = (device = "software"))]
-    fn new(py: Python<'_>, device: &str) -> PyResult<Self> {
+    #[pyo3(signature = (device = "software", *, cache = None))]
+    fn new(py: Python<'_>, device: &str, cache: Option<Bound<'_, PyAny>>) -> PyResult<Self> {
         let choice: DeviceChoice = device.parse().map_err(PyValueError::new_err)?;
+        let cache = match cache {
+            None => Cache::from_env(),
+            Some(c) if c.is_instance_of::<PyBool>() => match c.extract::<bool>()? {
+                true => Cache::from_env(),
+                false => Cache::off(),
+            },
+            Some(c) => Cache::at(c.extract::<std::path::PathBuf>().map_err(|_| {
+                PyTypeError::new_err(
+                    "cache: a folder (str or os.PathLike), False for none, or None",
+                )
+            })?),
+        };
         let (jobs, inbox) = channel::<Job>();
         let (ready, started) = channel::<pbr_gl::Result<String>>();
         let thread = std::thread::Builder::new()
             .name("pbr-gl renderer".into())
             .spawn(move || match HeadlessRenderer::new(choice) {
-                Ok(renderer) => {
+                Ok(mut renderer) => {
+                    renderer.renderer().set_cache(cache);
                     let name = renderer.context().renderer.clone();
                     let _ = ready.send(Ok(name));
                     Thread {
