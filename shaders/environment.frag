@@ -58,17 +58,23 @@ out vec4 o_out;
 
 #if STAGE == 1
 // One prefiltered level: each texel the radiance around its direction n, weighted by the
-// paper's specular lobe at u_alpha with n = v = r (Karis's assumption), over u_samples
-// GGX-distributed half vectors; each sample reads the source's mip level whose texels are its
-// share of the lobe (filtered importance sampling, Krivanek & Colbert 2008):
+// paper's specular lobe at u_alpha with n = v = r (Karis's assumption), over GGX-distributed
+// half vectors; each sample reads the source's mip level whose texels are its share of the
+// lobe (filtered importance sampling, Krivanek & Colbert 2008):
 //   lod = 1/2 log2(omega_s / omega_p) + bias,  omega_s = 1 / (N pdf),  pdf = D(h) / 4,
 // omega_p a level-0 texel's solid angle at l. A sun then lands in every sample's footprint
 // that covers it, instead of in a few samples at full brightness (fireflies).
+// The half vectors around +Z and the part of their lod that is the same at every texel,
+// 1/2 log2(omega_s) + bias, are tabulated on the CPU (`prefilter_table` in
+// src/scene/environment/levels.rs: the Hammersley set, those with n.l > 0): here each is
+// turned into the texel's frame, and omega_p = (2 pi / w)(pi / h) sin(theta_l) added.
+layout(std140) uniform PrefilterSamples {
+    vec4 u_table[1024]; // h (xyz), the lod's constant part (w); MAX_PREFILTER_SAMPLES
+};
+uniform int u_count;        // the table's samples for this level
 uniform sampler2D u_source; // the map and its mip chain
 uniform vec2 u_source_size; // its level 0's
-uniform float u_lod_bias;
 uniform float u_alpha;
-uniform int u_samples;
 uniform vec2 u_size;        // the level's
 
 void main() {
@@ -76,23 +82,21 @@ void main() {
     vec3 t, b;
     frame(n, t, b);
     float r = clamp(sqrt(u_alpha), MIN_ROUGHNESS, 1.0);
-    float alpha = r * r;
+    // log2 of omega_p / sin(theta): the texel's solid angle on the equator.
+    float log_texel = log2((2.0 * PI / u_source_size.x) * (PI / u_source_size.y));
+    float min_sin2 = 1.0 / (u_source_size.y * u_source_size.y);
     vec3 sum = vec3(0.0);
     float weight = 0.0;
-    uint count = uint(u_samples);
-    for (uint i = 0u; i < count; i++) {
-        vec3 h = ggx_half(hammersley(i, count), alpha);
-        float NoH = h.z;
-        h = t * h.x + b * h.y + n * h.z;
+    for (int i = 0; i < u_count; i++) {
+        vec4 s = u_table[i];
+        vec3 h = t * s.x + b * s.y + n * s.z;
         vec3 l = 2.0 * dot(n, h) * h - n;
         float NoL = dot(n, l);
         if (NoL > 0.0) {
             l = normalize(l);
-            float pdf = D_GGX(NoH, r) / 4.0;
-            float omega_s = 1.0 / (float(count) * pdf);
-            float sin_theta = max(sqrt(max(1.0 - l.y * l.y, 0.0)), 1.0 / u_source_size.y);
-            float omega_p = (2.0 * PI / u_source_size.x) * (PI / u_source_size.y) * sin_theta;
-            float lod = max(0.5 * log2(omega_s / omega_p) + u_lod_bias, 0.0);
+            // sin(theta_l), at least a row's: 1/2 log2 of it is 1/4 log2 of its square.
+            float sin2 = max(1.0 - l.y * l.y, min_sin2);
+            float lod = max(s.w - 0.5 * log_texel - 0.25 * log2(sin2), 0.0);
             // With n = v the lobe's weight over l's density D / 4 is G1(n.l) (F left to the
             // table); Karis weighs by n.l instead.
             float w = G_SchlickGGX(NoL, r);

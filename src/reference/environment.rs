@@ -4,8 +4,9 @@
 //! maps with.
 
 use crate::scene::environment::{
-    level_alpha, level_widths, parallel_rows, prefilter_samples, sample_chain, texel_direction,
-    EnvImage, EnvInputs, Environment, LUT_SAMPLES, LUT_SIDE, PREFILTER_LOD_BIAS,
+    ggx_half, hammersley, level_alpha, level_widths, parallel_rows, prefilter_samples,
+    sample_chain, texel_direction, EnvImage, EnvInputs, Environment, LUT_SAMPLES, LUT_SIDE,
+    PREFILTER_LOD_BIAS,
 };
 use glam::DVec3;
 use std::f64::consts::PI;
@@ -35,22 +36,6 @@ pub fn precompute(env: &Environment) -> EnvMaps {
         prefiltered,
         lut: split_sum_table(LUT_SAMPLES),
     }
-}
-
-/// The i-th point of a 2D Hammersley set of `n`.
-fn hammersley(i: u32, n: u32) -> (f64, f64) {
-    (
-        i as f64 / n as f64,
-        (i.reverse_bits() as f64) / 4294967296.0,
-    )
-}
-
-/// A GGX half vector around +Z for α from the unit square point (a, b).
-fn ggx_half(a: f64, b: f64, alpha: f64) -> DVec3 {
-    let phi = 2.0 * PI * a;
-    let cos_t = ((1.0 - b) / (1.0 + (alpha * alpha - 1.0) * b)).sqrt();
-    let sin_t = (1.0 - cos_t * cos_t).max(0.0).sqrt();
-    DVec3::new(sin_t * phi.cos(), sin_t * phi.sin(), cos_t)
 }
 
 /// Two unit vectors completing unit `n` to an orthonormal frame (Duff et al. 2017, as

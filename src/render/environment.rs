@@ -14,12 +14,12 @@ use super::shared::{operator, EnvPart, ObjectDraws, Post, Target, OPERATOR};
 use super::{Define, Pass, PassInfo, Programs, Shader, Show, ViewDesc};
 use crate::error::Result;
 use crate::gl::{
-    self, Blend, DrawState, Framebuffer, FullscreenTriangle, Gl, StencilTest, Texture, TextureDesc,
+    self, Blend, DrawState, Framebuffer, FullscreenTriangle, Gl, StencilTest, Texture, TextureDesc, UniformBuffer,
 };
 use crate::cache::{self, Cache, Reader, Writer};
 use crate::scene::environment::{
-    into_environment, level_alpha, level_widths, prefilter_samples, EnvBackground, EnvImage, EnvSource, Environment, Sun,
-    BLUR_ROUGHNESS, LUT_SAMPLES, LUT_SIDE, MAX_ENVIRONMENT_SIDE, PREFILTER_LOD_BIAS,
+    into_environment, level_alpha, level_widths, prefilter_table, EnvBackground, EnvImage, EnvSource, Environment, Sun,
+    BLUR_ROUGHNESS, LUT_SAMPLES, LUT_SIDE, MAX_ENVIRONMENT_SIDE, MAX_PREFILTER_SAMPLES,
 };
 use crate::gl::Program;
 use glam::{Vec2, Vec3};
@@ -331,9 +331,12 @@ impl EnvironmentPass {
         p.texture("u_source", &map);
         let level0 = &inputs.chain[0];
         p.set_vec2("u_source_size", Vec2::new(level0.width as f32, level0.height as f32));
-        p.set_f32("u_lod_bias", PREFILTER_LOD_BIAS as f32);
+        let samples = UniformBuffer::new(gl, MAX_PREFILTER_SAMPLES as usize * 16)?;
+        p.block("PrefilterSamples", &samples);
         for (level, &w) in widths.iter().enumerate() {
-            p.set_i32("u_samples", prefilter_samples(w) as i32);
+            let table = prefilter_table(w);
+            samples.write(bytemuck::cast_slice(&table));
+            p.set_i32("u_count", table.len() as i32);
             let fb = Framebuffer::color_level(gl, &prefiltered, level as u32)?;
             fb.bind();
             p.set_f32("u_alpha", level_alpha(w) as f32);
