@@ -111,8 +111,9 @@ static LUT: Shader = Shader::fullscreen("environment_lut", "environment.frag").f
 /// What an environment's precomputation gives: its maps on the GPU, and the power of two and
 /// the sun of its inputs.
 struct Precomputed {
-    /// The map's mip chain.
+    /// The map's mip chain, of `map_levels` levels.
     map: Texture,
+    map_levels: u32,
     irradiance: Texture,
     prefiltered: Texture,
     lut: Texture,
@@ -160,15 +161,16 @@ fn write_levels(w: &mut Writer, texture: &Texture, levels: u32, rgba: bool) {
     }
 }
 
-/// Uploads what [`write_levels`] wrote; `None` if it does not read as such.
-fn read_levels(gl: &Gl, r: &mut Reader, rgba: bool) -> Option<Result<Texture>> {
+/// Uploads what [`write_levels`] wrote, with its number of levels; `None` if it does not read
+/// as such.
+fn read_levels(gl: &Gl, r: &mut Reader, rgba: bool) -> Option<(u32, Result<Texture>)> {
     let (internal, format) = if rgba { (glow::RGBA16F, glow::RGBA) } else { (glow::RGB16F, glow::RGB) };
     let (width, height, levels) = (r.u32()?, r.u32()?, r.u32()?);
     let data: Vec<Vec<u16>> = (0..levels).map(|_| r.u16s()).collect::<Option<_>>()?;
     let slices: Vec<&[u16]> = data.iter().map(|d| d.as_slice()).collect();
     // A wrong length is the wrapper's error: caught here as a damaged entry.
     (levels > 0 && width <= MAX_ENVIRONMENT_SIDE && height <= MAX_ENVIRONMENT_SIDE)
-        .then(|| Texture::new_half_levels(gl, internal, format, width, height, &slices))
+        .then(|| (levels, Texture::new_half_levels(gl, internal, format, width, height, &slices)))
 }
 
 impl Precomputed {
@@ -186,7 +188,7 @@ impl Precomputed {
             }
             None => w.u32(0),
         };
-        write_levels(&mut w, &self.map, level_count_of(self.map.width()), false);
+        write_levels(&mut w, &self.map, self.map_levels, false);
         write_levels(&mut w, &self.irradiance, 1, false);
         write_levels(&mut w, &self.prefiltered, level_widths(self.map.width()).len() as u32, true);
         w.f32s(&self.lut.read_f32(glow::RG, 2));
@@ -208,14 +210,14 @@ impl Precomputed {
                 }
                 _ => return None,
             };
-            let map = read_levels(gl, &mut r, false)?;
-            let irradiance = read_levels(gl, &mut r, false)?;
-            let prefiltered = read_levels(gl, &mut r, true)?;
+            let (map_levels, map) = read_levels(gl, &mut r, false)?;
+            let irradiance = read_levels(gl, &mut r, false)?.1;
+            let prefiltered = read_levels(gl, &mut r, true)?.1;
             let lut = r.f32s()?;
             (r.is_done() && lut.len() == LUT_SIDE * LUT_SIDE * 2)
-                .then_some((scale, sun, map, irradiance, prefiltered, lut))
+                .then_some((scale, sun, (map, map_levels), irradiance, prefiltered, lut))
         })();
-        let Some((scale, sun, map, irradiance, prefiltered, lut)) = parsed else {
+        let Some((scale, sun, (map, map_levels), irradiance, prefiltered, lut)) = parsed else {
             log::warn!("cache: an environment entry does not read as one; computing it again");
             return Ok(None);
         };
@@ -227,13 +229,8 @@ impl Precomputed {
             }
         };
         let lut = Texture::new(gl, lut_desc(), Some(bytemuck::cast_slice(&lut)))?;
-        Ok(Some(Precomputed { map, irradiance, prefiltered, lut, scale, sun }))
+        Ok(Some(Precomputed { map, map_levels, irradiance, prefiltered, lut, scale, sun }))
     }
-}
-
-/// The mip levels of an equirectangular chain `width` wide (down to 2 x 1).
-fn level_count_of(width: u32) -> u32 {
-    width.max(2).ilog2()
 }
 
 /// The split-sum table's texture.
@@ -361,7 +358,15 @@ impl EnvironmentPass {
                 started.elapsed().as_secs_f64() * 1e3
             );
         }
-        Ok(Precomputed { map, irradiance, prefiltered, lut, scale: inputs.scale, sun: inputs.sun })
+        Ok(Precomputed {
+            map,
+            map_levels: inputs.chain.len() as u32,
+            irradiance,
+            prefiltered,
+            lut,
+            scale: inputs.scale,
+            sun: inputs.sun,
+        })
     }
 
     /// The fused and forward frames' background: `env`'s map (or its prefiltered level)
