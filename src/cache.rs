@@ -158,10 +158,19 @@ impl Cache {
         };
         let mut entries: Vec<(SystemTime, u64, PathBuf)> = read
             .filter_map(|e| e.ok())
-            .filter(|e| e.file_name().to_string_lossy().ends_with(".bin"))
             .filter_map(|e| {
                 let m = e.metadata().ok()?;
-                Some((m.modified().ok()?, m.len(), e.path()))
+                let name = e.file_name().to_string_lossy().into_owned();
+                let modified = m.modified().ok()?;
+                // A write that died left its temporary: gone after an hour.
+                let temporary = name
+                    .strip_prefix(TEMPORARY)
+                    .is_some_and(|r| r.len() == 6 && r.bytes().all(|b| b.is_ascii_alphanumeric()));
+                if temporary && modified.elapsed().is_ok_and(|a| a > STALE) {
+                    let _ = std::fs::remove_file(e.path());
+                }
+                // Only this cache's entries count and go, whatever else the folder holds.
+                is_entry_name(&name).then(|| (modified, m.len(), e.path()))
             })
             .collect();
         let mut total: u64 = entries.iter().map(|e| e.1).sum();
@@ -176,6 +185,20 @@ impl Cache {
             }
         }
     }
+}
+
+/// The prefix of an entry's temporary file while it is written (six random characters follow).
+const TEMPORARY: &str = ".entry";
+/// How old a temporary file is when its writer is taken to have died.
+const STALE: std::time::Duration = std::time::Duration::from_secs(3600);
+
+/// Whether `name` is an entry's file name, `KIND-` and 32 hex digits `.bin` ([`Cache::path`]).
+fn is_entry_name(name: &str) -> bool {
+    name.strip_suffix(".bin")
+        .and_then(|n| n.rsplit_once('-'))
+        .is_some_and(|(kind, key)| {
+            !kind.is_empty() && key.len() == 32 && key.bytes().all(|b| b.is_ascii_hexdigit())
+        })
 }
 
 /// A key: the hash of `parts`, this build's sources and the layout's version.
@@ -195,7 +218,9 @@ pub fn key(parts: &[&[u8]]) -> u128 {
 /// (atomically). [`Cache::store`] names the file; this is for tools and tests that make one.
 pub fn write_entry(path: &Path, key: u128, payload: &[u8]) -> std::io::Result<()> {
     let dir = path.parent().unwrap_or(Path::new("."));
-    let mut tmp = tempfile::Builder::new().prefix(".entry").tempfile_in(dir)?;
+    let mut tmp = tempfile::Builder::new()
+        .prefix(TEMPORARY)
+        .tempfile_in(dir)?;
     tmp.write_all(MAGIC)?;
     tmp.write_all(&key.to_le_bytes())?;
     tmp.write_all(&(payload.len() as u64).to_le_bytes())?;
@@ -389,6 +414,36 @@ mod tests {
             .map(|&k| cache.path("env", k).unwrap().exists())
             .collect();
         assert_eq!(left, [true, false, true]);
+    }
+
+    #[test]
+    fn trimming_touches_nothing_but_the_caches_own_entries() {
+        let (dir, cache) = cache();
+        let cache = cache.with_max_bytes(0); // everything of the cache's goes
+        let folder = dir.path().join("c");
+        std::fs::create_dir_all(&folder).unwrap();
+        let theirs = ["data.bin", "x-1234.bin", "notes.txt", ".entry-theirs-new"];
+        for name in theirs {
+            std::fs::write(folder.join(name), [0u8; 100]).unwrap();
+        }
+        let stale = folder.join(".entryDEAD42");
+        std::fs::write(&stale, b"a write that died").unwrap();
+        let old = SystemTime::now() - 2 * STALE;
+        let f = std::fs::File::options().write(true).open(&stale).unwrap();
+        f.set_modified(old).unwrap();
+        cache.store("env", key(&[b"k"]), b"payload");
+        assert!(
+            !cache.path("env", key(&[b"k"])).unwrap().exists(),
+            "over a limit of 0"
+        );
+        for name in theirs {
+            assert!(folder.join(name).exists(), "{name} left alone");
+        }
+        assert!(!stale.exists(), "a stale temporary removed");
+        assert!(is_entry_name(&format!(
+            "environment-{:032x}.bin",
+            u128::MAX
+        )));
     }
 
     #[test]
