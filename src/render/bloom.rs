@@ -15,10 +15,10 @@ use super::shared::Post;
 use super::{Define, Pass, PassInfo, Shader, Show, ViewDesc};
 use crate::error::Result;
 use crate::gl::{DrawState, Framebuffer, Gl, Sampler, Texture, TextureDesc};
+use crate::scene::declared::PASS_SETTINGS;
 use crate::scene::declared::{
     switch_from_toml, switch_from_word, switch_word, PassSettings, Setting, Switch, Value,
 };
-use crate::scene::declared::PASS_SETTINGS;
 use crate::scene::RenderSettings;
 use glam::Vec2;
 use linkme::distributed_slice;
@@ -187,7 +187,10 @@ impl Pass for BloomPass {
     }
 
     fn output(&self, name: &str) -> Option<&Texture> {
-        let top = self.levels.first().filter(|_| self.ran && name == "bloom")?;
+        let top = self
+            .levels
+            .first()
+            .filter(|_| self.ran && name == "bloom")?;
         Some(&top.up.as_ref().unwrap_or(&top.down).texture)
     }
 
@@ -210,9 +213,10 @@ pub fn level_sizes(w: u32, h: u32) -> Vec<(u32, u32)> {
 impl BloomPass {
     /// Makes the chain for a frame of `w` x `h`, if it is not that size already.
     fn fit(&mut self, w: u32, h: u32) -> Result<()> {
-        let same = self.out.as_ref().is_some_and(|o| {
-            (o.texture.width(), o.texture.height()) == (w, h)
-        });
+        let same = self
+            .out
+            .as_ref()
+            .is_some_and(|o| (o.texture.width(), o.texture.height()) == (w, h));
         if same {
             return Ok(());
         }
@@ -248,7 +252,10 @@ impl BloomPass {
         // Down, from the frame.
         let p = post.programs.get(BLOOM.variant(&[0]))?;
         p.bind();
-        let mut source = (frame, Vec2::new(frame.width() as f32, frame.height() as f32));
+        let mut source = (
+            frame,
+            Vec2::new(frame.width() as f32, frame.height() as f32),
+        );
         for level in &self.levels {
             level.down.framebuffer.bind();
             p.texture_with("u_source", source.0, Some(&self.linear));

@@ -37,7 +37,10 @@ impl EmissivePass {
         target: &Framebuffer,
         view_projection: &Mat4,
     ) -> Result<usize> {
-        let emitting = scene.objects.iter().filter_map(|o| Some((o, o.emissive.as_ref()?)));
+        let emitting = scene
+            .objects
+            .iter()
+            .filter_map(|o| Some((o, o.emissive.as_ref()?)));
         let program = programs.get(EMISSIVE.plain())?;
         let p = &*program;
         let mut drawn = 0;

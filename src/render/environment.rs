@@ -12,16 +12,18 @@
 use super::gpu_scene::{GpuEnvironment, GpuSun};
 use super::shared::{operator, EnvPart, ObjectDraws, Post, Target, OPERATOR};
 use super::{Define, Pass, PassInfo, Programs, Shader, Show, ViewDesc};
-use crate::error::Result;
-use crate::gl::{
-    self, Blend, DrawState, Framebuffer, FullscreenTriangle, Gl, StencilTest, Texture, TextureDesc, UniformBuffer,
-};
 use crate::cache::{self, Cache, Reader, Writer};
-use crate::scene::environment::{
-    into_environment, level_alpha, level_widths, prefilter_table, EnvBackground, EnvImage, EnvSource, Environment, Sun,
-    BLUR_ROUGHNESS, LUT_SAMPLES, LUT_SIDE, MAX_ENVIRONMENT_SIDE, MAX_PREFILTER_SAMPLES,
-};
+use crate::error::Result;
 use crate::gl::Program;
+use crate::gl::{
+    self, Blend, DrawState, Framebuffer, FullscreenTriangle, Gl, StencilTest, Texture, TextureDesc,
+    UniformBuffer,
+};
+use crate::scene::environment::{
+    into_environment, level_alpha, level_widths, prefilter_table, EnvBackground, EnvImage,
+    EnvSource, Environment, Sun, BLUR_ROUGHNESS, LUT_SAMPLES, LUT_SIDE, MAX_ENVIRONMENT_SIDE,
+    MAX_PREFILTER_SAMPLES,
+};
 use glam::{Vec2, Vec3};
 use std::rc::Rc;
 
@@ -97,11 +99,7 @@ static LIGHT: Shader = Shader::fullscreen("environment", "environment.frag")
 /// the mix with the map is the chain alone).
 static BACKGROUND: Shader = Shader::fullscreen("environment_background", "environment.frag")
     .fixed(&["STAGE 0", "MODE 1", "FUSED 1"])
-    .varying(&[
-        OPERATOR,
-        Define::flag("SUN"),
-        Define::flag("SHARP"),
-    ]);
+    .varying(&[OPERATOR, Define::flag("SUN"), Define::flag("SHARP")]);
 /// Stage 1: the prefiltered chain, one level per draw.
 static PREFILTER: Shader =
     Shader::fullscreen("environment_prefilter", "environment.frag").fixed(&["STAGE 1"]);
@@ -154,7 +152,11 @@ fn cache_key(gl: &Gl, programs: &Programs, source: &EnvSource) -> u128 {
 
 /// Reads `texture`'s `levels` back as half floats, `components` a texel, into `w`.
 fn write_levels(w: &mut Writer, texture: &Texture, levels: u32, rgba: bool) {
-    let (format, components) = if rgba { (glow::RGBA, 4) } else { (glow::RGB, 3) };
+    let (format, components) = if rgba {
+        (glow::RGBA, 4)
+    } else {
+        (glow::RGB, 3)
+    };
     w.u32(texture.width()).u32(texture.height()).u32(levels);
     for level in 0..levels {
         w.u16s(&texture.read_level_half(level, format, components).0);
@@ -164,13 +166,21 @@ fn write_levels(w: &mut Writer, texture: &Texture, levels: u32, rgba: bool) {
 /// Uploads what [`write_levels`] wrote, with its number of levels; `None` if it does not read
 /// as such.
 fn read_levels(gl: &Gl, r: &mut Reader, rgba: bool) -> Option<(u32, Result<Texture>)> {
-    let (internal, format) = if rgba { (glow::RGBA16F, glow::RGBA) } else { (glow::RGB16F, glow::RGB) };
+    let (internal, format) = if rgba {
+        (glow::RGBA16F, glow::RGBA)
+    } else {
+        (glow::RGB16F, glow::RGB)
+    };
     let (width, height, levels) = (r.u32()?, r.u32()?, r.u32()?);
     let data: Vec<Vec<u16>> = (0..levels).map(|_| r.u16s()).collect::<Option<_>>()?;
     let slices: Vec<&[u16]> = data.iter().map(|d| d.as_slice()).collect();
     // A wrong length is the wrapper's error: caught here as a damaged entry.
-    (levels > 0 && width <= MAX_ENVIRONMENT_SIDE && height <= MAX_ENVIRONMENT_SIDE)
-        .then(|| (levels, Texture::new_half_levels(gl, internal, format, width, height, &slices)))
+    (levels > 0 && width <= MAX_ENVIRONMENT_SIDE && height <= MAX_ENVIRONMENT_SIDE).then(|| {
+        (
+            levels,
+            Texture::new_half_levels(gl, internal, format, width, height, &slices),
+        )
+    })
 }
 
 impl Precomputed {
@@ -190,7 +200,12 @@ impl Precomputed {
         };
         write_levels(&mut w, &self.map, self.map_levels, false);
         write_levels(&mut w, &self.irradiance, 1, false);
-        write_levels(&mut w, &self.prefiltered, level_widths(self.map.width()).len() as u32, true);
+        write_levels(
+            &mut w,
+            &self.prefiltered,
+            level_widths(self.map.width()).len() as u32,
+            true,
+        );
         w.f32s(&self.lut.read_f32(glow::RG, 2));
         w.finish()
     }
@@ -206,7 +221,11 @@ impl Precomputed {
                 1 => {
                     let mut v = || Some(glam::DVec3::new(r.f64()?, r.f64()?, r.f64()?));
                     let (direction, irradiance) = (v()?, v()?);
-                    Some(Sun { direction, irradiance, radius: r.f64()? })
+                    Some(Sun {
+                        direction,
+                        irradiance,
+                        radius: r.f64()?,
+                    })
                 }
                 _ => return None,
             };
@@ -214,8 +233,14 @@ impl Precomputed {
             let irradiance = read_levels(gl, &mut r, false)?.1;
             let prefiltered = read_levels(gl, &mut r, true)?.1;
             let lut = r.f32s()?;
-            (r.is_done() && lut.len() == LUT_SIDE * LUT_SIDE * 2)
-                .then_some((scale, sun, (map, map_levels), irradiance, prefiltered, lut))
+            (r.is_done() && lut.len() == LUT_SIDE * LUT_SIDE * 2).then_some((
+                scale,
+                sun,
+                (map, map_levels),
+                irradiance,
+                prefiltered,
+                lut,
+            ))
         })();
         let Some((scale, sun, (map, map_levels), irradiance, prefiltered, lut)) = parsed else {
             log::warn!("cache: an environment entry does not read as one; computing it again");
@@ -229,13 +254,27 @@ impl Precomputed {
             }
         };
         let lut = Texture::new(gl, lut_desc(), Some(bytemuck::cast_slice(&lut)))?;
-        Ok(Some(Precomputed { map, map_levels, irradiance, prefiltered, lut, scale, sun }))
+        Ok(Some(Precomputed {
+            map,
+            map_levels,
+            irradiance,
+            prefiltered,
+            lut,
+            scale,
+            sun,
+        }))
     }
 }
 
 /// The split-sum table's texture.
 fn lut_desc() -> TextureDesc {
-    let mut desc = TextureDesc::target(glow::RG32F, glow::RG, glow::FLOAT, LUT_SIDE as u32, LUT_SIDE as u32);
+    let mut desc = TextureDesc::target(
+        glow::RG32F,
+        glow::RG,
+        glow::FLOAT,
+        LUT_SIDE as u32,
+        LUT_SIDE as u32,
+    );
     desc.filter = glow::LINEAR;
     desc
 }
@@ -287,7 +326,9 @@ impl EnvironmentPass {
         env: &Environment,
         cache: &Cache,
     ) -> Result<GpuEnvironment> {
-        let key = cache.dir().map(|_| cache_key(&self.gl, programs, &env.source));
+        let key = cache
+            .dir()
+            .map(|_| cache_key(&self.gl, programs, &env.source));
         let cached = match key.and_then(|k| cache.load(CACHE_KIND, k)) {
             Some(payload) => Precomputed::from_payload(&self.gl, &payload)?,
             None => None,
@@ -307,7 +348,12 @@ impl EnvironmentPass {
     }
 
     /// The precomputation of `source`: the CPU's inputs, the GPU's prefiltered chain and table.
-    fn compute(&self, programs: &Programs, quad: &FullscreenTriangle, source: &EnvImage) -> Result<Precomputed> {
+    fn compute(
+        &self,
+        programs: &Programs,
+        quad: &FullscreenTriangle,
+        source: &EnvImage,
+    ) -> Result<Precomputed> {
         let gl = &self.gl;
         let started = std::time::Instant::now();
         let inputs = Environment::inputs_of(source);
@@ -319,15 +365,24 @@ impl EnvironmentPass {
         let irradiance = upload_levels(gl, std::slice::from_ref(&inputs.irradiance), inputs.scale)?;
         let widths = level_widths(inputs.chain[0].width);
         let none: Vec<Option<&[f32]>> = vec![None; widths.len()];
-        let prefiltered =
-            Texture::new_float_levels(gl, glow::RGBA16F, glow::RGBA, widths[0], widths[0] / 2, &none)?;
+        let prefiltered = Texture::new_float_levels(
+            gl,
+            glow::RGBA16F,
+            glow::RGBA,
+            widths[0],
+            widths[0] / 2,
+            &none,
+        )?;
         DrawState::default().apply(gl);
         let program = programs.get(PREFILTER.plain())?;
         let p = &*program;
         p.bind();
         p.texture("u_source", &map);
         let level0 = &inputs.chain[0];
-        p.set_vec2("u_source_size", Vec2::new(level0.width as f32, level0.height as f32));
+        p.set_vec2(
+            "u_source_size",
+            Vec2::new(level0.width as f32, level0.height as f32),
+        );
         let samples = UniformBuffer::new(gl, MAX_PREFILTER_SAMPLES as usize * 16)?;
         p.block("PrefilterSamples", &samples);
         for (level, &w) in widths.iter().enumerate() {
@@ -403,7 +458,10 @@ impl EnvironmentPass {
         p.set_f32("u_background_level", level);
         p.set_mat4("u_inverse_view_projection", &view_projection.inverse());
         let fb = &target.framebuffer;
-        p.set_vec2("u_viewport", Vec2::new(fb.width() as f32, fb.height() as f32));
+        p.set_vec2(
+            "u_viewport",
+            Vec2::new(fb.width() as f32, fb.height() as f32),
+        );
         p.set_f32("u_exposure", s.exposure);
         p.set_f32("u_white", s.white_point);
         p.set_f32("u_inv_gamma", target.inv_gamma(s.gamma));
@@ -448,7 +506,10 @@ impl EnvironmentPass {
             }
             .apply(&self.gl);
             p.set_f32("u_background_level", level);
-            p.set_mat4("u_inverse_view_projection", &objects.view_projection.inverse());
+            p.set_mat4(
+                "u_inverse_view_projection",
+                &objects.view_projection.inverse(),
+            );
             p.set_vec2(
                 "u_viewport",
                 Vec2::new(target.width() as f32, target.height() as f32),

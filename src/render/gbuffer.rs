@@ -72,7 +72,8 @@ impl Pass for GBufferPass {
 }
 
 /// The objects into the G-buffer, in the paper's layout or with the material layer.
-static GBUFFER: Shader = Shader::new("gbuffer", "gbuffer.vert", "gbuffer.frag").varying(&[Define::flag("MATERIAL_LAYER")]);
+static GBUFFER: Shader = Shader::new("gbuffer", "gbuffer.vert", "gbuffer.frag")
+    .varying(&[Define::flag("MATERIAL_LAYER")]);
 
 impl GBufferPass {
     /// Reallocates the targets if the size or the layout changed.
@@ -86,7 +87,12 @@ impl GBufferPass {
 
     /// Draws every object. Depth test LEQUAL; back faces are culled only for single-sided
     /// (glTF) materials, since OBJ meshes are often open and must show from behind.
-    pub fn draw(&self, programs: &Programs, scene: &GpuScene, view_projection: &Mat4) -> Result<()> {
+    pub fn draw(
+        &self,
+        programs: &Programs,
+        scene: &GpuScene,
+        view_projection: &Mat4,
+    ) -> Result<()> {
         let mut clears = vec![
             Clear::Color(0, [0.0; 4]),
             Clear::Color(1, [0.0; 4]),
@@ -101,12 +107,18 @@ impl GBufferPass {
         let program = &*program;
         program.bind();
         program.set_mat4("u_view_projection", view_projection);
-        draw_meshes(&self.gl, scene, program, DrawState::default(), |i, state| {
-            // Past 255 objects only the material layer is drawn (frame/mod.rs), which needs
-            // "covered" alone: the tags then repeat, never 0.
-            state.stencil = StencilTest::Write((i % 255) as u8 + 1);
-            true
-        });
+        draw_meshes(
+            &self.gl,
+            scene,
+            program,
+            DrawState::default(),
+            |i, state| {
+                // Past 255 objects only the material layer is drawn (frame/mod.rs), which needs
+                // "covered" alone: the tags then repeat, never 0.
+                state.stencil = StencilTest::Write((i % 255) as u8 + 1);
+                true
+            },
+        );
         Ok(())
     }
 }

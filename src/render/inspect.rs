@@ -119,9 +119,15 @@ impl InspectPass {
         g.bind(p);
         let scene = objects.scene;
         p.set_i32("u_mode", mode);
-        p.set_vec3("u_bounds_min", scene.center - glam::Vec3::splat(scene.radius));
+        p.set_vec3(
+            "u_bounds_min",
+            scene.center - glam::Vec3::splat(scene.radius),
+        );
         p.set_vec3("u_bounds_size", glam::Vec3::splat(2.0 * scene.radius));
-        p.set_vec2("u_viewport", Vec2::new(fb.width() as f32, fb.height() as f32));
+        p.set_vec2(
+            "u_viewport",
+            Vec2::new(fb.width() as f32, fb.height() as f32),
+        );
         match source {
             Source::Surface => objects.draw(&gl, p, Blend::Replace),
             Source::Luminance(t, range) => {

@@ -44,7 +44,10 @@ pub struct GpuLight {
 /// one way.
 fn shadow_lookup(lights: &[GpuLight], filter: ShadowFilter) -> i32 {
     let cube = lights.iter().any(|l| l.shadow[0] == 2.0);
-    debug_assert!(!cube || lights.len() == 1, "a cube map is a pass's one light");
+    debug_assert!(
+        !cube || lights.len() == 1,
+        "a cube map is a pass's one light"
+    );
     2 * i32::from(cube) + i32::from(matches!(filter, ShadowFilter::Poisson { .. }))
 }
 
@@ -414,7 +417,8 @@ impl LightingPass {
             let shadows = shadow_lookup(lights, render.shadow.filter);
             let key = FORWARD.variant(&[max, op, cut_define, env, material, shadows]);
             let program = programs.get(key)?;
-            let p = self.bind_tone_mapped(target, &program, objects, eye, (lights, render, ambient));
+            let p =
+                self.bind_tone_mapped(target, &program, objects, eye, (lights, render, ambient));
             self.bind_shadows(p, &maps, &render.shadow);
             p.set_mat4("u_view_projection", &objects.view_projection);
             // Each covered pixel's stencil 1, so that the background is drawn after them
@@ -497,7 +501,10 @@ impl LightingPass {
         render: &crate::scene::RenderSettings,
     ) -> Result<()> {
         let settings = &render.shadow;
-        assert!(lights.len() <= LOOP_LIGHTS, "at most {LOOP_LIGHTS} lights a pass");
+        assert!(
+            lights.len() <= LOOP_LIGHTS,
+            "at most {LOOP_LIGHTS} lights a pass"
+        );
         objects.by_material(|material, keep| {
             let key = Self::program(lights, self.floor, render, material);
             let program = programs.get(key)?;

@@ -14,8 +14,8 @@ use crate::scene::declared::{
     PASS_SETTINGS,
 };
 use crate::scene::Camera;
-use linkme::distributed_slice;
 use glam::Vec3;
+use linkme::distributed_slice;
 
 /// Its `[render]` setting: the scene file's `ssao = …`, the flags `--ssao`, `--ssao=…` and
 /// `--no-ssao`, the viewer panel's switch and Python's `set_render(ssao=…)`.

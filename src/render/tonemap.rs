@@ -2,9 +2,9 @@
 //! With a power-law gamma the shader encodes and the target is RGBA8; with `Gamma::Srgb` the
 //! target is SRGB8_ALPHA8 and `GL_FRAMEBUFFER_SRGB` applies the exact sRGB curve on write.
 
+use super::shared::{inv_gamma, operator, Holds, Post, Target, OPERATOR};
 use super::{Pass, PassInfo, ProgramKey, Shader, Show, ViewDesc};
 use crate::error::Result;
-use super::shared::{inv_gamma, operator, Holds, Post, Target, OPERATOR};
 use crate::gl::{Framebuffer, Gl, Texture};
 use crate::scene::{Gamma, ToneMapper};
 
@@ -130,7 +130,9 @@ impl TonemapPass {
             ..Default::default()
         }
         .apply(&self.gl);
-        let p = post.programs.get(BACKGROUND.variant(&[operator(settings.tonemap)]))?;
+        let p = post
+            .programs
+            .get(BACKGROUND.variant(&[operator(settings.tonemap)]))?;
         p.bind();
         p.set_vec3("u_background", background);
         p.set_f32("u_exposure", settings.exposure);
