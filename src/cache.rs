@@ -34,13 +34,6 @@ pub struct Cache {
     max_bytes: u64,
 }
 
-impl Default for Cache {
-    /// [`Cache::from_env`].
-    fn default() -> Self {
-        Cache::from_env()
-    }
-}
-
 impl Cache {
     /// No cache: everything is computed.
     pub fn off() -> Self {

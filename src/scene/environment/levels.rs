@@ -122,7 +122,7 @@ mod tests {
             assert!(table.len() <= MAX_PREFILTER_SAMPLES as usize);
             // The first sample (a = 0, b = 0) is h = +Z itself: the lobe's centre, whose
             // pdf is D(1) / 4 = 1 / (π α²) / 4.
-            let alpha = level_alpha(width).max(0.03f64 * 0.03);
+            let alpha = level_alpha(width).max(PREFILTER_MIN_ROUGHNESS.powi(2));
             let omega = 4.0 * PI * alpha * alpha / n as f64;
             let first = table[0];
             assert_eq!([first[0], first[1], first[2]], [0.0, 0.0, 1.0]);
