@@ -22,8 +22,12 @@ in vec4 v_color; // vertex colour: multiplies albedo (material layer) and covera
 // object's maps (u_albedo, u_metalness, u_roughness, u_occlusion) and its normal map
 // (mapped_normal).
 #include "gbuffer.glsl"
-// Alpha testing (glTF alphaMode MASK).
+// Alpha testing (glTF alphaMode MASK): COVERAGE 0 for opaque objects, a program that cannot
+// discard, whose depth test llvmpipe then runs before the shader (render/gbuffer.rs).
 #include "coverage.glsl"
+#ifndef COVERAGE
+#define COVERAGE 1
+#endif
 
 layout(location = 0) out vec4 o_layer_a;
 layout(location = 1) out vec4 o_layer_b;
@@ -40,16 +44,26 @@ layout(location = 2) out vec4 o_layer_c;
 #endif
 
 void main() {
+#if COVERAGE
     cut_by_coverage(v_uv, v_color.a);
-    vec3 n = mapped_normal(v_normal, v_tangent, v_uv);
+#endif
+    vec3 n = mapped_normal(v_normal, v_tangent, v_uv); // the flat normal with MATERIAL 0
     o_layer_a = encode_layer_a(v_position, n);
 #if MATERIAL_LAYER
-    o_layer_b = encode_layer_b_material(n, texture(u_roughness, v_uv).r * u_roughness_factor,
-                                        texture(u_metalness, v_uv).r * u_metalness_factor);
+    // The maps' samples times their factors; with MATERIAL 0 (white maps) the factors alone.
+#if FACTORS_ONLY
+    vec4 rmao = vec4(u_roughness_factor, u_metalness_factor, 0.0, u_occlusion_factor);
+    vec3 albedo = u_albedo_factor;
+#else
+    vec4 rmao = vec4(texture(u_roughness, v_uv).r * u_roughness_factor,
+                     texture(u_metalness, v_uv).r * u_metalness_factor, 0.0,
+                     texture(u_occlusion, v_uv).r * u_occlusion_factor);
+    vec3 albedo = texture(u_albedo, v_uv).rgb * u_albedo_factor;
+#endif
+    o_layer_b = encode_layer_b_material(n, rmao.x, rmao.y);
     // Vertex colours reach the lighting passes only through this layer: a scene with them
     // is drawn with it (frame/mod.rs).
-    o_layer_c = encode_layer_c(texture(u_albedo, v_uv).rgb * u_albedo_factor * v_color.rgb,
-                               texture(u_occlusion, v_uv).r * u_occlusion_factor);
+    o_layer_c = encode_layer_c(albedo * v_color.rgb, rmao.w);
 #else
     o_layer_b = encode_layer_b(n, v_uv);
 #endif

@@ -134,7 +134,8 @@ impl DataPass {
         let p = &*program;
         p.bind();
         p.set_mat4("u_view_projection", &(projection * view));
-        super::shared::draw_meshes(&gl, scene, p, DrawState::default(), |i, _| {
+        let eye = view.inverse().w_axis.truncate();
+        super::shared::draw_meshes(&gl, scene, eye, p, DrawState::default(), |i, _| {
             p.set_u32("u_id", i as u32 + 1);
             true
         });

@@ -7,7 +7,7 @@ use crate::gl::{Clear, DrawState, Gl, StencilTest};
 use crate::scene::GBufferLayout;
 use glam::Mat4;
 
-use super::shared::{draw_meshes, GBuffer};
+use super::shared::{by_mesh_group, draw_meshes, GBuffer};
 
 /// The G-buffer pass: its targets (its programs are in [`Programs`]).
 pub struct GBufferPass {
@@ -71,9 +71,14 @@ impl Pass for GBufferPass {
     }
 }
 
-/// The objects into the G-buffer, in the paper's layout or with the material layer.
-static GBUFFER: Shader = Shader::new("gbuffer", "gbuffer.vert", "gbuffer.frag")
-    .varying(&[Define::flag("MATERIAL_LAYER")]);
+/// The objects into the G-buffer, in the paper's layout or with the material layer; opaque
+/// objects with a program that cannot discard (`COVERAGE 0`), constant materials with one that
+/// samples no map (`MATERIAL 0`, gbuffer.glsl), as [`by_mesh_group`] draws them.
+static GBUFFER: Shader = Shader::new("gbuffer", "gbuffer.vert", "gbuffer.frag").varying(&[
+    Define::flag("MATERIAL_LAYER"),
+    Define::flag("COVERAGE"),
+    Define::flag("MATERIAL"),
+]);
 
 impl GBufferPass {
     /// Reallocates the targets if the size or the layout changed.
@@ -85,13 +90,15 @@ impl GBufferPass {
         Ok(())
     }
 
-    /// Draws every object. Depth test LEQUAL; back faces are culled only for single-sided
-    /// (glTF) materials, since OBJ meshes are often open and must show from behind.
+    /// Draws every object, front to back from `eye`. Depth test LEQUAL; back faces are culled
+    /// only for single-sided (glTF) materials, since OBJ meshes are often open and must show
+    /// from behind.
     pub fn draw(
         &self,
         programs: &Programs,
         scene: &GpuScene,
         view_projection: &Mat4,
+        eye: glam::Vec3,
     ) -> Result<()> {
         let mut clears = vec![
             Clear::Color(0, [0.0; 4]),
@@ -102,23 +109,28 @@ impl GBufferPass {
             clears.push(Clear::Color(2, [0.0; 4]));
         }
         self.targets.framebuffer().clear(&clears);
-        let layer = self.targets.layout() == GBufferLayout::MaterialLayer;
-        let program = programs.get(GBUFFER.variant(&[i32::from(layer)]))?;
-        let program = &*program;
-        program.bind();
-        program.set_mat4("u_view_projection", view_projection);
-        draw_meshes(
-            &self.gl,
-            scene,
-            program,
-            DrawState::default(),
-            |i, state| {
-                // Past 255 objects only the material layer is drawn (frame/mod.rs), which needs
-                // "covered" alone: the tags then repeat, never 0.
-                state.stencil = StencilTest::Write((i % 255) as u8 + 1);
-                true
-            },
-        );
+        let layer = i32::from(self.targets.layout() == GBufferLayout::MaterialLayer);
+        by_mesh_group(scene, |(cut, sampled), in_group| {
+            let key = GBUFFER.variant(&[layer, i32::from(cut), i32::from(sampled)]);
+            let program = programs.get(key)?;
+            let program = &*program;
+            program.bind();
+            program.set_mat4("u_view_projection", view_projection);
+            draw_meshes(
+                &self.gl,
+                scene,
+                eye,
+                program,
+                DrawState::default(),
+                |i, state| {
+                    // Past 255 objects only the material layer is drawn (frame/mod.rs), which
+                    // needs "covered" alone: the tags then repeat, never 0.
+                    state.stencil = StencilTest::Write((i % 255) as u8 + 1);
+                    in_group(i)
+                },
+            );
+            Ok(())
+        })?;
         Ok(())
     }
 }

@@ -345,8 +345,8 @@ impl LightingPass {
     }
 
     /// The fused frame's one lighting draw (`FUSED 1`): the ambient term and the
-    /// environment's light (`ambient`), `lights` — one in the paper's per-light program
-    /// (`per_light`), else up to [`LOOP_LIGHTS`] in the loop's — then tone map and gamma, on
+    /// environment's light (`ambient`), `lights` — one in the paper's per-light pass (with
+    /// its cube map where it has one), else up to [`LOOP_LIGHTS`] — then tone map and gamma, on
     /// every object's pixels, written into the fused target (bound by
     /// [`LightingPass::fused_target`], its background drawn before).
     #[allow(clippy::too_many_arguments)]
@@ -355,7 +355,7 @@ impl LightingPass {
         programs: &Programs,
         objects: &ObjectDraws,
         eye: Vec3,
-        (lights, per_light): (&[GpuLight], bool),
+        lights: &[GpuLight],
         maps: ShadowMaps,
         render: &crate::scene::RenderSettings,
         ambient: &Ambient,
@@ -363,7 +363,7 @@ impl LightingPass {
         let Some((target, _)) = self.fused.as_ref() else {
             return Ok(());
         };
-        let max = if per_light { 1 } else { LOOP_LIGHTS as i32 };
+        let max = max_lights(lights);
         let ssao = ambient.ssao;
         let env = environment_define(ambient.environment);
         let op = operator(render.tonemap);
@@ -390,7 +390,7 @@ impl LightingPass {
         programs: &Programs,
         objects: &ObjectDraws,
         eye: Vec3,
-        (lights, per_light): (&[GpuLight], bool),
+        lights: &[GpuLight],
         maps: ShadowMaps,
         render: &crate::scene::RenderSettings,
         ambient: &Ambient,
@@ -398,24 +398,13 @@ impl LightingPass {
         let Some((target, _)) = self.fused.as_ref() else {
             return Ok(());
         };
-        let max = if per_light { 1 } else { LOOP_LIGHTS as i32 };
-        // The group of object `i`: alpha-tested, and sampling image maps (else `MATERIAL 0`).
-        let group = |i: usize| {
-            let o = &objects.scene.objects[i];
-            (o.alpha_cutoff > 0.0, o.maps)
-        };
-        // Opaque objects with a program that cannot discard, so that the depth test runs
-        // before the shading (llvmpipe tests late in a shader that may discard); then the
-        // alpha-tested ones.
-        for (cut, sampled) in [(false, false), (false, true), (true, false), (true, true)] {
-            if !(0..objects.scene.objects.len()).any(|i| group(i) == (cut, sampled)) {
-                continue;
-            }
-            let env = environment_define(ambient.environment);
-            let op = operator(render.tonemap);
-            let (cut_define, material) = (i32::from(cut), i32::from(sampled));
-            let shadows = shadow_lookup(lights, render.shadow.filter);
-            let key = FORWARD.variant(&[max, op, cut_define, env, material, shadows]);
+        let max = max_lights(lights);
+        let env = environment_define(ambient.environment);
+        let op = operator(render.tonemap);
+        let shadows = shadow_lookup(lights, render.shadow.filter);
+        super::shared::by_mesh_group(objects.scene, |(cut, sampled), in_group| {
+            let (cut, material) = (i32::from(cut), i32::from(sampled));
+            let key = FORWARD.variant(&[max, op, cut, env, material, shadows]);
             let program = programs.get(key)?;
             let p =
                 self.bind_tone_mapped(target, &program, objects, eye, (lights, render, ambient));
@@ -428,10 +417,10 @@ impl LightingPass {
                 stencil: crate::gl::StencilTest::Write(1),
                 ..Default::default()
             };
-            let this_group = |i, _: &mut _| group(i) == (cut, sampled);
-            super::shared::draw_meshes(&self.gl, objects.scene, p, base, this_group);
-        }
-        Ok(())
+            let keep = |i, _: &mut _| in_group(i);
+            super::shared::draw_meshes(&self.gl, objects.scene, eye, p, base, keep);
+            Ok(())
+        })
     }
 
     /// [`LightingPass::bind_into`] for a draw that tone-maps (`FUSED 1`): the ambient term
@@ -484,8 +473,7 @@ impl LightingPass {
         let shadows = shadow_lookup(lights, render.shadow.filter);
         match (lights.len(), floor) {
             (1, true) => FLOOR.plain(),
-            (1, false) => LIGHTING.variant(&[1, phong, material, shadows]),
-            _ => LIGHTING.variant(&[LOOP_LIGHTS as i32, phong, material, shadows]),
+            _ => LIGHTING.variant(&[max_lights(lights), phong, material, shadows]),
         }
     }
 
@@ -528,6 +516,15 @@ const MAX_LIGHTS: Define = Define {
     name: "MAX_LIGHTS",
     values: &[1, LOOP_LIGHTS as i32],
 };
+
+/// [`MAX_LIGHTS`]' value for a pass of `lights`: the one-light program for one light (or none:
+/// a fused frame of the ambient term or an environment alone), else the loop's.
+fn max_lights(lights: &[GpuLight]) -> i32 {
+    match lights.len() {
+        0 | 1 => 1,
+        _ => LOOP_LIGHTS as i32,
+    }
+}
 
 /// Cook-Torrance (or Blinn-Phong: `SHADING 1`) for one light per pass, the paper's, or a loop
 /// over up to [`LOOP_LIGHTS`] (`MAX_LIGHTS 16`, whose lights never have cube maps). Compiled

@@ -82,7 +82,7 @@ pub(super) fn draw_lights(
     };
     if plan.looped.is_empty() && plan.single.is_empty() && !matches!(into, Into::Luminance) {
         // No light: the fused frame still draws the ambient term.
-        pass.draw(&[], ShadowMaps::default(), false)?;
+        pass.draw(&[], ShadowMaps::default())?;
         clock.lap(<LightingPass as Pass>::INFO.name);
     }
     if !plan.looped.is_empty() {
@@ -123,7 +123,7 @@ pub(super) fn draw_lights(
                 array: shadow.array_ref(),
                 cube: None,
             };
-            pass.draw(&packed, maps, false)?;
+            pass.draw(&packed, maps)?;
             clock.lap(<LightingPass as Pass>::INFO.name);
         }
     }
@@ -157,7 +157,7 @@ pub(super) fn draw_lights(
             _ => (LightShadow::None, ShadowMaps::default()),
         };
         let packed = [pack_light(light, sh, size, &s.shadow)];
-        pass.draw(&packed, maps, true)?;
+        pass.draw(&packed, maps)?;
         clock.lap(<LightingPass as Pass>::INFO.name);
     }
     Ok(())
@@ -174,19 +174,17 @@ struct Lit<'a> {
 }
 
 impl Lit<'_> {
-    /// Draws `packed` (one light in the paper's per-light program when `per_light`).
-    fn draw(&self, packed: &[GpuLight], maps: ShadowMaps, per_light: bool) -> Result<()> {
+    /// Draws `packed` (its number of lights compiled into the program).
+    fn draw(&self, packed: &[GpuLight], maps: ShadowMaps) -> Result<()> {
         let (p, o, eye, s) = (self.programs, self.objects, self.eye, self.settings);
         match self.into {
             Into::Luminance => self.lighting.draw(p, o, eye, packed, maps, s),
-            Into::Fused(ambient) => {
-                self.lighting
-                    .draw_fused(p, o, eye, (packed, per_light), maps, s, ambient)
-            }
-            Into::Forward(ambient) => {
-                self.lighting
-                    .draw_forward(p, o, eye, (packed, per_light), maps, s, ambient)
-            }
+            Into::Fused(ambient) => self
+                .lighting
+                .draw_fused(p, o, eye, packed, maps, s, ambient),
+            Into::Forward(ambient) => self
+                .lighting
+                .draw_forward(p, o, eye, packed, maps, s, ambient),
         }
     }
 }

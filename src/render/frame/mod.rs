@@ -415,7 +415,8 @@ impl Renderer {
         // 1. G-buffer (none in a forward frame).
         let view_projection = view.view_projection();
         if !forward {
-            p.gbuffer.draw(&self.programs, scene, &view_projection)?;
+            p.gbuffer
+                .draw(&self.programs, scene, &view_projection, view.camera.eye())?;
         }
         clock.lap(<super::gbuffer::GBufferPass as Pass>::INFO.name);
 
