@@ -15,25 +15,6 @@ use pbr_gl::scene::Antialiasing;
 use pbr_gl::{DeviceChoice, HeadlessRenderer, Scene, View};
 use std::time::Instant;
 
-/// The process's CPU time (user + system) in seconds, from /proc (in its 1/100 s ticks).
-fn cpu_seconds() -> f64 {
-    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
-    // The fields after the command's closing parenthesis; utime and stime are the 12th and 13th.
-    let fields: Vec<&str> = stat
-        .rsplit(')')
-        .next()
-        .unwrap_or("")
-        .split_whitespace()
-        .collect();
-    let ticks = |i: usize| {
-        fields
-            .get(i)
-            .and_then(|f| f.parse::<f64>().ok())
-            .unwrap_or(0.0)
-    };
-    (ticks(11) + ticks(12)) / 100.0
-}
-
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     anyhow::ensure!(
@@ -72,7 +53,7 @@ fn main() -> anyhow::Result<()> {
         }
         let gpu = hr.renderer().upload(&scene)?;
         hr.renderer().render_image(&gpu, &View::of(&scene, 0.0))?; // compiles its programs
-        let (wall, cpu) = (Instant::now(), cpu_seconds());
+        let (wall, cpu) = (Instant::now(), pbr_gl::bench::cpu_seconds());
         for _ in 0..frames {
             hr.renderer().render_image(&gpu, &View::of(&scene, 0.0))?;
         }
@@ -80,7 +61,7 @@ fn main() -> anyhow::Result<()> {
         println!(
             "{variant:16} wall {:7.2}  cpu {:7.2}",
             per(wall.elapsed().as_secs_f64()),
-            per(cpu_seconds() - cpu)
+            per(pbr_gl::bench::cpu_seconds() - cpu)
         );
     }
     Ok(())

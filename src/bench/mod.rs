@@ -67,6 +67,27 @@ impl Row {
     }
 }
 
+/// The process's CPU time (user + system) in seconds, every thread counted (llvmpipe's too):
+/// steadier than the wall clock on a busy machine. From /proc (in its 1/100 s ticks); 0 where
+/// there is none.
+pub fn cpu_seconds() -> f64 {
+    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+    // The fields after the command's closing parenthesis; utime and stime are the 12th and 13th.
+    let fields: Vec<&str> = stat
+        .rsplit(')')
+        .next()
+        .unwrap_or("")
+        .split_whitespace()
+        .collect();
+    let ticks = |i: usize| {
+        fields
+            .get(i)
+            .and_then(|f| f.parse::<f64>().ok())
+            .unwrap_or(0.0)
+    };
+    (ticks(11) + ticks(12)) / 100.0
+}
+
 /// Renders `view` `frames` times (after one warm-up frame) and returns the pass statistics.
 pub fn measure(
     renderer: &mut Renderer,
@@ -315,6 +336,17 @@ pub fn environment_ready(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn cpu_seconds_counts_this_process_working() {
+        let (cpu, wall) = (cpu_seconds(), std::time::Instant::now());
+        // Busy for 50 ms of CPU time (five of /proc's ticks), or 10 s of the clock at most.
+        while cpu_seconds() - cpu < 0.05 && wall.elapsed().as_secs() < 10 {
+            std::hint::black_box((0..1000u64).sum::<u64>());
+        }
+        let spent = cpu_seconds() - cpu;
+        assert!(spent >= 0.05, "{cpu} s, then {spent} s more");
+    }
 
     #[test]
     fn slope_and_stats() {
