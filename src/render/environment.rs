@@ -86,10 +86,7 @@ static LIGHT: Shader = Shader::fullscreen("environment", "environment.frag")
     .fixed(&["STAGE 0"])
     .varying(&[
         super::shared::SSAO,
-        Define {
-            name: "MODE",
-            values: &[0, 1, 2],
-        },
+        Define::new("MODE", &[0, 1, 2]),
         Define::flag("SUN"),
         super::shared::MATERIAL,
     ]);
