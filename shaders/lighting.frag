@@ -1,10 +1,10 @@
 #version 330 core
 // lighting.frag — the lights' contribution, added (ONE, ONE) into the luminance buffer.
 //
-// The paper's frame compiles this with LIGHTS 1 and draws it once per light, after that
+// The paper's frame compiles this with MAX_LIGHTS 1 and draws it once per light, after that
 // light's shadow pass: it reads the paper's six textures — G-buffer layers a and b, albedo,
 // metalness, roughness — and the light's one shadow map. The single-pass mode (beyond the
-// paper) compiles it with LIGHTS up to 16 and sums that many lights whose 2D maps are layers
+// paper) compiles it with MAX_LIGHTS 16 and loops over up to 16 lights whose 2D maps are layers
 // of one array, reading the G-buffer and the maps once for all of them. Same functions, so the
 // same luminance within float error.
 
@@ -58,6 +58,7 @@ in vec4 v_color;
 
 uniform sampler2DArrayShadow u_shadow_maps; // 2D maps, one layer per light
 uniform samplerCubeShadow u_shadow_cube;    // a point light's cube map (per-light passes only)
+uniform int u_light_count;
 uniform int u_filter_taps;                  // 1: one hardware comparison; more: a Poisson disk
 uniform vec3 u_camera_position;
 // The object's own Blinn-Phong parameters where given (w = 1), else converted from its maps.
@@ -74,7 +75,7 @@ out vec4 o_luminance;
 #define SHADING 0
 #endif
 
-// The BRDF term views (`--view brdf-d` ...) compile this file with TERM_VIEW 1 and LIGHTS 1:
+// The BRDF term views (`--view brdf-d` ...) compile this file with TERM_VIEW 1 and MAX_LIGHTS 1:
 // instead of the light's radiance, one factor of brdf_terms for it, unshadowed: 1 D, 2 G,
 // 3 F, 4 kD, 5 diffuse (kD albedo / pi), 6 specular (D G F / (4 NoV NoL)), 7 NoL.
 #ifndef TERM_VIEW
@@ -108,18 +109,6 @@ PhongParams object_phong(SurfaceMaterial m) {
     return p;
 }
 
-// What light `l` adds at the surface: its radiance through the BRDF, shadowed.
-vec3 shade_light(Light l, Surface s, SurfaceMaterial m, vec3 V, mat2 rot) {
-    vec3 L;
-    vec3 radiance = light_radiance(l, s.P, L);
-#if SHADING == 1
-    vec3 Lo = blinn_phong(s.N, V, L, object_phong(m)) * radiance;
-#else
-    vec3 Lo = surface_shading(s.N, V, L, m.albedo, m.metalness, m.roughness) * radiance;
-#endif
-    return Lo * shadow_visibility(l, s.P, s.N, L, rot);
-}
-
 void main() {
     ivec2 px = ivec2(gl_FragCoord.xy);
 #if FORWARD
@@ -150,13 +139,17 @@ void main() {
     o_luminance = vec4(term, 1.0);
     return;
 #endif
-    // The pass's LIGHTS lights (compiled in), summed in order, unrolled: llvmpipe reads a
-    // uniform block at a constant index once for all of its pixels, at a loop's index once per
-    // pixel (docs/performance.md, "The lights unrolled"). SHADE(i) past LIGHTS is no code.
     vec3 sum = vec3(0.0);
-#define SHADE(i) if (i < LIGHTS) sum += shade_light(u_lights[i], s, m, V, rot);
-    SHADE(0) SHADE(1) SHADE(2) SHADE(3) SHADE(4) SHADE(5) SHADE(6) SHADE(7)
-    SHADE(8) SHADE(9) SHADE(10) SHADE(11) SHADE(12) SHADE(13) SHADE(14) SHADE(15)
+    for (int i = 0; i < min(u_light_count, MAX_LIGHTS); i++) {
+        vec3 L;
+        vec3 radiance = light_radiance(u_lights[i], s.P, L);
+#if SHADING == 1
+        vec3 Lo = blinn_phong(s.N, V, L, object_phong(m)) * radiance;
+#else
+        vec3 Lo = surface_shading(s.N, V, L, m.albedo, m.metalness, m.roughness) * radiance;
+#endif
+        sum += Lo * shadow_visibility(u_lights[i], s.P, s.N, L, rot);
+    }
 #if FUSED
     vec3 ambient = u_ambient * m.albedo * m.occlusion * ssao_factor(px, s.P); // ambient.frag's
 #if ENVIRONMENT

@@ -54,14 +54,8 @@ struct Light {
     mat4 shadow_vp;      // world → the light's shadow clip space (mode 1)
 };
 
-// A pass's lights: LIGHTS of them (compiled in; lighting.frag sums that many), at most
-// MAX_LIGHTS (LOOP_LIGHTS in src/render/lighting.rs).
+#ifndef MAX_LIGHTS
 #define MAX_LIGHTS 16
-#ifndef LIGHTS
-#define LIGHTS 1
-#endif
-#if LIGHTS > MAX_LIGHTS
-#error "LIGHTS is more than a pass holds"
 #endif
 layout(std140) uniform Lights {
     Light u_lights[MAX_LIGHTS];

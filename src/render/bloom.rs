@@ -157,7 +157,10 @@ pub struct BloomPass {
 }
 
 /// `bloom.frag`, its three stages.
-static BLOOM: Shader = Shader::fullscreen("bloom", "bloom.frag").varying(&[Define::new("STAGE", &[0, 1, 2])]);
+static BLOOM: Shader = Shader::fullscreen("bloom", "bloom.frag").varying(&[Define {
+    name: "STAGE",
+    values: &[0, 1, 2],
+}]);
 
 impl Pass for BloomPass {
     const INFO: PassInfo = PassInfo {

@@ -86,7 +86,10 @@ static LIGHT: Shader = Shader::fullscreen("environment", "environment.frag")
     .fixed(&["STAGE 0"])
     .varying(&[
         super::shared::SSAO,
-        Define::new("MODE", &[0, 1, 2]),
+        Define {
+            name: "MODE",
+            values: &[0, 1, 2],
+        },
         Define::flag("SUN"),
         super::shared::MATERIAL,
     ]);

@@ -1,8 +1,8 @@
 //! The lights' pass, into the RGBA32F luminance buffer: each light adds its Cook-Torrance
 //! contribution with additive blending (ONE, ONE), a fullscreen draw per object
 //! ([`ObjectDraws`]). The paper's frame draws one light per pass, right after its shadow pass;
-//! the single-pass mode sums up to [`LOOP_LIGHTS`] lights in one pass. Both read the lights
-//! from one uniform block that [`pack_light`] fills, their number compiled in (`LIGHTS`).
+//! the single-pass mode loops over up to [`LOOP_LIGHTS`] lights in one pass. Both read the
+//! lights from one uniform block that [`pack_light`] fills.
 
 use super::gpu_scene::GpuEnvironment;
 use super::shared::{
@@ -15,8 +15,7 @@ use crate::gl::{Blend, Framebuffer, Gl, Texture, TextureDesc, UniformBuffer};
 use crate::scene::{Light, LightKind, ShadowFilter, ShadowSettings};
 use glam::{Mat4, Vec3};
 
-/// Lights per pass of the single-pass mode (lighting.frag's `MAX_LIGHTS`: the uniform block's
-/// size, and the most `LIGHTS` it unrolls).
+/// Lights per pass of the single-pass mode (`MAX_LIGHTS` of lighting.frag's loop program).
 pub const LOOP_LIGHTS: usize = 16;
 
 /// One light as lights.glsl's `struct Light` holds it (std140: five vec4 and a mat4).
@@ -304,6 +303,7 @@ impl LightingPass {
         p.bind();
         objects.gbuffer.bind(p);
         p.block("Lights", &self.lights);
+        p.set_i32("u_light_count", lights.len() as i32);
         p.set_vec3("u_camera_position", eye);
         p
     }
@@ -363,14 +363,14 @@ impl LightingPass {
         let Some((target, _)) = self.fused.as_ref() else {
             return Ok(());
         };
-        let count = light_count(lights);
+        let max = max_lights(lights);
         let ssao = ambient.ssao;
         let env = environment_define(ambient.environment);
         let op = operator(render.tonemap);
         objects.by_material(|material, keep| {
             let ao = i32::from(ssao.is_some());
             let shadows = shadow_lookup(lights, render.shadow.filter);
-            let key = FUSED.variant(&[count, op, ao, env, material, shadows]);
+            let key = FUSED.variant(&[max, op, ao, env, material, shadows]);
             let program = programs.get(key)?;
             let p =
                 self.bind_tone_mapped(target, &program, objects, eye, (lights, render, ambient));
@@ -398,13 +398,13 @@ impl LightingPass {
         let Some((target, _)) = self.fused.as_ref() else {
             return Ok(());
         };
-        let count = light_count(lights);
+        let max = max_lights(lights);
         let env = environment_define(ambient.environment);
         let op = operator(render.tonemap);
         let shadows = shadow_lookup(lights, render.shadow.filter);
         super::shared::by_mesh_group(objects.scene, |(cut, sampled), in_group| {
             let (cut, material) = (i32::from(cut), i32::from(sampled));
-            let key = FORWARD.variant(&[count, op, cut, env, material, shadows]);
+            let key = FORWARD.variant(&[max, op, cut, env, material, shadows]);
             let program = programs.get(key)?;
             let p =
                 self.bind_tone_mapped(target, &program, objects, eye, (lights, render, ambient));
@@ -473,7 +473,7 @@ impl LightingPass {
         let shadows = shadow_lookup(lights, render.shadow.filter);
         match (lights.len(), floor) {
             (1, true) => FLOOR.plain(),
-            _ => LIGHTING.variant(&[light_count(lights), phong, material, shadows]),
+            _ => LIGHTING.variant(&[max_lights(lights), phong, material, shadows]),
         }
     }
 
@@ -505,43 +505,47 @@ impl LightingPass {
 }
 
 /// The kind of shadow map a pass looks up and how it filters it ([`shadow_lookup`]).
-const SHADOW_LOOKUP: Define = Define::new("SHADOW_LOOKUP", &[0, 1, 2, 3]);
+const SHADOW_LOOKUP: Define = Define {
+    name: "SHADOW_LOOKUP",
+    values: &[0, 1, 2, 3],
+};
 
-/// The pass's number of lights, compiled in (lighting.frag unrolls its sum over them): one
-/// (the paper's pass, with a cube map where it needs one) or up to [`LOOP_LIGHTS`] in the
-/// loop, none in a forward frame of an environment alone. 1, 0 and 16 compile every line.
-const LIGHTS: Define = Define::new(
-    "LIGHTS",
-    &[0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16],
-)
-.covered_by(&[1, 0, LOOP_LIGHTS as i32]);
+/// One light a pass (the paper's, with a cube map where it needs one), or the loop's
+/// [`LOOP_LIGHTS`].
+const MAX_LIGHTS: Define = Define {
+    name: "MAX_LIGHTS",
+    values: &[1, LOOP_LIGHTS as i32],
+};
 
-/// [`LIGHTS`]' value for a pass of `lights`.
-fn light_count(lights: &[GpuLight]) -> i32 {
-    debug_assert!(lights.len() <= LOOP_LIGHTS);
-    lights.len().min(LOOP_LIGHTS) as i32
+/// [`MAX_LIGHTS`]' value for a pass of `lights`: the one-light program for one light (or none:
+/// a fused frame of the ambient term or an environment alone), else the loop's.
+fn max_lights(lights: &[GpuLight]) -> i32 {
+    match lights.len() {
+        0 | 1 => 1,
+        _ => LOOP_LIGHTS as i32,
+    }
 }
 
-/// Cook-Torrance (or Blinn-Phong: `SHADING 1`) for one light per pass, the paper's, or the
-/// loop's up to [`LOOP_LIGHTS`] (`LIGHTS` 2 to 16, whose lights never have cube maps). Compiled
+/// Cook-Torrance (or Blinn-Phong: `SHADING 1`) for one light per pass, the paper's, or a loop
+/// over up to [`LOOP_LIGHTS`] (`MAX_LIGHTS 16`, whose lights never have cube maps). Compiled
 /// in, not chosen by uniforms: llvmpipe runs both sides of a uniform branch, which cost the
 /// PBR frame the Blinn-Phong and cube code at every pixel (docs/performance.md).
 static LIGHTING: Shader = Shader::fullscreen("lighting", "lighting.frag").varying(&[
-    LIGHTS,
+    MAX_LIGHTS,
     Define::flag("SHADING"),
     MATERIAL,
     SHADOW_LOOKUP,
 ]);
 /// One factor of the BRDF, for the teaching views.
 static TERMS: Shader =
-    Shader::fullscreen("lighting_terms", "lighting.frag").fixed(&["LIGHTS 1", "TERM_VIEW 1"]);
+    Shader::fullscreen("lighting_terms", "lighting.frag").fixed(&["MAX_LIGHTS 1", "TERM_VIEW 1"]);
 /// The bench's floor: the lighting pass's reads and blending, none of its math.
 static FLOOR: Shader = Shader::fullscreen("floor", "floor.frag");
 /// The forward frame (`FORWARD 1`): the fused frame's draw, from the objects' own triangles.
 static FORWARD: Shader = Shader::new("lighting_forward", "gbuffer.vert", "lighting.frag")
     .fixed(&["FUSED 1", "FORWARD 1"])
     .varying(&[
-        LIGHTS,
+        MAX_LIGHTS,
         OPERATOR,
         Define::flag("COVERAGE"),
         ENVIRONMENT,
@@ -555,7 +559,7 @@ static FORWARD: Shader = Shader::new("lighting_forward", "gbuffer.vert", "lighti
 static FUSED: Shader = Shader::fullscreen("lighting_fused", "lighting.frag")
     .fixed(&["FUSED 1"])
     .varying(&[
-        LIGHTS,
+        MAX_LIGHTS,
         OPERATOR,
         super::shared::SSAO,
         ENVIRONMENT,

@@ -21,30 +21,15 @@ pub struct Define {
     pub name: &'static str,
     /// The values it takes.
     pub values: &'static [i32],
-    /// The values among them that reach every `#if` branch of the files
-    /// ([`Shader::covering_variants`]): all of them, unless [`Define::covered_by`] says fewer.
-    pub covering: &'static [i32],
 }
 
 impl Define {
-    /// A define taking `values`.
-    pub const fn new(name: &'static str, values: &'static [i32]) -> Self {
-        Define {
-            name,
-            values,
-            covering: values,
-        }
-    }
-
     /// A define that is off or on: 0 or 1.
     pub const fn flag(name: &'static str) -> Self {
-        Self::new(name, &[0, 1])
-    }
-
-    /// The same, its `#if` branches all reached by the values `covering` (a count whose
-    /// every value need not be compiled to check every line: the lights a pass unrolls).
-    pub const fn covered_by(self, covering: &'static [i32]) -> Self {
-        Define { covering, ..self }
+        Define {
+            name,
+            values: &[0, 1],
+        }
     }
 }
 
@@ -114,14 +99,14 @@ impl Shader {
         }
     }
 
-    /// The variants that give each define each of its covering values, the others at their
-    /// first: every `#if` branch of the file compiled at least once, with a sum of the defines'
-    /// values instead of their product (`FUSED`: 16 of 7344).
+    /// The variants that give each define each of its values, the others at their first: every
+    /// `#if` branch of the file compiled at least once, with a sum of the defines' values
+    /// instead of their product (`FUSED`: 15 of 864).
     pub fn covering_variants(&'static self) -> Vec<ProgramKey> {
-        let first: Vec<i32> = self.defines.iter().map(|d| d.covering[0]).collect();
+        let first: Vec<i32> = self.defines.iter().map(|d| d.values[0]).collect();
         let mut out = vec![self.variant(&first)];
         for (i, d) in self.defines.iter().enumerate() {
-            for v in &d.covering[1..] {
+            for v in &d.values[1..] {
                 let mut values = first.clone();
                 values[i] = *v;
                 out.push(self.variant(&values));
@@ -432,23 +417,27 @@ mod tests {
     static T: Shader = Shader::fullscreen("t", "t.frag")
         .fixed(&["STAGE 1"])
         .varying(&[
-            Define::new("A", &[0, 1]),
-            Define::new("B", &[1, 16, 32]),
-            Define::new("C", &[0, 1, 2, 3]).covered_by(&[0, 3]),
+            Define {
+                name: "A",
+                values: &[0, 1],
+            },
+            Define {
+                name: "B",
+                values: &[1, 16, 32],
+            },
         ]);
 
     #[test]
     fn variants_are_every_combination_and_become_defines() {
         let all = T.variants();
-        assert_eq!(all.len(), 24);
-        assert_eq!(all[23].defines(), ["STAGE 1", "A 1", "B 32", "C 3"]);
-        assert_eq!(T.variant(&[1, 16, 2]).to_string(), "t [A 1, B 16, C 2]");
+        assert_eq!(all.len(), 6);
+        assert_eq!(all[5].defines(), ["STAGE 1", "A 1", "B 32"]);
+        assert_eq!(T.variant(&[1, 16]).to_string(), "t [A 1, B 16]");
         assert!(all.iter().all(ProgramKey::is_declared));
-        assert!(!T.variant(&[1, 2, 0]).is_declared());
-        assert!(!T.variant(&[1, 16]).is_declared());
-        assert_eq!(T.variant(&[0, 16, 0]), all[4]);
-        // Each covering value of each define once, the others at their first: 1 + 1 + 2 + 1
-        // (C's 1 and 2 reach no branch that 0 and 3 do not).
+        assert!(!T.variant(&[1, 2]).is_declared());
+        assert!(!T.variant(&[1]).is_declared());
+        assert_eq!(T.variant(&[0, 16]), all[1]);
+        // Each value of each define once, the others at their first: 1 + 1 + 2.
         let covering: Vec<String> = T
             .covering_variants()
             .iter()
@@ -457,11 +446,10 @@ mod tests {
         assert_eq!(
             covering,
             [
-                "t [A 0, B 1, C 0]",
-                "t [A 1, B 1, C 0]",
-                "t [A 0, B 16, C 0]",
-                "t [A 0, B 32, C 0]",
-                "t [A 0, B 1, C 3]"
+                "t [A 0, B 1]",
+                "t [A 1, B 1]",
+                "t [A 0, B 16]",
+                "t [A 0, B 32]"
             ]
         );
     }

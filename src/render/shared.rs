@@ -229,7 +229,10 @@ impl ObjectDraws<'_> {
 
 /// Where a draw over the G-buffer takes its material from (gbuffer.glsl's `MATERIAL`, compiled
 /// in): 0 the factors alone (no image maps), 1 the maps through the uv, 2 the material layer.
-pub const MATERIAL: super::Define = super::Define::new("MATERIAL", &[0, 1, 2]);
+pub const MATERIAL: super::Define = super::Define {
+    name: "MATERIAL",
+    values: &[0, 1, 2],
+};
 
 // ---- The objects' own triangles (gbuffer.vert) -------------------------------------------
 
@@ -329,7 +332,10 @@ pub fn bind_ao(p: &crate::gl::Program, ssao: Option<(&Texture, f32)>, view: &gla
 // ---- The tone mappers (tonemap.glsl) -----------------------------------------------------
 
 /// The `OPERATOR` define of the programs that include tonemap.glsl: one variant a tone mapper.
-pub const OPERATOR: super::Define = super::Define::new("OPERATOR", &[0, 1, 2, 3, 4, 5]);
+pub const OPERATOR: super::Define = super::Define {
+    name: "OPERATOR",
+    values: &[0, 1, 2, 3, 4, 5],
+};
 
 /// `tone_mapper`'s number in tonemap.glsl (`OPERATOR`), for the programs that include it.
 pub fn operator(tone_mapper: crate::scene::ToneMapper) -> i32 {
@@ -525,7 +531,10 @@ pub enum EnvPart {
 
 /// The `ENVIRONMENT` define of the fused and forward frames' programs (lighting.frag): 0 none,
 /// 1 an environment without a sun, 2 with one (environment.glsl's `SUN`).
-pub const ENVIRONMENT: super::Define = super::Define::new("ENVIRONMENT", &[0, 1, 2]);
+pub const ENVIRONMENT: super::Define = super::Define {
+    name: "ENVIRONMENT",
+    values: &[0, 1, 2],
+};
 
 /// `env`'s value of [`ENVIRONMENT`] (0 for none).
 pub fn environment_define(env: Option<&super::gpu_scene::GpuEnvironment>) -> i32 {
