@@ -1,7 +1,8 @@
 //! The default frame of a scene lit by N of the rig's lights as spot lights aimed at its
 //! centre (the lights `pbr-gl bench --spots` and the three-d peer draw), through one renderer,
 //! each frame rendered and read back to 8 bits: the median and fastest wall-clock time and the
-//! process's CPU time a frame, for each N (docs/performance.md, "The lights unrolled").
+//! process's CPU time a frame, for each N (docs/performance.md, "The G-buffer's groups, front
+//! to back").
 //!
 //! ```sh
 //! cargo run --release --example rig_frames -- SCENE.toml [LIGHTS [FRAMES [SIZE]]]

@@ -174,7 +174,8 @@ struct Lit<'a> {
 }
 
 impl Lit<'_> {
-    /// Draws `packed` (its number of lights compiled into the program).
+    /// Draws `packed`: with the one-light program for one light or none (with its cube map
+    /// where it has one), else with the loop's.
     fn draw(&self, packed: &[GpuLight], maps: ShadowMaps) -> Result<()> {
         let (p, o, eye, s) = (self.programs, self.objects, self.eye, self.settings);
         match self.into {
