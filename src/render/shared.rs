@@ -234,83 +234,10 @@ pub const MATERIAL: super::Define = super::Define {
     values: &[0, 1, 2],
 };
 
-// ---- The objects' own triangles (gbuffer.vert) -------------------------------------------
+// ---- The objects' own triangles (gbuffer.vert): shared/meshes.rs ------------------------
 
-/// Draws every object's own triangles with the bound `program` (which takes gbuffer.vert's
-/// inputs): depth-tested LEQUAL and written, each with its winding and culling, its model
-/// matrices, normal map, maps and coverage bound by the names gbuffer.vert, gbuffer.glsl and
-/// coverage.glsl read them by. `each(i, state)` sets what a pass draws object `i` with beyond
-/// that (its stencil tag, its id) before the state is applied, or says to leave it out.
-///
-/// The objects are drawn front to back as seen from `eye` ([`front_to_back`]), so that fewer
-/// hidden fragments are shaded: llvmpipe tests depth before a shader that cannot discard.
-pub fn draw_meshes(
-    gl: &glow::Context,
-    scene: &GpuScene,
-    eye: glam::Vec3,
-    program: &crate::gl::Program,
-    base: DrawState,
-    mut each: impl FnMut(usize, &mut DrawState) -> bool,
-) {
-    for i in front_to_back(scene, eye) {
-        let object = &scene.objects[i];
-        let mut state = DrawState {
-            depth_test: crate::gl::DepthTest::LessEqual,
-            depth_write: true,
-            front_face: object.front_face,
-            cull: object.cull(),
-            ..base
-        };
-        if !each(i, &mut state) {
-            continue;
-        }
-        state.apply(gl);
-        program.set_mat4("u_model", &object.model);
-        program.set_mat3("u_normal_matrix", &object.normal_matrix);
-        object.bind_normal(program);
-        object.bind_maps(program);
-        object.bind_alpha(program);
-        object.mesh.draw();
-    }
-}
-
-/// Draws the objects' own triangles in groups, a program each: opaque objects first, with a
-/// program that cannot discard (`COVERAGE 0`: llvmpipe then tests depth before shading; in a
-/// shader that may discard it tests after), then the alpha-tested ones; in each, constant
-/// materials (`MATERIAL 0`) before those that sample image maps. `draw((cut, sampled),
-/// in_group)` draws one group, whose objects `in_group(i)` tells; empty groups are skipped.
-pub fn by_mesh_group(
-    scene: &GpuScene,
-    mut draw: impl FnMut((bool, bool), &dyn Fn(usize) -> bool) -> Result<()>,
-) -> Result<()> {
-    let group = |i: usize| {
-        let o = &scene.objects[i];
-        (o.alpha_cutoff > 0.0, o.maps)
-    };
-    for g in [(false, false), (false, true), (true, false), (true, true)] {
-        if (0..scene.objects.len()).any(|i| group(i) == g) {
-            draw(g, &|i| group(i) == g)?;
-        }
-    }
-    Ok(())
-}
-
-/// The objects' indices in the order to draw them from `eye`: by the distance to the corner of
-/// each one's bounds farthest from the eye, nearest first, ties in the scene's order. The far
-/// corner, not the centre: a floor or a room around the other objects — whose centre may be
-/// nearer than theirs — comes after what stands on it or in it. Which fragment a pixel keeps
-/// does not depend on the order (depth-tested, nearest kept), except between surfaces at the
-/// very same depth.
-pub fn front_to_back(scene: &GpuScene, eye: glam::Vec3) -> Vec<usize> {
-    let far = |i: usize| {
-        let (lo, hi) = scene.objects[i].bounds;
-        let corner = glam::Vec3::select((eye - lo).abs().cmpgt((eye - hi).abs()), lo, hi);
-        corner.distance_squared(eye)
-    };
-    let mut order: Vec<usize> = (0..scene.objects.len()).collect();
-    order.sort_by(|&a, &b| far(a).total_cmp(&far(b)));
-    order
-}
+mod meshes;
+pub use meshes::{by_mesh_group, draw_meshes, front_to_back};
 
 // ---- The SSAO result (ssao_sample.glsl) ---------------------------------------------------
 
