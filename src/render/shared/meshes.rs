@@ -71,18 +71,21 @@ pub fn by_mesh_group(
 /// does not depend on the order (depth-tested, nearest kept), except between surfaces at the
 /// very same depth.
 pub fn front_to_back(scene: &GpuScene, eye: glam::Vec3) -> Vec<usize> {
-    let bounds: Vec<_> = scene.objects.iter().map(|o| o.bounds).collect();
-    order_by_far_corner(&bounds, eye)
+    order_by_far_corner(scene.objects.len(), |i| scene.objects[i].bounds, eye)
 }
 
-/// [`front_to_back`]'s order for objects of world `bounds` (min, max).
-fn order_by_far_corner(bounds: &[(glam::Vec3, glam::Vec3)], eye: glam::Vec3) -> Vec<usize> {
+/// [`front_to_back`]'s order for `n` objects, object `i`'s world bounds (min, max) `bounds(i)`.
+fn order_by_far_corner(
+    n: usize,
+    bounds: impl Fn(usize) -> (glam::Vec3, glam::Vec3),
+    eye: glam::Vec3,
+) -> Vec<usize> {
     let far = |i: usize| {
-        let (lo, hi) = bounds[i];
+        let (lo, hi) = bounds(i);
         let corner = glam::Vec3::select((eye - lo).abs().cmpgt((eye - hi).abs()), lo, hi);
         corner.distance_squared(eye)
     };
-    let mut order: Vec<usize> = (0..bounds.len()).collect();
+    let mut order: Vec<usize> = (0..n).collect();
     order.sort_by(|&a, &b| far(a).total_cmp(&far(b)));
     order
 }
@@ -107,7 +110,7 @@ mod tests {
             sphere(1.1),
             sphere(2.2),
         ];
-        let order = order_by_far_corner(&bounds, eye);
+        let order = order_by_far_corner(bounds.len(), |i| bounds[i], eye);
         assert_eq!(order.last(), Some(&0), "{order:?}");
         // The middle sphere is the nearest; equal distances keep the scene's order.
         assert_eq!(order, [3, 2, 4, 1, 5, 0]);
@@ -117,9 +120,9 @@ mod tests {
     fn nearer_objects_come_first_along_a_line() {
         let unit = |z: f32| (Vec3::new(-0.5, -0.5, z - 0.5), Vec3::new(0.5, 0.5, z + 0.5));
         let bounds = [unit(-10.0), unit(-2.0), unit(-6.0)];
-        assert_eq!(order_by_far_corner(&bounds, Vec3::ZERO), [1, 2, 0]);
+        assert_eq!(order_by_far_corner(3, |i| bounds[i], Vec3::ZERO), [1, 2, 0]);
         assert_eq!(
-            order_by_far_corner(&bounds, Vec3::new(0.0, 0.0, -20.0)),
+            order_by_far_corner(3, |i| bounds[i], Vec3::new(0.0, 0.0, -20.0)),
             [0, 2, 1]
         );
     }
