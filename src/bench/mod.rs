@@ -51,7 +51,8 @@ pub struct Row {
     pub size: u32,
     /// Number of lights.
     pub lights: usize,
-    /// Whole frame.
+    /// Whole frame, from frames of their own waited for once at their end (three-d's peer
+    /// times its frames so): less than the sum of the passes, each waited for.
     pub frame: Stat,
     /// Each pass.
     pub passes: Vec<(&'static str, Stat)>,
@@ -88,7 +89,8 @@ pub fn cpu_seconds() -> f64 {
     (ticks(11) + ticks(12)) / 100.0
 }
 
-/// Renders `view` `frames` times (after one warm-up frame) and returns the pass statistics.
+/// Renders `view` `frames` times (after one warm-up frame), waiting at each pass, then
+/// `frames` times more waiting once a frame, and returns the pass and frame statistics.
 pub fn measure(
     renderer: &mut Renderer,
     scene: &crate::GpuScene,
@@ -130,11 +132,25 @@ fn measure_frames(
             all.push(t);
         }
     }
+    // The frame itself from frames of their own, waited for once at their end: the waits at
+    // each pass above keep llvmpipe from binning a pass while its threads rasterize the last
+    // one, so their sum is more than the frame a user gets (and than three-d's, timed so).
+    let mut whole: Vec<f64> = Vec::with_capacity(frames as usize);
+    for _ in 0..frames {
+        let start = std::time::Instant::now();
+        match for_image {
+            true => renderer.draw_for_image(scene, view, None)?,
+            false => renderer.draw_timed(scene, view, None)?,
+        }
+        renderer.tonemap(&view.settings)?;
+        crate::gl::finish(renderer.gl());
+        whole.push(start.elapsed().as_secs_f64());
+    }
     let stat = |f: &dyn Fn(&PassTimes) -> f64| Stat::of(&mut all.iter().map(f).collect::<Vec<_>>());
     Ok(Row {
         size: view.settings.width,
         lights: view.lights.len(),
-        frame: stat(&|t| t.total()),
+        frame: Stat::of(&mut whole),
         passes: PassTimes::names()
             .into_iter()
             .filter(|n| *n != "setup")
