@@ -20,12 +20,6 @@ uniform sampler2D u_luminance;
 #endif
 uniform float u_inv_gamma; // 1/gamma; 1.0 when the target encodes sRGB itself
 uniform int u_samples;     // supersampling: k x k luminance texels per output pixel (1: none)
-// The fused frame's background (BACKGROUND 1): this luminance everywhere instead of the
-// buffer's, drawn before the fused lighting pass writes the objects' pixels.
-#ifndef BACKGROUND
-#define BACKGROUND 0
-#endif
-uniform vec3 u_background;
 
 out vec4 o_color;
 
@@ -46,11 +40,7 @@ void main() {
     vec3 c = vec3(0.0);
     for (int j = 0; j < u_samples; ++j) {
         for (int i = 0; i < u_samples; ++i) {
-#if BACKGROUND
-            vec3 L = u_background;
-#else
             vec3 L = texelFetch(u_luminance, base + ivec2(i, j), 0).rgb;
-#endif
 #if RESOLVE
             c += L;
 #else

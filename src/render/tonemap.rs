@@ -13,11 +13,6 @@ use crate::scene::{Gamma, ToneMapper};
 /// (docs/performance.md). A frame compiles only its own.
 static TONEMAP: Shader = Shader::fullscreen("tonemap", "tonemap.frag").varying(&[OPERATOR]);
 
-/// The fused frame's background (`BACKGROUND 1`): one luminance, tone-mapped, everywhere.
-static BACKGROUND: Shader = Shader::fullscreen("fused_background", "tonemap.frag")
-    .fixed(&["BACKGROUND 1"])
-    .varying(&[OPERATOR]);
-
 /// The supersampled fused frame's resolve (`RESOLVE 1`): its samples' display values averaged,
 /// then gamma.
 static RESOLVE: Shader = Shader::fullscreen("fused_resolve", "tonemap.frag").fixed(&["RESOLVE 1"]);
@@ -42,7 +37,7 @@ impl Pass for TonemapPass {
         name: "tonemap",
         about: "luminance → 8-bit: 1 − exp(−L · exposure) (or another tone mapper), then gamma",
         timed: true,
-        programs: &[&TONEMAP, &BACKGROUND, &RESOLVE, &RESOLVE_MS],
+        programs: &[&TONEMAP, &RESOLVE, &RESOLVE_MS],
         views: &[ViewDesc {
             name: "final",
             about: "the final image",
@@ -117,29 +112,99 @@ impl TonemapPass {
 
     /// The fused frame's background: `background` (the luminance the separate passes clear
     /// the buffer to) tone-mapped over all of `target`, the objects' pixels drawn over it next.
+    /// One colour everywhere, so a clear to [`background_value`] rather than a full-screen
+    /// draw (which llvmpipe shades pixel by pixel).
     pub fn draw_background(
         &self,
         post: &Post,
         target: &Target,
         background: glam::Vec3,
     ) -> Result<()> {
-        let settings = post.settings;
-        target.framebuffer.bind();
-        crate::gl::DrawState {
-            srgb_write: target.srgb(),
-            ..Default::default()
-        }
-        .apply(&self.gl);
-        let p = post
-            .programs
-            .get(BACKGROUND.variant(&[operator(settings.tonemap)]))?;
-        p.bind();
-        p.set_vec3("u_background", background);
-        p.set_f32("u_exposure", settings.exposure);
-        p.set_f32("u_white", settings.white_point);
-        p.set_i32("u_samples", 1);
-        p.set_f32("u_inv_gamma", target.inv_gamma(settings.gamma));
-        post.quad.draw();
+        // The value is encoded already: no sRGB conversion of the clear colour.
+        crate::gl::DrawState::default().apply(&self.gl);
+        let value = background_value(post.settings, background, target.srgb(), target.holds());
+        let clear = [crate::gl::Clear::Color(0, value)];
+        target.framebuffer.clear(&clear);
         Ok(())
+    }
+}
+
+/// What the fused frame's target holds where it shows the background: `background` tone-mapped
+/// by the CPU mirror of tonemap.glsl (`reference::tonemap::map`, the same operator, exposure
+/// and white point), encoded as the target keeps it — the sRGB curve (`srgb`) or the gamma of
+/// the 8-bit image, none in samples the resolve encodes — and, in an 8-bit target, rounded to
+/// its byte, so the clear stores exactly that byte.
+pub fn background_value(
+    settings: &crate::scene::RenderSettings,
+    background: glam::Vec3,
+    srgb: bool,
+    holds: Holds,
+) -> [f32; 4] {
+    use crate::reference::tonemap::{linear_to_srgb, map};
+    let exposed = background.as_dvec3() * f64::from(settings.exposure);
+    let display = map(settings.tonemap, exposed, f64::from(settings.white_point));
+    let inv_gamma = match holds {
+        Holds::Image => f64::from(inv_gamma(settings.gamma)),
+        _ => 1.0,
+    };
+    let eight_bit = holds == Holds::Image || srgb;
+    let encode = |d: f64| {
+        let e = if srgb {
+            linear_to_srgb(d)
+        } else {
+            d.powf(inv_gamma)
+        };
+        match eight_bit {
+            true => (e * 255.0).round() / 255.0,
+            false => e,
+        }
+    };
+    let [r, g, b] = display.to_array().map(|d| encode(d) as f32);
+    [r, g, b, 1.0]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::reference::tonemap::tonemap_byte;
+    use crate::scene::RenderSettings;
+
+    /// The clear's value against the final pass's byte worked independently
+    /// (`tonemap_byte`: 1 − exp(−L · exposure), then the power law or the sRGB curve).
+    #[test]
+    fn background_clears_to_the_final_pass_byte() {
+        let mut settings = RenderSettings::default();
+        let background = glam::Vec3::new(0.0, 3.0, 40.0);
+        let want = |gamma| {
+            background
+                .to_array()
+                .map(|l| tonemap_byte(l as f64, 0.1, gamma))
+        };
+        let got = |s: &RenderSettings, srgb| {
+            let v = background_value(s, background, srgb, Holds::Image);
+            [v[0], v[1], v[2]].map(|c| {
+                let byte = c * 255.0;
+                assert!((byte - byte.round()).abs() < 1e-3, "{c} is not a byte");
+                byte.round() as u8
+            })
+        };
+        assert_eq!(got(&settings, false), want(Some(2.2)));
+        settings.gamma = Gamma::Srgb;
+        assert_eq!(got(&settings, true), want(None));
+        assert_eq!(
+            background_value(&settings, background, true, Holds::Image)[3],
+            1.0
+        );
+    }
+
+    /// Samples the resolve encodes hold display values as they are: no gamma, no rounding.
+    #[test]
+    fn background_samples_stay_linear() {
+        let settings = RenderSettings::default();
+        let v = background_value(&settings, glam::Vec3::splat(2.0), false, Holds::Samples(2));
+        let want = 1.0 - (-0.2f64).exp();
+        for c in &v[..3] {
+            assert!((f64::from(*c) - want).abs() < 1e-6, "{c} against {want}");
+        }
     }
 }
