@@ -30,8 +30,12 @@ float G_Smith(float NoV, float NoL, float roughness) {
 }
 
 // Schlick's Fresnel approximation [Schlick 1994]: reflectance rises to 1 at grazing angles.
+// The fifth power multiplied out, as brdf.rs's powi(5): llvmpipe runs pow as exp2(5 log2 x),
+// 4% of a ten-light frame's instructions (docs/performance.md, "Schlick's fifth power").
 vec3 F_Schlick(float VoH, vec3 F0) {
-    return F0 + (1.0 - F0) * pow(1.0 - VoH, 5.0);
+    float x = 1.0 - VoH;
+    float x2 = x * x;
+    return F0 + (1.0 - F0) * (x2 * x2 * x);
 }
 
 // Lambertian diffuse: scattered light leaves evenly in all directions.
