@@ -4,7 +4,7 @@
 // The paper's frame compiles this with MAX_LIGHTS 1 and draws it once per light, after that
 // light's shadow pass: it reads the paper's six textures — G-buffer layers a and b, albedo,
 // metalness, roughness — and the light's one shadow map. The single-pass mode (beyond the
-// paper) compiles it with MAX_LIGHTS 16 and loops over up to 16 lights whose 2D maps are layers
+// paper) compiles it with MAX_LIGHTS 32 and loops over up to 32 lights whose 2D maps are layers
 // of one array, reading the G-buffer and the maps once for all of them. Same functions, so the
 // same luminance within float error.
 

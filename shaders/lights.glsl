@@ -55,7 +55,7 @@ struct Light {
 };
 
 #ifndef MAX_LIGHTS
-#define MAX_LIGHTS 16
+#define MAX_LIGHTS 32
 #endif
 layout(std140) uniform Lights {
     Light u_lights[MAX_LIGHTS];

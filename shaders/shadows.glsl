@@ -2,7 +2,7 @@
 // Shared by every lighting program (lighting.frag, per light or looped) and written once.
 //
 // A 2D map is one layer of a depth array (the per-light mode's one reused map is an array of
-// one layer; the single-pass mode puts up to 16 lights' maps in one array). One bilinear
+// one layer; the single-pass mode puts up to 32 lights' maps in one array). One bilinear
 // hardware comparison gives a 2x2 PCF edge; with taps > 1 the comparisons of a rotated Poisson
 // disk are averaged. Points outside a map's frustum read its border (depth 1) and are lit.
 

@@ -49,6 +49,7 @@ fn a_fused_frame_gives_the_separate_passes_bytes() {
     let cases: &[(&str, u32, Change)] = &[
         ("one light, the paper's pass", 1, |_| {}),
         ("five lights, the loop", 5, |_| {}),
+        ("twenty lights, one loop", 20, |_| {}),
         ("no light", 0, |_| {}),
         // Drawn without sampling their maps (MATERIAL 0) beside the others, each group with
         // its program (the last test compares MATERIAL 0 with white maps sampled).
@@ -143,7 +144,9 @@ fn frames_that_need_the_luminance_are_not_fused() {
         ("phong", |s| {
             s.render.shading = pbr_gl::scene::Shading::Phong
         }),
-        ("17 lights", |s| s.orbit.as_mut().unwrap().count = 17),
+        ("33 lights: two loop passes", |s| {
+            s.orbit.as_mut().unwrap().count = 33
+        }),
     ];
     for (name, change) in cases {
         let mut s = scene(2);

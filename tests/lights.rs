@@ -284,8 +284,8 @@ fn the_single_pass_mode_gives_the_per_light_luminance() {
     scene.render.width = 64;
     scene.render.height = 64;
     let mut lights = scene.lights_at(0.0);
-    // Beyond the rig: more than one batch of 16, spot, directional, an unshadowed light, a cube-map light.
-    for i in 0..14 {
+    // Beyond the rig: more than one batch of 32, spot, directional, an unshadowed light, a cube-map light.
+    for i in 0..30 {
         let t = i as f32;
         let pos = Vec3::new(5.0 * (t * 0.9).cos(), 3.0 + t * 0.2, 5.0 * (t * 0.9).sin());
         lights.push(Light::spot(
@@ -306,7 +306,7 @@ fn the_single_pass_mode_gives_the_per_light_luminance() {
     unshadowed.shadow = false;
     lights.push(unshadowed);
     lights.push(Light::point(Vec3::new(0.0, 0.8, 0.0), Vec3::ONE, 3.0)); // inside: cube map
-    assert!(lights.len() > 16);
+    assert!(lights.len() > 32);
     let mut r = renderer();
     let gpu = r.renderer().upload(&scene).unwrap();
     for filter in [

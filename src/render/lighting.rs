@@ -15,8 +15,11 @@ use crate::gl::{Blend, Framebuffer, Gl, Texture, TextureDesc, UniformBuffer};
 use crate::scene::{Light, LightKind, ShadowFilter, ShadowSettings};
 use glam::{Mat4, Vec3};
 
-/// Lights per pass of the single-pass mode (`MAX_LIGHTS` of lighting.frag's loop program).
-pub const LOOP_LIGHTS: usize = 16;
+/// Lights per pass of the single-pass mode (`MAX_LIGHTS` of lighting.frag's loop program), as
+/// many as their shadow maps' array may hold (`frame::lights::loop_batch`). 32 so that a fused
+/// frame (one lighting pass) takes up to 32 lights: at 20 it is 0.69-0.91x the two loop passes'
+/// frame on the peer scene (docs/performance.md, "Thirty-two lights a pass").
+pub const LOOP_LIGHTS: usize = 32;
 
 /// One light as lights.glsl's `struct Light` holds it (std140: five vec4 and a mat4).
 #[repr(C)]
@@ -527,7 +530,7 @@ fn max_lights(lights: &[GpuLight]) -> i32 {
 }
 
 /// Cook-Torrance (or Blinn-Phong: `SHADING 1`) for one light per pass, the paper's, or a loop
-/// over up to [`LOOP_LIGHTS`] (`MAX_LIGHTS 16`, whose lights never have cube maps). Compiled
+/// over up to [`LOOP_LIGHTS`] (`MAX_LIGHTS 32`, whose lights never have cube maps). Compiled
 /// in, not chosen by uniforms: llvmpipe runs both sides of a uniform branch, which cost the
 /// PBR frame the Blinn-Phong and cube code at every pixel (docs/performance.md).
 static LIGHTING: Shader = Shader::fullscreen("lighting", "lighting.frag").varying(&[

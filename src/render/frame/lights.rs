@@ -16,7 +16,7 @@ use glam::Vec3;
 /// its own (the paper's) or looped over with others in one pass.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct LightSchedule {
-    /// Drawn [`LOOP_LIGHTS`] at a time, their 2D maps in one array.
+    /// Drawn [`loop_batch`] at a time, their 2D maps in one array.
     pub looped: Vec<(Light, ShadowProjection)>,
     /// Drawn one per pass, each after its own shadow pass.
     pub single: Vec<(Light, ShadowProjection)>,
@@ -57,8 +57,35 @@ pub(super) enum Into<'a> {
     Forward(Ambient<'a>),
 }
 
+/// The most bytes the loop's array of 2D shadow maps (`DEPTH_COMPONENT32F`) takes where its
+/// lights would need more than [`MIN_BATCH`] layers: sixteen 2048² maps (the viewer look's
+/// size), what the array could take before a pass held more than sixteen lights.
+const ARRAY_BYTES: u64 = 256 << 20;
+
+/// A loop pass takes at least this many lights, whatever their maps' size (the array of
+/// sixteen layers it always had).
+const MIN_BATCH: usize = 16;
+
+/// The side of the looped lights' shadow-map array: the largest any of them asks for.
+pub(super) fn array_size(looped: &[(Light, ShadowProjection)], default: u32) -> u32 {
+    looped
+        .iter()
+        .map(|(l, _)| l.shadow_map_size.unwrap_or(default))
+        .max()
+        .unwrap_or(default)
+}
+
+/// How many lights a loop pass takes with 2D maps of side `size`: [`LOOP_LIGHTS`], fewer
+/// (down to [`MIN_BATCH`]) where their array would take more than [`ARRAY_BYTES`].
+pub fn loop_batch(size: u32) -> usize {
+    let layer = 4 * u64::from(size) * u64::from(size);
+    usize::try_from(ARRAY_BYTES / layer.max(1))
+        .unwrap_or(LOOP_LIGHTS)
+        .clamp(MIN_BATCH, LOOP_LIGHTS)
+}
+
 /// Per light: its shadow pass, then its lighting pass (added); in the single-pass mode, the
-/// shadow maps of up to [`LOOP_LIGHTS`] lights, then one lighting pass for all of them.
+/// shadow maps of up to [`loop_batch`] lights, then one lighting pass for all of them.
 pub(super) fn draw_lights(
     programs: &Programs,
     shadow: &mut ShadowPass,
@@ -87,19 +114,15 @@ pub(super) fn draw_lights(
     }
     if !plan.looped.is_empty() {
         // One map size for the whole array: the largest any of these lights asks for.
-        let size = plan
-            .looped
-            .iter()
-            .map(|(l, _)| l.shadow_map_size.unwrap_or(s.shadow.map_size))
-            .max()
-            .unwrap_or(s.shadow.map_size);
+        let size = array_size(&plan.looped, s.shadow.map_size);
+        let batch = loop_batch(size);
         let layers = plan
             .looped
             .iter()
             .filter(|(_, p)| matches!(p, ShadowProjection::Map { .. }))
             .count();
-        shadow.array(size, layers.min(LOOP_LIGHTS) as u32)?;
-        for batch in plan.looped.chunks(LOOP_LIGHTS) {
+        shadow.array(size, layers.min(batch) as u32)?;
+        for batch in plan.looped.chunks(batch) {
             let mut packed = Vec::with_capacity(batch.len());
             let mut layer = 0;
             for (light, projection) in batch {
@@ -187,5 +210,22 @@ impl Lit<'_> {
                 .lighting
                 .draw_forward(p, o, eye, packed, maps, s, ambient),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Thirty-two lights a pass up to maps of 1448² (32 layers under 256 MiB), sixteen at the
+    /// viewer look's 2048² and above, never fewer.
+    #[test]
+    fn a_loop_pass_takes_as_many_lights_as_their_maps_allow() {
+        assert_eq!(loop_batch(512), 32);
+        assert_eq!(loop_batch(1448), 32);
+        assert_eq!(loop_batch(1449), 31);
+        assert_eq!(loop_batch(2048), 16);
+        assert_eq!(loop_batch(16384), 16);
+        assert_eq!(loop_batch(1), 32);
     }
 }

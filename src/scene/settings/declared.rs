@@ -273,7 +273,7 @@ pub const SETTINGS: &[Setting] = &[
     setting!(
         "lighting",
         "lighting",
-        "the paper's pass per light, one loop over up to 16 lights, or auto (the loop from two)",
+        "the paper's pass per light, one loop over up to 32 lights, or auto (the loop from two)",
         LightingMode,
         |s| s.lighting
     ),
