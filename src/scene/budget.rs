@@ -70,11 +70,13 @@ pub fn items(scene: &Scene) -> Vec<(String, u64)> {
     sizes.sort_unstable();
     sizes.dedup();
     for side in sizes {
-        // One reused map and cube map (six faces) per size, and the single-pass array of 16.
+        // One reused map and cube map (six faces) per size, and the single-pass array: a layer
+        // a light, as many as a loop pass takes at that size.
+        let layers = crate::render::lighting::loop_batch(side) as u64;
         let side = side as u64;
         items.push((
-            format!("shadow maps of {side}² (a map, a cube and an array of 16)"),
-            side * side * 4 * (1 + 6 + 16),
+            format!("shadow maps of {side}² (a map, a cube and an array of {layers})"),
+            side * side * 4 * (1 + 6 + layers),
         ));
     }
     items

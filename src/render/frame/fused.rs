@@ -7,7 +7,7 @@ use super::{Clock, View};
 use crate::error::Result;
 use crate::gl;
 use crate::render::environment::EnvironmentPass;
-use crate::render::lighting::LightingPass;
+use crate::render::lighting::{loop_batch, LightingPass};
 use crate::render::shadow::ShadowPass;
 use crate::render::shared::{Holds, ObjectDraws, Post};
 use crate::render::tonemap::TonemapPass;
@@ -25,7 +25,7 @@ pub const FORWARD_LIGHTS: usize = 1;
 pub(super) fn fusable(scene: &GpuScene, view: &View, floor: bool) -> bool {
     let s = &view.settings;
     let plan = lights::schedule(&view.lights, s.lighting, scene.center, scene.radius);
-    let batch = lights::loop_batch(lights::array_size(&plan.looped, s.shadow.map_size));
+    let batch = loop_batch(lights::array_size(&plan.looped, s.shadow.map_size));
     let one_pass = (plan.single.is_empty() && plan.looped.len() <= batch)
         || (plan.looped.is_empty() && plan.single.len() == 1);
     one_pass

@@ -4,7 +4,7 @@
 use super::{Clock, View};
 use crate::error::Result;
 use crate::render::lighting::{
-    pack_light, Ambient, GpuLight, LightShadow, LightingPass, ShadowMaps, LOOP_LIGHTS,
+    loop_batch, pack_light, Ambient, GpuLight, LightShadow, LightingPass, ShadowMaps,
 };
 use crate::render::shadow::{plan, ShadowMap, ShadowPass, ShadowProjection};
 use crate::render::shared::ObjectDraws;
@@ -57,15 +57,6 @@ pub(super) enum Into<'a> {
     Forward(Ambient<'a>),
 }
 
-/// The most bytes the loop's array of 2D shadow maps (`DEPTH_COMPONENT32F`) takes where its
-/// lights would need more than [`MIN_BATCH`] layers: sixteen 2048² maps (the viewer look's
-/// size), what the array could take before a pass held more than sixteen lights.
-const ARRAY_BYTES: u64 = 256 << 20;
-
-/// A loop pass takes at least this many lights, whatever their maps' size (the array of
-/// sixteen layers it always had).
-const MIN_BATCH: usize = 16;
-
 /// The side of the looped lights' shadow-map array: the largest any of them asks for.
 pub(super) fn array_size(looped: &[(Light, ShadowProjection)], default: u32) -> u32 {
     looped
@@ -73,15 +64,6 @@ pub(super) fn array_size(looped: &[(Light, ShadowProjection)], default: u32) -> 
         .map(|(l, _)| l.shadow_map_size.unwrap_or(default))
         .max()
         .unwrap_or(default)
-}
-
-/// How many lights a loop pass takes with 2D maps of side `size`: [`LOOP_LIGHTS`], fewer
-/// (down to [`MIN_BATCH`]) where their array would take more than [`ARRAY_BYTES`].
-pub fn loop_batch(size: u32) -> usize {
-    let layer = 4 * u64::from(size) * u64::from(size);
-    usize::try_from(ARRAY_BYTES / layer.max(1))
-        .unwrap_or(LOOP_LIGHTS)
-        .clamp(MIN_BATCH, LOOP_LIGHTS)
 }
 
 /// Per light: its shadow pass, then its lighting pass (added); in the single-pass mode, the
@@ -210,22 +192,5 @@ impl Lit<'_> {
                 .lighting
                 .draw_forward(p, o, eye, packed, maps, s, ambient),
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// Thirty-two lights a pass up to maps of 1448² (32 layers under 256 MiB), sixteen at the
-    /// viewer look's 2048² and above, never fewer.
-    #[test]
-    fn a_loop_pass_takes_as_many_lights_as_their_maps_allow() {
-        assert_eq!(loop_batch(512), 32);
-        assert_eq!(loop_batch(1448), 32);
-        assert_eq!(loop_batch(1449), 31);
-        assert_eq!(loop_batch(2048), 16);
-        assert_eq!(loop_batch(16384), 16);
-        assert_eq!(loop_batch(1), 32);
     }
 }
