@@ -15,29 +15,9 @@ use crate::gl::{Blend, Framebuffer, Gl, Texture, TextureDesc, UniformBuffer};
 use crate::scene::{Light, LightKind, ShadowFilter, ShadowSettings};
 use glam::{Mat4, Vec3};
 
-/// Lights per pass of the single-pass mode (`MAX_LIGHTS` of lighting.frag's loop program), as
-/// many as their shadow maps' array may hold ([`loop_batch`]). 32 so that a fused
-/// frame (one lighting pass) takes up to 32 lights: at 20 it is 0.69-0.91x the two loop passes'
-/// frame on the peer scene (docs/performance.md, "Thirty-two lights a pass").
-pub const LOOP_LIGHTS: usize = 32;
-
-/// The most bytes the loop's array of 2D shadow maps (`DEPTH_COMPONENT32F`) takes where its
-/// lights would need more than [`MIN_BATCH`] layers: sixteen 2048² maps (the viewer look's
-/// size), what the array could take before a pass held more than sixteen lights.
-const ARRAY_BYTES: u64 = 256 << 20;
-
-/// A loop pass takes at least this many lights, whatever their maps' size (the array of
-/// sixteen layers it always had).
-const MIN_BATCH: usize = 16;
-
-/// How many lights a loop pass takes with 2D maps of side `size`: [`LOOP_LIGHTS`], fewer
-/// (down to [`MIN_BATCH`]) where their array would take more than [`ARRAY_BYTES`].
-pub fn loop_batch(size: u32) -> usize {
-    let layer = 4 * u64::from(size) * u64::from(size);
-    usize::try_from(ARRAY_BYTES / layer.max(1))
-        .unwrap_or(LOOP_LIGHTS)
-        .clamp(MIN_BATCH, LOOP_LIGHTS)
-}
+/// Lights a loop pass takes, at most and at each map size: a setting's rule (the shadow maps'
+/// memory), kept with the shadow settings so that the scene's budget counts it too.
+pub use crate::scene::{loop_batch, LOOP_LIGHTS};
 
 /// One light as lights.glsl's `struct Light` holds it (std140: five vec4 and a mat4).
 #[repr(C)]
@@ -587,20 +567,3 @@ static FUSED: Shader = Shader::fullscreen("lighting_fused", "lighting.frag")
         MATERIAL,
         SHADOW_LOOKUP,
     ]);
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// Thirty-two lights a pass up to maps of 1448² (32 layers under 256 MiB), sixteen at the
-    /// viewer look's 2048² and above, never fewer.
-    #[test]
-    fn a_loop_pass_takes_as_many_lights_as_their_maps_allow() {
-        assert_eq!(loop_batch(512), 32);
-        assert_eq!(loop_batch(1448), 32);
-        assert_eq!(loop_batch(1449), 31);
-        assert_eq!(loop_batch(2048), 16);
-        assert_eq!(loop_batch(16384), 16);
-        assert_eq!(loop_batch(1), 32);
-    }
-}

@@ -72,7 +72,7 @@ pub fn items(scene: &Scene) -> Vec<(String, u64)> {
     for side in sizes {
         // One reused map and cube map (six faces) per size, and the single-pass array: a layer
         // a light, as many as a loop pass takes at that size.
-        let layers = crate::render::lighting::loop_batch(side) as u64;
+        let layers = super::loop_batch(side) as u64;
         let side = side as u64;
         items.push((
             format!("shadow maps of {side}² (a map, a cube and an array of {layers})"),

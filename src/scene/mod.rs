@@ -28,8 +28,9 @@ pub use object::{Object, Transform};
 pub use overrides::{environment_named, BuiltinScene, Overrides, RenderFlags, SceneChoice};
 pub use settings::declared;
 pub use settings::{
-    Antialiasing, GBufferLayout, Gamma, LightingMode, Look, OwnedSettings, PassSettings,
-    RenderSettings, Shading, ShadowCull, ShadowFilter, ShadowSettings, ToneMapper, MAX_SIZE,
+    loop_batch, Antialiasing, GBufferLayout, Gamma, LightingMode, Look, OwnedSettings,
+    PassSettings, RenderSettings, Shading, ShadowCull, ShadowFilter, ShadowSettings, ToneMapper,
+    LOOP_LIGHTS, MAX_SIZE,
 };
 
 /// The paper's G-buffer tells at most this many objects apart, by an 8-bit stencil value

@@ -74,7 +74,7 @@ mod owned;
 mod shadow;
 pub use look::Look;
 pub use owned::{OwnedSettings, PassSettings};
-pub use shadow::{ShadowFilter, ShadowSettings};
+pub use shadow::{loop_batch, ShadowFilter, ShadowSettings, LOOP_LIGHTS};
 
 /// How the final pass encodes tone-mapped values for 8-bit output.
 #[derive(Clone, Copy, Debug, PartialEq)]
