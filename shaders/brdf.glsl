@@ -1,5 +1,5 @@
 // brdf.glsl — the paper's Cook-Torrance BRDF, metalness workflow, one function per term.
-// Mirrored line for line in src/brdf.rs, which the tests compare against the GPU's output.
+// Mirrored line for line in src/reference/brdf.rs, which the tests compare against the GPU's output.
 // Names follow Filament: D_ (distribution), G_ (geometry), F_ (Fresnel), Fd_ (diffuse);
 // NoV = dot(N, V), NoL = dot(N, L), NoH = dot(N, H), VoH = dot(V, H).
 
@@ -30,7 +30,7 @@ float G_Smith(float NoV, float NoL, float roughness) {
 }
 
 // Schlick's Fresnel approximation [Schlick 1994]: reflectance rises to 1 at grazing angles.
-// The fifth power multiplied out, as brdf.rs's powi(5): llvmpipe runs pow as exp2(5 log2 x),
+// The fifth power multiplied out, as the mirror's powi(5): llvmpipe runs pow as exp2(5 log2 x),
 // 4% of a ten-light frame's instructions (docs/performance.md, "Schlick's fifth power").
 vec3 F_Schlick(float VoH, vec3 F0) {
     float x = 1.0 - VoH;

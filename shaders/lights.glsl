@@ -1,6 +1,6 @@
 // lights.glsl — what a light delivers to a point, and the one encoding of a light that every
 // lighting program reads (filled by `lighting::pack_light` in src/render/lighting.rs).
-// The CPU mirror is `brdf::incident_radiance` in src/brdf.rs.
+// The CPU mirror is `reference::lights` (`towards`, `shade`) in src/reference/lights.rs.
 
 // A punctual light is taken to occupy 1 cm (Filament's choice): the inverse square stops
 // growing closer than that, so a light on a surface gives a finite radiance.
@@ -23,7 +23,7 @@ vec3 incident_radiance(int kind, vec3 position, vec3 direction, vec2 spot_cos, v
     vec3 to_light = position - P;
     float distance2 = dot(to_light, to_light);
     L = distance2 > 0.0 ? to_light * inversesqrt(distance2) : vec3(0.0);
-    float d2 = max(distance2, MIN_DISTANCE2); // as brdf::towards clamps it
+    float d2 = max(distance2, MIN_DISTANCE2); // as reference::lights::towards clamps it
     vec3 radiance = color / d2;
     if (range > 0.0) {
         float r = d2 / (range * range);

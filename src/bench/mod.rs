@@ -117,13 +117,14 @@ fn measure_frames(
     frames: u32,
     for_image: bool,
 ) -> Result<Row> {
+    let draw = |renderer: &mut Renderer, t: Option<&mut PassTimes>| match for_image {
+        true => renderer.draw_for_image(scene, view, t),
+        false => renderer.draw_timed(scene, view, t),
+    };
     let mut all: Vec<PassTimes> = Vec::new();
     for i in 0..=frames {
         let mut t = PassTimes::default();
-        match for_image {
-            true => renderer.draw_for_image(scene, view, Some(&mut t))?,
-            false => renderer.draw_timed(scene, view, Some(&mut t))?,
-        }
+        draw(renderer, Some(&mut t))?;
         let start = std::time::Instant::now();
         renderer.tonemap(&view.settings)?;
         crate::gl::finish(renderer.gl());
@@ -138,10 +139,7 @@ fn measure_frames(
     let mut whole: Vec<f64> = Vec::with_capacity(frames as usize);
     for _ in 0..frames {
         let start = std::time::Instant::now();
-        match for_image {
-            true => renderer.draw_for_image(scene, view, None)?,
-            false => renderer.draw_timed(scene, view, None)?,
-        }
+        draw(renderer, None)?;
         renderer.tonemap(&view.settings)?;
         crate::gl::finish(renderer.gl());
         whole.push(start.elapsed().as_secs_f64());

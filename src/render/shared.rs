@@ -332,6 +332,15 @@ impl Holds {
     pub fn srgb(self, srgb: bool) -> bool {
         srgb && matches!(self, Holds::Image | Holds::Multisamples(_))
     }
+
+    /// The 1/gamma a draw into it encodes with: none into samples (the resolve encodes their
+    /// mean).
+    pub fn inv_gamma(self, gamma: crate::scene::Gamma) -> f32 {
+        match self {
+            Holds::Image => inv_gamma(gamma),
+            _ => 1.0,
+        }
+    }
 }
 
 impl Target {
@@ -345,13 +354,9 @@ impl Target {
         self.holds
     }
 
-    /// The 1/gamma a draw into it encodes with: none into samples (the resolve encodes their
-    /// mean).
+    /// The 1/gamma a draw into it encodes with ([`Holds::inv_gamma`]).
     pub fn inv_gamma(&self, gamma: crate::scene::Gamma) -> f32 {
-        match self.holds {
-            Holds::Image => inv_gamma(gamma),
-            _ => 1.0,
-        }
+        self.holds.inv_gamma(gamma)
     }
 
     /// The fused frame's target: of the G-buffer's size, sharing its depth-stencil so that

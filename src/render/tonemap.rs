@@ -143,10 +143,7 @@ pub fn background_value(
     use crate::reference::tonemap::{linear_to_srgb, map};
     let exposed = background.as_dvec3() * f64::from(settings.exposure);
     let display = map(settings.tonemap, exposed, f64::from(settings.white_point));
-    let inv_gamma = match holds {
-        Holds::Image => f64::from(inv_gamma(settings.gamma)),
-        _ => 1.0,
-    };
+    let inv_gamma = f64::from(holds.inv_gamma(settings.gamma));
     let eight_bit = holds == Holds::Image || srgb;
     let encode = |d: f64| {
         let e = if srgb {

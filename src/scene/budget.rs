@@ -67,12 +67,13 @@ pub fn items(scene: &Scene) -> Vec<(String, u64)> {
         .filter(|l| l.shadow)
         .map(|l| l.shadow_map_size.unwrap_or(scene.render.shadow.map_size))
         .collect();
+    let shadowed = sizes.len();
     sizes.sort_unstable();
     sizes.dedup();
     for side in sizes {
         // One reused map and cube map (six faces) per size, and the single-pass array: a layer
-        // a light, as many as a loop pass takes at that size.
-        let layers = super::loop_batch(side) as u64;
+        // a shadowed light, as many as a loop pass takes at that size.
+        let layers = shadowed.min(super::loop_batch(side)) as u64;
         let side = side as u64;
         items.push((
             format!("shadow maps of {side}² (a map, a cube and an array of {layers})"),

@@ -97,14 +97,14 @@ pub(super) fn draw_lights(
     if !plan.looped.is_empty() {
         // One map size for the whole array: the largest any of these lights asks for.
         let size = array_size(&plan.looped, s.shadow.map_size);
-        let batch = loop_batch(size);
+        let per_pass = loop_batch(size);
         let layers = plan
             .looped
             .iter()
             .filter(|(_, p)| matches!(p, ShadowProjection::Map { .. }))
             .count();
-        shadow.array(size, layers.min(batch) as u32)?;
-        for batch in plan.looped.chunks(batch) {
+        shadow.array(size, layers.min(per_pass) as u32)?;
+        for batch in plan.looped.chunks(per_pass) {
             let mut packed = Vec::with_capacity(batch.len());
             let mut layer = 0;
             for (light, projection) in batch {

@@ -139,8 +139,8 @@ pub enum LightingMode {
     /// The paper's: per light a shadow pass and a lighting pass, added into the luminance buffer.
     PerLight,
     /// All the 2D shadow maps of up to 32 lights (16 with maps over 1448²) in one texture
-    /// array, then one lighting pass that loops over them, reading the G-buffer and the materials once. Cube-map lights still get
-    /// their own passes.
+    /// array, then one lighting pass that loops over them, reading the G-buffer and the
+    /// materials once. Cube-map lights still get their own passes.
     SinglePass,
 }
 
