@@ -153,13 +153,20 @@ vec3 environment_light(Surface s, SurfaceMaterial m, vec3 V, float ao) {
 
 // The background seen through pixel `frag` of a `viewport`-sized target, whose clip space
 // `inverse_view_projection` takes back to the world: the map (level < 0, with the sun's disc)
-// or its prefiltered level at that roughness; in the scene's units.
+// or its prefiltered level at that roughness; in the scene's units. With SHARP 0 the level is
+// a roughness past the first level's, and only the chain is read.
 vec3 environment_background(vec2 frag, vec2 viewport, mat4 inverse_view_projection, float level) {
     vec2 ndc = frag / viewport * 2.0 - 1.0;
     vec4 far = inverse_view_projection * vec4(ndc, 1.0, 1.0);
     vec4 near = inverse_view_projection * vec4(ndc, -1.0, 1.0);
     vec3 d = normalize(far.xyz / far.w - near.xyz / near.w);
+#if SHARP
     vec3 map = level < 0.0 ? textureLod(u_map, env_uv(d), 0.0).rgb + sun_disc(d)
                            : prefiltered(d, level);
+#else
+    // Past the first level's roughness (level >= 0): llvmpipe would read the sharp map and
+    // the sun's disc at every pixel for the other side of the choice, unused.
+    vec3 map = prefiltered(d, level);
+#endif
     return map * u_intensity;
 }
