@@ -155,5 +155,22 @@ pub fn describe(gl: &glow::Context) -> (String, String) {
 /// Rows reversed. Image files and `image` buffers store the top row first; GL textures and
 /// `glReadPixels` start at the bottom (t = 0, which is where OBJ's v = 0 is).
 pub(crate) fn flip_rows<T: Copy>(data: &[T], row: usize) -> Vec<T> {
-    data.chunks_exact(row).rev().flatten().copied().collect()
+    // Row by row (a copy each), not element by element: at 256² that was 4 M instructions of
+    // a ~60 M frame (docs/performance.md, "The viewer look's background, resolved").
+    let mut flipped = Vec::with_capacity(data.len());
+    for r in data.chunks_exact(row).rev() {
+        flipped.extend_from_slice(r);
+    }
+    flipped
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn flip_rows_reverses_whole_rows() {
+        let data = [1, 2, 3, 4, 5, 6];
+        assert_eq!(super::flip_rows(&data, 2), [5, 6, 3, 4, 1, 2]);
+        assert_eq!(super::flip_rows(&data, 3), [4, 5, 6, 1, 2, 3]);
+        assert_eq!(super::flip_rows(&data, 6), data);
+    }
 }
