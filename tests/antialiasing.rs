@@ -190,6 +190,71 @@ fn msaa4_covers_forward_frames_edges_and_is_ssaa2_elsewhere() {
     assert!(msaa == ssaa2, "two lights: msaa4 is ssaa2");
 }
 
+/// MSAA 4 × over an environment's own background (the viewer look's frame), which the resolve
+/// draws into the samples no object covered: with the sharp map and the blurred one, behind
+/// the silhouette with the sRGB curve, away from the square the background of the frame
+/// without antialiasing (within a step), inside the square its bytes, and on the edges each
+/// pixel close to its coverage's mix of the white square and the background (computed here
+/// from the coverage, as the others), as close as the flat background's edges come.
+#[test]
+fn msaa4_resolves_an_environments_background_into_its_edges() {
+    use pbr_gl::scene::environment::{EnvBackground, EnvSource, Environment};
+    let mut hr = renderer();
+    let r = hr.renderer();
+    let exact = coverage(&silhouette(Antialiasing::None));
+    let decode = |c: u8| pbr_gl::color::srgb_to_linear(c as f64 / 255.0);
+    for background in [EnvBackground::Map, EnvBackground::Blur] {
+        let scene = |aa| {
+            let mut s = silhouette(aa);
+            s.render.gamma = pbr_gl::scene::Gamma::Srgb;
+            // 0.01 x the exposure of 50: the background half of white; the square stays white.
+            s.environment = Some(Environment {
+                background,
+                ..Environment::new(EnvSource::Uniform([0.01; 3]))
+            });
+            s
+        };
+        let image = |r: &mut pbr_gl::Renderer, s: &Scene| {
+            let gpu = r.upload(s).unwrap();
+            let img = r.render_image(&gpu, &pbr_gl::View::of(s, 0.0)).unwrap();
+            (img, r.last_frame_forward())
+        };
+        let (none, _) = image(r, &scene(Antialiasing::None));
+        let (msaa, forward) = image(r, &scene(Antialiasing::Msaa4));
+        assert!(forward, "{background:?}: the frame is drawn forward");
+        let bg = decode(none.get_pixel(0, 0)[1]);
+        assert!((bg - 0.5).abs() < 0.02, "{background:?}: background {bg}");
+        let (mut sum_none, mut sum_msaa, mut n) = (0.0, 0.0, 0.0);
+        for ((p, q), &c) in none.pixels().zip(msaa.pixels()).zip(&exact) {
+            let step =
+                p.0.iter()
+                    .zip(q.0)
+                    .map(|(a, b)| a.abs_diff(b))
+                    .max()
+                    .unwrap();
+            if c == 0.0 || c == 1.0 {
+                assert!(
+                    step <= 1,
+                    "{background:?}: coverage {c}: {p:?} against {q:?}"
+                );
+            } else {
+                let want = c + (1.0 - c) * bg;
+                sum_none += (decode(p[1]) - want).abs();
+                sum_msaa += (decode(q[1]) - want).abs();
+                n += 1.0;
+            }
+        }
+        let (e_none, e_msaa) = (sum_none / n, sum_msaa / n);
+        eprintln!(
+            "{background:?}: edge pixels, mean |value − mix|: none {e_none:.4}, msaa4 {e_msaa:.4}"
+        );
+        assert!(
+            n > 100.0 && e_msaa < 0.5 * e_none,
+            "{background:?}: msaa4 {e_msaa}, none {e_none} over {n} edge pixels"
+        );
+    }
+}
+
 #[test]
 fn ssaa4_is_close_to_ssaa8() {
     let mut r = renderer();

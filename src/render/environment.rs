@@ -55,7 +55,7 @@ impl Pass for EnvironmentPass {
         name: "environment",
         about: "light from an environment map: convolved irradiance and split-sum specular, added",
         timed: true,
-        programs: &[&LIGHT, &BACKGROUND, &PREFILTER, &LUT],
+        programs: &[&LIGHT, &BACKGROUND, &BACKGROUND_RESOLVE, &PREFILTER, &LUT],
         views: &[
             ViewDesc {
                 name: "environment",
@@ -100,6 +100,14 @@ static LIGHT: Shader = Shader::fullscreen("environment", "environment.frag")
 static BACKGROUND: Shader = Shader::fullscreen("environment_background", "environment.frag")
     .fixed(&["STAGE 0", "MODE 1", "FUSED 1"])
     .varying(&[OPERATOR, Define::flag("SUN"), Define::flag("SHARP")]);
+/// The multisampled fused frame's resolve with the background (`SAMPLES 1`): each pixel's
+/// samples that no object covered take the background, computed once a pixel, and the mean is
+/// encoded into the 8-bit image — instead of the background drawn into every uncovered
+/// sample, which llvmpipe shades at twice the cost of a sample (docs/performance.md).
+static BACKGROUND_RESOLVE: Shader =
+    Shader::fullscreen("environment_background_resolve", "environment.frag")
+        .fixed(&["STAGE 0", "MODE 1", "FUSED 1", "SAMPLES 1"])
+        .varying(&[OPERATOR, Define::flag("SUN"), Define::flag("SHARP")]);
 /// Stage 1: the prefiltered chain, one level per draw.
 static PREFILTER: Shader =
     Shader::fullscreen("environment_prefilter", "environment.frag").fixed(&["STAGE 1"]);
@@ -435,17 +443,6 @@ impl EnvironmentPass {
         env: &GpuEnvironment,
         view_projection: &glam::Mat4,
     ) -> Result<()> {
-        let Some(level) = env.background_level else {
-            return Ok(());
-        };
-        let s = post.settings;
-        let sun = i32::from(env.sun.irradiance != Vec3::ZERO);
-        // The map is read where the roughness is below (or near) the first level's alpha.
-        let first_alpha = level_alpha(env.prefiltered.width());
-        let sharp = i32::from(!(level >= 0.0 && (level * level) as f64 >= 1.01 * first_alpha));
-        let key = BACKGROUND.variant(&[operator(s.tonemap), sun, sharp]);
-        let program = post.programs.get(key)?;
-        let p = &*program;
         target.framebuffer.bind();
         DrawState {
             stencil: StencilTest::Equal(0),
@@ -453,6 +450,60 @@ impl EnvironmentPass {
             ..Default::default()
         }
         .apply(&self.gl);
+        let view = (target, view_projection);
+        self.draw_background(post, &BACKGROUND, env, view, |_| ())
+            .map(|_| ())
+    }
+
+    /// The multisampled fused frame's resolve and background in one draw into `into` (the
+    /// tone-map pass's 8-bit target, bound): each pixel's samples of `frame` that no object
+    /// covered (alpha 0: `frame` was cleared to it) show `env`'s background, the same value
+    /// [`EnvironmentPass::draw_fused_background`] would have drawn into them, and their mean is
+    /// encoded, as the tone-map pass's resolve encodes. Nothing is drawn, and `false` returned,
+    /// when the environment leaves the background to the ambient colour.
+    pub fn resolve_fused_background(
+        &self,
+        post: &Post,
+        frame: &Target,
+        into: &Target,
+        env: &GpuEnvironment,
+        view_projection: &glam::Mat4,
+    ) -> Result<bool> {
+        let super::shared::Holds::Multisamples(n) = frame.holds() else {
+            return Ok(false);
+        };
+        let frame_samples = |p: &Program| {
+            p.texture("u_frame", &frame.color);
+            p.set_i32("u_samples", n as i32);
+        };
+        let view = (into, view_projection);
+        self.draw_background(post, &BACKGROUND_RESOLVE, env, view, frame_samples)
+    }
+
+    /// `env`'s background drawn with `shader`'s variant for it over the whole of `target`
+    /// (bound, with its draw state), seen through `view_projection`, after `inputs` bound the
+    /// shader's own inputs. `false`, and nothing drawn, when the environment has no background
+    /// of its own.
+    fn draw_background(
+        &self,
+        post: &Post,
+        shader: &'static Shader,
+        env: &GpuEnvironment,
+        (target, view_projection): (&Target, &glam::Mat4),
+        inputs: impl FnOnce(&Program),
+    ) -> Result<bool> {
+        let Some(level) = env.background_level else {
+            return Ok(false);
+        };
+        let s = post.settings;
+        let sun = i32::from(env.sun.irradiance != Vec3::ZERO);
+        // The map is read where the roughness is below (or near) the first level's alpha.
+        let first_alpha = level_alpha(env.prefiltered.width());
+        let sharp = i32::from(!(level >= 0.0 && (level * level) as f64 >= 1.01 * first_alpha));
+        let program = post
+            .programs
+            .get(shader.variant(&[operator(s.tonemap), sun, sharp]))?;
+        let p = &*program;
         p.bind();
         super::shared::bind_environment(p, env, Vec3::ZERO);
         p.set_f32("u_background_level", level);
@@ -465,8 +516,9 @@ impl EnvironmentPass {
         p.set_f32("u_exposure", s.exposure);
         p.set_f32("u_white", s.white_point);
         p.set_f32("u_inv_gamma", target.inv_gamma(s.gamma));
+        inputs(p);
         post.quad.draw();
-        Ok(())
+        Ok(true)
     }
 
     /// Adds `part` of `env`'s light into `target`: with [`EnvPart::Light`], on every object's

@@ -82,6 +82,20 @@ impl TonemapPass {
         }
     }
 
+    /// The 8-bit target for `post`'s settings (remade when they changed), bound, for a draw
+    /// of the final image into it by another pass (the environment's resolve of a
+    /// multisampled fused frame with its background).
+    pub fn fit(&mut self, post: &Post) -> Result<&Target> {
+        let s = post.settings;
+        let size = (s.width, s.height);
+        Target::fit(&mut self.target, &self.gl, size, s.gamma == Gamma::Srgb)
+    }
+
+    /// The target of the last draw, if any.
+    pub fn target(&self) -> Option<&Target> {
+        self.target.as_ref()
+    }
+
     /// `source` (k x k samples a pixel) into the 8-bit target through `key`.
     fn draw_with(
         &mut self,
@@ -92,12 +106,7 @@ impl TonemapPass {
     ) -> Result<&Target> {
         let (programs, settings, quad) = (post.programs, post.settings, post.quad);
         let gamma = settings.gamma;
-        let target = Target::fit(
-            &mut self.target,
-            &self.gl,
-            (settings.width, settings.height),
-            gamma == Gamma::Srgb,
-        )?;
+        let target = self.fit(post)?;
         let luminance = source;
         let p = programs.get(key)?;
         p.bind();

@@ -7,6 +7,7 @@ use super::{Clock, View};
 use crate::error::Result;
 use crate::gl;
 use crate::render::environment::EnvironmentPass;
+use crate::render::lighting::Ambient;
 use crate::render::lighting::{loop_batch, LightingPass};
 use crate::render::shadow::ShadowPass;
 use crate::render::shared::{Holds, ObjectDraws, Post};
@@ -47,47 +48,65 @@ pub(super) fn forwardable(view: &View) -> bool {
 type FusedPasses<'a> = (
     &'a mut ShadowPass,
     &'a mut LightingPass,
-    &'a TonemapPass,
+    &'a mut TonemapPass,
     &'a EnvironmentPass,
 );
 
 /// Steps 3-5 of a fused frame at once: the background tone-mapped, then on the objects'
 /// pixels one draw of ambient + environment + lights + tone map + gamma into the 8-bit target
 /// — over the G-buffer, or ([`Into::Forward`]) from the objects' own triangles, depth-tested.
-/// An environment's own background is drawn after the objects, where none was.
+/// An environment's own background is drawn after the objects, where none was — or, into
+/// multisamples, by the resolve, into the tone-map pass's 8-bit target: then `true` is
+/// returned, the final image drawn.
 pub(super) fn fused_frame(
     post: &Post,
     (shadow, lighting, tonemap, environment): FusedPasses,
-    objects: &ObjectDraws,
-    view: &View,
-    clock: &mut Clock,
-    into: Into,
-) -> Result<()> {
+    (objects, view, clock): (&ObjectDraws, &View, &mut Clock),
+    lit: Ambient,
+    forward: bool,
+) -> Result<bool> {
     let s = post.settings;
-    let env = match &into {
-        Into::Fused(a) | Into::Forward(a) => a.environment,
-        Into::Luminance => None,
+    let env = lit.environment;
+    let into = match forward {
+        true => Into::Forward(lit),
+        false => Into::Fused(lit),
     };
-    let forward = matches!(into, Into::Forward(_));
     let holds = match (s.aa.multisamples(), s.aa.factor()) {
         (n, _) if n > 1 && forward => Holds::Multisamples(n),
         (_, 1) => Holds::Image,
         (_, k) => Holds::Samples(k),
     };
     let target = lighting.fused_target(objects.gbuffer, s.gamma == Gamma::Srgb, holds)?;
+    // An environment's own background; into multisamples, the resolve draws it.
+    let env = env.filter(|e| e.background_level.is_some());
+    let resolves = env.is_some() && matches!(holds, Holds::Multisamples(_));
     if forward {
         // The depth the objects' draws test (the G-buffer's, which is not drawn, or the
-        // multisampled target's own).
-        target.framebuffer.clear(&[gl::Clear::DepthStencil(1.0, 0)]);
+        // multisampled target's own); for the resolve, alpha 0 in every sample no object
+        // covers.
+        let depth = gl::Clear::DepthStencil(1.0, 0);
+        match resolves {
+            true => target
+                .framebuffer
+                .clear(&[depth, gl::Clear::Color(0, [0.0; 4])]),
+            false => target.framebuffer.clear(&[depth]),
+        }
     }
-    if env.is_none_or(|e| e.background_level.is_none()) {
+    if env.is_none() {
         tonemap.draw_background(post, target, s.ambient)?;
     }
     clock.lap(<crate::render::ambient::AmbientPass as Pass>::INFO.name);
     draw_lights(post.programs, shadow, lighting, objects, view, clock, into)?;
-    if let (Some(env), Some(target)) = (env, lighting.fused()) {
-        environment.draw_fused_background(post, target, env, &objects.view_projection)?;
-        clock.lap(<EnvironmentPass as Pass>::INFO.name);
+    let (Some(env), Some(target)) = (env, lighting.fused()) else {
+        return Ok(false);
+    };
+    let vp = &objects.view_projection;
+    if resolves {
+        let image = tonemap.fit(post)?;
+        environment.resolve_fused_background(post, target, image, env, vp)?;
+    } else {
+        environment.draw_fused_background(post, target, env, vp)?;
     }
-    Ok(())
+    clock.lap(<EnvironmentPass as Pass>::INFO.name);
+    Ok(resolves)
 }

@@ -151,6 +151,8 @@ pub struct Renderer {
     fuse: bool,
     /// The last frame was fused: its image is in the fused target, there is no luminance.
     fused_frame: bool,
+    /// The last fused frame's image was resolved into the tone-map pass's target already.
+    fused_resolved: bool,
     /// Fused frames of few lights may be drawn forward (on by default).
     forward: bool,
     /// The last frame was drawn forward: there is no G-buffer either.
@@ -177,6 +179,7 @@ impl Renderer {
             cache: Cache::from_env(),
             fuse: true,
             fused_frame: false,
+            fused_resolved: false,
             forward: true,
             forward_frame: false,
             gl,
@@ -405,6 +408,7 @@ impl Renderer {
         let layout = frame_layout(scene, view)?;
         let environment = scene.environment.as_ref().filter(|_| with_environment);
         self.fused_frame = fused;
+        self.fused_resolved = false;
         let forward = fused && self.forward && forwardable(view);
         self.forward_frame = forward;
         let mut clock = Clock::new(&self.gl, times);
@@ -452,13 +456,14 @@ impl Renderer {
                 environment: environment.map(|e| &**e),
                 ssao,
             };
-            let into = if forward {
-                Into::Forward(lit)
-            } else {
-                Into::Fused(lit)
-            };
-            let passes = (&mut p.shadow, &mut p.lighting, &p.tonemap, &p.environment);
-            fused_frame(&post, passes, &objects, view, &mut clock, into)?;
+            let passes = (
+                &mut p.shadow,
+                &mut p.lighting,
+                &mut p.tonemap,
+                &p.environment,
+            );
+            let frame = (&objects, view, &mut clock);
+            self.fused_resolved = fused_frame(&post, passes, frame, lit, forward)?;
             return gl::check_error(&self.gl, "drawing the fused frame");
         }
         // 3. The ambient term, then per light: shadow pass, lighting pass (added).
@@ -505,13 +510,15 @@ impl Renderer {
         if self.fused_frame {
             // The fused frame drew its 8-bit image already (or its samples, resolved now);
             // the 8-bit part of the chain runs.
-            let mut ldr = p.lighting.fused().expect("a fused frame made its target");
             // Its last draws were stencil- and depth-tested; what follows (the resolve, FXAA,
             // a window's panel) starts from the state the separate passes leave.
             gl::DrawState::default().apply(&self.gl);
-            if ldr.holds() != Holds::Image {
-                ldr = p.tonemap.resolve(&post, ldr)?;
+            let ldr = match (self.fused_resolved, p.lighting.fused()) {
+                (true, _) => p.tonemap.target(),
+                (false, Some(t)) if t.holds() != Holds::Image => Some(p.tonemap.resolve(&post, t)?),
+                (false, t) => t,
             }
+            .expect("a fused frame made its target");
             let ldr = p.fxaa.draw(&post, ldr)?;
             return Ok(&ldr.framebuffer);
         }
