@@ -115,6 +115,13 @@ fn edge_pixels_approach_their_exact_coverage_with_fxaa_and_more_with_supersampli
     assert!(ssaa4 < 0.5 * fxaa, "SSAA4 {ssaa4} beats FXAA {fxaa}");
 }
 
+/// `s`'s 8-bit image through `r`, and whether its frame was drawn forward.
+fn image(r: &mut pbr_gl::Renderer, s: &Scene) -> (image::RgbaImage, bool) {
+    let gpu = r.upload(s).unwrap();
+    let img = r.render_image(&gpu, &pbr_gl::View::of(s, 0.0)).unwrap();
+    (img, r.last_frame_forward())
+}
+
 /// MSAA 4 × in a frame drawn forward (the silhouette's: one light, fused): its edge pixels
 /// come about as close to their exact coverage as SSAA 2 × 2's (four samples a pixel too), while
 /// inside the square it is the frame without antialiasing within a step (one shaded sample a
@@ -125,11 +132,6 @@ fn msaa4_covers_forward_frames_edges_and_is_ssaa2_elsewhere() {
     let mut hr = renderer();
     let r = hr.renderer();
     let exact = coverage(&silhouette(Antialiasing::None));
-    let image = |r: &mut pbr_gl::Renderer, s: &Scene| {
-        let gpu = r.upload(s).unwrap();
-        let img = r.render_image(&gpu, &pbr_gl::View::of(s, 0.0)).unwrap();
-        (img, r.last_frame_forward())
-    };
     let (none, _) = image(r, &silhouette(Antialiasing::None));
     let (msaa, forward) = image(r, &silhouette(Antialiasing::Msaa4));
     assert!(forward, "the silhouette's frame is drawn forward");
@@ -213,11 +215,6 @@ fn msaa4_resolves_an_environments_background_into_its_edges() {
                 ..Environment::new(EnvSource::Uniform([0.01; 3]))
             });
             s
-        };
-        let image = |r: &mut pbr_gl::Renderer, s: &Scene| {
-            let gpu = r.upload(s).unwrap();
-            let img = r.render_image(&gpu, &pbr_gl::View::of(s, 0.0)).unwrap();
-            (img, r.last_frame_forward())
         };
         let (none, _) = image(r, &scene(Antialiasing::None));
         let (msaa, forward) = image(r, &scene(Antialiasing::Msaa4));
