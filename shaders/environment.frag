@@ -166,14 +166,14 @@ uniform int u_samples;
 #endif
 uniform vec3 u_camera_position;
 uniform float u_background_level;     // background: < 0 the sharp map, else this roughness
-uniform mat4 u_inverse_view_projection;
+uniform vec3 u_view_rays[3];           // background: the view ray's x, y and constant terms
 uniform vec2 u_viewport;
 
 void main() {
     ivec2 px = ivec2(gl_FragCoord.xy);
 #if MODE == 1
-    vec3 background = environment_background(gl_FragCoord.xy, u_viewport,
-                                             u_inverse_view_projection, u_background_level);
+    vec3 background = environment_background(gl_FragCoord.xy, u_viewport, u_view_rays,
+                                             u_background_level);
 #if FUSED
     vec3 shown = tone_mapped(background);
 #if SAMPLES

@@ -151,15 +151,16 @@ vec3 environment_light(Surface s, SurfaceMaterial m, vec3 V, float ao) {
     return (diffuse * ao + specular * so) * u_intensity;
 }
 
-// The background seen through pixel `frag` of a `viewport`-sized target, whose clip space
-// `inverse_view_projection` takes back to the world: the map (level < 0, with the sun's disc)
-// or its prefiltered level at that roughness; in the scene's units. With SHARP 0 the level is
-// a roughness past the first level's, and only the chain is read.
-vec3 environment_background(vec2 frag, vec2 viewport, mat4 inverse_view_projection, float level) {
+// The background seen through pixel `frag` of a `viewport`-sized target, whose view ray at
+// ndc (x, y) — the far plane's point there minus the near plane's — is rays[2] + x rays[0] +
+// y rays[1] (`view_rays` in src/render/shared/rays.rs: exact, both planes' points being affine
+// in ndc; two inverse view-projections a pixel cost llvmpipe 2.6% of the viewer look's frame):
+// the map (level < 0, with the sun's disc) or its prefiltered level at that roughness; in the
+// scene's units. With SHARP 0 the level is a roughness past the first level's, and only the
+// chain is read.
+vec3 environment_background(vec2 frag, vec2 viewport, vec3 rays[3], float level) {
     vec2 ndc = frag / viewport * 2.0 - 1.0;
-    vec4 far = inverse_view_projection * vec4(ndc, 1.0, 1.0);
-    vec4 near = inverse_view_projection * vec4(ndc, -1.0, 1.0);
-    vec3 d = normalize(far.xyz / far.w - near.xyz / near.w);
+    vec3 d = normalize(rays[2] + ndc.x * rays[0] + ndc.y * rays[1]);
 #if SHARP
     vec3 map = level < 0.0 ? textureLod(u_map, env_uv(d), 0.0).rgb + sun_disc(d)
                            : prefiltered(d, level);

@@ -507,7 +507,7 @@ impl EnvironmentPass {
         p.bind();
         super::shared::bind_environment(p, env, Vec3::ZERO);
         p.set_f32("u_background_level", level);
-        p.set_mat4("u_inverse_view_projection", &view_projection.inverse());
+        p.set_vec3_array("u_view_rays", &super::shared::view_rays(view_projection));
         let fb = &target.framebuffer;
         p.set_vec2(
             "u_viewport",
@@ -558,10 +558,7 @@ impl EnvironmentPass {
             }
             .apply(&self.gl);
             p.set_f32("u_background_level", level);
-            p.set_mat4(
-                "u_inverse_view_projection",
-                &objects.view_projection.inverse(),
-            );
+            p.set_vec3_array("u_view_rays", &super::shared::view_rays(&objects.view_projection));
             p.set_vec2(
                 "u_viewport",
                 Vec2::new(target.width() as f32, target.height() as f32),

@@ -237,7 +237,9 @@ pub const MATERIAL: super::Define = super::Define {
 // ---- The objects' own triangles (gbuffer.vert): shared/meshes.rs ------------------------
 
 mod meshes;
+mod rays;
 pub use meshes::{by_mesh_group, draw_meshes, front_to_back};
+pub use rays::view_rays;
 
 // ---- The SSAO result (ssao_sample.glsl) ---------------------------------------------------
 
