@@ -558,7 +558,10 @@ impl EnvironmentPass {
             }
             .apply(&self.gl);
             p.set_f32("u_background_level", level);
-            p.set_vec3_array("u_view_rays", &super::shared::view_rays(&objects.view_projection));
+            p.set_vec3_array(
+                "u_view_rays",
+                &super::shared::view_rays(&objects.view_projection),
+            );
             p.set_vec2(
                 "u_viewport",
                 Vec2::new(target.width() as f32, target.height() as f32),
