@@ -177,7 +177,6 @@ void main() {
 #if FUSED
     vec3 shown = tone_mapped(background);
 #if SAMPLES
-    shown = min(shown, vec3(1.0)); // as an 8-bit sample would keep it
     vec3 sum = vec3(0.0);
     for (int i = 0; i < u_samples; ++i) {
         vec4 c = texelFetch(u_frame, px, i);

@@ -459,8 +459,8 @@ impl EnvironmentPass {
     /// tone-map pass's 8-bit target, bound): each pixel's samples of `frame` that no object
     /// covered (alpha 0: `frame` was cleared to it) show `env`'s background, the same value
     /// [`EnvironmentPass::draw_fused_background`] would have drawn into them, and their mean is
-    /// encoded, as the tone-map pass's resolve encodes. Nothing is drawn, and `false` returned,
-    /// when the environment leaves the background to the ambient colour.
+    /// encoded, as the tone-map pass's resolve encodes. Nothing is drawn when `frame` is not
+    /// multisampled or the environment leaves the background to the ambient colour.
     pub fn resolve_fused_background(
         &self,
         post: &Post,
@@ -468,9 +468,9 @@ impl EnvironmentPass {
         into: &Target,
         env: &GpuEnvironment,
         view_projection: &glam::Mat4,
-    ) -> Result<bool> {
+    ) -> Result<()> {
         let super::shared::Holds::Multisamples(n) = frame.holds() else {
-            return Ok(false);
+            return Ok(());
         };
         let frame_samples = |p: &Program| {
             p.texture("u_frame", &frame.color);
@@ -478,6 +478,7 @@ impl EnvironmentPass {
         };
         let view = (into, view_projection);
         self.draw_background(post, &BACKGROUND_RESOLVE, env, view, frame_samples)
+            .map(|_| ())
     }
 
     /// `env`'s background drawn with `shader`'s variant for it over the whole of `target`

@@ -65,7 +65,8 @@ pub(super) fn fused_frame(
     forward: bool,
 ) -> Result<bool> {
     let s = post.settings;
-    let env = lit.environment;
+    // An environment's own background; into multisamples, the resolve draws it.
+    let env = lit.environment.filter(|e| e.background_level.is_some());
     let into = match forward {
         true => Into::Forward(lit),
         false => Into::Fused(lit),
@@ -76,8 +77,6 @@ pub(super) fn fused_frame(
         (_, k) => Holds::Samples(k),
     };
     let target = lighting.fused_target(objects.gbuffer, s.gamma == Gamma::Srgb, holds)?;
-    // An environment's own background; into multisamples, the resolve draws it.
-    let env = env.filter(|e| e.background_level.is_some());
     let resolves = env.is_some() && matches!(holds, Holds::Multisamples(_));
     if forward {
         // The depth the objects' draws test (the G-buffer's, which is not drawn, or the
