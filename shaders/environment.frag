@@ -145,11 +145,11 @@ void main() {
 #endif
 // MODE (compiled in): 0 light on objects, 1 background, 2 irradiance / pi (llvmpipe would run
 // the unused modes' code at every pixel otherwise). FUSED 1 (the fused and forward frames'
-// background, MODE 1 only): tone-mapped and gamma-encoded, as tonemap.frag would. SAMPLES 1
+// background, MODE 1 only): tone-mapped and gamma-encoded, as tonemap.frag would. SAMPLES n
 // (with FUSED 1): the multisampled frame's resolve and background at once — each of the
-// frame's u_samples samples a pixel that no object covered (alpha 0) takes the background,
-// computed once for the pixel instead of once a sample behind the objects, then their mean is
-// encoded (tonemap.frag's RESOLVE 2 does the same without a background).
+// frame's n samples a pixel (compiled in) that no object covered (alpha 0) takes the
+// background, computed once for the pixel instead of once a sample behind the objects, then
+// their mean is encoded (tonemap.frag's RESOLVE 2 does the same without a background).
 #ifndef FUSED
 #define FUSED 0
 #endif
@@ -158,11 +158,9 @@ void main() {
 #endif
 #if FUSED
 #include "tonemap.glsl"
-uniform float u_inv_gamma;
 #endif
 #if SAMPLES
 uniform sampler2DMS u_frame; // display values, linear (8-bit sRGB ones decoded by the fetch)
-uniform int u_samples;
 #endif
 uniform vec3 u_camera_position;
 uniform float u_background_level;     // background: < 0 the sharp map, else this roughness
@@ -178,13 +176,13 @@ void main() {
     vec3 shown = tone_mapped(background);
 #if SAMPLES
     vec3 sum = vec3(0.0);
-    for (int i = 0; i < u_samples; ++i) {
+    for (int i = 0; i < SAMPLES; ++i) {
         vec4 c = texelFetch(u_frame, px, i);
         sum += mix(shown, c.rgb, c.a);
     }
-    shown = sum / float(u_samples);
+    shown = sum / float(SAMPLES);
 #endif
-    o_out = vec4(pow(shown, vec3(u_inv_gamma)), 1.0);
+    o_out = vec4(gamma_encoded(shown), 1.0);
 #else
     o_out = vec4(background, 1.0);
 #endif

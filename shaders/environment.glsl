@@ -21,7 +21,8 @@ uniform sampler2D u_irradiance;       // E(n), the map convolved with the cosine
 uniform float u_first_alpha;          // the first prefiltered level's
 uniform float u_last_level;
 uniform float u_intensity;            // times the power of two the maps were divided by
-uniform float u_rotation;             // radians about +Y, counter-clockwise from above
+uniform vec2 u_unrotation;            // cos, sin of minus the rotation (radians about +Y,
+                                      // counter-clockwise from above), from the CPU
 #ifndef SUN
 #define SUN 1
 #endif
@@ -34,7 +35,7 @@ uniform float u_sun_radius;           // radians
 
 // World direction into the environment's frame (undoes the rotation), then the map's uv.
 vec2 env_uv(vec3 d) {
-    float s = sin(-u_rotation), c = cos(-u_rotation);
+    float c = u_unrotation.x, s = u_unrotation.y;
     return direction_to_uv(vec3(c * d.x + s * d.z, d.y, -s * d.x + c * d.z));
 }
 

@@ -24,7 +24,6 @@
 #include "ssao_sample.glsl"
 #include "tonemap.glsl"
 uniform vec3 u_ambient;
-uniform float u_inv_gamma;
 #endif
 
 // With an environment (ENVIRONMENT 1 without a sun, 2 with one; the fused and forward frames
@@ -157,7 +156,7 @@ void main() {
     ambient += environment_light(s, m, V, m.occlusion * ssao_factor(px, s.P));
 #endif
     vec3 c = tone_mapped(ambient + sum);
-    o_luminance = vec4(pow(c, vec3(u_inv_gamma)), 1.0);
+    o_luminance = vec4(gamma_encoded(c), 1.0);
 #else
     o_luminance = vec4(sum, 1.0);
 #endif

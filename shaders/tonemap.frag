@@ -2,14 +2,15 @@
 // tonemap.frag — the final pass: HDR luminance to display values.
 //   exposure:     x = L * exposure
 //   tone mapping: the paper's c = 1 - exp(-x) (OPERATOR 0), or another (tonemap.glsl)
-//   gamma:        c^(1/gamma), or, with an sRGB target, the exact sRGB curve applied by the
-//                 hardware (GL_FRAMEBUFFER_SRGB).
+//   gamma:        c^(1/gamma) (GAMMA_POWER 1), or, with an sRGB target, the exact sRGB curve
+//                 applied by the hardware (GL_FRAMEBUFFER_SRGB; GAMMA_POWER 0).
 // Each operator is mirrored, function for function, in src/reference/tonemap.rs.
 
 // The supersampled fused frame's resolve (RESOLVE 1): its k x k samples hold display values
 // already (each tone-mapped by the fused draw); averaged and gamma-encoded here. RESOLVE 2:
-// the multisampled one's, u_samples samples a pixel of a multisampled texture (8-bit sRGB
-// ones are decoded to linear by the fetch).
+// the multisampled one's, SAMPLES samples a pixel of a multisampled texture (compiled in, so
+// the loop is unrolled: llvmpipe fetched at a uniform's count per pixel; 8-bit sRGB samples
+// are decoded to linear by the fetch).
 #ifndef RESOLVE
 #define RESOLVE 0
 #endif
@@ -18,7 +19,6 @@ uniform sampler2DMS u_luminance;
 #else
 uniform sampler2D u_luminance;
 #endif
-uniform float u_inv_gamma; // 1/gamma; 1.0 when the target encodes sRGB itself
 uniform int u_samples;     // supersampling: k x k luminance texels per output pixel (1: none)
 
 out vec4 o_color;
@@ -28,11 +28,11 @@ out vec4 o_color;
 void main() {
 #if RESOLVE == 2
     vec3 c = vec3(0.0);
-    for (int i = 0; i < u_samples; ++i) {
+    for (int i = 0; i < SAMPLES; ++i) {
         c += texelFetch(u_luminance, ivec2(gl_FragCoord.xy), i).rgb;
     }
-    c /= float(u_samples);
-    o_color = vec4(pow(c, vec3(u_inv_gamma)), 1.0);
+    c /= float(SAMPLES);
+    o_color = vec4(gamma_encoded(c), 1.0);
 #else
     // Each sample tone-mapped, then averaged: the box filter works on display values, so one
     // very bright sample cannot whiten its whole pixel.
@@ -49,6 +49,6 @@ void main() {
         }
     }
     c /= float(u_samples * u_samples);
-    o_color = vec4(pow(c, vec3(u_inv_gamma)), 1.0);
+    o_color = vec4(gamma_encoded(c), 1.0);
 #endif
 }

@@ -81,3 +81,20 @@ vec3 tone_map(vec3 x) {
 vec3 tone_mapped(vec3 L) {
     return clamp(tone_map(L * u_exposure), 0.0, 1.0);
 }
+
+// A display value as the draw writes it (compiled in): GAMMA_POWER 1 raised to 1/gamma; 0 as
+// it is — an sRGB target encodes it itself (GL_FRAMEBUFFER_SRGB), or samples that a resolve
+// averages hold it before the gamma. llvmpipe runs pow(c, 1.0) as exp2(log2 c) like any other
+// power (docs/performance.md, "The resolve's sample count and the gamma compiled in").
+#ifndef GAMMA_POWER
+#define GAMMA_POWER 1
+#endif
+uniform float u_inv_gamma; // 1/gamma, with GAMMA_POWER 1
+
+vec3 gamma_encoded(vec3 c) {
+#if GAMMA_POWER
+    return pow(c, vec3(u_inv_gamma));
+#else
+    return c;
+#endif
+}

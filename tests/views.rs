@@ -130,7 +130,7 @@ fn shaders_reload_and_a_broken_one_keeps_the_last_good() {
     let path = dir.path().join("tonemap.frag");
     let original = std::fs::read_to_string(&path).unwrap();
     let red = original.replace(
-        "o_color = vec4(pow(c, vec3(u_inv_gamma)), 1.0);",
+        "o_color = vec4(gamma_encoded(c), 1.0);",
         "o_color = vec4(1.0, 0.0, 0.0, 1.0);",
     );
     assert_ne!(red, original);

@@ -10,7 +10,10 @@
 //! tests compare).
 
 use super::gpu_scene::{GpuEnvironment, GpuSun};
-use super::shared::{operator, EnvPart, ObjectDraws, Post, Target, OPERATOR};
+use super::shared::{
+    gamma_power, operator, EnvPart, ObjectDraws, Post, Target, GAMMA_POWER, MULTISAMPLES,
+    NO_SAMPLES, OPERATOR,
+};
 use super::{Define, Pass, PassInfo, Programs, Shader, Show, ViewDesc};
 use crate::cache::{self, Cache, Reader, Writer};
 use crate::error::Result;
@@ -90,24 +93,28 @@ static LIGHT: Shader = Shader::fullscreen("environment", "environment.frag")
             name: "MODE",
             values: &[0, 1, 2],
         },
-        Define::flag("SUN"),
+        SUN,
         super::shared::MATERIAL,
     ]);
+/// Whether a sun is lit (and its disc drawn); whether the background reads the sharp map.
+const SUN: Define = Define::flag("SUN");
+const SHARP: Define = Define::flag("SHARP");
 /// The fused and forward frames' background: stage 0's `MODE 1`, tone-mapped (`OPERATOR`) and
 /// gamma-encoded (`FUSED 1`), with or without a sun's disc, with or without the sharp map's
 /// read (`SHARP 0`: a blurred background past the first prefiltered level's roughness, where
 /// the mix with the map is the chain alone).
 static BACKGROUND: Shader = Shader::fullscreen("environment_background", "environment.frag")
     .fixed(&["STAGE 0", "MODE 1", "FUSED 1"])
-    .varying(&[OPERATOR, Define::flag("SUN"), Define::flag("SHARP")]);
-/// The multisampled fused frame's resolve with the background (`SAMPLES 1`): each pixel's
-/// samples that no object covered take the background, computed once a pixel, and the mean is
-/// encoded into the 8-bit image — instead of the background drawn into every uncovered
-/// sample, which llvmpipe shades at twice the cost of a sample (docs/performance.md).
+    .varying(&[OPERATOR, SUN, SHARP, GAMMA_POWER, NO_SAMPLES]);
+/// The multisampled fused frame's resolve with the background (`SAMPLES` the frame's count,
+/// compiled in): each pixel's samples that no object covered take the background, computed
+/// once a pixel, and the mean is encoded into the 8-bit image — instead of the background
+/// drawn into every uncovered sample, which llvmpipe shades at twice the cost of a sample
+/// (docs/performance.md).
 static BACKGROUND_RESOLVE: Shader =
     Shader::fullscreen("environment_background_resolve", "environment.frag")
-        .fixed(&["STAGE 0", "MODE 1", "FUSED 1", "SAMPLES 1"])
-        .varying(&[OPERATOR, Define::flag("SUN"), Define::flag("SHARP")]);
+        .fixed(&["STAGE 0", "MODE 1", "FUSED 1"])
+        .varying(&[OPERATOR, SUN, SHARP, GAMMA_POWER, MULTISAMPLES]);
 /// Stage 1: the prefiltered chain, one level per draw.
 static PREFILTER: Shader =
     Shader::fullscreen("environment_prefilter", "environment.frag").fixed(&["STAGE 1"]);
@@ -451,7 +458,7 @@ impl EnvironmentPass {
         }
         .apply(&self.gl);
         let view = (target, view_projection);
-        self.draw_background(post, &BACKGROUND, env, view, |_| ())
+        self.draw_background(post, (&BACKGROUND, 0), env, view, |_| ())
             .map(|_| ())
     }
 
@@ -472,23 +479,21 @@ impl EnvironmentPass {
         let super::shared::Holds::Multisamples(n) = frame.holds() else {
             return Ok(());
         };
-        let frame_samples = |p: &Program| {
-            p.texture("u_frame", &frame.color);
-            p.set_i32("u_samples", n as i32);
-        };
+        let frame_samples = |p: &Program| p.texture("u_frame", &frame.color);
         let view = (into, view_projection);
-        self.draw_background(post, &BACKGROUND_RESOLVE, env, view, frame_samples)
+        let shader = (&BACKGROUND_RESOLVE, n as i32);
+        self.draw_background(post, shader, env, view, frame_samples)
             .map(|_| ())
     }
 
-    /// `env`'s background drawn with `shader`'s variant for it over the whole of `target`
-    /// (bound, with its draw state), seen through `view_projection`, after `inputs` bound the
-    /// shader's own inputs. `false`, and nothing drawn, when the environment has no background
-    /// of its own.
+    /// `env`'s background drawn with `shader`'s variant for it (and for its `SAMPLES`) over the
+    /// whole of `target` (bound, with its draw state), seen through `view_projection`, after
+    /// `inputs` bound the shader's own inputs. `false`, and nothing drawn, when the
+    /// environment has no background of its own.
     fn draw_background(
         &self,
         post: &Post,
-        shader: &'static Shader,
+        (shader, samples): (&'static Shader, i32),
         env: &GpuEnvironment,
         (target, view_projection): (&Target, &glam::Mat4),
         inputs: impl FnOnce(&Program),
@@ -501,9 +506,9 @@ impl EnvironmentPass {
         // The map is read where the roughness is below (or near) the first level's alpha.
         let first_alpha = level_alpha(env.prefiltered.width());
         let sharp = i32::from(!(level >= 0.0 && (level * level) as f64 >= 1.01 * first_alpha));
-        let program = post
-            .programs
-            .get(shader.variant(&[operator(s.tonemap), sun, sharp]))?;
+        let power = gamma_power(target.inv_gamma(s.gamma));
+        let key = shader.variant(&[operator(s.tonemap), sun, sharp, power, samples]);
+        let program = post.programs.get(key)?;
         let p = &*program;
         p.bind();
         super::shared::bind_environment(p, env, Vec3::ZERO);

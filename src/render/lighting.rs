@@ -6,8 +6,8 @@
 
 use super::gpu_scene::GpuEnvironment;
 use super::shared::{
-    bind_environment, environment_define, operator, GBuffer, Holds, ObjectDraws, Target,
-    ENVIRONMENT, MATERIAL, OPERATOR,
+    bind_environment, environment_define, gamma_power, operator, GBuffer, Holds, ObjectDraws,
+    Target, ENVIRONMENT, GAMMA_POWER, MATERIAL, OPERATOR,
 };
 use super::{Define, Pass, PassInfo, ProgramKey, Programs, Shader, Show, ViewDesc};
 use crate::error::Result;
@@ -368,10 +368,11 @@ impl LightingPass {
         let ssao = ambient.ssao;
         let env = environment_define(ambient.environment);
         let op = operator(render.tonemap);
+        let power = gamma_power(target.inv_gamma(render.gamma));
         objects.by_material(|material, keep| {
             let ao = i32::from(ssao.is_some());
             let shadows = shadow_lookup(lights, render.shadow.filter);
-            let key = FUSED.variant(&[max, op, ao, env, material, shadows]);
+            let key = FUSED.variant(&[max, op, ao, env, material, shadows, power]);
             let program = programs.get(key)?;
             let p =
                 self.bind_tone_mapped(target, &program, objects, eye, (lights, render, ambient));
@@ -403,9 +404,10 @@ impl LightingPass {
         let env = environment_define(ambient.environment);
         let op = operator(render.tonemap);
         let shadows = shadow_lookup(lights, render.shadow.filter);
+        let power = gamma_power(target.inv_gamma(render.gamma));
         super::shared::by_mesh_group(objects.scene, |(cut, sampled), in_group| {
             let (cut, material) = (i32::from(cut), i32::from(sampled));
-            let key = FORWARD.variant(&[max, op, cut, env, material, shadows]);
+            let key = FORWARD.variant(&[max, op, cut, env, material, shadows, power]);
             let program = programs.get(key)?;
             let p =
                 self.bind_tone_mapped(target, &program, objects, eye, (lights, render, ambient));
@@ -553,10 +555,11 @@ static FORWARD: Shader = Shader::new("lighting_forward", "gbuffer.vert", "lighti
         // The factors alone or the maps at the fragment's uv (never the material layer).
         Define::flag("MATERIAL"),
         SHADOW_LOOKUP,
+        GAMMA_POWER,
     ]);
 /// The fused frame (`FUSED 1`): ambient and the environment's light (`ENVIRONMENT`), the
 /// lights (one with its cube map, or the loop), tone map (`OPERATOR`, as the final pass
-/// numbers them) and gamma in one draw; PBR shading.
+/// numbers them) and gamma (`GAMMA_POWER`) in one draw; PBR shading.
 static FUSED: Shader = Shader::fullscreen("lighting_fused", "lighting.frag")
     .fixed(&["FUSED 1"])
     .varying(&[
@@ -566,4 +569,5 @@ static FUSED: Shader = Shader::fullscreen("lighting_fused", "lighting.frag")
         ENVIRONMENT,
         MATERIAL,
         SHADOW_LOOKUP,
+        GAMMA_POWER,
     ]);

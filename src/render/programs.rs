@@ -34,7 +34,7 @@ impl Define {
 }
 
 /// At most this many varying `#define`s per shader.
-const MAX_DEFINES: usize = 6;
+const MAX_DEFINES: usize = 7;
 
 /// One shader program before its variant is chosen: a vertex and a fragment file under
 /// `shaders/`, `#define`s it is always compiled with, and those it varies by.
@@ -74,9 +74,12 @@ impl Shader {
         Shader { fixed, ..self }
     }
 
-    /// The same, varying by `defines` (at most six).
+    /// The same, varying by `defines` (at most seven).
     pub const fn varying(self, defines: &'static [Define]) -> Self {
-        assert!(defines.len() <= MAX_DEFINES, "at most six varying #defines");
+        assert!(
+            defines.len() <= MAX_DEFINES,
+            "at most seven varying #defines"
+        );
         Shader { defines, ..self }
     }
 
@@ -101,7 +104,7 @@ impl Shader {
 
     /// The variants that give each define each of its values, the others at their first: every
     /// `#if` branch of the file compiled at least once, with a sum of the defines' values
-    /// instead of their product (`FUSED`: 15 of 864).
+    /// instead of their product (`FUSED`: 16 of 1728).
     pub fn covering_variants(&'static self) -> Vec<ProgramKey> {
         let first: Vec<i32> = self.defines.iter().map(|d| d.values[0]).collect();
         let mut out = vec![self.variant(&first)];

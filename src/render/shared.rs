@@ -287,6 +287,29 @@ pub fn inv_gamma(gamma: crate::scene::Gamma) -> f32 {
     }
 }
 
+/// Whether tonemap.glsl's `gamma_encoded` raises to `u_inv_gamma` (1) or writes the value as
+/// it is (0), compiled in: for the programs that include it.
+pub const GAMMA_POWER: super::Define = super::Define::flag("GAMMA_POWER");
+
+/// [`GAMMA_POWER`]'s value for a draw encoding with `inv_gamma`: none for a power of 1 (an
+/// sRGB target, samples a resolve encodes), which llvmpipe would compute as exp2(log2 c).
+pub fn gamma_power(inv_gamma: f32) -> i32 {
+    i32::from(inv_gamma != 1.0)
+}
+
+/// The sample count a multisampled frame's resolve is compiled with (`SAMPLES`: its loop
+/// unrolled), of [`crate::scene::Antialiasing::multisamples`]' counts past 1.
+pub const MULTISAMPLES: super::Define = super::Define {
+    name: "SAMPLES",
+    values: &[4],
+};
+
+/// `SAMPLES` of a program that draws into the image (or into the samples): none.
+pub const NO_SAMPLES: super::Define = super::Define {
+    name: "SAMPLES",
+    values: &[0],
+};
+
 // ---- The post chain ----------------------------------------------------------------------
 
 /// What a post pass draws with: each takes the image before it and returns its own (or the
@@ -497,7 +520,8 @@ pub fn bind_environment(
     p.set_vec3("u_sun_irradiance", env.sun.irradiance);
     p.set_f32("u_sun_radius", env.sun.radius);
     p.set_f32("u_intensity", env.intensity);
-    p.set_f32("u_rotation", env.rotation);
+    let (s, c) = (-env.rotation).sin_cos();
+    p.set_vec2("u_unrotation", glam::Vec2::new(c, s));
     p.set_vec3("u_camera_position", eye);
     p.set_i32("u_specular_occlusion", env.specular_occlusion as i32);
     p.set_i32("u_energy_compensation", env.energy_compensation as i32);

@@ -2,7 +2,9 @@
 //! With a power-law gamma the shader encodes and the target is RGBA8; with `Gamma::Srgb` the
 //! target is SRGB8_ALPHA8 and `GL_FRAMEBUFFER_SRGB` applies the exact sRGB curve on write.
 
-use super::shared::{inv_gamma, operator, Holds, Post, Target, OPERATOR};
+use super::shared::{
+    gamma_power, inv_gamma, operator, Holds, Post, Target, GAMMA_POWER, MULTISAMPLES, OPERATOR,
+};
 use super::{Pass, PassInfo, ProgramKey, Shader, Show, ViewDesc};
 use crate::error::Result;
 use crate::gl::{Framebuffer, Gl, Texture};
@@ -10,20 +12,25 @@ use crate::scene::{Gamma, ToneMapper};
 
 /// One program per tone mapper (`OPERATOR`, tonemap.frag's numbering): with the choice a
 /// uniform, llvmpipe ran every operator at every pixel, about twice the pass's time
-/// (docs/performance.md). A frame compiles only its own.
-static TONEMAP: Shader = Shader::fullscreen("tonemap", "tonemap.frag").varying(&[OPERATOR]);
+/// (docs/performance.md). A frame compiles only its own; the power gamma or none
+/// (`GAMMA_POWER`) is compiled in too.
+static TONEMAP: Shader =
+    Shader::fullscreen("tonemap", "tonemap.frag").varying(&[OPERATOR, GAMMA_POWER]);
 
 /// The supersampled fused frame's resolve (`RESOLVE 1`): its samples' display values averaged,
 /// then gamma.
-static RESOLVE: Shader = Shader::fullscreen("fused_resolve", "tonemap.frag").fixed(&["RESOLVE 1"]);
-/// The multisampled fused frame's resolve (`RESOLVE 2`): each pixel's samples (`sampler2DMS`)
-/// averaged, then gamma.
-static RESOLVE_MS: Shader =
-    Shader::fullscreen("fused_resolve_multisampled", "tonemap.frag").fixed(&["RESOLVE 2"]);
+static RESOLVE: Shader = Shader::fullscreen("fused_resolve", "tonemap.frag")
+    .fixed(&["RESOLVE 1"])
+    .varying(&[GAMMA_POWER]);
+/// The multisampled fused frame's resolve (`RESOLVE 2`): each pixel's `SAMPLES` samples
+/// (`sampler2DMS`) averaged, then gamma.
+static RESOLVE_MS: Shader = Shader::fullscreen("fused_resolve_multisampled", "tonemap.frag")
+    .fixed(&["RESOLVE 2"])
+    .varying(&[MULTISAMPLES, GAMMA_POWER]);
 
-/// The program that applies `tone_mapper`.
-fn program(tone_mapper: ToneMapper) -> ProgramKey {
-    TONEMAP.variant(&[operator(tone_mapper)])
+/// The program that applies `tone_mapper`, encoding with `gamma`.
+fn program(tone_mapper: ToneMapper, gamma: Gamma) -> ProgramKey {
+    TONEMAP.variant(&[operator(tone_mapper), gamma_power(inv_gamma(gamma))])
 }
 
 /// The final pass: its 8-bit target.
@@ -67,7 +74,8 @@ impl TonemapPass {
     /// Tone-maps `luminance` into the 8-bit target and returns it.
     pub fn draw(&mut self, post: &Post, luminance: &Texture) -> Result<&Target> {
         let k = post.settings.aa.factor();
-        self.draw_with(post, luminance, program(post.settings.tonemap), k)
+        let key = program(post.settings.tonemap, post.settings.gamma);
+        self.draw_with(post, luminance, key, k)
     }
 
     /// Resolves a supersampled fused frame's samples (tone-mapped already, `supersampled`)
@@ -75,10 +83,14 @@ impl TonemapPass {
     /// [`TonemapPass::draw`] gives from the luminance of the same samples.
     pub fn resolve(&mut self, post: &Post, supersampled: &Target) -> Result<&Target> {
         let source = &supersampled.color;
+        let power = gamma_power(inv_gamma(post.settings.gamma));
         match supersampled.holds() {
-            Holds::Multisamples(n) => self.draw_with(post, source, RESOLVE_MS.plain(), n),
-            Holds::Samples(k) => self.draw_with(post, source, RESOLVE.plain(), k),
-            Holds::Image => self.draw_with(post, source, RESOLVE.plain(), 1),
+            Holds::Multisamples(n) => {
+                let key = RESOLVE_MS.variant(&[n as i32, power]);
+                self.draw_with(post, source, key, n)
+            }
+            Holds::Samples(k) => self.draw_with(post, source, RESOLVE.variant(&[power]), k),
+            Holds::Image => self.draw_with(post, source, RESOLVE.variant(&[power]), 1),
         }
     }
 
