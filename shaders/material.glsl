@@ -22,6 +22,16 @@ vec2 uv_step(sampler2D layer_b, ivec2 px, ivec2 axis, vec2 uv) {
     return vec2(0.0);
 }
 
+// A map at uv, its mip level from the uv changes dx, dy across a pixel. Drawing the object's
+// own triangles (the forward frame), those are the fragment's own derivatives, which
+// texture() takes itself: llvmpipe then computes the level once a 2x2 quad, where
+// textureGrad makes it compute one at every pixel from the same derivatives (4% of the
+// viewer look's frame; docs/performance.md, "The gamma and the resolve's samples compiled
+// in").
 vec4 sample_material(sampler2D map, vec2 uv, vec2 dx, vec2 dy) {
+#if defined(FORWARD) && FORWARD
+    return texture(map, uv);
+#else
     return textureGrad(map, uv, dx, dy);
+#endif
 }

@@ -85,7 +85,7 @@ vec3 tone_mapped(vec3 L) {
 // A display value as the draw writes it (compiled in): GAMMA_POWER 1 raised to 1/gamma; 0 as
 // it is — an sRGB target encodes it itself (GL_FRAMEBUFFER_SRGB), or samples that a resolve
 // averages hold it before the gamma. llvmpipe runs pow(c, 1.0) as exp2(log2 c) like any other
-// power (docs/performance.md, "The resolve's sample count and the gamma compiled in").
+// power (docs/performance.md, "The gamma and the resolve's samples compiled in").
 #ifndef GAMMA_POWER
 #define GAMMA_POWER 1
 #endif
