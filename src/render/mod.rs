@@ -21,6 +21,7 @@
 //! What passes share is in [`shared`]; they never import each other. Adding a pass:
 //! `docs/adding-a-pass.md`.
 
+mod env_maps;
 mod frame;
 mod gpu_scene;
 pub(crate) mod legend;
