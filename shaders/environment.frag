@@ -150,6 +150,14 @@ void main() {
 // frame's n samples a pixel (compiled in) that no object covered (alpha 0) takes the
 // background, computed once for the pixel instead of once a sample behind the objects, then
 // their mean is encoded (tonemap.frag's RESOLVE 2 does the same without a background).
+// UPSAMPLED 1 (with SAMPLES, a blurred background only): that background is not computed here
+// but read bilinearly from u_background, which FUSED 1 without SAMPLES drew — tone-mapped,
+// before the gamma — at a lower resolution, a texel no wider than a sixteenth of the blur
+// (`background_upsampling` in src/render/shared/rays.rs): the view ray, the map's uv, its
+// trilinear read and the tone map once a texel of up to 4 x 4 pixels instead of at each.
+#ifndef UPSAMPLED
+#define UPSAMPLED 0
+#endif
 #ifndef FUSED
 #define FUSED 0
 #endif
@@ -162,6 +170,9 @@ void main() {
 #if SAMPLES
 uniform sampler2DMS u_frame; // display values, linear (8-bit sRGB ones decoded by the fetch)
 #endif
+#if UPSAMPLED
+uniform sampler2D u_background; // the background's display values, at a lower resolution
+#endif
 uniform vec3 u_camera_position;
 uniform float u_background_level;     // background: < 0 the sharp map, else this roughness
 uniform vec3 u_view_rays[3];           // background: the view ray's x, y and constant terms
@@ -170,10 +181,16 @@ uniform vec2 u_viewport;
 void main() {
     ivec2 px = ivec2(gl_FragCoord.xy);
 #if MODE == 1
+#if UPSAMPLED
+    vec3 shown = texture(u_background, gl_FragCoord.xy / u_viewport).rgb;
+#else
     vec3 background = environment_background(gl_FragCoord.xy, u_viewport, u_view_rays,
                                              u_background_level);
+#endif
 #if FUSED
+#if !UPSAMPLED
     vec3 shown = tone_mapped(background);
+#endif
 #if SAMPLES
     vec3 sum = vec3(0.0);
     for (int i = 0; i < SAMPLES; ++i) {

@@ -252,6 +252,55 @@ fn msaa4_resolves_an_environments_background_into_its_edges() {
     }
 }
 
+/// The blurred background of a multisampled frame is drawn at a lower resolution where its
+/// blur spans many pixels (`background_upsampling`: 4 × 4 pixels a texel for this 320² view)
+/// and read back bilinearly by the resolve: against the frame without antialiasing, which
+/// computes it at every pixel, away from the square at most one step anywhere and on fewer
+/// than 1% of the channels (a texel misplaced by half a pixel would move many more), and the
+/// square itself within a step.
+#[test]
+fn msaa4s_blurred_background_drawn_coarser_is_the_exact_one_within_a_step() {
+    use pbr_gl::render::shared::{background_upsampling, view_rays};
+    use pbr_gl::scene::environment::{EnvBackground, EnvSource, Environment, BLUR_ROUGHNESS};
+    let mut hr = renderer();
+    let r = hr.renderer();
+    let scene = |aa| {
+        let mut s = silhouette(aa);
+        (s.render.width, s.render.height) = (320, 320);
+        s.render.gamma = pbr_gl::scene::Gamma::Srgb;
+        s.render.tonemap = pbr_gl::scene::ToneMapper::PbrNeutral;
+        s.render.exposure = 1.0;
+        s.environment = Some(Environment {
+            background: EnvBackground::Blur,
+            ..Environment::new(EnvSource::Room)
+        });
+        s
+    };
+    let s = scene(Antialiasing::Msaa4);
+    let camera = pbr_gl::View::of(&s, 0.0).camera;
+    let rays = view_rays(&(camera.projection(1.0) * camera.view()));
+    assert_eq!(background_upsampling(BLUR_ROUGHNESS, &rays, (320, 320)), 4);
+    let exact = coverage(&s);
+    let (none, _) = image(r, &scene(Antialiasing::None));
+    let (msaa, forward) = image(r, &s);
+    assert!(forward, "the frame is drawn forward");
+    let (mut apart, mut channels) = (0, 0);
+    for ((p, q), &c) in none.pixels().zip(msaa.pixels()).zip(&exact) {
+        if c == 0.0 || c == 1.0 {
+            for (a, b) in p.0.iter().zip(q.0).take(3) {
+                assert!(a.abs_diff(b) <= 1, "coverage {c}: {p:?} against {q:?}");
+                apart += usize::from(*a != b && c == 0.0);
+                channels += usize::from(c == 0.0);
+            }
+        }
+    }
+    eprintln!("background channels a step apart: {apart} of {channels}");
+    assert!(
+        channels > 150_000 && apart * 100 < channels,
+        "{apart} of {channels}"
+    );
+}
+
 #[test]
 fn ssaa4_is_close_to_ssaa8() {
     let mut r = renderer();

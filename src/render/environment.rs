@@ -12,8 +12,8 @@
 use super::env_maps::{cache_key, lut_desc, Precomputed, CACHE_KIND};
 use super::gpu_scene::{GpuEnvironment, GpuSun};
 use super::shared::{
-    gamma_power, operator, EnvPart, ObjectDraws, Post, Target, GAMMA_POWER, MULTISAMPLES,
-    NO_SAMPLES, OPERATOR,
+    background_upsampling, gamma_power, operator, view_rays, EnvPart, Holds, ObjectDraws, Post,
+    Target, GAMMA_POWER, MULTISAMPLES, NO_SAMPLES, OPERATOR,
 };
 use super::{Define, Pass, PassInfo, Programs, Shader, Show, ViewDesc};
 use crate::cache::Cache;
@@ -51,6 +51,8 @@ fn upload_levels(gl: &Gl, levels: &[EnvImage], scale: f32) -> Result<Texture> {
 /// The environment pass (it draws into the lighting pass's luminance buffer).
 pub struct EnvironmentPass {
     gl: Gl,
+    /// A blurred background drawn at a lower resolution for the multisampled resolve.
+    coarse: std::cell::RefCell<Option<Target>>,
 }
 
 impl Pass for EnvironmentPass {
@@ -79,7 +81,10 @@ impl Pass for EnvironmentPass {
     };
 
     fn new(gl: &Gl) -> Result<Self> {
-        Ok(EnvironmentPass { gl: gl.clone() })
+        Ok(EnvironmentPass {
+            gl: gl.clone(),
+            coarse: Default::default(),
+        })
     }
 }
 
@@ -105,7 +110,11 @@ const SHARP: Define = Define::flag("SHARP");
 /// the mix with the map is the chain alone).
 static BACKGROUND: Shader = Shader::fullscreen("environment_background", "environment.frag")
     .fixed(&["STAGE 0", "MODE 1", "FUSED 1"])
-    .varying(&[OPERATOR, SUN, SHARP, GAMMA_POWER, NO_SAMPLES]);
+    .varying(&[OPERATOR, SUN, SHARP, GAMMA_POWER, NO_SAMPLES, NOT_UPSAMPLED]);
+const NOT_UPSAMPLED: Define = Define {
+    name: "UPSAMPLED",
+    values: &[0],
+};
 /// The multisampled fused frame's resolve with the background (`SAMPLES` the frame's count,
 /// compiled in): each pixel's samples that no object covered take the background, computed
 /// once a pixel, and the mean is encoded into the 8-bit image — instead of the background
@@ -114,12 +123,21 @@ static BACKGROUND: Shader = Shader::fullscreen("environment_background", "enviro
 static BACKGROUND_RESOLVE: Shader =
     Shader::fullscreen("environment_background_resolve", "environment.frag")
         .fixed(&["STAGE 0", "MODE 1", "FUSED 1"])
-        .varying(&[OPERATOR, SUN, SHARP, GAMMA_POWER, MULTISAMPLES]);
+        .varying(&[OPERATOR, SUN, SHARP, GAMMA_POWER, MULTISAMPLES, UPSAMPLED]);
+/// Whether the resolve reads the background from a coarser draw of it (`UPSAMPLED 1`).
+const UPSAMPLED: Define = Define::flag("UPSAMPLED");
 /// Stage 1: the prefiltered chain, one level per draw.
 static PREFILTER: Shader =
     Shader::fullscreen("environment_prefilter", "environment.frag").fixed(&["STAGE 1"]);
 /// Stage 2: the split-sum table.
 static LUT: Shader = Shader::fullscreen("environment_lut", "environment.frag").fixed(&["STAGE 2"]);
+
+/// Whether `env`'s background at roughness `level` reads the map itself: below (or near) the
+/// first prefiltered level's alpha (`SHARP 1`), else the chain alone.
+fn reads_sharp_map(env: &GpuEnvironment, level: f32) -> bool {
+    let first_alpha = level_alpha(env.prefiltered.width());
+    !(level >= 0.0 && (level * level) as f64 >= 1.01 * first_alpha)
+}
 
 /// The environment on the GPU: `maps`, and `env`'s intensity, rotation and options.
 fn gpu_environment(gl: &Gl, maps: Precomputed, env: &Environment) -> GpuEnvironment {
@@ -285,7 +303,7 @@ impl EnvironmentPass {
         }
         .apply(&self.gl);
         let view = (target, view_projection);
-        self.draw_background(post, (&BACKGROUND, 0), env, view, |_| ())
+        self.draw_background(post, (&BACKGROUND, 0, 0), env, view, |_| ())
             .map(|_| ())
     }
 
@@ -303,24 +321,43 @@ impl EnvironmentPass {
         env: &GpuEnvironment,
         view_projection: &glam::Mat4,
     ) -> Result<()> {
-        let super::shared::Holds::Multisamples(n) = frame.holds() else {
+        let (Holds::Multisamples(n), Some(level)) = (frame.holds(), env.background_level) else {
             return Ok(());
         };
-        let frame_samples = |p: &Program| p.texture("u_frame", &frame.color);
-        let view = (into, view_projection);
-        let shader = (&BACKGROUND_RESOLVE, n as i32);
-        self.draw_background(post, shader, env, view, frame_samples)
+        // A blurred background drawn coarser first where its blur spans pixels enough.
+        let (w, h) = (into.framebuffer.width(), into.framebuffer.height());
+        let k = match reads_sharp_map(env, level) {
+            false => background_upsampling(level, &view_rays(view_projection), (w, h)),
+            true => 1,
+        };
+        let mut coarse = self.coarse.borrow_mut();
+        if k > 1 {
+            let size = (w.div_ceil(k), h.div_ceil(k));
+            let t = Target::fit_holding(&mut coarse, &self.gl, size, false, Holds::Samples(1))?;
+            let coarse_view = (t, view_projection);
+            self.draw_background(post, (&BACKGROUND, 0, 0), env, coarse_view, |_| ())?;
+            into.bind_whole(&self.gl);
+        }
+        let upsampled = coarse.as_ref().filter(|_| k > 1);
+        let inputs = |p: &Program| {
+            p.texture("u_frame", &frame.color);
+            if let Some(t) = upsampled {
+                p.texture("u_background", &t.color);
+            }
+        };
+        let shader = (&BACKGROUND_RESOLVE, n as i32, i32::from(k > 1));
+        self.draw_background(post, shader, env, (into, view_projection), inputs)
             .map(|_| ())
     }
 
-    /// `env`'s background drawn with `shader`'s variant for it (and for its `SAMPLES`) over the
-    /// whole of `target` (bound, with its draw state), seen through `view_projection`, after
-    /// `inputs` bound the shader's own inputs. `false`, and nothing drawn, when the
-    /// environment has no background of its own.
+    /// `env`'s background drawn with `shader`'s variant for it (and for its `SAMPLES` and
+    /// `UPSAMPLED`) over the whole of `target` (bound, with its draw state), seen through
+    /// `view_projection`, after `inputs` bound the shader's own inputs. `false`, and nothing
+    /// drawn, when the environment has no background of its own.
     fn draw_background(
         &self,
         post: &Post,
-        (shader, samples): (&'static Shader, i32),
+        (shader, samples, upsampled): (&'static Shader, i32, i32),
         env: &GpuEnvironment,
         (target, view_projection): (&Target, &glam::Mat4),
         inputs: impl FnOnce(&Program),
@@ -330,17 +367,16 @@ impl EnvironmentPass {
         };
         let s = post.settings;
         let sun = i32::from(env.sun.irradiance != Vec3::ZERO);
-        // The map is read where the roughness is below (or near) the first level's alpha.
-        let first_alpha = level_alpha(env.prefiltered.width());
-        let sharp = i32::from(!(level >= 0.0 && (level * level) as f64 >= 1.01 * first_alpha));
+        let sharp = i32::from(reads_sharp_map(env, level));
         let power = gamma_power(target.inv_gamma(s.gamma));
-        let key = shader.variant(&[operator(s.tonemap), sun, sharp, power, samples]);
+        let values = [operator(s.tonemap), sun, sharp, power, samples, upsampled];
+        let key = shader.variant(&values);
         let program = post.programs.get(key)?;
         let p = &*program;
         p.bind();
         super::shared::bind_environment(p, env, Vec3::ZERO);
         p.set_f32("u_background_level", level);
-        p.set_vec3_array("u_view_rays", &super::shared::view_rays(view_projection));
+        p.set_vec3_array("u_view_rays", &view_rays(view_projection));
         let fb = &target.framebuffer;
         p.set_vec2(
             "u_viewport",

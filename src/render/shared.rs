@@ -239,7 +239,7 @@ pub const MATERIAL: super::Define = super::Define {
 mod meshes;
 mod rays;
 pub use meshes::{by_mesh_group, draw_meshes, front_to_back};
-pub use rays::view_rays;
+pub use rays::{background_upsampling, view_rays};
 
 // ---- The SSAO result (ssao_sample.glsl) ---------------------------------------------------
 
@@ -444,32 +444,58 @@ impl Target {
     pub(super) fn fit<'a>(
         slot: &'a mut Option<Target>,
         gl: &Gl,
-        (w, h): (u32, u32),
+        size: (u32, u32),
         srgb: bool,
     ) -> Result<&'a Target> {
+        Self::fit_holding(slot, gl, size, srgb, Holds::Image)
+    }
+
+    /// [`Target::fit`] for a target that holds `holds`: the 8-bit image, or (any other) one
+    /// sample a pixel of display values before the gamma, RGBA32F — a background drawn at a
+    /// lower resolution, for the multisampled resolve to read bilinearly.
+    pub(super) fn fit_holding<'a>(
+        slot: &'a mut Option<Target>,
+        gl: &Gl,
+        (w, h): (u32, u32),
+        srgb: bool,
+        holds: Holds,
+    ) -> Result<&'a Target> {
         let stale = match slot {
-            Some(t) => (t.color.width(), t.color.height(), t.srgb) != (w, h, srgb),
+            Some(t) => (t.color.width(), t.color.height(), t.srgb, t.holds) != (w, h, srgb, holds),
             None => true,
         };
         if stale {
-            let color = Self::color(gl, (w, h), srgb)?;
+            let color = match holds {
+                Holds::Image => Self::color(gl, (w, h), srgb)?,
+                _ => {
+                    let (f, ty) = (glow::RGBA32F, glow::FLOAT);
+                    let mut desc = TextureDesc::target(f, glow::RGBA, ty, w, h);
+                    desc.filter = glow::LINEAR;
+                    Texture::new(gl, desc, None)?
+                }
+            };
             let framebuffer = Framebuffer::new(gl, &[&color], None)?;
             *slot = Some(Target {
                 color,
                 framebuffer,
                 srgb,
-                holds: Holds::Image,
+                holds,
                 _depth_stencil: None,
             });
         }
         let target = slot.as_ref().expect("made above");
-        target.framebuffer.bind();
+        target.bind_whole(gl);
+        Ok(target)
+    }
+
+    /// Binds it with the draw state for full-screen writes.
+    pub(super) fn bind_whole(&self, gl: &Gl) {
+        self.framebuffer.bind();
         DrawState {
-            srgb_write: srgb,
+            srgb_write: self.srgb,
             ..Default::default()
         }
         .apply(gl);
-        Ok(target)
     }
 }
 
