@@ -331,6 +331,7 @@ impl EnvironmentPass {
             true => 1,
         };
         let mut coarse = self.coarse.borrow_mut();
+        log::trace!("the background: {k} x {k} pixels a texel");
         if k > 1 {
             let size = (w.div_ceil(k), h.div_ceil(k));
             let t = Target::fit_holding(&mut coarse, &self.gl, size, false, Holds::Samples(1))?;
