@@ -111,6 +111,7 @@ const SHARP: Define = Define::flag("SHARP");
 static BACKGROUND: Shader = Shader::fullscreen("environment_background", "environment.frag")
     .fixed(&["STAGE 0", "MODE 1", "FUSED 1"])
     .varying(&[OPERATOR, SUN, SHARP, GAMMA_POWER, NO_SAMPLES, NOT_UPSAMPLED]);
+/// [`BACKGROUND`]'s `UPSAMPLED`: it computes its background itself.
 const NOT_UPSAMPLED: Define = Define {
     name: "UPSAMPLED",
     values: &[0],
@@ -311,8 +312,10 @@ impl EnvironmentPass {
     /// tone-map pass's 8-bit target, bound): each pixel's samples of `frame` that no object
     /// covered (alpha 0: `frame` was cleared to it) show `env`'s background, the same value
     /// [`EnvironmentPass::draw_fused_background`] would have drawn into them, and their mean is
-    /// encoded, as the tone-map pass's resolve encodes. Nothing is drawn when `frame` is not
-    /// multisampled or the environment leaves the background to the ambient colour.
+    /// encoded, as the tone-map pass's resolve encodes. A blurred background is drawn first
+    /// at a lower resolution where its blur allows ([`background_upsampling`]) and read from
+    /// there bilinearly. Nothing is drawn when `frame` is not multisampled or the environment
+    /// leaves the background to the ambient colour.
     pub fn resolve_fused_background(
         &self,
         post: &Post,
