@@ -13,7 +13,7 @@ use super::env_maps::{cache_key, lut_desc, Precomputed, CACHE_KIND};
 use super::gpu_scene::{GpuEnvironment, GpuSun};
 use super::shared::{
     background_upsampling, gamma_power, operator, view_rays, EnvPart, Holds, ObjectDraws, Post,
-    Target, GAMMA_POWER, MULTISAMPLES, NO_SAMPLES, OPERATOR,
+    Target, GAMMA_POWER, NO_SAMPLES, OPERATOR,
 };
 use super::{Define, Pass, PassInfo, Programs, Shader, Show, ViewDesc};
 use crate::cache::Cache;
@@ -124,7 +124,21 @@ const NOT_UPSAMPLED: Define = Define {
 static BACKGROUND_RESOLVE: Shader =
     Shader::fullscreen("environment_background_resolve", "environment.frag")
         .fixed(&["STAGE 0", "MODE 1", "FUSED 1"])
-        .varying(&[OPERATOR, SUN, SHARP, GAMMA_POWER, MULTISAMPLES, UPSAMPLED]);
+        .varying(&[
+            OPERATOR,
+            SUN,
+            SHARP,
+            GAMMA_POWER,
+            RESOLVE_SAMPLES,
+            UPSAMPLED,
+        ]);
+/// The resolve's `SAMPLES`: the frame's count (of [`super::shared::MULTISAMPLES`]), or 0
+/// where no object is, whose samples all hold alpha 0: the coarse background alone
+/// (`UPSAMPLED 1`).
+const RESOLVE_SAMPLES: Define = Define {
+    name: "SAMPLES",
+    values: &[0, 4],
+};
 /// Whether the resolve reads the background from a coarser draw of it (`UPSAMPLED 1`).
 const UPSAMPLED: Define = Define::flag("UPSAMPLED");
 /// Stage 1: the prefiltered chain, one level per draw.
@@ -314,15 +328,16 @@ impl EnvironmentPass {
     /// [`EnvironmentPass::draw_fused_background`] would have drawn into them, and their mean is
     /// encoded, as the tone-map pass's resolve encodes. A blurred background is drawn first
     /// at a lower resolution where its blur allows ([`background_upsampling`]) and read from
-    /// there bilinearly. Nothing is drawn when `frame` is not multisampled or the environment
-    /// leaves the background to the ambient colour.
+    /// there bilinearly — alone outside `objects` (the rectangle holding the objects, `None`
+    /// for any pixel), whose samples all hold alpha 0. Nothing is drawn when `frame` is not
+    /// multisampled or the environment leaves the background to the ambient colour.
     pub fn resolve_fused_background(
         &self,
         post: &Post,
-        frame: &Target,
-        into: &Target,
+        (frame, into): (&Target, &Target),
         env: &GpuEnvironment,
         view_projection: &glam::Mat4,
+        objects: Option<[i32; 4]>,
     ) -> Result<()> {
         let (Holds::Multisamples(n), Some(level)) = (frame.holds(), env.background_level) else {
             return Ok(());
@@ -343,6 +358,23 @@ impl EnvironmentPass {
             into.bind_whole(&self.gl);
         }
         let upsampled = coarse.as_ref().filter(|_| k > 1);
+        let whole = [0, 0, w as i32, h as i32];
+        let rect = objects.unwrap_or(whole);
+        if let (Some(t), true) = (upsampled, rect != whole) {
+            // Where no object is, the coarse background alone; the resolve in their rectangle.
+            let view = (into, view_projection);
+            let coarse_alone = |p: &Program| p.texture("u_background", &t.color);
+            self.draw_background(post, (&BACKGROUND_RESOLVE, 0, 1), env, view, coarse_alone)?;
+            if rect[2] <= 0 || rect[3] <= 0 {
+                return Ok(());
+            }
+            DrawState {
+                srgb_write: into.srgb(),
+                scissor: Some(rect),
+                ..Default::default()
+            }
+            .apply(&self.gl);
+        }
         let inputs = |p: &Program| {
             p.texture("u_frame", &frame.color);
             if let Some(t) = upsampled {

@@ -143,6 +143,20 @@ pub struct ObjectDraws<'a> {
 }
 
 impl ObjectDraws<'_> {
+    /// The rectangle `[x, y, width, height]` (GL's origin) that holds every object's projected
+    /// bounds in a `width` x `height` view ([`super::GpuObject::screen_rect`]'s union; empty
+    /// for no object), or `None` when one reaches behind the camera (any pixel may be covered).
+    pub fn screen_rect(&self, width: u32, height: u32) -> Option<[i32; 4]> {
+        let mut union: Option<[i32; 4]> = None; // x0, y0, x1, y1
+        for o in &self.scene.objects {
+            let [x, y, w, h] = o.screen_rect(&self.view_projection, width, height)?;
+            let [x0, y0, x1, y1] = union.unwrap_or([x, y, x + w, y + h]);
+            union = Some([x0.min(x), y0.min(y), x1.max(x + w), y1.max(y + h)]);
+        }
+        let [x0, y0, x1, y1] = union.unwrap_or([0; 4]);
+        Some([x0, y0, x1 - x0, y1 - y0])
+    }
+
     /// Draws the bound `program` over every object's pixels with `blend`.
     pub fn draw(&self, gl: &glow::Context, program: &crate::gl::Program, blend: Blend) {
         self.draw_srgb(gl, program, blend, false);

@@ -101,7 +101,8 @@ pub(super) fn fused_frame(
     let vp = &objects.view_projection;
     if resolves {
         let image = tonemap.fit(post)?;
-        environment.resolve_fused_background(post, target, image, env, vp)?;
+        let rect = objects.screen_rect(image.color.width(), image.color.height());
+        environment.resolve_fused_background(post, (target, image), env, vp, rect)?;
     } else {
         environment.draw_fused_background(post, target, env, vp)?;
     }
