@@ -150,6 +150,15 @@ impl HeadlessContext {
         &self.gl
     }
 
+    /// Makes this context current on this thread again, after another context was made current
+    /// on it (the peer benchmark, `benches/peer-threed`, alternates three-d's context and a
+    /// renderer's frame by frame). Only the thread that made the context may call this.
+    pub fn make_current(&self) -> Result<()> {
+        self._context
+            .make_current_surfaceless()
+            .map_err(|e| Error::Platform(format!("cannot make the context current again: {e}")))
+    }
+
     /// The address of the GL function `name` on this context, for a second GL binding on it
     /// (the peer benchmark, `benches/peer-threed`, draws three-d through its own glow).
     pub fn proc_address(&self, name: &std::ffi::CStr) -> *const std::ffi::c_void {
