@@ -18,6 +18,9 @@ read it from the cache, which the first pbr-gl process of a run writes).
 
     python3 benches/python_side_by_side.py [--rounds 2] [--engines pbr-gl,pyrender,open3d] MODEL.gltf
 
+With `--interleave`, the throughput alone, pyrender's and pbr-gl's (viewer look) frames
+alternating in one process (no start-up or memory: those need a process each).
+
 Needs, in the Python that runs it: pbr_gl (pip install ./python), and for the peers
 `pip install "numpy<2" pyrender open3d==0.19.0`. pyrender runs on EGL
 (PYOPENGL_PLATFORM=egl; 4x MSAA, an ambient light and a directional light from the camera,
@@ -100,9 +103,12 @@ def run_pyrender(path):
         pose = look_at_gl(eye, center)
         scene.set_pose(cam, pose)
         scene.set_pose(light, pose)
-        if not renderer:
-            renderer["r"] = pyrender.OffscreenRenderer(size, size)
-        color, _depth = renderer["r"].render(scene)
+        if size not in renderer:  # one renderer a size (its framebuffers are sized)
+            for old in renderer.values():
+                old.delete()
+            renderer.clear()
+            renderer[size] = pyrender.OffscreenRenderer(size, size)
+        color, _depth = renderer[size].render(scene)
         return color
 
     return render, center, radius
@@ -147,13 +153,42 @@ def child(engine, path, size, count):
     print(json.dumps({"start_up_s": start_up, "ms": per_frame * 1e3, "peak_mb": peak}))
 
 
+def interleaved(path, round_):
+    """pyrender and pbr-gl (the viewer look) in this one process, each frame of one followed by
+    the same frame of the other: both see the same load, which on a shared machine moves by
+    1.5x between runs minutes apart. pbr-gl renders on a thread of its own (its Renderer's),
+    pyrender on this one, so their EGL contexts never meet."""
+    engines = [("pyrender", *run_pyrender(path)), ("pbr-gl", *run_pbr_gl(path, ""))]
+    for size, count in ((256, 100), (1024, 10)):
+        times = {name: [] for name, *_ in engines}
+        paths = {name: list(camera_path(c, r, count)) for name, _, c, r in engines}
+        for name, render, *_ in engines:  # contexts, programs, the environment's maps
+            render(paths[name][0], size)
+        for i in range(count):
+            for name, render, *_ in engines:
+                t = time.perf_counter()
+                render(paths[name][i], size)
+                times[name].append(time.perf_counter() - t)
+        py, ours = times["pyrender"], times["pbr-gl"]
+        pairs = sorted(a / b for a, b in zip(py, ours))
+        print(f"round {round_ + 1} {size}²: pyrender {statistics.mean(py) * 1e3:.1f} ms, pbr-gl "
+              f"{statistics.mean(ours) * 1e3:.1f} ms a frame: throughput {sum(py) / sum(ours):.2f}x pyrender's; "
+              f"frame pairs {statistics.median(pairs):.2f} [{pairs[0]:.2f}-{pairs[-1]:.2f}]", flush=True)
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("model")
     p.add_argument("--rounds", type=int, default=2)
     p.add_argument("--engines", default="pbr-gl,pbr-gl-ssaa2,pbr-gl-fxaa,pbr-gl-paper,pbr-gl+depth,pyrender,open3d")
     p.add_argument("--child", nargs=3, help=argparse.SUPPRESS)
+    p.add_argument("--interleave", action="store_true",
+                   help="throughput only: pyrender and pbr-gl in one process, frame by frame")
     a = p.parse_args()
+    if a.interleave:
+        for round_ in range(a.rounds):
+            interleaved(a.model, round_)
+        return None
     if a.child:
         engine, size, count = a.child
         return child(engine, a.model, int(size), int(count))
