@@ -62,7 +62,8 @@ pub use scene::{
 };
 
 /// A renderer with its own headless context: the few lines a screenshot test needs.
-/// Not `Send`: make one per thread.
+/// Not `Send`: make one per thread (or several on one: each makes its context current when
+/// used, and when dropped, so that its GL objects go with it and no other's).
 pub struct HeadlessRenderer {
     // Dropped before the context (field order): its GL objects need the context current.
     renderer: Renderer,
@@ -103,17 +104,34 @@ impl HeadlessRenderer {
 
     /// Uploads `scene` and renders it with its lights at time `t` seconds.
     pub fn render(&mut self, scene: &Scene, t: f32) -> Result<Frame> {
+        self.context.make_current()?;
         let gpu = self.renderer.upload(scene)?;
         self.renderer.render(&gpu, &View::of(scene, t))
     }
 
-    /// The renderer, for uploading once and rendering many views.
+    /// The renderer, for uploading once and rendering many views; its context made current
+    /// on this thread first (as [`HeadlessRenderer::render`] does), so that several renderers
+    /// on one thread each draw on their own. A `&mut Renderer` taken from one renderer is not
+    /// to be used after another renderer's context was made current: take it again.
     pub fn renderer(&mut self) -> &mut Renderer {
+        if let Err(e) = self.context.make_current() {
+            log::error!("{e}"); // the context's own thread: EGL has no reason to refuse
+        }
         &mut self.renderer
     }
 
     /// The context (device name, `GL_RENDERER`, `GL_VERSION`).
     pub fn context(&self) -> &HeadlessContext {
         &self.context
+    }
+}
+
+impl Drop for HeadlessRenderer {
+    /// Makes the context current before the renderer's GL objects are deleted (the fields
+    /// drop after this): with another renderer's context current, the same names are its.
+    fn drop(&mut self) {
+        if let Err(e) = self.context.make_current() {
+            log::error!("{e}");
+        }
     }
 }
