@@ -285,8 +285,7 @@ struct PbrGl {
 
 impl PbrGl {
     fn new(hr: pbr_gl::HeadlessRenderer, scene: &pbr_gl::Scene, n: u32, size: u32) -> Result<Self> {
-        let mut hr = hr;
-        hr.context().make_current()?;
+        let mut hr = hr; // its renderer() makes its context current
         let view = pbr_gl::bench::view_with(scene, size, n, true);
         let mut sized = scene.clone();
         sized.render = view.settings.clone();
@@ -296,9 +295,8 @@ impl PbrGl {
 
     /// The default frame as `pbr-gl bench --spots` times it; its ms. Makes its context current.
     fn frame(&mut self) -> Result<f64> {
-        self.hr.context().make_current()?;
-        let start = Instant::now();
         let r = self.hr.renderer();
+        let start = Instant::now();
         r.draw_for_image(&self.gpu, &self.view, None)?;
         r.tonemap(&self.view.settings)?;
         pbr_gl::gl::finish(r.gl());
@@ -307,7 +305,6 @@ impl PbrGl {
 
     /// Its frame as `pbr-gl render` writes it, beside three-d's shot (`NAME-pbr-gl.png`).
     fn save(&mut self, shot: &std::path::Path) -> Result<()> {
-        self.hr.context().make_current()?;
         let image = self.hr.renderer().render_image(&self.gpu, &self.view)?;
         let stem = shot.file_stem().unwrap_or_default().to_string_lossy();
         let path = shot.with_file_name(format!("{stem}-pbr-gl.png"));
@@ -353,6 +350,9 @@ fn main() -> Result<()> {
         }
     }
     for &n in &a.lights {
+        // three-d's objects are made, and deleted, with its context current: the other
+        // context's objects have the same names.
+        egl.make_current()?;
         let mut lights = lights(&three.context, &scene, n, size);
         let mut side = match pbr.take() {
             Some(hr) => Some(PbrGl::new(hr, &scene, n, size)?),
@@ -399,6 +399,8 @@ fn main() -> Result<()> {
             }
             None => println!("| {n} | {median:.2} [{min:.2}-{max:.2}] | {first:.0} |"),
         }
+        egl.make_current()?;
+        drop(lights);
     }
     // pbr-gl's objects go with its context current, then three-d's with its own.
     drop(pbr);
