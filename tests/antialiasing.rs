@@ -126,7 +126,7 @@ fn image(r: &mut pbr_gl::Renderer, s: &Scene) -> (image::RgbaImage, bool) {
 /// come about as close to their exact coverage as SSAA 2 × 2's (four samples a pixel too), while
 /// inside the square it is the frame without antialiasing within a step (one shaded sample a
 /// pixel, resolved through half floats; with the sRGB curve through 8-bit samples, none's
-/// bytes). In a frame that is not drawn forward (two lights) it is SSAA 2 × 2, byte for byte.
+/// bytes). In a frame that is not drawn forward (three lights) it is SSAA 2 × 2, byte for byte.
 #[test]
 fn msaa4_covers_forward_frames_edges_and_is_ssaa2_elsewhere() {
     let mut hr = renderer();
@@ -179,17 +179,19 @@ fn msaa4_covers_forward_frames_edges_and_is_ssaa2_elsewhere() {
         "inside the square, msaa4 with the sRGB curve differs from none's by {inside_srgb} steps"
     );
 
-    let mut two = silhouette(Antialiasing::Msaa4);
-    two.lights.push(Light::directional(
-        Vec3::new(0.3, -1.0, 0.0),
-        Vec3::ONE,
-        0.5,
-    ));
-    let (msaa, forward) = image(r, &two);
+    // Past FORWARD_LIGHTS lights the frame is not forward, and msaa4 is ssaa2.
+    let mut three = silhouette(Antialiasing::Msaa4);
+    for x in [0.3, -0.3] {
+        three
+            .lights
+            .push(Light::directional(Vec3::new(x, -1.0, 0.0), Vec3::ONE, 0.5));
+    }
+    assert!(three.lights.len() > pbr_gl::render::FORWARD_LIGHTS);
+    let (msaa, forward) = image(r, &three);
     assert!(!forward);
-    two.render.aa = Antialiasing::Ssaa2;
-    let (ssaa2, _) = image(r, &two);
-    assert!(msaa == ssaa2, "two lights: msaa4 is ssaa2");
+    three.render.aa = Antialiasing::Ssaa2;
+    let (ssaa2, _) = image(r, &three);
+    assert!(msaa == ssaa2, "three lights: msaa4 is ssaa2");
 }
 
 /// MSAA 4 × over an environment's own background (the viewer look's frame), which the resolve

@@ -66,6 +66,12 @@ fn a_forward_frame_gives_the_deferred_frames_bytes() {
             )];
         }),
         ("one light", 1, |_| {}),
+        (
+            "constant maps, two lights (the loop's program)",
+            2,
+            constants,
+        ),
+        ("two lights", 2, |_| {}),
         ("no light", 0, |_| {}),
         ("aces, srgb", 1, |s| {
             s.render.tonemap = ToneMapper::Aces;
@@ -150,7 +156,7 @@ fn only_fused_frames_of_few_lights_in_the_auto_mode_without_ssao_are_drawn_forwa
     let r = hr.renderer();
     type Change = fn(&mut Scene);
     let cases: &[(&str, u32, Change)] = &[
-        ("two lights", 2, |_| {}),
+        ("three lights", 3, |_| {}),
         ("ssao", 1, |s| {
             s.render.pass_mut::<SsaoSettings>().enabled = true
         }),

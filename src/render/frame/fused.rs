@@ -15,10 +15,11 @@ use crate::render::{GpuScene, Pass};
 use crate::scene::Gamma;
 
 /// A fused frame of at most this many lights is drawn forward
-/// ([`crate::Renderer::set_forward`]): one light (or none), where it wins on llvmpipe
-/// (1.08–1.16× the fused frame on the peer scene); at two it is level at 1024² and loses at
-/// 512² (docs/performance.md, "The forward frame").
-pub const FORWARD_LIGHTS: usize = 1;
+/// ([`crate::Renderer::set_forward`]): one or two lights (or none), where it wins on llvmpipe
+/// (1.08–1.16× the fused frame at one light on the peer scene; at two, interleaved with
+/// three-d, ~1.1× at 512² and 1024²); at three it wins at 1024² and loses at 512², at five it
+/// loses (docs/performance.md, "The forward frame").
+pub const FORWARD_LIGHTS: usize = 2;
 
 /// Whether the frame can be fused: nothing between the lights and the tone map reads or
 /// adds to the luminance, and the lights are one lighting pass.
