@@ -151,8 +151,9 @@ impl HeadlessContext {
     }
 
     /// Makes this context current on this thread again, after another context was made current
-    /// on it (the peer benchmark, `benches/peer-threed`, alternates three-d's context and a
-    /// renderer's frame by frame). Only the thread that made the context may call this.
+    /// on it: [`crate::HeadlessRenderer`] does before each use and when dropped, and the peer
+    /// benchmark (`benches/peer-threed`) alternates three-d's context with a renderer's. Only
+    /// the thread that made the context may call this.
     pub fn make_current(&self) -> Result<()> {
         self._context
             .make_current_surfaceless()
