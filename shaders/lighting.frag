@@ -108,6 +108,18 @@ PhongParams object_phong(SurfaceMaterial m) {
     return p;
 }
 
+// One light's part of the sum at the surface: its radiance through the BRDF, shadowed.
+vec3 light_term(Light l, Surface s, SurfaceMaterial m, vec3 V, mat2 rot) {
+    vec3 L;
+    vec3 radiance = light_radiance(l, s.P, L);
+#if SHADING == 1
+    vec3 Lo = blinn_phong(s.N, V, L, object_phong(m)) * radiance;
+#else
+    vec3 Lo = surface_shading(s.N, V, L, m.albedo, m.metalness, m.roughness) * radiance;
+#endif
+    return Lo * shadow_visibility(l, s.P, s.N, L, rot);
+}
+
 void main() {
     ivec2 px = ivec2(gl_FragCoord.xy);
 #if FORWARD
@@ -138,17 +150,18 @@ void main() {
     o_luminance = vec4(term, 1.0);
     return;
 #endif
+#ifdef LIGHTS_COMPILED_IN
+    // The lights written into the program as constants, once they repeat from one frame to
+    // the next (lighting.rs, `compiled_in`): the sum of light_term over them, written out.
+    // llvmpipe reads a uniform in a fragment shader lane by lane, each component of each
+    // light at every pixel; a constant costs nothing (docs/performance.md).
+    vec3 sum = LIGHTS_COMPILED_IN;
+#else
     vec3 sum = vec3(0.0);
     for (int i = 0; i < min(u_light_count, MAX_LIGHTS); i++) {
-        vec3 L;
-        vec3 radiance = light_radiance(u_lights[i], s.P, L);
-#if SHADING == 1
-        vec3 Lo = blinn_phong(s.N, V, L, object_phong(m)) * radiance;
-#else
-        vec3 Lo = surface_shading(s.N, V, L, m.albedo, m.metalness, m.roughness) * radiance;
-#endif
-        sum += Lo * shadow_visibility(u_lights[i], s.P, s.N, L, rot);
+        sum += light_term(u_lights[i], s, m, V, rot);
     }
+#endif
 #if FUSED
     vec3 ambient = u_ambient * m.albedo * m.occlusion * ssao_factor(px, s.P); // ambient.frag's
 #if ENVIRONMENT

@@ -34,7 +34,7 @@ pub use frame::{luminance_range, Frame, Inspected, PassTimes, Renderer, View, FO
 pub use gpu_scene::{GpuEnvironment, GpuObject, GpuScene};
 pub use views::{render_all as render_all_views, Inspect, RenderedView, Show, ViewDesc};
 
-pub use programs::{Define, ProgramKey, Programs, Shader, Shaders};
+pub use programs::{Define, ProgramKey, Programs, Shader, Shaders, WITH_DEFINE};
 
 use crate::error::Result;
 use crate::gl::{Gl, Texture};

@@ -282,10 +282,11 @@ impl Shaders {
             .collect()
     }
 
-    /// Compiles and links one program.
-    pub fn program(&self, gl: &Gl, key: &ProgramKey) -> Result<Program> {
+    /// Compiles and links one program, with one more `#define` line if `extra` is given.
+    pub fn program(&self, gl: &Gl, key: &ProgramKey, extra: Option<&str>) -> Result<Program> {
         let defines = key.defines();
-        let defines: Vec<&str> = defines.iter().map(String::as_str).collect();
+        let mut defines: Vec<&str> = defines.iter().map(String::as_str).collect();
+        defines.extend(extra);
         Program::new(
             gl,
             self.get(key.shader.vertex)?,
@@ -309,7 +310,18 @@ pub struct Programs {
     /// Every variant the passes declare ([`super::PassInfo::programs`]).
     declared: Vec<ProgramKey>,
     compiled: RefCell<HashMap<ProgramKey, Rc<Program>>>,
+    /// Variants compiled with one more `#define` ([`Programs::get_with`]), the most recently
+    /// used last, at most [`WITH_DEFINE`] of them.
+    with_define: RefCell<Vec<WithDefine>>,
 }
+
+/// A program compiled with a `#define` of its own: its key, the define, the program.
+type WithDefine = (ProgramKey, Rc<str>, Rc<Program>);
+
+/// How many programs compiled with a `#define` of their own ([`Programs::get_with`]: the
+/// lights compiled in) are kept: a light set that stops changing again and again gets a
+/// program each time, and only the last few can come back.
+pub const WITH_DEFINE: usize = 4;
 
 impl Programs {
     /// The sources the programs are compiled from.
@@ -329,6 +341,7 @@ impl Programs {
             shaders: shaders.clone(),
             declared,
             compiled: RefCell::new(HashMap::new()),
+            with_define: RefCell::new(Vec::new()),
         }
     }
 
@@ -350,13 +363,17 @@ impl Programs {
     }
 
     /// As [`Programs::compile`] (so that an error in any file is reported), and every variant
-    /// that `previous` had compiled, then keeps only those: shader reloading replaces each
-    /// live program, and leaves their number as it was (the viewer's soak counts GL objects).
+    /// that `previous` had compiled (with a define of its own too), then keeps only those:
+    /// shader reloading replaces each live program, and leaves their number as it was (the
+    /// viewer's soak counts GL objects).
     pub fn recompile(gl: &Gl, shaders: &Shaders, previous: &Programs) -> Result<Self> {
         let programs = Self::compile(gl, shaders)?;
         let used: Vec<ProgramKey> = previous.compiled.borrow().keys().copied().collect();
         for key in &used {
             programs.get(*key)?;
+        }
+        for (key, define, _) in previous.with_define.borrow().iter() {
+            programs.get_with(*key, define)?;
         }
         programs
             .compiled
@@ -372,6 +389,37 @@ impl Programs {
         if let Some(p) = self.compiled.borrow().get(&key) {
             return Ok(p.clone());
         }
+        let program = self.compile_one(key, None)?;
+        self.compiled.borrow_mut().insert(key, program.clone());
+        Ok(program)
+    }
+
+    /// The program `key` with one more `#define` line (`"NAME VALUE"`, text the pass made:
+    /// the lights compiled in), compiled now unless one of the last [`WITH_DEFINE`] asked for
+    /// was the same; the least recently used beyond them is deleted.
+    pub fn get_with(&self, key: ProgramKey, define: &str) -> Result<Rc<Program>> {
+        let mut kept = self.with_define.borrow_mut();
+        let found = kept
+            .iter()
+            .position(|(k, d, _)| *k == key && **d == *define);
+        let entry = match found {
+            Some(i) => kept.remove(i),
+            None => (key, define.into(), self.compile_one(key, Some(define))?),
+        };
+        let program = entry.2.clone();
+        kept.push(entry);
+        if kept.len() > WITH_DEFINE {
+            kept.remove(0);
+        }
+        Ok(program)
+    }
+
+    /// How many programs with a `#define` of their own are kept ([`Programs::get_with`]).
+    pub fn compiled_with_define(&self) -> usize {
+        self.with_define.borrow().len()
+    }
+
+    fn compile_one(&self, key: ProgramKey, extra: Option<&str>) -> Result<Rc<Program>> {
         if !key.is_declared() || !self.declared.contains(&key) {
             return Err(Error::Invalid {
                 what: "program",
@@ -382,13 +430,13 @@ impl Programs {
             });
         }
         let start = std::time::Instant::now();
-        let program = Rc::new(self.shaders.program(&self.gl, &key)?);
+        let program = Rc::new(self.shaders.program(&self.gl, &key, extra)?);
         crate::gl::check_error(&self.gl, "compiling the shader programs")?;
         log::trace!(
-            "program {key} compiled and linked in {:.1} ms",
+            "program {key}{} compiled and linked in {:.1} ms",
+            if extra.is_some() { " (+ a define)" } else { "" },
             start.elapsed().as_secs_f64() * 1e3
         );
-        self.compiled.borrow_mut().insert(key, program.clone());
         Ok(program)
     }
 

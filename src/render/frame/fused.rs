@@ -110,3 +110,24 @@ pub(super) fn fused_frame(
     clock.lap(<EnvironmentPass as Pass>::INFO.name);
     Ok(resolves)
 }
+
+impl crate::Renderer {
+    /// Lets a fused or forward frame whose lights are the last such frame's be drawn with them
+    /// compiled into its program as constants (on by default): the same image, drawn faster
+    /// on llvmpipe, which reads a fragment shader's uniforms lane by lane; the program is
+    /// compiled at the first repeat, and the last few are kept (`tests/compiled_in.rs`).
+    pub fn set_lights_compiled_in(&mut self, on: bool) {
+        self.passes.lighting.compile_lights_in = on;
+    }
+
+    /// How many programs with lights compiled in are kept.
+    pub fn programs_with_lights_in(&self) -> usize {
+        self.programs.compiled_with_define()
+    }
+
+    /// Whether the last frame drawn had its lights compiled in.
+    pub fn last_frame_lights_compiled_in(&self) -> bool {
+        // Every fused frame draws its lights through `draw_fused` or `draw_forward` once.
+        self.fused_frame && self.passes.lighting.lights_were_in.get()
+    }
+}
