@@ -144,3 +144,38 @@ fn only_the_last_few_programs_with_lights_in_are_kept() {
     r.render_image(&gpu, &view).unwrap();
     assert_eq!(r.render_image(&gpu, &view).unwrap(), images[0]);
 }
+
+#[test]
+fn a_define_that_does_not_compile_is_an_error_and_is_not_kept() {
+    use pbr_gl::render::{Programs, Shaders};
+    let mut hr = common::renderer();
+    let gl = hr.renderer().gl().clone();
+    let programs = Programs::lazy(&gl, &Shaders::builtin());
+    let key = *programs
+        .declared()
+        .iter()
+        .find(|k| k.shader().name == "lighting_fused")
+        .unwrap();
+    let err = programs
+        .get_with(key, "LIGHTS_COMPILED_IN (vec3(")
+        .err()
+        .expect("a syntax error");
+    assert!(err.to_string().contains("lighting.frag"), "{err}");
+    assert_eq!(programs.compiled_with_define(), 0);
+    let none = |i: usize| format!("LIGHTS_COMPILED_IN vec3(0.{i})");
+    let first = programs.get_with(key, &none(1)).unwrap();
+    let again = programs.get_with(key, &none(1)).unwrap();
+    assert!(
+        std::rc::Rc::ptr_eq(&first, &again),
+        "kept, not compiled again"
+    );
+    for i in 2..=6 {
+        programs.get_with(key, &none(i)).unwrap();
+    }
+    assert_eq!(programs.compiled_with_define(), pbr_gl::render::WITH_DEFINE);
+    let back = programs.get_with(key, &none(1)).unwrap();
+    assert!(
+        !std::rc::Rc::ptr_eq(&first, &back),
+        "let go, compiled again"
+    );
+}

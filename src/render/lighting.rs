@@ -170,6 +170,8 @@ pub struct LightingPass {
     repeats: std::cell::RefCell<compiled_in::Repeats>,
     /// Whether the last fused or forward draw had its lights compiled in.
     pub lights_were_in: std::cell::Cell<bool>,
+    /// Set when a program with lights compiled in failed to compile: the loop from then on.
+    lights_failed: std::cell::Cell<bool>,
     /// The generation of the G-buffer whose depth-stencil the framebuffer shares.
     generation: u64,
     /// The fused frame's 8-bit target (sharing the G-buffer's depth-stencil), and the
@@ -247,6 +249,7 @@ impl Pass for LightingPass {
             compile_lights_in: true,
             repeats: Default::default(),
             lights_were_in: Default::default(),
+            lights_failed: Default::default(),
             generation: 0,
             fused: None,
         })
@@ -386,7 +389,7 @@ impl LightingPass {
             let ao = i32::from(ssao.is_some());
             let shadows = shadow_lookup(lights, render.shadow.filter);
             let key = FUSED.variant(&[max, op, ao, env, material, shadows, power]);
-            let program = compiled_in::program(programs, key, lights_in.as_deref())?;
+            let program = compiled_in::program(programs, key, &lights_in, &self.lights_failed)?;
             let p =
                 self.bind_tone_mapped(target, &program, objects, eye, (lights, render, ambient));
             self.bind_shadows(p, &maps, &render.shadow);
@@ -422,7 +425,7 @@ impl LightingPass {
         super::shared::by_mesh_group(objects.scene, |(cut, sampled), in_group| {
             let (cut, material) = (i32::from(cut), i32::from(sampled));
             let key = FORWARD.variant(&[max, op, cut, env, material, shadows, power]);
-            let program = compiled_in::program(programs, key, lights_in.as_deref())?;
+            let program = compiled_in::program(programs, key, &lights_in, &self.lights_failed)?;
             let p =
                 self.bind_tone_mapped(target, &program, objects, eye, (lights, render, ambient));
             self.bind_shadows(p, &maps, &render.shadow);
@@ -444,7 +447,7 @@ impl LightingPass {
     /// the last such draw's lights and [`LightingPass::compile_lights_in`] is on.
     fn lights_in(&self, lights: &[GpuLight]) -> Option<std::rc::Rc<str>> {
         let repeated = self.repeats.borrow_mut().check(lights);
-        let define = repeated.filter(|_| self.compile_lights_in);
+        let define = repeated.filter(|_| self.compile_lights_in && !self.lights_failed.get());
         self.lights_were_in.set(define.is_some());
         define
     }

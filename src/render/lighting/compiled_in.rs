@@ -13,14 +13,21 @@ use super::{GpuLight, ProgramKey, Programs};
 use crate::error::Result;
 use std::rc::Rc;
 
-/// `key`'s program, with the lights compiled in where `define` is given.
+/// `key`'s program, with the lights compiled in where `define` is given — or, should that
+/// program fail to compile (a driver's limit on a line's or a shader's length), the loop's,
+/// with a warning, and `failed` set so that the pass stops trying.
 pub(super) fn program(
     programs: &Programs,
     key: ProgramKey,
-    define: Option<&str>,
+    define: &Option<Rc<str>>,
+    failed: &std::cell::Cell<bool>,
 ) -> Result<Rc<crate::gl::Program>> {
-    match define {
-        Some(define) => programs.get_with(key, define),
+    match define.as_deref().filter(|_| !failed.get()) {
+        Some(define) => programs.get_with(key, define).or_else(|e| {
+            log::warn!("the lights compiled in did not compile ({e}); drawing with the loop");
+            failed.set(true);
+            programs.get(key)
+        }),
         None => programs.get(key),
     }
 }
