@@ -18,20 +18,33 @@ uniform sampler2D u_prefiltered;      // mip level j at alpha u_first_alpha * 2^
 uniform sampler2D u_lut;              // (A, B) by (n.v, roughness)
 uniform sampler2D u_map;              // the map itself (level 0 of its chain)
 uniform sampler2D u_irradiance;       // E(n), the map convolved with the cosine
+#ifndef SUN
+#define SUN 1
+#endif
+// SUN 0 (compiled in): no sun (llvmpipe would run the sun's code at every pixel otherwise).
+// With CONSTANTS_COMPILED_IN (tonemap.glsl) these are constants of the frame's values.
+#ifdef CONSTANTS_COMPILED_IN
+const float u_first_alpha = C_FIRST_ALPHA;
+const float u_last_level = C_LAST_LEVEL;
+const float u_intensity = C_INTENSITY;
+const vec2 u_unrotation = C_UNROTATION;
+const bool u_specular_occlusion = C_SPECULAR_OCCLUSION;
+const bool u_energy_compensation = C_ENERGY_COMPENSATION;
+const vec3 u_sun_direction = C_SUN_DIRECTION;
+const vec3 u_sun_irradiance = C_SUN_IRRADIANCE;
+const float u_sun_radius = C_SUN_RADIUS;
+#else
 uniform float u_first_alpha;          // the first prefiltered level's
 uniform float u_last_level;
 uniform float u_intensity;            // times the power of two the maps were divided by
 uniform vec2 u_unrotation;            // cos, sin of minus the rotation (radians about +Y,
                                       // counter-clockwise from above), from the CPU
-#ifndef SUN
-#define SUN 1
-#endif
-// SUN 0 (compiled in): no sun (llvmpipe would run the sun's code at every pixel otherwise).
 uniform bool u_specular_occlusion;
 uniform bool u_energy_compensation;
 uniform vec3 u_sun_direction;         // world, unit
 uniform vec3 u_sun_irradiance;        // in the maps' units; 0 without a sun
 uniform float u_sun_radius;           // radians
+#endif
 
 // World direction into the environment's frame (undoes the rotation), then the map's uv.
 vec2 env_uv(vec3 d) {

@@ -23,7 +23,11 @@
 #if FUSED
 #include "ssao_sample.glsl"
 #include "tonemap.glsl"
+#ifdef CONSTANTS_COMPILED_IN
+const vec3 u_ambient = C_AMBIENT;
+#else
 uniform vec3 u_ambient;
+#endif
 #endif
 
 // With an environment (ENVIRONMENT 1 without a sun, 2 with one; the fused and forward frames

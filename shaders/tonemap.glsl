@@ -2,8 +2,17 @@
 // frame (lighting.frag with FUSED 1). Each operator is mirrored, function for function, in
 // src/reference/tonemap.rs.
 
+// CONSTANTS_COMPILED_IN (the fused and forward programs of a frame that repeats: lighting.rs,
+// `compiled_in`): the frame's values written in as constants, not read as uniforms.
+#ifdef CONSTANTS_COMPILED_IN
+const float u_exposure = C_EXPOSURE;
+const float u_white = C_WHITE;
+const float u_inv_gamma = C_INV_GAMMA;
+#else
 uniform float u_exposure;
 uniform float u_white;     // Reinhard's white point
+uniform float u_inv_gamma; // 1/gamma, with GAMMA_POWER 1
+#endif
 
 // The operator, compiled in (one program each: as a uniform, llvmpipe ran all of them at every
 // pixel): 0 paper, 1 reinhard, 2 aces, 3 pbr-neutral, 4 agx, 5 linear.
@@ -89,7 +98,6 @@ vec3 tone_mapped(vec3 L) {
 #ifndef GAMMA_POWER
 #define GAMMA_POWER 1
 #endif
-uniform float u_inv_gamma; // 1/gamma, with GAMMA_POWER 1
 
 vec3 gamma_encoded(vec3 c) {
 #if GAMMA_POWER

@@ -80,6 +80,32 @@ fn the_lights_compiled_in_give_the_loops_image() {
             s.orbit = None;
             s.lights = vec![Light::point(Vec3::new(0.3, 1.2, 0.4), Vec3::ONE, 6.0)];
         }),
+        (
+            "the viewer look: the room, MSAA 4x, no light (its constants)",
+            0,
+            |s| {
+                s.apply_look(pbr_gl::scene::Look::Viewer);
+            },
+        ),
+        ("the sky with its sun, turned, and a light; aces", 1, |s| {
+            let mut sky = pbr_gl::scene::environment_named("sky").unwrap();
+            sky.rotation_deg = 40.0;
+            s.environment = Some(sky);
+            s.render.tonemap = pbr_gl::scene::ToneMapper::Aces;
+            s.render.exposure = 0.7;
+        }),
+        (
+            "the studio, ambient kept, reinhard, gamma 2.2, twelve lights",
+            12,
+            |s| {
+                let mut env = pbr_gl::scene::environment_named("studio").unwrap();
+                env.keep_ambient = true;
+                s.environment = Some(env);
+                s.render.tonemap = pbr_gl::scene::ToneMapper::Reinhard;
+                s.render.white_point = 3.0;
+                s.render.gamma = pbr_gl::scene::Gamma::Power(2.2);
+            },
+        ),
     ];
     for (name, lights, change) in cases {
         let mut s = scene(*lights);
@@ -91,8 +117,8 @@ fn the_lights_compiled_in_give_the_loops_image() {
             share * 100.0
         );
         assert!(was, "{name}: the lights were not compiled in");
-        // The same code with constants for uniforms: float rounding only, where the compiler
-        // folds what it can.
+        // The same code with constants for uniforms: float rounding at most, where the
+        // compiler folds what it can.
         assert!(step <= 2 && share < 0.001, "{name}: {step} steps, {share}");
     }
 }
@@ -178,4 +204,27 @@ fn a_define_that_does_not_compile_is_an_error_and_is_not_kept() {
         !std::rc::Rc::ptr_eq(&first, &back),
         "let go, compiled again"
     );
+}
+
+#[test]
+fn a_changed_setting_is_drawn_as_it_is_now() {
+    let mut hr = common::renderer();
+    let r = hr.renderer();
+    let mut s = scene(0);
+    s.apply_look(pbr_gl::scene::Look::Viewer);
+    let gpu = r.upload(&s).unwrap();
+    let view = View::of(&s, 0.5);
+    r.render_image(&gpu, &view).unwrap();
+    r.render_image(&gpu, &view).unwrap();
+    assert!(r.last_frame_lights_compiled_in());
+    let mut brighter = view.clone();
+    brighter.settings.exposure *= 1.5;
+    let got = r.render_image(&gpu, &brighter).unwrap();
+    assert!(
+        !r.last_frame_lights_compiled_in(),
+        "a new exposure: the uniforms"
+    );
+    r.set_lights_compiled_in(false);
+    r.render_image(&gpu, &view).unwrap();
+    assert_eq!(got, r.render_image(&gpu, &brighter).unwrap());
 }

@@ -19,7 +19,7 @@ pub use framebuffer::{Clear, Framebuffer};
 pub use mesh::{FullscreenTriangle, GpuMesh, Vertices};
 pub use mips::{half_level, half_level_u8};
 pub use multisample::{Multisampled, Renderbuffer};
-pub use program::{Program, Sampler, ShaderSource};
+pub use program::{Program, Sampler, ShaderSource, Uniform};
 pub use state::{Blend, Cull, DepthTest, DrawState, FrontFace, StencilTest};
 pub use texture::{Texture, TextureDesc};
 

@@ -262,6 +262,16 @@ impl Program {
             .or_insert_with(|| unsafe { self.gl.get_uniform_location(self.raw, name) })
     }
 
+    /// Sets a uniform of the bound program to `value`, by its type.
+    pub fn set(&self, name: &'static str, value: Uniform) {
+        match value {
+            Uniform::F32(v) => self.set_f32(name, v),
+            Uniform::Vec2(v) => self.set_vec2(name, v),
+            Uniform::Vec3(v) => self.set_vec3(name, v),
+            Uniform::Bool(v) => self.set_i32(name, v as i32),
+        }
+    }
+
     /// Sets an `int` or sampler uniform of the bound program (absent uniforms are ignored, as GL does).
     pub fn set_i32(&self, name: &'static str, v: i32) {
         // SAFETY: the program is bound by the caller; a None location is a no-op.
@@ -392,6 +402,20 @@ fn is_sampler(utype: u32) -> bool {
 pub struct Sampler {
     gl: Gl,
     raw: glow::Sampler,
+}
+
+/// A uniform's value: set on a program ([`Program::set`]), or written into one as a constant
+/// (the lighting pass's frame compiled in).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Uniform {
+    /// `float`.
+    F32(f32),
+    /// `vec2`.
+    Vec2(glam::Vec2),
+    /// `vec3`.
+    Vec3(glam::Vec3),
+    /// `bool` (set as an int).
+    Bool(bool),
 }
 
 impl Sampler {

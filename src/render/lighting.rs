@@ -15,7 +15,7 @@ use crate::gl::{Blend, Framebuffer, Gl, Texture, TextureDesc, UniformBuffer};
 use crate::scene::{Light, LightKind, ShadowFilter, ShadowSettings};
 use glam::{Mat4, Vec3};
 
-mod compiled_in;
+pub(crate) mod compiled_in;
 
 /// Lights a loop pass takes, at most and at each map size: a setting's rule (the shadow maps'
 /// memory), kept with the shadow settings so that the scene's budget counts it too.
@@ -163,15 +163,8 @@ pub struct LightingPass {
     lights: UniformBuffer,
     /// Draw the bench's floor (same reads, no shading math) instead of the per-light lighting.
     pub floor: bool,
-    /// Compile a fused or forward draw's lights into its program once they repeat
-    /// ([`compiled_in`]; on by default).
-    pub compile_lights_in: bool,
-    /// The last fused or forward draw's lights.
-    repeats: std::cell::RefCell<compiled_in::Repeats>,
-    /// Whether the last fused or forward draw had its lights compiled in.
-    pub lights_were_in: std::cell::Cell<bool>,
-    /// Set when a program with lights compiled in failed to compile: the loop from then on.
-    lights_failed: std::cell::Cell<bool>,
+    /// A fused or forward draw's frame compiled into its program once it repeats.
+    pub(crate) compiled_in: compiled_in::CompiledIn,
     /// The generation of the G-buffer whose depth-stencil the framebuffer shares.
     generation: u64,
     /// The fused frame's 8-bit target (sharing the G-buffer's depth-stencil), and the
@@ -246,10 +239,7 @@ impl Pass for LightingPass {
             framebuffer,
             lights: UniformBuffer::new(gl, LOOP_LIGHTS * std::mem::size_of::<GpuLight>())?,
             floor: false,
-            compile_lights_in: true,
-            repeats: Default::default(),
-            lights_were_in: Default::default(),
-            lights_failed: Default::default(),
+            compiled_in: compiled_in::CompiledIn::new(),
             generation: 0,
             fused: None,
         })
@@ -384,12 +374,13 @@ impl LightingPass {
         let env = environment_define(ambient.environment);
         let op = operator(render.tonemap);
         let power = gamma_power(target.inv_gamma(render.gamma));
-        let lights_in = self.lights_in(lights);
+        let inv_gamma = target.inv_gamma(render.gamma);
+        let lights_in = self.compiled_in.check(lights, render, inv_gamma, ambient);
         objects.by_material(|material, keep| {
             let ao = i32::from(ssao.is_some());
             let shadows = shadow_lookup(lights, render.shadow.filter);
             let key = FUSED.variant(&[max, op, ao, env, material, shadows, power]);
-            let program = compiled_in::program(programs, key, &lights_in, &self.lights_failed)?;
+            let program = self.compiled_in.program(programs, key, &lights_in)?;
             let p =
                 self.bind_tone_mapped(target, &program, objects, eye, (lights, render, ambient));
             self.bind_shadows(p, &maps, &render.shadow);
@@ -421,11 +412,12 @@ impl LightingPass {
         let op = operator(render.tonemap);
         let shadows = shadow_lookup(lights, render.shadow.filter);
         let power = gamma_power(target.inv_gamma(render.gamma));
-        let lights_in = self.lights_in(lights);
+        let inv_gamma = target.inv_gamma(render.gamma);
+        let lights_in = self.compiled_in.check(lights, render, inv_gamma, ambient);
         super::shared::by_mesh_group(objects.scene, |(cut, sampled), in_group| {
             let (cut, material) = (i32::from(cut), i32::from(sampled));
             let key = FORWARD.variant(&[max, op, cut, env, material, shadows, power]);
-            let program = compiled_in::program(programs, key, &lights_in, &self.lights_failed)?;
+            let program = self.compiled_in.program(programs, key, &lights_in)?;
             let p =
                 self.bind_tone_mapped(target, &program, objects, eye, (lights, render, ambient));
             self.bind_shadows(p, &maps, &render.shadow);
@@ -441,15 +433,6 @@ impl LightingPass {
             super::shared::draw_meshes(&self.gl, objects.scene, eye, p, base, keep);
             Ok(())
         })
-    }
-
-    /// The define that compiles `lights` into a fused or forward draw's program, if they are
-    /// the last such draw's lights and [`LightingPass::compile_lights_in`] is on.
-    fn lights_in(&self, lights: &[GpuLight]) -> Option<std::rc::Rc<str>> {
-        let repeated = self.repeats.borrow_mut().check(lights);
-        let define = repeated.filter(|_| self.compile_lights_in && !self.lights_failed.get());
-        self.lights_were_in.set(define.is_some());
-        define
     }
 
     /// [`LightingPass::bind_into`] for a draw that tone-maps (`FUSED 1`): the ambient term

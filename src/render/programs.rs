@@ -282,11 +282,12 @@ impl Shaders {
             .collect()
     }
 
-    /// Compiles and links one program, with one more `#define` line if `extra` is given.
+    /// Compiles and links one program, with more `#define` lines (`extra`, one a line) if
+    /// given.
     pub fn program(&self, gl: &Gl, key: &ProgramKey, extra: Option<&str>) -> Result<Program> {
         let defines = key.defines();
         let mut defines: Vec<&str> = defines.iter().map(String::as_str).collect();
-        defines.extend(extra);
+        defines.extend(extra.into_iter().flat_map(str::lines));
         Program::new(
             gl,
             self.get(key.shader.vertex)?,
@@ -394,9 +395,9 @@ impl Programs {
         Ok(program)
     }
 
-    /// The program `key` with one more `#define` line (`"NAME VALUE"`, text the pass made:
-    /// the lights compiled in), compiled now unless one of the last [`WITH_DEFINE`] asked for
-    /// was the same; the least recently used beyond them is deleted.
+    /// The program `key` with more `#define` lines (`"NAME VALUE"`, one a line, text the pass
+    /// made: its frame compiled in), compiled now unless one of the last [`WITH_DEFINE`] asked
+    /// for was the same; the least recently used beyond them is deleted.
     pub fn get_with(&self, key: ProgramKey, define: &str) -> Result<Rc<Program>> {
         let mut kept = self.with_define.borrow_mut();
         let found = kept

@@ -542,6 +542,32 @@ pub fn environment_define(env: Option<&super::gpu_scene::GpuEnvironment>) -> i32
     }
 }
 
+/// `env`'s constants by the names `environment.glsl` reads them by.
+pub fn environment_values(
+    env: &super::gpu_scene::GpuEnvironment,
+) -> [(&'static str, crate::gl::Uniform); 9] {
+    use crate::gl::Uniform;
+    let first_alpha = crate::scene::environment::level_alpha(env.prefiltered.width());
+    let (s, c) = (-env.rotation).sin_cos();
+    [
+        ("u_first_alpha", Uniform::F32(first_alpha as f32)),
+        ("u_last_level", Uniform::F32((env.levels() - 1) as f32)),
+        ("u_sun_direction", Uniform::Vec3(env.sun.direction)),
+        ("u_sun_irradiance", Uniform::Vec3(env.sun.irradiance)),
+        ("u_sun_radius", Uniform::F32(env.sun.radius)),
+        ("u_intensity", Uniform::F32(env.intensity)),
+        ("u_unrotation", Uniform::Vec2(glam::Vec2::new(c, s))),
+        (
+            "u_specular_occlusion",
+            Uniform::Bool(env.specular_occlusion),
+        ),
+        (
+            "u_energy_compensation",
+            Uniform::Bool(env.energy_compensation),
+        ),
+    ]
+}
+
 /// Binds `env`'s maps and constants by the names `environment.glsl` reads them by, and the
 /// eye, for the programs that include it.
 pub fn bind_environment(
@@ -553,16 +579,8 @@ pub fn bind_environment(
     p.texture("u_lut", &env.lut);
     p.texture("u_map", &env.map);
     p.texture("u_irradiance", &env.irradiance);
-    let first_alpha = crate::scene::environment::level_alpha(env.prefiltered.width());
-    p.set_f32("u_first_alpha", first_alpha as f32);
-    p.set_f32("u_last_level", (env.levels() - 1) as f32);
-    p.set_vec3("u_sun_direction", env.sun.direction);
-    p.set_vec3("u_sun_irradiance", env.sun.irradiance);
-    p.set_f32("u_sun_radius", env.sun.radius);
-    p.set_f32("u_intensity", env.intensity);
-    let (s, c) = (-env.rotation).sin_cos();
-    p.set_vec2("u_unrotation", glam::Vec2::new(c, s));
+    for (name, value) in environment_values(env) {
+        p.set(name, value);
+    }
     p.set_vec3("u_camera_position", eye);
-    p.set_i32("u_specular_occlusion", env.specular_occlusion as i32);
-    p.set_i32("u_energy_compensation", env.energy_compensation as i32);
 }

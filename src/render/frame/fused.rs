@@ -117,7 +117,7 @@ impl crate::Renderer {
     /// on llvmpipe, which reads a fragment shader's uniforms lane by lane; the program is
     /// compiled at the first repeat, and the last few are kept (`tests/compiled_in.rs`).
     pub fn set_lights_compiled_in(&mut self, on: bool) {
-        self.passes.lighting.compile_lights_in = on;
+        self.passes.lighting.compiled_in.on = on;
     }
 
     /// How many programs with lights compiled in are kept.
@@ -128,6 +128,6 @@ impl crate::Renderer {
     /// Whether the last frame drawn had its lights compiled in.
     pub fn last_frame_lights_compiled_in(&self) -> bool {
         // Every fused frame draws its lights through `draw_fused` or `draw_forward` once.
-        self.fused_frame && self.passes.lighting.lights_were_in.get()
+        self.fused_frame && self.passes.lighting.compiled_in.was.get()
     }
 }

@@ -1,50 +1,143 @@
-//! The lights compiled in: once a fused or forward frame's lights repeat from one frame to the
-//! next, its program is compiled again with them written in as constants
-//! (`LIGHTS_COMPILED_IN`, lighting.frag), in place of the loop over the uniform block.
+//! The frame compiled in: once a fused or forward draw's lights and constants (the tone map's,
+//! the ambient colour, the environment's) are those of the draw before, its program is
+//! compiled again with them written in as constants — `LIGHTS_COMPILED_IN` (lighting.frag)
+//! in place of the loop over the uniform block, `CONSTANTS_COMPILED_IN` in place of the
+//! uniforms (tonemap.glsl, environment.glsl).
 //!
 //! Why: llvmpipe (Mesa 22.3) reads a uniform in a fragment shader lane by lane, one load and
 //! one insert per pixel for each component, so a light's 36 floats cost more at every pixel
-//! than its shading; constants cost nothing, and fold (a light's kind, its shadow's mode)
-//! before the shader runs (docs/performance.md, "The lights compiled in"). The program is the
-//! same code, the loop's body written out once per light, so a frame drawn either way has the
-//! same image (`tests/compiled_in.rs`).
+//! than its shading; constants cost nothing, and fold (a light's kind, its shadow's mode, the
+//! environment's switches) before the shader runs (docs/performance.md, "The lights compiled
+//! in"). The program is the same code, the loop's body written out once per light, so a frame
+//! drawn either way has the same image (`tests/compiled_in.rs`).
 
-use super::{GpuLight, ProgramKey, Programs};
+use super::{Ambient, GpuLight, ProgramKey, Programs};
 use crate::error::Result;
+use crate::gl::Uniform;
+use crate::scene::RenderSettings;
+use std::cell::{Cell, RefCell};
 use std::rc::Rc;
 
-/// `key`'s program, with the lights compiled in where `define` is given — or, should that
-/// program fail to compile (a driver's limit on a line's or a shader's length), the loop's,
-/// with a warning, and `failed` set so that the pass stops trying.
-pub(super) fn program(
-    programs: &Programs,
-    key: ProgramKey,
-    define: &Option<Rc<str>>,
-    failed: &std::cell::Cell<bool>,
-) -> Result<Rc<crate::gl::Program>> {
-    match define.as_deref().filter(|_| !failed.get()) {
-        Some(define) => programs.get_with(key, define).or_else(|e| {
-            log::warn!("the lights compiled in did not compile ({e}); drawing with the loop");
-            failed.set(true);
-            programs.get(key)
-        }),
-        None => programs.get(key),
+/// What the lighting pass keeps to compile its frames in.
+pub(crate) struct CompiledIn {
+    /// Whether to (on by default: `Renderer::set_lights_compiled_in`).
+    pub(crate) on: bool,
+    repeats: RefCell<Repeats>,
+    /// Whether the last fused or forward draw was compiled in.
+    pub(crate) was: Cell<bool>,
+    /// Set when a program compiled in failed to compile: the uniforms from then on.
+    failed: Cell<bool>,
+}
+
+impl CompiledIn {
+    pub(super) fn new() -> Self {
+        CompiledIn {
+            on: true,
+            repeats: Default::default(),
+            was: Default::default(),
+            failed: Default::default(),
+        }
+    }
+
+    /// The defines that compile a fused or forward draw of `lights` into its program, if its
+    /// lights and constants are the last such draw's (and compiling in is on and has not
+    /// failed).
+    pub(super) fn check(
+        &self,
+        lights: &[GpuLight],
+        render: &RenderSettings,
+        inv_gamma: f32,
+        ambient: &Ambient,
+    ) -> Option<Rc<str>> {
+        let constants = constants(render, inv_gamma, ambient);
+        let made = self.on.then(|| defines(lights, &constants)).flatten();
+        let repeated = self.repeats.borrow_mut().check(made);
+        let defines = repeated.filter(|_| !self.failed.get());
+        self.was.set(defines.is_some());
+        defines
+    }
+
+    /// `key`'s program, compiled in where `defines` are given — or, should that program fail
+    /// to compile (a driver's limit on a line's or a shader's length), the general one, with a
+    /// warning, and compiling in stops.
+    pub(super) fn program(
+        &self,
+        programs: &Programs,
+        key: ProgramKey,
+        defines: &Option<Rc<str>>,
+    ) -> Result<Rc<crate::gl::Program>> {
+        match defines.as_deref() {
+            Some(d) => programs.get_with(key, d).or_else(|e| {
+                log::warn!("the frame compiled in did not compile ({e}); drawing with uniforms");
+                self.failed.set(true);
+                programs.get(key)
+            }),
+            None => programs.get(key),
+        }
     }
 }
 
-/// The `#define` line (`LIGHTS_COMPILED_IN` and its value) that sums lighting.frag's
-/// `light_term` over `lights`, each written as a `Light` constant, or `None` for no lights
-/// (nothing to gain) or a value a GLSL literal cannot hold (not finite).
-pub(super) fn define(lights: &[GpuLight]) -> Option<String> {
+/// The uniforms of a fused or forward draw that are the same at every pixel of a frame, and
+/// from one frame to the next unless a setting changes: the tone map's, the ambient colour,
+/// the environment's (the eye is not among them: it moves).
+fn constants(
+    render: &RenderSettings,
+    inv_gamma: f32,
+    ambient: &Ambient,
+) -> Vec<(&'static str, Uniform)> {
+    let mut c = vec![
+        ("u_exposure", Uniform::F32(render.exposure)),
+        ("u_white", Uniform::F32(render.white_point)),
+        ("u_inv_gamma", Uniform::F32(inv_gamma)),
+        ("u_ambient", Uniform::Vec3(ambient.flat)),
+    ];
+    if let Some(env) = ambient.environment {
+        c.extend(crate::render::shared::environment_values(env));
+    }
+    c
+}
+
+/// The `#define` lines (`NAME VALUE`, one a line) that compile a fused or forward draw's frame
+/// into its program: `LIGHTS_COMPILED_IN`, lighting.frag's `light_term` summed over
+/// `lights`, each written as a `Light` constant; and `CONSTANTS_COMPILED_IN` with the value of
+/// each of `constants` (a uniform's name and value) as `C_` and its name in capitals, without
+/// the `u_`. `None` where a value is not finite (no GLSL literal holds it).
+pub(super) fn defines(lights: &[GpuLight], constants: &[(&str, Uniform)]) -> Option<String> {
     let floats: &[f32] = bytemuck::cast_slice(lights);
-    if lights.is_empty() || !floats.iter().all(|v| v.is_finite()) {
+    let finite = |u: &Uniform| match *u {
+        Uniform::F32(v) => v.is_finite(),
+        Uniform::Vec2(v) => v.is_finite(),
+        Uniform::Vec3(v) => v.is_finite(),
+        Uniform::Bool(_) => true,
+    };
+    if !floats.iter().all(|v| v.is_finite()) || !constants.iter().all(|(_, u)| finite(u)) {
         return None;
     }
     let terms: Vec<String> = lights
         .iter()
         .map(|l| format!("light_term({}, s, m, V, rot)", light(l)))
         .collect();
-    Some(format!("LIGHTS_COMPILED_IN ({})", terms.join(" + ")))
+    let sum = match terms.is_empty() {
+        true => "vec3(0.0)".to_string(),
+        false => format!("({})", terms.join(" + ")),
+    };
+    let mut lines = vec![format!("LIGHTS_COMPILED_IN {sum}")];
+    lines.push("CONSTANTS_COMPILED_IN 1".into());
+    for (name, value) in constants {
+        let name = name.trim_start_matches("u_").to_uppercase();
+        lines.push(format!("C_{name} {}", glsl(value)));
+    }
+    Some(lines.join("\n"))
+}
+
+/// `u` as a GLSL constant expression.
+fn glsl(u: &Uniform) -> String {
+    match *u {
+        Uniform::F32(v) => literals(&[v]),
+        Uniform::Vec2(v) => format!("vec2({})", literals(&v.to_array())),
+        Uniform::Vec3(v) => format!("vec3({})", literals(&v.to_array())),
+        Uniform::Bool(v) => v.to_string(),
+    }
 }
 
 /// `l` as a constructor of lights.glsl's `struct Light`, field by field (the matrix by columns,
@@ -69,26 +162,23 @@ fn literals(values: &[f32]) -> String {
     each.join(", ")
 }
 
-/// The last lights drawn, to see them repeat.
+/// The last frame's defines, to see them repeat.
 #[derive(Default)]
 pub(super) struct Repeats {
-    last: Vec<GpuLight>,
-    define: Option<Rc<str>>,
+    last: Option<Rc<str>>,
 }
 
 impl Repeats {
-    /// The define to compile `lights` in with, if they are the lights of the call before
-    /// (made once for them); else `None`, and they are remembered.
-    pub(super) fn check(&mut self, lights: &[GpuLight]) -> Option<Rc<str>> {
-        if self.last != lights {
-            self.last = lights.to_vec();
-            self.define = None;
-            return None;
+    /// `defines` again, if they are those of the call before; else `None`, and they are
+    /// remembered.
+    pub(super) fn check(&mut self, defines: Option<String>) -> Option<Rc<str>> {
+        match (defines, &self.last) {
+            (Some(d), Some(last)) if **last == *d => Some(last.clone()),
+            (d, _) => {
+                self.last = d.map(Rc::from);
+                None
+            }
         }
-        if self.define.is_none() {
-            self.define = define(lights).map(Rc::from);
-        }
-        self.define.clone()
     }
 }
 
@@ -124,32 +214,51 @@ mod tests {
     }
 
     #[test]
-    fn the_define_sums_one_term_a_light_and_refuses_what_glsl_cannot_write() {
+    fn the_defines_sum_one_term_a_light_name_each_constant_and_refuse_what_glsl_cannot_write() {
         let two = [a_light(1.0), a_light(2.0)];
-        let d = define(&two).unwrap();
-        assert!(d.starts_with("LIGHTS_COMPILED_IN (light_term(Light(vec4(1.0, "));
-        assert_eq!(d.matches("light_term(").count(), 2);
-        assert_eq!(d.matches(" + ").count(), 1);
-        assert!(!d.contains('\n'));
-        assert_eq!(define(&[]), None);
+        let constants = [
+            ("u_exposure", Uniform::F32(1.5)),
+            ("u_unrotation", Uniform::Vec2(glam::Vec2::new(1.0, -0.0))),
+            ("u_ambient", Uniform::Vec3(glam::Vec3::splat(0.25))),
+            ("u_specular_occlusion", Uniform::Bool(true)),
+        ];
+        let d = defines(&two, &constants).unwrap();
+        let lines: Vec<&str> = d.lines().collect();
+        assert!(lines[0].starts_with("LIGHTS_COMPILED_IN (light_term(Light(vec4(1.0, "));
+        assert_eq!(lines[0].matches("light_term(").count(), 2);
+        assert_eq!(lines[0].matches(" + ").count(), 1);
+        assert_eq!(
+            &lines[1..],
+            [
+                "CONSTANTS_COMPILED_IN 1",
+                "C_EXPOSURE 1.5",
+                "C_UNROTATION vec2(1.0, -0.0)",
+                "C_AMBIENT vec3(0.25, 0.25, 0.25)",
+                "C_SPECULAR_OCCLUSION true",
+            ]
+        );
+        let none = defines(&[], &constants).unwrap();
+        assert!(none.starts_with("LIGHTS_COMPILED_IN vec3(0.0)\n"), "{none}");
         let mut bad = a_light(1.0);
         bad.cube[3] = f32::NAN;
-        assert_eq!(define(&[bad]), None);
+        assert_eq!(defines(&[bad], &[]), None);
         bad.cube[3] = f32::INFINITY;
-        assert_eq!(define(&[a_light(1.0), bad]), None);
+        assert_eq!(defines(&[a_light(1.0), bad], &[]), None);
+        assert_eq!(defines(&two, &[("u_white", Uniform::F32(f32::NAN))]), None);
     }
 
     #[test]
-    fn lights_are_compiled_in_from_their_second_call_until_they_change() {
+    fn defines_are_used_from_their_second_call_until_they_change() {
         let mut r = Repeats::default();
-        let (a, b) = ([a_light(1.0)], [a_light(2.0)]);
-        assert!(r.check(&a).is_none());
-        let first = r.check(&a).expect("repeated");
-        assert!(Rc::ptr_eq(&first, &r.check(&a).unwrap()), "made once");
-        assert!(r.check(&b).is_none());
-        assert!(r.check(&a).is_none(), "changed back: a first call again");
-        assert_eq!(*r.check(&a).unwrap(), *first);
-        assert!(r.check(&[]).is_none());
-        assert!(r.check(&[]).is_none(), "no lights: nothing to compile in");
+        let (a, b) = (|| Some("A 1".to_string()), || Some("B 1".to_string()));
+        assert!(r.check(a()).is_none());
+        let first = r.check(a()).expect("repeated");
+        assert!(Rc::ptr_eq(&first, &r.check(a()).unwrap()), "made once");
+        assert!(r.check(b()).is_none());
+        assert!(r.check(a()).is_none(), "changed back: a first call again");
+        assert_eq!(*r.check(a()).unwrap(), *first);
+        assert!(r.check(None).is_none());
+        assert!(r.check(None).is_none(), "nothing to compile in");
+        assert!(r.check(a()).is_none());
     }
 }
