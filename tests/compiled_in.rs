@@ -11,19 +11,8 @@ use pbr_gl::render::View;
 use pbr_gl::scene::{Light, SpotRamp};
 use pbr_gl::{Renderer, Scene};
 
+use common::compare;
 use common::small_default_scene as scene;
-
-/// The largest difference in steps, and the share of channels that differ by more than one.
-fn compare(a: &image::RgbaImage, b: &image::RgbaImage) -> (u8, f64) {
-    let d: Vec<u8> = a
-        .as_raw()
-        .iter()
-        .zip(b.as_raw())
-        .map(|(x, y)| x.abs_diff(*y))
-        .collect();
-    let differ = d.iter().filter(|&&x| x > 1).count();
-    (*d.iter().max().unwrap(), differ as f64 / d.len() as f64)
-}
 
 /// `s` drawn once with the loop, then twice with compiling in allowed: the loop's image, the
 /// second of those (the lights compiled in), and whether they were.

@@ -11,6 +11,7 @@ use pbr_gl::render::View;
 use pbr_gl::scene::{Gamma, LightingMode, ToneMapper};
 use pbr_gl::{Renderer, Scene};
 
+use common::compare;
 use common::small_default_scene as scene;
 
 /// The image forward and deferred (both fused when they can be), and whether the first was
@@ -26,18 +27,6 @@ fn both(r: &mut Renderer, s: &Scene) -> (image::RgbaImage, image::RgbaImage, boo
     assert!(!r.last_frame_forward());
     r.set_forward(true);
     (forward, deferred, was)
-}
-
-/// The largest difference in steps, and the share of channels that differ by more than one.
-fn compare(a: &image::RgbaImage, b: &image::RgbaImage) -> (u8, f64) {
-    let d: Vec<u8> = a
-        .as_raw()
-        .iter()
-        .zip(b.as_raw())
-        .map(|(x, y)| x.abs_diff(*y))
-        .collect();
-    let differ = d.iter().filter(|&&x| x > 1).count();
-    (*d.iter().max().unwrap(), differ as f64 / d.len() as f64)
 }
 
 /// Every object's maps made constants (their mean look does not matter here): no mip level.

@@ -265,3 +265,15 @@ pub const KHRONOS_MODELS: [&str; 7] = [
     "TextureCoordinateTest/TextureCoordinateTest.gltf",
     "TextureSettingsTest/TextureSettingsTest.glb",
 ];
+
+/// The largest difference in steps, and the share of channels that differ by more than one.
+pub fn compare(a: &image::RgbaImage, b: &image::RgbaImage) -> (u8, f64) {
+    let d: Vec<u8> = a
+        .as_raw()
+        .iter()
+        .zip(b.as_raw())
+        .map(|(x, y)| x.abs_diff(*y))
+        .collect();
+    let differ = d.iter().filter(|&&x| x > 1).count();
+    (*d.iter().max().unwrap(), differ as f64 / d.len() as f64)
+}
