@@ -147,7 +147,7 @@ fn only_the_last_few_programs_with_lights_in_are_kept() {
     let s = scene(3);
     let gpu = r.upload(&s).unwrap();
     let mut images = Vec::new();
-    for i in 0..7 {
+    for i in 0..pbr_gl::render::WITH_DEFINE + 3 {
         let view = View::of(&s, 0.3 * i as f32);
         r.render_image(&gpu, &view).unwrap();
         images.push(r.render_image(&gpu, &view).unwrap());
@@ -184,7 +184,7 @@ fn a_define_that_does_not_compile_is_an_error_and_is_not_kept() {
         std::rc::Rc::ptr_eq(&first, &again),
         "kept, not compiled again"
     );
-    for i in 2..=6 {
+    for i in 2..=pbr_gl::render::WITH_DEFINE + 2 {
         programs.get_with(key, &none(i)).unwrap();
     }
     assert_eq!(programs.compiled_with_define(), pbr_gl::render::WITH_DEFINE);

@@ -373,14 +373,14 @@ impl LightingPass {
         let ssao = ambient.ssao;
         let env = environment_define(ambient.environment);
         let op = operator(render.tonemap);
-        let power = gamma_power(target.inv_gamma(render.gamma));
         let inv_gamma = target.inv_gamma(render.gamma);
-        let lights_in = self.compiled_in.check(lights, render, inv_gamma, ambient);
+        let power = gamma_power(inv_gamma);
+        let compiled = self.compiled_in.check(lights, render, inv_gamma, ambient);
         objects.by_material(|material, keep| {
             let ao = i32::from(ssao.is_some());
             let shadows = shadow_lookup(lights, render.shadow.filter);
             let key = FUSED.variant(&[max, op, ao, env, material, shadows, power]);
-            let program = self.compiled_in.program(programs, key, &lights_in)?;
+            let program = self.compiled_in.program(programs, key, &compiled)?;
             let p =
                 self.bind_tone_mapped(target, &program, objects, eye, (lights, render, ambient));
             self.bind_shadows(p, &maps, &render.shadow);
@@ -411,13 +411,13 @@ impl LightingPass {
         let env = environment_define(ambient.environment);
         let op = operator(render.tonemap);
         let shadows = shadow_lookup(lights, render.shadow.filter);
-        let power = gamma_power(target.inv_gamma(render.gamma));
         let inv_gamma = target.inv_gamma(render.gamma);
-        let lights_in = self.compiled_in.check(lights, render, inv_gamma, ambient);
+        let power = gamma_power(inv_gamma);
+        let compiled = self.compiled_in.check(lights, render, inv_gamma, ambient);
         super::shared::by_mesh_group(objects.scene, |(cut, sampled), in_group| {
             let (cut, material) = (i32::from(cut), i32::from(sampled));
             let key = FORWARD.variant(&[max, op, cut, env, material, shadows, power]);
-            let program = self.compiled_in.program(programs, key, &lights_in)?;
+            let program = self.compiled_in.program(programs, key, &compiled)?;
             let p =
                 self.bind_tone_mapped(target, &program, objects, eye, (lights, render, ambient));
             self.bind_shadows(p, &maps, &render.shadow);

@@ -319,10 +319,11 @@ pub struct Programs {
 /// A program compiled with a `#define` of its own: its key, the define, the program.
 type WithDefine = (ProgramKey, Rc<str>, Rc<Program>);
 
-/// How many programs compiled with a `#define` of their own ([`Programs::get_with`]: the
-/// lights compiled in) are kept: a light set that stops changing again and again gets a
-/// program each time, and only the last few can come back.
-pub const WITH_DEFINE: usize = 4;
+/// How many programs compiled with a `#define` of their own ([`Programs::get_with`]: a
+/// frame's lights and constants compiled in) are kept: a light set that stops changing again
+/// and again gets programs each time, and only the last few can come back. A frame draws
+/// with up to four (the forward frame's mesh groups).
+pub const WITH_DEFINE: usize = 8;
 
 impl Programs {
     /// The sources the programs are compiled from.

@@ -112,10 +112,11 @@ pub(super) fn fused_frame(
 }
 
 impl crate::Renderer {
-    /// Lets a fused or forward frame whose lights are the last such frame's be drawn with them
-    /// compiled into its program as constants (on by default): the same image, drawn faster
-    /// on llvmpipe, which reads a fragment shader's uniforms lane by lane; the program is
-    /// compiled at the first repeat, and the last few are kept (`tests/compiled_in.rs`).
+    /// Lets a fused or forward frame whose lights and constants (the tone map's, the ambient
+    /// colour, the environment's) are the last such frame's be drawn with them compiled into
+    /// its program (on by default): the same image, drawn faster on llvmpipe, which reads a
+    /// fragment shader's uniforms lane by lane; the program is compiled at the first repeat,
+    /// and the last few are kept (`tests/compiled_in.rs`).
     pub fn set_lights_compiled_in(&mut self, on: bool) {
         self.passes.lighting.compiled_in.on = on;
     }
