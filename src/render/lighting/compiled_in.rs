@@ -50,9 +50,8 @@ impl CompiledIn {
         ambient: &Ambient,
     ) -> Option<Rc<str>> {
         let constants = constants(render, inv_gamma, ambient);
-        let made = self.on.then(|| defines(lights, &constants)).flatten();
-        let repeated = self.repeats.borrow_mut().check(made);
-        let defines = repeated.filter(|_| !self.failed.get());
+        let repeated = self.repeats.borrow_mut().check(lights, constants);
+        let defines = repeated.filter(|_| self.on && !self.failed.get());
         self.was.set(defines.is_some());
         defines
     }
@@ -77,14 +76,13 @@ impl CompiledIn {
     }
 }
 
+/// Uniforms by name, with their values.
+type Constants = Vec<(&'static str, Uniform)>;
+
 /// The uniforms of a fused or forward draw that are the same at every pixel of a frame, and
 /// from one frame to the next unless a setting changes: the tone map's, the ambient colour,
 /// the environment's (the eye is not among them: it moves).
-fn constants(
-    render: &RenderSettings,
-    inv_gamma: f32,
-    ambient: &Ambient,
-) -> Vec<(&'static str, Uniform)> {
+fn constants(render: &RenderSettings, inv_gamma: f32, ambient: &Ambient) -> Constants {
     let mut c = vec![
         ("u_exposure", Uniform::F32(render.exposure)),
         ("u_white", Uniform::F32(render.white_point)),
@@ -162,23 +160,28 @@ fn literals(values: &[f32]) -> String {
     each.join(", ")
 }
 
-/// The last frame's defines, to see them repeat.
+/// The last draw's lights and constants, to see them repeat, and their defines once they have.
 #[derive(Default)]
 pub(super) struct Repeats {
-    last: Option<Rc<str>>,
+    last: Option<(Vec<GpuLight>, Constants)>,
+    defines: Option<Rc<str>>,
 }
 
 impl Repeats {
-    /// `defines` again, if they are those of the call before; else `None`, and they are
-    /// remembered.
-    pub(super) fn check(&mut self, defines: Option<String>) -> Option<Rc<str>> {
-        match (defines, &self.last) {
-            (Some(d), Some(last)) if **last == *d => Some(last.clone()),
-            (d, _) => {
-                self.last = d.map(Rc::from);
-                None
-            }
+    /// The defines of `lights` and `constants` ([`defines`], written once for them) if they
+    /// are those of the call before; else `None`, and they are remembered.
+    pub(super) fn check(&mut self, lights: &[GpuLight], constants: Constants) -> Option<Rc<str>> {
+        let same =
+            (self.last.as_ref()).is_some_and(|(l, c)| l.as_slice() == lights && *c == constants);
+        if !same {
+            self.last = Some((lights.to_vec(), constants));
+            self.defines = None;
+            return None;
         }
+        if self.defines.is_none() {
+            self.defines = defines(lights, &constants).map(Rc::from);
+        }
+        self.defines.clone()
     }
 }
 
@@ -250,15 +253,23 @@ mod tests {
     #[test]
     fn defines_are_used_from_their_second_call_until_they_change() {
         let mut r = Repeats::default();
-        let (a, b) = (|| Some("A 1".to_string()), || Some("B 1".to_string()));
-        assert!(r.check(a()).is_none());
-        let first = r.check(a()).expect("repeated");
-        assert!(Rc::ptr_eq(&first, &r.check(a()).unwrap()), "made once");
-        assert!(r.check(b()).is_none());
-        assert!(r.check(a()).is_none(), "changed back: a first call again");
-        assert_eq!(*r.check(a()).unwrap(), *first);
-        assert!(r.check(None).is_none());
-        assert!(r.check(None).is_none(), "nothing to compile in");
-        assert!(r.check(a()).is_none());
+        let exposure = |v| vec![("u_exposure", Uniform::F32(v))];
+        let (a, b) = ([a_light(1.0)], [a_light(2.0)]);
+        assert!(r.check(&a, exposure(1.0)).is_none());
+        let first = r.check(&a, exposure(1.0)).expect("repeated");
+        let again = r.check(&a, exposure(1.0)).unwrap();
+        assert!(Rc::ptr_eq(&first, &again), "made once");
+        assert!(r.check(&b, exposure(1.0)).is_none());
+        assert!(
+            r.check(&a, exposure(1.0)).is_none(),
+            "changed back: a first call again"
+        );
+        assert_eq!(*r.check(&a, exposure(1.0)).unwrap(), *first);
+        assert!(r.check(&a, exposure(2.0)).is_none(), "a constant changed");
+        let mut bad = a_light(1.0);
+        bad.cube[3] = f32::INFINITY;
+        assert!(r.check(&[bad], vec![]).is_none());
+        assert!(r.check(&[bad], vec![]).is_none(), "nothing to compile in");
+        assert!(r.check(&a, exposure(1.0)).is_none());
     }
 }
