@@ -414,9 +414,11 @@ impl LightingPass {
         let inv_gamma = target.inv_gamma(render.gamma);
         let power = gamma_power(inv_gamma);
         let compiled = self.compiled_in.check(lights, render, inv_gamma, ambient);
+        let multisampled = i32::from(matches!(target.holds(), Holds::Multisamples(_)));
         super::shared::by_mesh_group(objects.scene, |(cut, sampled), in_group| {
             let (cut, material) = (i32::from(cut), i32::from(sampled));
-            let key = FORWARD.variant(&[max, op, cut, env, material, shadows, power]);
+            let values = [max, op, cut, env, material, shadows, power, multisampled];
+            let key = FORWARD.variant(&values);
             let program = self.compiled_in.program(programs, key, &compiled)?;
             let p =
                 self.bind_tone_mapped(target, &program, objects, eye, (lights, render, ambient));
@@ -565,6 +567,8 @@ static FORWARD: Shader = Shader::new("lighting_forward", "gbuffer.vert", "lighti
         Define::flag("MATERIAL"),
         SHADOW_LOOKUP,
         GAMMA_POWER,
+        // Into a multisampled target: the depth tested after the shader (lighting.frag).
+        Define::flag("MULTISAMPLED"),
     ]);
 /// The fused frame (`FUSED 1`): ambient and the environment's light (`ENVIRONMENT`), the
 /// lights (one with its cube map, or the loop), tone map (`OPERATOR`, as the final pass
