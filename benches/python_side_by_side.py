@@ -24,7 +24,8 @@ alternating in one process (no start-up or memory: those need a process each).
 Needs, in the Python that runs it: pbr_gl (pip install ./python), and for the peers
 `pip install "numpy<2" pyrender open3d==0.19.0`. pyrender runs on EGL
 (PYOPENGL_PLATFORM=egl; 4x MSAA, an ambient light and a directional light from the camera,
-no shadows), Open3D with EGL_PLATFORM=surfaceless (its default lighting).
+no shadows), Open3D with EGL_PLATFORM=surfaceless (its default lighting). numpy's BLAS runs
+one thread (OPENBLAS_NUM_THREADS=1 unless set: below, why).
 """
 
 import argparse
@@ -38,6 +39,14 @@ import sys
 import time
 
 START = time.perf_counter()
+
+# numpy's OpenBLAS keeps its worker threads spinning (sched_yield) for a while after each call;
+# pyrender inverts its camera's pose through it every frame, so on a two-core machine a
+# spinning thread takes a core from llvmpipe: pyrender's own 256² frame measured 9.6-10.6 ms
+# with it and 6.8-7.3 ms without, and interleaved it slows the pbr-gl frame that follows
+# (docs/performance.md, "From Python"). One BLAS thread for every engine, in every process
+# (inherited by the children); set OPENBLAS_NUM_THREADS to measure otherwise.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 
 def camera_path(center, radius, n):
