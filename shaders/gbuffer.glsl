@@ -34,6 +34,11 @@ uniform float u_occlusion_factor;
 // most of a forward frame of constant materials on (docs/performance.md, "Constant
 // materials") —, 1 the object's maps through the uv (the paper's layout), 2 the material layer.
 // Left undefined (the teaching views, the bench's floor), `u_material_layer` chooses 1 or 2.
+// SCALAR_MAPS (the forward frame's; 3, both, elsewhere): which of the scalar maps are images
+// — 1 metalness and roughness, 2 occlusion —, the others constants, not sampled: 1 × factor.
+#ifndef SCALAR_MAPS
+#define SCALAR_MAPS 3
+#endif
 #if defined(MATERIAL) && MATERIAL == 0
 #define FACTORS_ONLY 1
 #else
@@ -87,9 +92,18 @@ SurfaceMaterial material_at(vec2 uv, vec2 dx, vec2 dy) {
     return m;
 #endif
     m.albedo = sample_material(u_albedo, uv, dx, dy).rgb * u_albedo_factor;
+#if SCALAR_MAPS & 1
     m.metalness = sample_material(u_metalness, uv, dx, dy).r * u_metalness_factor;
     m.roughness = sample_material(u_roughness, uv, dx, dy).r * u_roughness_factor;
+#else
+    m.metalness = u_metalness_factor; // constants: 1 (their white maps) x the factor
+    m.roughness = u_roughness_factor;
+#endif
+#if SCALAR_MAPS & 2
     m.occlusion = sample_material(u_occlusion, uv, dx, dy).r * u_occlusion_factor;
+#else
+    m.occlusion = u_occlusion_factor;
+#endif
     return m;
 }
 

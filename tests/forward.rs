@@ -107,6 +107,36 @@ fn a_forward_frame_gives_the_deferred_frames_bytes() {
                 common::constant_maps(s, |i| i % 2 == 0);
             },
         ),
+        (
+            "scalar maps constants beside images (SCALAR_MAPS 0 to 3)",
+            1,
+            |s| {
+                use pbr_gl::scene::ScalarMap;
+                // The albedo and normal maps kept; the even objects with constant metalness
+                // and roughness, the first two with a constant occlusion, the others with a
+                // roughness image as their occlusion map: four groups, every value.
+                let image = s
+                    .objects
+                    .iter()
+                    .map(|o| o.material.roughness.clone())
+                    .find(|m| matches!(m, ScalarMap::Image(_)))
+                    .expect("a roughness image");
+                for (i, o) in s.objects.iter_mut().enumerate() {
+                    let m = &mut o.material;
+                    if i % 2 == 0 {
+                        m.metalness = ScalarMap::Constant(0.8);
+                        m.roughness = ScalarMap::Constant(0.35);
+                    }
+                    m.occlusion = match i {
+                        0 | 1 => ScalarMap::Constant(0.9),
+                        _ => image.clone(),
+                    };
+                }
+                let bits: std::collections::BTreeSet<u8> =
+                    s.objects.iter().map(|o| o.material.scalar_maps()).collect();
+                assert_eq!(bits.len(), 4, "{bits:?}");
+            },
+        ),
         ("the studio, ambient kept and behind", 1, |s| {
             let mut env = pbr_gl::scene::environment_named("studio").unwrap();
             env.keep_ambient = true;

@@ -52,6 +52,10 @@ pub struct GpuObject {
     /// Whether any of its albedo, metalness, roughness and occlusion is an image, or it has a
     /// normal map; `false`: its draws need not sample them (`MATERIAL 0`, gbuffer.glsl).
     pub maps: bool,
+    /// Which of its scalar maps are images: 1 its metalness or roughness (glTF packs them in
+    /// one image), 2 its occlusion. A constant's white map need not be sampled
+    /// (`SCALAR_MAPS`, gbuffer.glsl: the forward frame).
+    pub scalar_maps: u8,
 }
 
 /// The factors of an object's maps (gbuffer.glsl's `u_*_factor`, coverage.glsl's).
@@ -352,6 +356,7 @@ fn object(
         front_face: crate::gl::FrontFace::Ccw,
         phong: o.material.phong,
         maps: m.samples_maps(),
+        scalar_maps: m.scalar_maps(),
     };
     placement.apply(&mut object);
     Ok(object)

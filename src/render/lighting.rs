@@ -415,9 +415,20 @@ impl LightingPass {
         let power = gamma_power(inv_gamma);
         let compiled = self.compiled_in.check(lights, render, inv_gamma, ambient);
         let multisampled = i32::from(matches!(target.holds(), Holds::Multisamples(_)));
-        super::shared::by_mesh_group(objects.scene, |(cut, sampled), in_group| {
-            let (cut, material) = (i32::from(cut), i32::from(sampled));
-            let values = [max, op, cut, env, material, shadows, power, multisampled];
+        super::shared::by_mesh_group(objects.scene, |g, in_group| {
+            let (cut, material) = (i32::from(g.cut), i32::from(g.sampled));
+            let scalar = i32::from(g.scalar_maps);
+            let values = [
+                max,
+                op,
+                cut,
+                env,
+                material,
+                shadows,
+                power,
+                multisampled,
+                scalar,
+            ];
             let key = FORWARD.variant(&values);
             let program = self.compiled_in.program(programs, key, &compiled)?;
             let p =
@@ -569,6 +580,11 @@ static FORWARD: Shader = Shader::new("lighting_forward", "gbuffer.vert", "lighti
         GAMMA_POWER,
         // Into a multisampled target: the depth tested after the shader (lighting.frag).
         Define::flag("MULTISAMPLED"),
+        // Which of the scalar maps are images (gbuffer.glsl); the others are not sampled.
+        Define {
+            name: "SCALAR_MAPS",
+            values: &[0, 1, 2, 3],
+        },
     ]);
 /// The fused frame (`FUSED 1`): ambient and the environment's light (`ENVIRONMENT`), the
 /// lights (one with its cube map, or the loop), tone map (`OPERATOR`, as the final pass

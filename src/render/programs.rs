@@ -34,7 +34,7 @@ impl Define {
 }
 
 /// At most this many varying `#define`s per shader.
-const MAX_DEFINES: usize = 8;
+const MAX_DEFINES: usize = 9;
 
 /// One shader program before its variant is chosen: a vertex and a fragment file under
 /// `shaders/`, `#define`s it is always compiled with, and those it varies by.
@@ -74,11 +74,11 @@ impl Shader {
         Shader { fixed, ..self }
     }
 
-    /// The same, varying by `defines` (at most eight).
+    /// The same, varying by `defines` (at most nine).
     pub const fn varying(self, defines: &'static [Define]) -> Self {
         assert!(
             defines.len() <= MAX_DEFINES,
-            "at most eight varying #defines"
+            "at most nine varying #defines"
         );
         Shader { defines, ..self }
     }

@@ -168,6 +168,14 @@ impl Material {
             || image(&self.occlusion)
     }
 
+    /// Which of its scalar maps are images: 1 its metalness or roughness, 2 its occlusion
+    /// (`GpuObject::scalar_maps`).
+    pub fn scalar_maps(&self) -> u8 {
+        let image = |m: &ScalarMap| matches!(m, ScalarMap::Image(_));
+        u8::from(image(&self.metalness) || image(&self.roughness))
+            | u8::from(image(&self.occlusion)) << 1
+    }
+
     /// Whether the surface emits light at all.
     pub fn emits(&self) -> bool {
         let black = |c: [f32; 3]| c.iter().all(|&v| v <= 0.0);

@@ -43,23 +43,40 @@ pub fn draw_meshes(
     }
 }
 
+/// One group of [`by_mesh_group`]: the objects drawn with one program.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub struct MeshGroup {
+    /// Alpha-tested (`COVERAGE 1`).
+    pub cut: bool,
+    /// Samples image maps (`MATERIAL 1`), else its material is its factors (`MATERIAL 0`).
+    pub sampled: bool,
+    /// Which of its scalar maps are images ([`crate::render::GpuObject::scalar_maps`]); 0
+    /// where `sampled` is false. Only the forward frame compiles it in (`SCALAR_MAPS`).
+    pub scalar_maps: u8,
+}
+
 /// Draws the objects' own triangles in groups, a program each: opaque objects first, with a
 /// program that cannot discard (`COVERAGE 0`: llvmpipe then tests depth before shading; in a
 /// shader that may discard it tests after), then the alpha-tested ones; in each, constant
-/// materials (`MATERIAL 0`) before those that sample image maps. `draw((cut, sampled),
-/// in_group)` draws one group, whose objects `in_group(i)` tells; empty groups are skipped.
+/// materials (`MATERIAL 0`) before those that sample image maps, and those by which of their
+/// scalar maps are images. `draw(group, in_group)` draws one group, whose objects
+/// `in_group(i)` tells; only groups with objects are drawn.
 pub fn by_mesh_group(
     scene: &GpuScene,
-    mut draw: impl FnMut((bool, bool), &dyn Fn(usize) -> bool) -> Result<()>,
+    mut draw: impl FnMut(MeshGroup, &dyn Fn(usize) -> bool) -> Result<()>,
 ) -> Result<()> {
     let group = |i: usize| {
         let o = &scene.objects[i];
-        (o.alpha_cutoff > 0.0, o.maps)
-    };
-    for g in [(false, false), (false, true), (true, false), (true, true)] {
-        if (0..scene.objects.len()).any(|i| group(i) == g) {
-            draw(g, &|i| group(i) == g)?;
+        MeshGroup {
+            cut: o.alpha_cutoff > 0.0,
+            sampled: o.maps,
+            scalar_maps: if o.maps { o.scalar_maps } else { 0 },
         }
+    };
+    let groups: std::collections::BTreeSet<MeshGroup> =
+        (0..scene.objects.len()).map(group).collect();
+    for g in groups {
+        draw(g, &|i| group(i) == g)?;
     }
     Ok(())
 }
