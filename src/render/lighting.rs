@@ -580,11 +580,7 @@ static FORWARD: Shader = Shader::new("lighting_forward", "gbuffer.vert", "lighti
         GAMMA_POWER,
         // Into a multisampled target: the depth tested after the shader (lighting.frag).
         Define::flag("MULTISAMPLED"),
-        // Which of the scalar maps are images (gbuffer.glsl); the others are not sampled.
-        Define {
-            name: "SCALAR_MAPS",
-            values: &[0, 1, 2, 3],
-        },
+        super::shared::SCALAR_MAPS,
     ]);
 /// The fused frame (`FUSED 1`): ambient and the environment's light (`ENVIRONMENT`), the
 /// lights (one with its cube map, or the loop), tone map (`OPERATOR`, as the final pass

@@ -252,7 +252,7 @@ pub const MATERIAL: super::Define = super::Define {
 
 mod meshes;
 mod rays;
-pub use meshes::{by_mesh_group, draw_meshes, front_to_back, MeshGroup};
+pub use meshes::{by_mesh_group, draw_meshes, front_to_back, MeshGroup, SCALAR_MAPS};
 pub use rays::{background_upsampling, view_rays};
 
 // ---- The SSAO result (ssao_sample.glsl) ---------------------------------------------------

@@ -43,6 +43,13 @@ pub fn draw_meshes(
     }
 }
 
+/// Which of a group's scalar maps are images ([`MeshGroup::scalar_maps`], gbuffer.glsl); the
+/// others are not sampled. The forward frame's.
+pub const SCALAR_MAPS: crate::render::Define = crate::render::Define {
+    name: "SCALAR_MAPS",
+    values: &[0, 1, 2, 3],
+};
+
 /// One group of [`by_mesh_group`]: the objects drawn with one program.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 pub struct MeshGroup {
