@@ -50,14 +50,15 @@ uniform vec3 u_ambient;
 #ifndef COVERAGE
 #define COVERAGE 1
 #endif
-// Into a multisampled target (MULTISAMPLED 1): a discard that never happens (no fragment lies
-// past the far plane), for what its presence makes llvmpipe do. Drawn with stencil writes, a
-// shader that may discard has its depth tested after it, and then llvmpipe (Mesa 22.3) skips
-// each group of eight pixels that no sample of the triangle covers before the shader runs.
-// With the depth tested before the shader and multisampling on, it skips none: every group
-// of every 4x4 block the triangle touches ran the whole shader (docs/performance.md, "Empty
-// groups skipped"). What it gives up, the depth test's skipping of hidden groups, llvmpipe
-// does not do when multisampling either.
+// Into a multisampled target on llvmpipe (MULTISAMPLED 1): a discard that never happens (no
+// fragment lies past the far plane), for what its presence makes llvmpipe do. Drawn with
+// stencil writes, a shader that may discard has its depth tested after it, and then llvmpipe
+// (Mesa 22.3) skips each group of eight pixels that no sample of the triangle covers before
+// the shader runs. With the depth tested before the shader and multisampling on, it skips
+// none: every group of every 4x4 block the triangle touches ran the whole shader
+// (docs/performance.md, "Empty groups skipped"). What it gives up, the depth test's skipping
+// of hidden groups, llvmpipe does not do when multisampling either; a GPU's early test would,
+// so other devices compile MULTISAMPLED 0.
 #ifndef MULTISAMPLED
 #define MULTISAMPLED 0
 #endif

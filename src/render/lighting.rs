@@ -7,15 +7,17 @@
 use super::gpu_scene::GpuEnvironment;
 use super::shared::{
     bind_environment, environment_define, gamma_power, operator, GBuffer, Holds, ObjectDraws,
-    Target, ENVIRONMENT, GAMMA_POWER, MATERIAL, OPERATOR,
+    Target,
 };
-use super::{Define, Pass, PassInfo, ProgramKey, Programs, Shader, Show, ViewDesc};
+use super::{Pass, PassInfo, ProgramKey, Programs, Show, ViewDesc};
 use crate::error::Result;
 use crate::gl::{Blend, Framebuffer, Gl, Texture, TextureDesc, UniformBuffer};
 use crate::scene::{Light, LightKind, ShadowFilter, ShadowSettings};
 use glam::{Mat4, Vec3};
 
 pub(crate) mod compiled_in;
+mod shaders;
+use shaders::{max_lights, FLOOR, FORWARD, FUSED, LIGHTING, TERMS};
 
 /// Lights a loop pass takes, at most and at each map size: a setting's rule (the shadow maps'
 /// memory), kept with the shadow settings so that the scene's budget counts it too.
@@ -170,6 +172,9 @@ pub struct LightingPass {
     /// The fused frame's 8-bit target (sharing the G-buffer's depth-stencil), and the
     /// G-buffer generation it was made for.
     fused: Option<(Target, u64)>,
+    /// The device is llvmpipe: a multisampled forward draw tests depth after its shader
+    /// (`MULTISAMPLED 1`, lighting.frag), which pays there and would cost a GPU its early test.
+    llvmpipe: bool,
 }
 
 impl Pass for LightingPass {
@@ -242,6 +247,7 @@ impl Pass for LightingPass {
             compiled_in: compiled_in::CompiledIn::new(),
             generation: 0,
             fused: None,
+            llvmpipe: crate::gl::describe(gl).1.contains("llvmpipe"),
         })
     }
 
@@ -414,7 +420,8 @@ impl LightingPass {
         let inv_gamma = target.inv_gamma(render.gamma);
         let power = gamma_power(inv_gamma);
         let compiled = self.compiled_in.check(lights, render, inv_gamma, ambient);
-        let multisampled = i32::from(matches!(target.holds(), Holds::Multisamples(_)));
+        let multisampled = matches!(target.holds(), Holds::Multisamples(_)) && self.llvmpipe;
+        let multisampled = i32::from(multisampled);
         super::shared::by_mesh_group(objects.scene, |g, in_group| {
             let (cut, material) = (i32::from(g.cut), i32::from(g.sampled));
             let scalar = i32::from(g.scalar_maps);
@@ -528,71 +535,3 @@ impl LightingPass {
         })
     }
 }
-
-/// The kind of shadow map a pass looks up and how it filters it ([`shadow_lookup`]).
-const SHADOW_LOOKUP: Define = Define {
-    name: "SHADOW_LOOKUP",
-    values: &[0, 1, 2, 3],
-};
-
-/// One light a pass (the paper's, with a cube map where it needs one), or the loop's
-/// [`LOOP_LIGHTS`].
-const MAX_LIGHTS: Define = Define {
-    name: "MAX_LIGHTS",
-    values: &[1, LOOP_LIGHTS as i32],
-};
-
-/// [`MAX_LIGHTS`]' value for a pass of `lights`: the one-light program for one light (or none:
-/// a fused frame of the ambient term or an environment alone), else the loop's.
-fn max_lights(lights: &[GpuLight]) -> i32 {
-    match lights.len() {
-        0 | 1 => 1,
-        _ => LOOP_LIGHTS as i32,
-    }
-}
-
-/// Cook-Torrance (or Blinn-Phong: `SHADING 1`) for one light per pass, the paper's, or a loop
-/// over up to [`LOOP_LIGHTS`] (`MAX_LIGHTS 32`, whose lights never have cube maps). Compiled
-/// in, not chosen by uniforms: llvmpipe runs both sides of a uniform branch, which cost the
-/// PBR frame the Blinn-Phong and cube code at every pixel (docs/performance.md).
-static LIGHTING: Shader = Shader::fullscreen("lighting", "lighting.frag").varying(&[
-    MAX_LIGHTS,
-    Define::flag("SHADING"),
-    MATERIAL,
-    SHADOW_LOOKUP,
-]);
-/// One factor of the BRDF, for the teaching views.
-static TERMS: Shader =
-    Shader::fullscreen("lighting_terms", "lighting.frag").fixed(&["MAX_LIGHTS 1", "TERM_VIEW 1"]);
-/// The bench's floor: the lighting pass's reads and blending, none of its math.
-static FLOOR: Shader = Shader::fullscreen("floor", "floor.frag");
-/// The forward frame (`FORWARD 1`): the fused frame's draw, from the objects' own triangles.
-static FORWARD: Shader = Shader::new("lighting_forward", "gbuffer.vert", "lighting.frag")
-    .fixed(&["FUSED 1", "FORWARD 1"])
-    .varying(&[
-        MAX_LIGHTS,
-        OPERATOR,
-        Define::flag("COVERAGE"),
-        ENVIRONMENT,
-        // The factors alone or the maps at the fragment's uv (never the material layer).
-        Define::flag("MATERIAL"),
-        SHADOW_LOOKUP,
-        GAMMA_POWER,
-        // Into a multisampled target: the depth tested after the shader (lighting.frag).
-        Define::flag("MULTISAMPLED"),
-        super::shared::SCALAR_MAPS,
-    ]);
-/// The fused frame (`FUSED 1`): ambient and the environment's light (`ENVIRONMENT`), the
-/// lights (one with its cube map, or the loop), tone map (`OPERATOR`, as the final pass
-/// numbers them) and gamma (`GAMMA_POWER`) in one draw; PBR shading.
-static FUSED: Shader = Shader::fullscreen("lighting_fused", "lighting.frag")
-    .fixed(&["FUSED 1"])
-    .varying(&[
-        MAX_LIGHTS,
-        OPERATOR,
-        super::shared::SSAO,
-        ENVIRONMENT,
-        MATERIAL,
-        SHADOW_LOOKUP,
-        GAMMA_POWER,
-    ]);
