@@ -110,7 +110,7 @@ impl GBufferPass {
         }
         self.targets.framebuffer().clear(&clears);
         let layer = i32::from(self.targets.layout() == GBufferLayout::MaterialLayer);
-        by_mesh_group(scene, |g, in_group| {
+        by_mesh_group(scene, false, |g, in_group| {
             let key = GBUFFER.variant(&[layer, i32::from(g.cut), i32::from(g.sampled)]);
             let program = programs.get(key)?;
             let program = &*program;

@@ -422,7 +422,7 @@ impl LightingPass {
         let compiled = self.compiled_in.check(lights, render, inv_gamma, ambient);
         let multisampled = matches!(target.holds(), Holds::Multisamples(_)) && self.llvmpipe;
         let multisampled = i32::from(multisampled);
-        super::shared::by_mesh_group(objects.scene, |g, in_group| {
+        super::shared::by_mesh_group(objects.scene, true, |g, in_group| {
             let (cut, material) = (i32::from(g.cut), i32::from(g.sampled));
             let scalar = i32::from(g.scalar_maps);
             let values = [

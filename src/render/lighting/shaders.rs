@@ -56,7 +56,7 @@ pub(super) static FORWARD: Shader =
             Define::flag("MATERIAL"),
             SHADOW_LOOKUP,
             GAMMA_POWER,
-            // Into a multisampled target: the depth tested after the shader (lighting.frag).
+            // Into a multisampled target on llvmpipe: depth tested after the shader.
             Define::flag("MULTISAMPLED"),
             SCALAR_MAPS,
         ]);

@@ -57,19 +57,21 @@ pub struct MeshGroup {
     pub cut: bool,
     /// Samples image maps (`MATERIAL 1`), else its material is its factors (`MATERIAL 0`).
     pub sampled: bool,
-    /// Which of its scalar maps are images ([`crate::render::GpuObject::scalar_maps`]); 0
-    /// where `sampled` is false. Only the forward frame compiles it in (`SCALAR_MAPS`).
+    /// Which of its scalar maps are images ([`crate::render::GpuObject::scalar_maps`]) where
+    /// the groups are split by them (the forward frame's `SCALAR_MAPS`), else 0.
     pub scalar_maps: u8,
 }
 
 /// Draws the objects' own triangles in groups, a program each: opaque objects first, with a
 /// program that cannot discard (`COVERAGE 0`: llvmpipe then tests depth before shading; in a
 /// shader that may discard it tests after), then the alpha-tested ones; in each, constant
-/// materials (`MATERIAL 0`) before those that sample image maps, and those by which of their
-/// scalar maps are images. `draw(group, in_group)` draws one group, whose objects
-/// `in_group(i)` tells; only groups with objects are drawn.
+/// materials (`MATERIAL 0`) before those that sample image maps, and with `by_scalar_maps`
+/// those by which of their scalar maps are images (each group is drawn front to back, so a
+/// program that does not need the split does not ask for it). `draw(group, in_group)` draws
+/// one group, whose objects `in_group(i)` tells; only groups with objects are drawn.
 pub fn by_mesh_group(
     scene: &GpuScene,
+    by_scalar_maps: bool,
     mut draw: impl FnMut(MeshGroup, &dyn Fn(usize) -> bool) -> Result<()>,
 ) -> Result<()> {
     let group = |i: usize| {
@@ -77,7 +79,11 @@ pub fn by_mesh_group(
         MeshGroup {
             cut: o.alpha_cutoff > 0.0,
             sampled: o.maps,
-            scalar_maps: if o.maps { o.scalar_maps } else { 0 },
+            scalar_maps: if o.maps && by_scalar_maps {
+                o.scalar_maps
+            } else {
+                0
+            },
         }
     };
     let groups: std::collections::BTreeSet<MeshGroup> =
