@@ -51,7 +51,7 @@ pub const SCALAR_MAPS: crate::render::Define = crate::render::Define {
 };
 
 /// One group of [`by_mesh_group`]: the objects drawn with one program.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct MeshGroup {
     /// Alpha-tested (`COVERAGE 1`).
     pub cut: bool,
@@ -86,9 +86,17 @@ pub fn by_mesh_group(
             },
         }
     };
-    let groups: std::collections::BTreeSet<MeshGroup> =
-        (0..scene.objects.len()).map(group).collect();
-    for g in groups {
+    // Which of the 16 groups have objects, a bit each in drawing order: no allocation a frame.
+    let bit = |g: MeshGroup| {
+        1u16 << (u8::from(g.cut) << 3 | u8::from(g.sampled) << 2 | g.scalar_maps & 3)
+    };
+    let present = (0..scene.objects.len()).fold(0u16, |m, i| m | bit(group(i)));
+    for index in (0..16u8).filter(|k| present & 1 << k != 0) {
+        let g = MeshGroup {
+            cut: index & 8 != 0,
+            sampled: index & 4 != 0,
+            scalar_maps: index & 3,
+        };
         draw(g, &|i| group(i) == g)?;
     }
     Ok(())
