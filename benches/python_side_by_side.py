@@ -44,9 +44,9 @@ START = time.perf_counter()
 # pyrender inverts its camera's pose through it every frame, so on a two-core machine a
 # spinning thread takes a core from llvmpipe: pyrender's own 256² frame measured 9.6-10.6 ms
 # with it (OPENBLAS_NUM_THREADS=2 here) and 6.8-7.3 ms without, and interleaved it slows the
-# pbr-gl frame that follows
-# (docs/performance.md, "From Python"). One BLAS thread for every engine, in every process
-# (inherited by the children); set OPENBLAS_NUM_THREADS to measure otherwise.
+# pbr-gl frame that follows (docs/performance.md, "From Python"). One BLAS thread for every
+# engine, in every process (inherited by the children); set OPENBLAS_NUM_THREADS to measure
+# otherwise.
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 
